@@ -1,0 +1,75 @@
+//! `hodge info MESH [--json]`.
+
+use hodge::report::MeshReport;
+use hodge::topology::Topology;
+
+/// Arguments of `hodge info`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Mesh file or built-in surface (see `hodge --help`).
+    pub mesh: String,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(args: Args) -> hodge::Result<()> {
+    let loaded = hodge::io::load(&args.mesh)?;
+    let topo = Topology::new(&loaded.mesh);
+    let r = MeshReport::new(&loaded, &topo);
+    if args.json {
+        println!("{}", serde_json::to_string(&r).expect("report serialises"));
+        return Ok(());
+    }
+    let yn = |b: bool| if b { "yes" } else { "no" };
+    println!("mesh            {}", loaded.source);
+    println!(
+        "vertices        {} ({} unreferenced)",
+        r.vertices, r.unreferenced_vertices
+    );
+    println!(
+        "faces           {} triangles ({} polygons split)",
+        r.faces, r.polygons_split
+    );
+    println!("edges           {}", r.edges);
+    println!("euler char.     {}", r.euler_characteristic);
+    println!("components      {}", r.components);
+    match r.genus {
+        Some(g) => println!("genus           {g}"),
+        None => println!("genus           - (not one closed orientable manifold component)"),
+    }
+    println!(
+        "boundary        {} edges in {} loops",
+        r.boundary_edges, r.boundary_loops
+    );
+    println!(
+        "closed {}   manifold {}   oriented {}",
+        yn(r.closed),
+        yn(r.manifold),
+        yn(r.oriented)
+    );
+    println!("area            {:.6e}", r.area);
+    let [lo, hi] = r.bounding_box;
+    println!(
+        "bounding box    [{:.4}, {:.4}, {:.4}] .. [{:.4}, {:.4}, {:.4}]",
+        lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]
+    );
+    let problems = [
+        ("non-manifold edges", r.non_manifold_edges),
+        ("non-manifold vertices", r.non_manifold_vertices),
+        ("inconsistently oriented edges", r.inconsistent_edges),
+        ("unreferenced vertices", r.unreferenced_vertices),
+        ("degenerate faces", r.degenerate_faces),
+        ("duplicate faces", r.duplicate_faces),
+    ];
+    let found: Vec<_> = problems.iter().filter(|p| p.1 > 0).collect();
+    if found.is_empty() {
+        println!("problems        none");
+    } else {
+        println!("problems");
+        for (name, n) in found {
+            println!("  {n:>8}  {name}");
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,47 @@
+//! The `hodge` command line: a thin layer over the library (parsing and printing only).
+
+mod info;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+const MESH_HELP: &str = "\
+MESH is a file (.obj, .off, .ply, .stl) or a built-in surface:
+  icosphere[:L]     unit sphere, icosahedron split 1:4 L times (default 3)
+  torus[:NxM]       R = 2, r = 1, N x M grid in the (u, v) angles (default 64x32)
+  cylinder[:NxM]    open cylinder, radius 1, height 1 (default 64x16)
+  grid[:N]          unit square, N x N quads split (default 16), with boundary
+  cube, tetrahedron, octahedron, icosahedron
+Write ./torus for a file named `torus`.";
+
+/// hodge: sparse discrete-exterior-calculus operators, curvature, flows and spectra for
+/// triangle meshes.
+///
+/// Conventions: L = d0ᵀ ⋆1 d0 is positive semidefinite (libigl's cotmatrix is −L) and weak
+/// (integrated); M⁻¹L is pointwise. Mean curvature is positive on a sphere with outward normals.
+#[derive(Parser)]
+#[command(name = "hodge", version, after_help = MESH_HELP)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Topology report: counts, boundary, components, genus, problems.
+    Info(info::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Info(a) => info::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("hodge: error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,233 @@
+use super::triangle;
+use crate::error::{Error, Result};
+use crate::mesh::TriMesh;
+use crate::topology::Topology;
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// What to do with degenerate (zero-area) triangles, whose cotangents are infinite.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum DegeneratePolicy {
+    /// Refuse: [`Measures::new`] returns [`Error::DegenerateFaces`] naming them. The default.
+    #[default]
+    Error,
+    /// Treat each degenerate triangle as absent: zero area, zero cotangents.
+    Drop,
+    /// Clamp every cotangent to `[-max, max]` (a NaN from 0/0 becomes 0); areas stay as computed.
+    Clamp(f64),
+}
+
+impl DegeneratePolicy {
+    /// The bound used by `--degenerate clamp` in the CLI.
+    pub const DEFAULT_CLAMP: f64 = 1e5;
+
+    /// A short name for reports: `error`, `drop` or `clamp(1e5)`.
+    pub fn describe(&self) -> String {
+        match self {
+            DegeneratePolicy::Error => "error".into(),
+            DegeneratePolicy::Drop => "drop".into(),
+            DegeneratePolicy::Clamp(m) => format!("clamp({m:e})"),
+        }
+    }
+}
+
+/// The per-face quantities every operator is built from, for one set of positions.
+///
+/// Rebuild it (it is cheap: one pass over the faces) whenever positions move. Nothing in it is
+/// derived lazily, so it cannot go stale.
+#[derive(Debug, Clone)]
+pub struct Measures {
+    /// Twice the area of each face, $2A_f$ (zero for a dropped degenerate face).
+    pub double_areas: Vec<f64>,
+    /// Cotangent of the angle at each corner of each face (zero for a dropped degenerate face).
+    pub cotangents: Vec<[f64; 3]>,
+    /// Faces found degenerate by [`triangle::is_degenerate`], whatever the policy.
+    pub degenerate_faces: Vec<u32>,
+    /// The policy that was applied.
+    pub policy: DegeneratePolicy,
+}
+
+impl Measures {
+    /// Compute areas and cotangents of every face of `mesh`.
+    ///
+    /// # Errors
+    /// [`Error::DegenerateFaces`] when some face is degenerate and `policy` is
+    /// [`DegeneratePolicy::Error`].
+    pub fn new(mesh: &TriMesh, policy: DegeneratePolicy) -> Result<Measures> {
+        let nf = mesh.n_faces();
+        let mut double_areas = vec![0.0; nf];
+        let mut cotangents = vec![[0.0; 3]; nf];
+        let degenerate = std::sync::Mutex::new(Vec::new());
+        const CHUNK: usize = 4096;
+        double_areas
+            .par_chunks_mut(CHUNK)
+            .zip(cotangents.par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(c, (da, ct))| {
+                let mut bad = Vec::new();
+                for i in 0..da.len() {
+                    let f = c * CHUNK + i;
+                    let p = mesh.corners(f);
+                    let a2 = triangle::double_area(&p);
+                    let dots = triangle::corner_dots(&p);
+                    if triangle::is_degenerate(&p) {
+                        bad.push(f as u32);
+                        match policy {
+                            DegeneratePolicy::Error | DegeneratePolicy::Drop => {
+                                da[i] = 0.0;
+                                ct[i] = [0.0; 3];
+                            }
+                            DegeneratePolicy::Clamp(m) => {
+                                da[i] = a2;
+                                ct[i] = dots.map(|d| {
+                                    let c = d / a2;
+                                    if c.is_nan() { 0.0 } else { c.clamp(-m, m) }
+                                });
+                            }
+                        }
+                    } else {
+                        da[i] = a2;
+                        let inv = 1.0 / a2;
+                        ct[i] = dots.map(|d| d * inv);
+                    }
+                }
+                if !bad.is_empty() {
+                    degenerate.lock().unwrap().extend(bad);
+                }
+            });
+        let mut degenerate_faces = degenerate.into_inner().unwrap();
+        degenerate_faces.sort_unstable();
+        if policy == DegeneratePolicy::Error && !degenerate_faces.is_empty() {
+            return Err(Error::DegenerateFaces {
+                faces: degenerate_faces.iter().map(|&f| f as usize).collect(),
+            });
+        }
+        Ok(Measures {
+            double_areas,
+            cotangents,
+            degenerate_faces,
+            policy,
+        })
+    }
+
+    /// Whether face `f` takes part (it is not a dropped degenerate face).
+    #[inline]
+    pub fn is_active(&self, f: usize) -> bool {
+        !(self.policy == DegeneratePolicy::Drop
+            && self.double_areas[f] == 0.0
+            && self.cotangents[f] == [0.0; 3])
+    }
+
+    /// Total area $\sum_f A_f$.
+    pub fn total_area(&self) -> f64 {
+        0.5 * self.double_areas.par_iter().sum::<f64>()
+    }
+}
+
+/// Area of every face, $A_f = \tfrac12\lVert (p_1-p_0)\times(p_2-p_0)\rVert$.
+pub fn face_areas(mesh: &TriMesh) -> Vec<f64> {
+    (0..mesh.n_faces())
+        .into_par_iter()
+        .map(|f| triangle::area(&mesh.corners(f)))
+        .collect()
+}
+
+/// Total surface area $\sum_f A_f$.
+pub fn total_area(mesh: &TriMesh) -> f64 {
+    (0..mesh.n_faces())
+        .into_par_iter()
+        .map(|f| triangle::area(&mesh.corners(f)))
+        .sum()
+}
+
+/// Signed enclosed volume by the divergence theorem, $\tfrac16\sum_f p_0\cdot(p_1\times p_2)$.
+///
+/// Positive for a closed mesh with outward orientation; meaningful only for a closed mesh
+/// (on an open one it depends on the origin).
+pub fn enclosed_volume(mesh: &TriMesh) -> f64 {
+    (0..mesh.n_faces())
+        .into_par_iter()
+        .map(|f| {
+            let [a, b, c] = mesh.corners(f);
+            a.dot(b.cross(c))
+        })
+        .sum::<f64>()
+        / 6.0
+}
+
+/// Signed dihedral angle of each edge, the interior angle between its two faces: π on a flat
+/// edge, less than π on a convex edge, more than π on a reflex (concave) edge.
+///
+/// Defined on edges with exactly two consistently oriented faces; on any other edge (boundary,
+/// non-manifold, inconsistent orientation) the value is π (no bend), so that the turning angle is
+/// zero there.
+pub fn dihedral_angles(mesh: &TriMesh, topo: &Topology) -> Vec<f64> {
+    turning_angles(mesh, topo)
+        .into_iter()
+        .map(|psi| std::f64::consts::PI - psi)
+        .collect()
+}
+
+/// Turning angle of each edge, $\psi_e = \pi - \text{dihedral angle}$: the signed angle between
+/// the two face normals, positive on convex edges, negative on reflex edges, zero on flat ones.
+///
+/// $\psi_e = \operatorname{atan2}\big((n_1\times n_2)\cdot\hat e,\; n_1\cdot n_2\big)$ with $\hat e$
+/// the edge direction as face 1 traverses it. Zero on edges without exactly two consistently
+/// oriented faces (see [`dihedral_angles`]).
+pub fn turning_angles(mesh: &TriMesh, topo: &Topology) -> Vec<f64> {
+    (0..topo.n_edges())
+        .into_par_iter()
+        .map(|e| {
+            let hs = topo.edge_half_edges(e);
+            if hs.len() != 2 {
+                return 0.0;
+            }
+            let (f1, k1) = ((hs[0] / 3) as usize, (hs[0] % 3) as usize);
+            let (f2, k2) = ((hs[1] / 3) as usize, (hs[1] % 3) as usize);
+            if topo.face_edge_signs[f1][k1] == topo.face_edge_signs[f2][k2] {
+                return 0.0;
+            }
+            let p1 = mesh.corners(f1);
+            let n1 = triangle::unit_normal(&p1);
+            let n2 = triangle::unit_normal(&mesh.corners(f2));
+            // Edge k1 of face 1 runs from corner k1+1 to corner k1+2.
+            let dir = (p1[(k1 + 2) % 3] - p1[(k1 + 1) % 3]).normalize_or_zero();
+            n1.cross(n2).dot(dir).atan2(n1.dot(n2))
+        })
+        .collect()
+}
+
+/// How face normals are averaged into vertex normals.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VertexNormalWeighting {
+    /// Each incident face counts once.
+    Uniform,
+    /// Weighted by face area (the sum of area vectors).
+    Area,
+    /// Weighted by the corner angle at the vertex (Thürmer & Wüthrich).
+    Angle,
+}
+
+/// Unit vertex normals averaged from the face normals with the given weighting.
+///
+/// Zero at unreferenced vertices and where the weighted sum vanishes. (The area-gradient normal
+/// is [`crate::curvature::area_gradient_normals`].)
+pub fn vertex_normals(mesh: &TriMesh, weighting: VertexNormalWeighting) -> Vec<DVec3> {
+    let mut acc = vec![DVec3::ZERO; mesh.n_vertices()];
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        let p = mesh.corners(f);
+        let av = triangle::area_vector(&p);
+        let n = av.normalize_or_zero();
+        match weighting {
+            VertexNormalWeighting::Uniform => t.iter().for_each(|&v| acc[v as usize] += n),
+            VertexNormalWeighting::Area => t.iter().for_each(|&v| acc[v as usize] += av),
+            VertexNormalWeighting::Angle => {
+                let th = triangle::corner_angles(&p);
+                for k in 0..3 {
+                    acc[t[k] as usize] += th[k] * n;
+                }
+            }
+        }
+    }
+    acc.into_iter().map(|v| v.normalize_or_zero()).collect()
+}

@@ -1,0 +1,13 @@
+//! Geometry from positions: per-triangle kernels, per-edge and per-vertex measures.
+//!
+//! [`triangle`] holds one kernel per formula; everything else in hodge calls them.
+//! [`Measures`] gathers the per-element quantities that depend on positions, rebuilt whenever
+//! positions move (it holds no cache that could go stale: it *is* the value for one geometry).
+
+mod measures;
+pub mod triangle;
+
+pub use measures::{
+    DegeneratePolicy, Measures, VertexNormalWeighting, dihedral_angles, enclosed_volume,
+    face_areas, total_area, turning_angles, vertex_normals,
+};

@@ -1,0 +1,125 @@
+//! Per-triangle kernels: one function per formula, used by every caller in hodge.
+//!
+//! A triangle is given by its three corner positions `[p0, p1, p2]`. Edge `k` is opposite corner
+//! `k` (it joins corners `k+1` and `k+2`), matching [`crate::topology`].
+
+use glam::DVec3;
+
+/// The edge vectors opposite each corner: `e_k = p_{k+2} − p_{k+1}` (indices mod 3).
+#[inline]
+pub fn edge_vectors(p: &[DVec3; 3]) -> [DVec3; 3] {
+    [p[2] - p[1], p[0] - p[2], p[1] - p[0]]
+}
+
+/// Squared lengths of the edges opposite each corner.
+#[inline]
+pub fn edge_lengths_squared(p: &[DVec3; 3]) -> [f64; 3] {
+    edge_vectors(p).map(|e| e.length_squared())
+}
+
+/// Twice the (unsigned) area vector magnitude, $\lVert (p_1-p_0)\times(p_2-p_0)\rVert$, computed
+/// from the two *shortest* edges, which keeps it accurate for needle triangles (the cross product
+/// of the two shorter edge vectors has the smallest rounding error relative to the area).
+#[inline]
+pub fn area_vector(p: &[DVec3; 3]) -> DVec3 {
+    let e = edge_vectors(p);
+    let l = e.map(|v| v.length_squared());
+    // The longest edge is opposite corner `k`; the two edges meeting at corner k are the
+    // shortest pair. e_{k+1} × e_{k+2} ... oriented so the result is (p1−p0)×(p2−p0).
+    let k = if l[0] >= l[1] && l[0] >= l[2] {
+        0
+    } else if l[1] >= l[2] {
+        1
+    } else {
+        2
+    };
+    // Edges leaving corner k: a = p_{k+1} − p_k = −e_{k+2}... use e_{k+2} = p_{k+1} − p_k and
+    // −e_{k+1} = p_{k+2} − p_k; their cross product equals (p1−p0)×(p2−p0) for every k.
+    let a = e[(k + 2) % 3];
+    let b = -e[(k + 1) % 3];
+    a.cross(b)
+}
+
+/// Twice the triangle's area, $2A = \lVert (p_1-p_0)\times(p_2-p_0)\rVert$.
+#[inline]
+pub fn double_area(p: &[DVec3; 3]) -> f64 {
+    area_vector(p).length()
+}
+
+/// The triangle's area $A = \tfrac12\lVert (p_1-p_0)\times(p_2-p_0)\rVert$.
+#[inline]
+pub fn area(p: &[DVec3; 3]) -> f64 {
+    0.5 * double_area(p)
+}
+
+/// Unit normal $(p_1-p_0)\times(p_2-p_0)$ normalised (right-hand rule on the corner order);
+/// zero for a degenerate triangle.
+#[inline]
+pub fn unit_normal(p: &[DVec3; 3]) -> DVec3 {
+    area_vector(p).normalize_or_zero()
+}
+
+/// Dot products of the two edge vectors leaving each corner:
+/// $d_k = (p_{k+1}-p_k)\cdot(p_{k+2}-p_k)$.
+#[inline]
+pub fn corner_dots(p: &[DVec3; 3]) -> [f64; 3] {
+    let e = edge_vectors(p);
+    // At corner k the outgoing edges are e_{k+2} and −e_{k+1}.
+    [0, 1, 2].map(|k| -e[(k + 2) % 3].dot(e[(k + 1) % 3]))
+}
+
+/// Cotangents of the corner angles, $\cot\theta_k = d_k / 2A$ (dot over cross, no trigonometry).
+///
+/// Infinite or NaN for a degenerate triangle: callers check [`is_degenerate`] first.
+#[inline]
+pub fn cotangents(p: &[DVec3; 3]) -> [f64; 3] {
+    let inv = 1.0 / double_area(p);
+    corner_dots(p).map(|d| d * inv)
+}
+
+/// Corner angles $\theta_k = \operatorname{atan2}(2A, d_k)$, accurate near 0 and π (unlike acos).
+#[inline]
+pub fn corner_angles(p: &[DVec3; 3]) -> [f64; 3] {
+    let a2 = double_area(p);
+    corner_dots(p).map(|d| a2.atan2(d))
+}
+
+/// Relative threshold below which a triangle counts as degenerate: $2A \le \tau\,\ell_{\max}^2$.
+pub const DEGENERATE_TOLERANCE: f64 = 1e-14;
+
+/// Whether the triangle has (numerically) zero area: $2A \le 10^{-14}\,\ell_{\max}^2$, or a
+/// repeated corner. Such triangles make cotangents infinite.
+#[inline]
+pub fn is_degenerate(p: &[DVec3; 3]) -> bool {
+    let l = edge_lengths_squared(p);
+    let lmax = l[0].max(l[1]).max(l[2]);
+    let a2 = double_area(p);
+    !(a2 > DEGENERATE_TOLERANCE * lmax)
+}
+
+/// Circumcentric (DEC) dual-area shares of a triangle's corners from its corner cotangents and
+/// squared edge lengths (edge `k` opposite corner `k`):
+/// $\tfrac18(\lvert e_{k+1}\rvert^2\cot\theta_{k+1} + \lvert e_{k+2}\rvert^2\cot\theta_{k+2})$ to corner `k`.
+///
+/// Signed: an obtuse angle at corner `j` makes the shares of the other two corners smaller,
+/// possibly negative. The three shares sum to the triangle's area.
+#[inline]
+pub fn circumcentric_shares(cot: [f64; 3], l2: [f64; 3]) -> [f64; 3] {
+    let w = [0, 1, 2].map(|k| l2[k] * cot[k]);
+    [0, 1, 2].map(|k| 0.125 * (w[(k + 1) % 3] + w[(k + 2) % 3]))
+}
+
+/// Mixed Voronoi shares (Meyer, Desbrun, Schröder & Barr 2003; libigl's `MASSMATRIX_TYPE_VORONOI`):
+/// the circumcentric shares when no angle is obtuse, else A/2 to the obtuse corner and A/4 to the
+/// other two. Positive for a non-degenerate triangle. `area` is the triangle's area.
+#[inline]
+pub fn mixed_shares(cot: [f64; 3], l2: [f64; 3], area: f64) -> [f64; 3] {
+    // cot θ has the sign of cos θ, so a negative cotangent marks the obtuse corner.
+    if let Some(k) = (0..3).find(|&k| cot[k] < 0.0) {
+        let mut out = [0.25 * area; 3];
+        out[k] = 0.5 * area;
+        out
+    } else {
+        circumcentric_shares(cot, l2)
+    }
+}

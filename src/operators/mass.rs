@@ -1,0 +1,123 @@
+//! Mass matrices: the diagonal (lumped) kinds and the full linear-FEM (Galerkin) mass.
+
+use super::{LaplacianPattern, SparseMatrix, csc_from_parts};
+use crate::geometry::{Measures, triangle};
+use crate::mesh::TriMesh;
+use crate::topology::Topology;
+use std::fmt;
+use std::str::FromStr;
+
+/// The kind of diagonal mass matrix (vertex dual area, ⋆0).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MassKind {
+    /// $A_i = \sum_{f\ni i} A_f/3$: positive, sums to the area, does *not* converge pointwise
+    /// (on the icosphere the curvature error stays near 0.15 at every level).
+    Barycentric,
+    /// The signed circumcentric dual-cell areas DEC defines,
+    /// $A_i = \tfrac18\sum (\lvert e_{ij}\rvert^2 \cot\theta_k + \lvert e_{ik}\rvert^2\cot\theta_j)$;
+    /// negative contributions from obtuse triangles, possibly negative $A_i$.
+    Circumcentric,
+    /// Meyer et al.'s mixed Voronoi areas (libigl's VORONOI): circumcentric on non-obtuse
+    /// triangles, A/2 to an obtuse corner and A/4 to the others. Positive. The default.
+    #[default]
+    Mixed,
+}
+
+impl MassKind {
+    /// All kinds, in the order they are documented.
+    pub const ALL: [MassKind; 3] = [
+        MassKind::Barycentric,
+        MassKind::Circumcentric,
+        MassKind::Mixed,
+    ];
+
+    /// The name used on the command line and in export headers.
+    pub fn name(&self) -> &'static str {
+        match self {
+            MassKind::Barycentric => "barycentric",
+            MassKind::Circumcentric => "circumcentric",
+            MassKind::Mixed => "mixed",
+        }
+    }
+}
+
+impl fmt::Display for MassKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for MassKind {
+    type Err = crate::Error;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "barycentric" => Ok(MassKind::Barycentric),
+            "circumcentric" => Ok(MassKind::Circumcentric),
+            "mixed" | "voronoi" => Ok(MassKind::Mixed),
+            _ => Err(crate::Error::arg(
+                "mass",
+                format!("unknown mass kind {s:?} (expected barycentric, circumcentric or mixed)"),
+            )),
+        }
+    }
+}
+
+/// The diagonal of the mass matrix of the given kind (length V; zero at unreferenced vertices
+/// and, with [`crate::geometry::DegeneratePolicy::Drop`], for dropped faces' shares).
+pub fn mass_diagonal(mesh: &TriMesh, measures: &Measures, kind: MassKind) -> Vec<f64> {
+    let mut m = vec![0.0; mesh.n_vertices()];
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        let area = 0.5 * measures.double_areas[f];
+        let shares = match kind {
+            MassKind::Barycentric => [area / 3.0; 3],
+            MassKind::Circumcentric | MassKind::Mixed => {
+                if area == 0.0 && measures.cotangents[f] == [0.0; 3] {
+                    [0.0; 3] // a dropped degenerate face
+                } else {
+                    let l2 = triangle::edge_lengths_squared(&mesh.corners(f));
+                    let cot = measures.cotangents[f];
+                    if kind == MassKind::Mixed {
+                        triangle::mixed_shares(cot, l2, area)
+                    } else {
+                        triangle::circumcentric_shares(cot, l2)
+                    }
+                }
+            }
+        };
+        for k in 0..3 {
+            m[t[k] as usize] += shares[k];
+        }
+    }
+    m
+}
+
+/// The full linear-FEM (Galerkin) mass matrix (V×V, symmetric positive definite on referenced
+/// vertices): $M_{ij} = \sum_{f \ni ij} A_f/12$, $M_{ii} = \sum_{f\ni i} A_f/6$. Its row sums
+/// are the barycentric areas. On the same pattern as L.
+pub fn galerkin_mass(
+    topo: &Topology,
+    measures: &Measures,
+    pattern: &LaplacianPattern,
+) -> SparseMatrix {
+    let off: Vec<f64> = (0..topo.n_edges())
+        .map(|e| {
+            topo.edge_half_edges(e)
+                .iter()
+                .map(|&h| measures.double_areas[(h / 3) as usize] / 24.0)
+                .sum()
+        })
+        .collect();
+    // The pattern puts −off_e off the diagonal and Σ_{e∋j} off_e on it. The diagonal is already
+    // right (each face meets vertex j in two edges: 2·A/12 = A/6); flip the off-diagonal sign.
+    let l = pattern.assemble(&off);
+    let (sym, vals) = l.parts();
+    let col_ptr = sym.col_ptr().to_vec();
+    let row_idx = sym.row_idx().to_vec();
+    let mut values = vals.to_vec();
+    for j in 0..pattern.dim() {
+        for p in col_ptr[j]..col_ptr[j + 1] {
+            values[p] = if row_idx[p] == j { vals[p] } else { -vals[p] };
+        }
+    }
+    csc_from_parts(pattern.dim(), pattern.dim(), col_ptr, row_idx, values)
+}

@@ -1,0 +1,180 @@
+//! DEC operators as sparse matrices (faer [`SparseColMat`], column-compressed, `usize` indices).
+//!
+//! | operator | shape | entries |
+//! |---|---|---|
+//! | [`d0`] | E×V | −1 at the edge's tail (lower index), +1 at its head |
+//! | [`d1`] | F×E | ±1: +1 where the face traverses the edge tail→head |
+//! | [`star0`] | V×V diagonal | vertex dual areas (the chosen [`MassKind`]) |
+//! | [`star1`] | E×E diagonal | cotan weights $w_e = \tfrac12\sum \cot$ of the angles opposite `e` |
+//! | [`star2`] | F×F diagonal | $1/A_f$ |
+//! | [`laplacian`] | V×V | $L = d_0^\top \star_1 d_0$: $L_{ij} = -w_{ij}$, $L_{ii} = \sum_j w_{ij}$ |
+//!
+//! L is positive semidefinite and *weak* (integrated): $(Lu)_i \approx -A_i\,\Delta u(v_i)$. The
+//! pointwise Laplace–Beltrami operator is $M^{-1}L$. libigl's `cotmatrix` returns $-L$.
+
+mod laplacian;
+mod mass;
+
+pub use laplacian::{LaplacianPattern, laplacian};
+pub use mass::{MassKind, galerkin_mass, mass_diagonal};
+
+use crate::error::{Error, Location, Result};
+use crate::geometry::Measures;
+use crate::topology::Topology;
+use faer::sparse::{SparseColMat, SymbolicSparseColMat};
+use rayon::prelude::*;
+
+/// The sparse matrix type of hodge: faer's column-compressed matrix with `usize` indices.
+pub type SparseMatrix = SparseColMat<usize, f64>;
+
+/// Build a CSC matrix from per-column sorted `(row, value)` lists given as flat arrays.
+pub(crate) fn csc_from_parts(
+    nrows: usize,
+    ncols: usize,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    values: Vec<f64>,
+) -> SparseMatrix {
+    let sym = SymbolicSparseColMat::new_checked(nrows, ncols, col_ptr, None, row_idx);
+    SparseColMat::new(sym, values)
+}
+
+/// A diagonal matrix with the given diagonal.
+pub fn diagonal(values: &[f64]) -> SparseMatrix {
+    let n = values.len();
+    csc_from_parts(n, n, (0..=n).collect(), (0..n).collect(), values.to_vec())
+}
+
+/// The exterior derivative on 0-forms, d0 (E×V): row `e` has −1 at `edges[e][0]` (tail, the
+/// lower index) and +1 at `edges[e][1]` (head). An edge with equal ends (from a face with a
+/// repeated index) gives an empty row.
+pub fn d0(topo: &Topology) -> SparseMatrix {
+    let (nv, ne) = (topo.n_vertices(), topo.n_edges());
+    // Column-compressed d0ᵀ (V×E) is d0 row-compressed: column e holds tail, head.
+    let mut col_ptr = Vec::with_capacity(ne + 1);
+    let mut rows = Vec::with_capacity(2 * ne);
+    let mut vals = Vec::with_capacity(2 * ne);
+    col_ptr.push(0);
+    for &[a, b] in &topo.edges {
+        if a != b {
+            rows.extend([a as usize, b as usize]);
+            vals.extend([-1.0, 1.0]);
+        }
+        col_ptr.push(rows.len());
+    }
+    let t = csc_from_parts(nv, ne, col_ptr, rows, vals);
+    t.into_transpose().to_col_major().expect("allocation")
+}
+
+/// The exterior derivative on 1-forms, d1 (F×E): row `f` has `face_edge_signs[f][k]` at
+/// `face_edges[f][k]`. Satisfies $d_1 d_0 = 0$ exactly.
+pub fn d1(topo: &Topology) -> SparseMatrix {
+    let (ne, nf) = (topo.n_edges(), topo.n_faces());
+    let mut col_ptr = Vec::with_capacity(nf + 1);
+    let mut rows = Vec::with_capacity(3 * nf);
+    let mut vals = Vec::with_capacity(3 * nf);
+    col_ptr.push(0);
+    for f in 0..nf {
+        let mut ent: [(usize, f64); 3] = [0, 1, 2].map(|k| {
+            (
+                topo.face_edges[f][k] as usize,
+                topo.face_edge_signs[f][k] as f64,
+            )
+        });
+        ent.sort_unstable_by_key(|e| e.0);
+        // A face with a repeated vertex index can use one edge twice: merge.
+        let start = rows.len();
+        for (r, v) in ent {
+            if rows.len() > start && *rows.last().unwrap() == r {
+                *vals.last_mut().unwrap() += v;
+            } else {
+                rows.push(r);
+                vals.push(v);
+            }
+        }
+        col_ptr.push(rows.len());
+    }
+    let t = csc_from_parts(ne, nf, col_ptr, rows, vals);
+    t.into_transpose().to_col_major().expect("allocation")
+}
+
+/// Cotan weights, the diagonal of ⋆1 (length E):
+/// $w_e = \tfrac12(\cot\alpha_e + \cot\beta_e)$, one cotangent on a boundary edge, the sum over
+/// all faces on a non-manifold edge.
+pub fn cotan_weights(topo: &Topology, measures: &Measures) -> Vec<f64> {
+    let cot = &measures.cotangents;
+    (0..topo.n_edges())
+        .into_par_iter()
+        .map(|e| {
+            0.5 * topo
+                .edge_half_edges(e)
+                .iter()
+                .map(|&h| cot[(h / 3) as usize][(h % 3) as usize])
+                .sum::<f64>()
+        })
+        .collect()
+}
+
+/// ⋆0 (V×V diagonal): the vertex dual areas of the chosen [`MassKind`].
+pub fn star0(mesh: &crate::mesh::TriMesh, measures: &Measures, kind: MassKind) -> SparseMatrix {
+    diagonal(&mass_diagonal(mesh, measures, kind))
+}
+
+/// ⋆1 (E×E diagonal): the cotan weights of [`cotan_weights`].
+pub fn star1(topo: &Topology, measures: &Measures) -> SparseMatrix {
+    diagonal(&cotan_weights(topo, measures))
+}
+
+/// The diagonal of ⋆2 (length F): $1/A_f$.
+///
+/// # Errors
+/// [`Error::InvalidMesh`] naming the first face of zero area (a dropped degenerate face).
+pub fn star2_diagonal(measures: &Measures) -> Result<Vec<f64>> {
+    measures
+        .double_areas
+        .iter()
+        .enumerate()
+        .map(|(f, &a2)| {
+            if a2 > 0.0 {
+                Ok(2.0 / a2)
+            } else {
+                Err(Error::invalid(
+                    Location::Face(f),
+                    "⋆2 needs a face of non-zero area",
+                ))
+            }
+        })
+        .collect()
+}
+
+/// ⋆2 (F×F diagonal): $1/A_f$.
+///
+/// # Errors
+/// As [`star2_diagonal`].
+pub fn star2(measures: &Measures) -> Result<SparseMatrix> {
+    Ok(diagonal(&star2_diagonal(measures)?))
+}
+
+/// Elementwise inverse of a diagonal, refusing zeros. `what` names the element kind for the
+/// error (`"vertex"`, `"edge"`, `"face"`); entries listed in `skip` (e.g. unreferenced
+/// vertices) map to 0, the pseudo-inverse.
+///
+/// # Errors
+/// [`Error::Numerical`] naming the first zero (or non-finite) entry not in `skip`.
+pub fn invert_diagonal(d: &[f64], what: &str, skip: impl Fn(usize) -> bool) -> Result<Vec<f64>> {
+    d.iter()
+        .enumerate()
+        .map(|(i, &x)| {
+            if skip(i) {
+                Ok(0.0)
+            } else if x != 0.0 && x.is_finite() {
+                Ok(1.0 / x)
+            } else {
+                Err(Error::Numerical {
+                    operation: "inverse Hodge star".into(),
+                    message: format!("{what} {i} has diagonal entry {x}, which has no inverse"),
+                })
+            }
+        })
+        .collect()
+}

@@ -1,0 +1,92 @@
+//! The mesh report behind `hodge info`: topology counts and problems plus the geometric facts
+//! (area, bounding box, zero-area faces).
+
+use crate::geometry::triangle;
+use crate::io::LoadedMesh;
+use crate::topology::Topology;
+use serde::Serialize;
+
+/// Everything `hodge info` reports; its JSON form (field names) is a stable interface.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct MeshReport {
+    /// Vertices in the file (referenced or not).
+    pub vertices: usize,
+    /// Vertices no face uses.
+    pub unreferenced_vertices: usize,
+    /// Triangles after triangulation.
+    pub faces: usize,
+    /// Polygons with more than three corners that were split.
+    pub polygons_split: usize,
+    /// Unique edges.
+    pub edges: usize,
+    /// V − E + F over referenced vertices.
+    pub euler_characteristic: i64,
+    /// Connected components.
+    pub components: usize,
+    /// Edges with one face.
+    pub boundary_edges: usize,
+    /// Boundary loops.
+    pub boundary_loops: usize,
+    /// Edges with three or more faces.
+    pub non_manifold_edges: usize,
+    /// Vertices whose faces form more than one fan.
+    pub non_manifold_vertices: usize,
+    /// Edges whose two faces traverse them in the same direction.
+    pub inconsistent_edges: usize,
+    /// Faces with a repeated vertex index or (numerically) zero area.
+    pub degenerate_faces: usize,
+    /// Faces with the vertex set of an earlier face.
+    pub duplicate_faces: usize,
+    /// No boundary edges.
+    pub closed: bool,
+    /// No non-manifold edges or vertices.
+    pub manifold: bool,
+    /// Consistently oriented.
+    pub oriented: bool,
+    /// Genus when the mesh is one closed orientable manifold component.
+    pub genus: Option<i64>,
+    /// Total area.
+    pub area: f64,
+    /// `[[xmin, ymin, zmin], [xmax, ymax, zmax]]` over referenced vertices.
+    pub bounding_box: [[f64; 3]; 2],
+}
+
+impl MeshReport {
+    /// Build the report for a loaded mesh and its topology.
+    pub fn new(loaded: &LoadedMesh, topo: &Topology) -> MeshReport {
+        let mesh = &loaded.mesh;
+        let p = topo.problems();
+        let degenerate = (0..mesh.n_faces())
+            .filter(|&f| {
+                let t = mesh.triangles[f];
+                t[0] == t[1]
+                    || t[1] == t[2]
+                    || t[0] == t[2]
+                    || triangle::is_degenerate(&mesh.corners(f))
+            })
+            .count();
+        let (lo, hi) = mesh.bounding_box();
+        MeshReport {
+            vertices: mesh.n_vertices(),
+            unreferenced_vertices: p.unreferenced_vertices.len(),
+            faces: mesh.n_faces(),
+            polygons_split: loaded.polygons_split,
+            edges: topo.n_edges(),
+            euler_characteristic: topo.euler_characteristic(),
+            components: topo.n_components(),
+            boundary_edges: topo.boundary_edges().len(),
+            boundary_loops: topo.boundary_loops().len(),
+            non_manifold_edges: p.non_manifold_edges.len(),
+            non_manifold_vertices: p.non_manifold_vertices.len(),
+            inconsistent_edges: p.inconsistent_edges.len(),
+            degenerate_faces: degenerate,
+            duplicate_faces: p.duplicate_faces.len(),
+            closed: topo.is_closed(),
+            manifold: topo.is_manifold(),
+            oriented: topo.is_oriented(),
+            genus: topo.genus(),
+            area: crate::geometry::total_area(mesh),
+            bounding_box: [lo.to_array(), hi.to_array()],
+        }
+    }
+}
