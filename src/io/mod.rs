@@ -5,8 +5,15 @@
 
 pub mod atomic;
 pub mod obj;
+pub mod off;
+pub mod ply;
+pub mod polygon;
+pub mod stl;
+mod write;
 
-use crate::error::{Error, Result};
+pub use write::{write_mesh, write_obj, write_off};
+
+use crate::error::{Error, Location, Result};
 use crate::mesh::TriMesh;
 use crate::mesh::builtin::Builtin;
 use std::path::Path;
@@ -88,10 +95,83 @@ pub fn load(spec: &str) -> Result<LoadedMesh> {
 /// vertex, e.g. an index out of range or a non-finite coordinate; or no faces at all).
 pub fn read_mesh(path: &Path) -> Result<LoadedMesh> {
     match Format::from_path(path)? {
-        Format::Obj => obj::read_obj_tobj(path),
-        _ => Err(Error::io(
-            path,
-            std::io::Error::other("reader not implemented yet"),
-        )),
+        Format::Obj => obj::read_obj(path),
+        Format::Off => off::read_off(path),
+        Format::Ply => ply::read_ply(path),
+        Format::Stl => stl::read_stl(path),
     }
+}
+
+/// The bytes of a file: memory-mapped, or owned when mapping is not possible (empty files).
+pub(crate) enum FileBytes {
+    Map(memmap2::Mmap),
+    Owned(Vec<u8>),
+}
+
+impl std::ops::Deref for FileBytes {
+    type Target = [u8];
+    fn deref(&self) -> &[u8] {
+        match self {
+            FileBytes::Map(m) => m,
+            FileBytes::Owned(v) => v,
+        }
+    }
+}
+
+/// Open `path` for reading, refusing directories with a clear error.
+fn open_file(path: &Path) -> Result<std::fs::File> {
+    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    if meta.is_dir() {
+        return Err(Error::io(
+            path,
+            std::io::Error::new(
+                std::io::ErrorKind::IsADirectory,
+                "is a directory, not a mesh file",
+            ),
+        ));
+    }
+    std::fs::File::open(path).map_err(|e| Error::io(path, e))
+}
+
+/// Map `path` into memory (read-only).
+pub(crate) fn map_file(path: &Path) -> Result<FileBytes> {
+    let file = open_file(path)?;
+    let len = file.metadata().map_err(|e| Error::io(path, e))?.len();
+    if len == 0 {
+        return Ok(FileBytes::Owned(Vec::new()));
+    }
+    // SAFETY: the map is read-only and private to this call; hodge does not modify its input
+    // files. Another process truncating the file while it is read is outside our control
+    // (as with any memory-mapped reader); the parse only reads through bounds-checked slices.
+    match unsafe { memmap2::Mmap::map(&file) } {
+        Ok(m) => Ok(FileBytes::Map(m)),
+        // Some files (pipes, special files) cannot be mapped: read them instead.
+        Err(_) => {
+            let mut v = Vec::new();
+            std::io::Read::read_to_end(&mut &file, &mut v).map_err(|e| Error::io(path, e))?;
+            Ok(FileBytes::Owned(v))
+        }
+    }
+}
+
+/// Read all of `path` into memory.
+pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>> {
+    let mut file = open_file(path)?;
+    let mut v = Vec::new();
+    std::io::Read::read_to_end(&mut file, &mut v).map_err(|e| Error::io(path, e))?;
+    Ok(v)
+}
+
+/// Error for a text file that is not UTF-8, naming the line.
+pub(crate) fn check_utf8(path: &Path, data: &[u8]) -> Result<()> {
+    if let Err(e) = std::str::from_utf8(data) {
+        let at = e.valid_up_to();
+        let line = 1 + data[..at].iter().filter(|&&b| b == b'\n').count();
+        return Err(Error::parse(
+            path,
+            Location::Line(line),
+            format!("not UTF-8 text (byte 0x{:02x} at offset {at})", data[at]),
+        ));
+    }
+    Ok(())
 }

@@ -1,17 +1,618 @@
-//! Wavefront OBJ via tobj (groups re-joined so that shared vertices stay shared).
+//! Wavefront OBJ: a fast memory-mapped parallel reader ([`read_obj`], used by
+//! [`super::read_mesh`]) and the tobj-based reference reader ([`read_obj_tobj`]).
+//!
+//! Why two readers: tobj takes about 570 ms on a 1.5 M-triangle OBJ (63 MB) on one core, no
+//! faster than gpytoolbox, and it renumbers vertices in order of first use per group, dropping
+//! unreferenced vertices. [`read_obj`] keeps the file's own vertex numbering (so that
+//! `stanford-bunny.obj` has its 35947 vertices, 1113 of them unreferenced), parses chunks of
+//! the file in parallel and is several times faster. Both give the same triangles (compared by
+//! corner positions in the tests on every shared mesh).
+//!
+//! What [`read_obj`] reads: `v x y z [w]` (a fourth value divides, as tobj does; further
+//! values such as colours are ignored), `f` with `v`, `v/vt`, `v//vn` or `v/vt/vn` corners,
+//! positive (1-based) and negative (relative: −1 is the last vertex defined so far) indices,
+//! polygons (split by [`super::polygon::triangulate_polygon`]), `#` comments anywhere on a line,
+//! and `\` line continuations. Everything else (`vt`, `vn`, `g`, `o`, `usemtl`, `s`, `l`, `p`,
+//! `mtllib`, ...) is ignored, so groups never split the vertex array.
 
 use super::LoadedMesh;
+use super::polygon::Triangulation;
 use crate::error::{Error, Location, Result};
 use crate::mesh::TriMesh;
 use glam::DVec3;
+use rayon::prelude::*;
+use std::collections::HashMap;
 use std::path::Path;
 
-/// Read an OBJ file with tobj (`triangulate`, `ignore_points`, `ignore_lines`, `single_index:
-/// false`), re-joining the models tobj splits at `g`/`o` groups.
+/// Files smaller than this are parsed on one thread.
+const CHUNK_BYTES: usize = 1 << 20;
+
+/// Read an OBJ file with the fast parser, keeping the file's vertex numbering.
 ///
 /// # Errors
-/// As [`super::read_mesh`].
+/// As [`super::read_mesh`]: [`Error::Parse`] with the line for an unparsable number or
+/// index and for non-UTF-8 text; [`Error::InvalidMesh`] with the line (and the vertex or face
+/// number in the message) for a non-finite coordinate, an index that is 0 or out of range, a
+/// face with fewer than 3 corners, and for a file with no faces.
+pub fn read_obj(path: &Path) -> Result<LoadedMesh> {
+    read_obj_with(path, Triangulation::EarClip)
+}
+
+/// [`read_obj`] with the polygon triangulation chosen ([`Triangulation::Fan`] gives exactly
+/// tobj's triangles).
+///
+/// # Errors
+/// As [`read_obj`].
+pub fn read_obj_with(path: &Path, triangulation: Triangulation) -> Result<LoadedMesh> {
+    let map = super::map_file(path)?;
+    let data: &[u8] = &map;
+    parse_obj_with(path, data, triangulation)
+}
+
+/// Parse OBJ text held in memory (`path` names it in errors).
+///
+/// # Errors
+/// As [`read_obj`].
+pub fn parse_obj(path: &Path, data: &[u8]) -> Result<LoadedMesh> {
+    parse_obj_with(path, data, Triangulation::EarClip)
+}
+
+/// [`parse_obj`] with the polygon triangulation chosen.
+///
+/// # Errors
+/// As [`read_obj`].
+pub fn parse_obj_with(
+    path: &Path,
+    data: &[u8],
+    triangulation: Triangulation,
+) -> Result<LoadedMesh> {
+    let name = path.display().to_string();
+    let chunks = split_chunks(data);
+    let parsed: Vec<std::result::Result<Chunk, ChunkError>> = if chunks.len() == 1 {
+        vec![parse_chunk(data, chunks[0].0, chunks[0].1)]
+    } else {
+        chunks
+            .par_iter()
+            .map(|&(s, e)| parse_chunk(data, s, e))
+            .collect()
+    };
+    let mut out = Vec::with_capacity(parsed.len());
+    for p in parsed {
+        match p {
+            Ok(c) => out.push(c),
+            Err(e) => return Err(e.into_error(path, data, &out)),
+        }
+    }
+    let chunks = out;
+
+    // Global vertex numbering: chunk bases by prefix sum.
+    let mut bases = Vec::with_capacity(chunks.len());
+    let mut nv = 0usize;
+    for c in &chunks {
+        bases.push(nv);
+        nv += c.positions.len();
+    }
+    if nv > u32::MAX as usize {
+        return Err(Error::invalid(
+            Location::None,
+            "more than 2^32 - 1 vertices are not supported",
+        )
+        .with_source(&name));
+    }
+    let mut face_base = 0usize;
+    let mut face_bases = Vec::with_capacity(chunks.len());
+    for c in &chunks {
+        face_bases.push(face_base);
+        face_base += c.face_line.len();
+    }
+
+    let mut positions = Vec::with_capacity(nv);
+    for c in &chunks {
+        positions.extend_from_slice(&c.positions);
+    }
+
+    // Resolve relative indices, check ranges and triangulate, chunk by chunk.
+    let work = |(ci, c): (usize, &Chunk)| -> Result<(Vec<[u32; 3]>, usize)> {
+        let bad = |fi: usize, msg: String| {
+            let line = line_of(data, c.face_line[fi] as usize);
+            Error::InvalidMesh {
+                source_name: Some(name.clone()),
+                location: Location::Line(line),
+                message: format!("face {}: {msg}", face_bases[ci] + fi),
+            }
+        };
+        let mut corners = std::borrow::Cow::Borrowed(&c.corners);
+        if !c.relative.is_empty() {
+            let corners = corners.to_mut();
+            for &(at, local, raw) in &c.relative {
+                let g = bases[ci] as i64 + local;
+                if g < 0 {
+                    let fi = c.face_of_corner(at as usize);
+                    return Err(bad(
+                        fi,
+                        format!(
+                            "relative vertex index {raw} points before the first vertex \
+                             (only {} vertices are defined before this line)",
+                            bases[ci] as i64 + local - raw
+                        ),
+                    ));
+                }
+                corners[at as usize] = g as u32;
+            }
+        }
+        let mut tris = Vec::with_capacity(c.face_line.len() + c.corners.len() / 8);
+        let mut split = 0;
+        let mut at = 0usize;
+        for (fi, &n) in c.face_len.iter().enumerate() {
+            let poly = &corners[at..at + n as usize];
+            at += n as usize;
+            if let Some(&v) = poly.iter().find(|&&v| v as usize >= nv) {
+                return Err(bad(
+                    fi,
+                    format!(
+                        "vertex index {} out of range (the file has {nv} vertices)",
+                        v as u64 + 1
+                    ),
+                ));
+            }
+            if n == 3 {
+                tris.push([poly[0], poly[1], poly[2]]);
+            } else {
+                split += 1;
+                super::polygon::triangulate_polygon_with(
+                    poly,
+                    &positions,
+                    triangulation,
+                    &mut tris,
+                );
+            }
+        }
+        Ok((tris, split))
+    };
+    let results: Vec<Result<(Vec<[u32; 3]>, usize)>> = if chunks.len() == 1 {
+        vec![work((0, &chunks[0]))]
+    } else {
+        chunks.par_iter().enumerate().map(work).collect()
+    };
+    let mut per_chunk = Vec::with_capacity(results.len());
+    for r in results {
+        per_chunk.push(r?);
+    }
+    let total: usize = per_chunk.iter().map(|r| r.0.len()).sum();
+    let mut triangles = Vec::with_capacity(total);
+    let mut polygons_split = 0;
+    for (t, s) in per_chunk {
+        triangles.extend_from_slice(&t);
+        polygons_split += s;
+    }
+    drop(chunks);
+    if triangles.is_empty() {
+        let what = if data.iter().all(|b| b.is_ascii_whitespace()) {
+            "the file is empty (no faces)"
+        } else {
+            "the file has no faces"
+        };
+        return Err(Error::invalid(Location::None, what).with_source(&name));
+    }
+    let mesh = TriMesh::new(positions, triangles).map_err(|e| e.with_source(&name))?;
+    Ok(LoadedMesh {
+        mesh,
+        polygons_split,
+        source: name,
+        builtin: None,
+    })
+}
+
+/// What one chunk of lines holds.
+#[derive(Default)]
+struct Chunk {
+    positions: Vec<DVec3>,
+    /// Face corners: absolute 0-based vertex indices (placeholders for relative ones).
+    corners: Vec<u32>,
+    /// Corners per face.
+    face_len: Vec<u32>,
+    /// Byte offset (in the file) of each face's line.
+    face_line: Vec<u64>,
+    /// Relative corners: (position in `corners`, chunk-local 0-based index, index as written).
+    relative: Vec<(u32, i64, i64)>,
+}
+
+impl Chunk {
+    fn face_of_corner(&self, corner: usize) -> usize {
+        let mut at = 0usize;
+        for (f, &n) in self.face_len.iter().enumerate() {
+            at += n as usize;
+            if corner < at {
+                return f;
+            }
+        }
+        self.face_len.len().saturating_sub(1)
+    }
+}
+
+enum ErrorKind {
+    Parse(String),
+    /// A vertex (chunk-local index) is unusable.
+    Vertex(usize, String),
+    /// A face (chunk-local index) is unusable.
+    Face(usize, String),
+}
+
+struct ChunkError {
+    /// Byte offset in the file.
+    at: usize,
+    kind: ErrorKind,
+}
+
+impl ChunkError {
+    /// The error in file terms; `before` are the chunks before this one (for numbering).
+    fn into_error(self, path: &Path, data: &[u8], before: &[Chunk]) -> Error {
+        let line = Location::Line(line_of(data, self.at));
+        let name = path.display().to_string();
+        match self.kind {
+            ErrorKind::Parse(m) => Error::parse(path, line, m),
+            ErrorKind::Vertex(v, m) => {
+                let base: usize = before.iter().map(|c| c.positions.len()).sum();
+                Error::InvalidMesh {
+                    source_name: Some(name),
+                    location: line,
+                    message: format!("vertex {}: {m}", base + v),
+                }
+            }
+            ErrorKind::Face(f, m) => {
+                let base: usize = before.iter().map(|c| c.face_len.len()).sum();
+                Error::InvalidMesh {
+                    source_name: Some(name),
+                    location: line,
+                    message: format!("face {}: {m}", base + f),
+                }
+            }
+        }
+    }
+}
+
+/// 1-based line number of byte `at`.
+fn line_of(data: &[u8], at: usize) -> usize {
+    1 + data[..at.min(data.len())]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+}
+
+/// Split `data` into chunks at line ends that do not continue (`\` before the newline).
+fn split_chunks(data: &[u8]) -> Vec<(usize, usize)> {
+    if data.len() < 2 * CHUNK_BYTES {
+        return vec![(0, data.len())];
+    }
+    let mut out = Vec::new();
+    let mut start = 0;
+    while start < data.len() {
+        let mut end = (start + CHUNK_BYTES).min(data.len());
+        while end < data.len() {
+            if data[end - 1] == b'\n' && !continues(data, end - 1) {
+                break;
+            }
+            end += 1;
+        }
+        out.push((start, end));
+        start = end;
+    }
+    out
+}
+
+/// Whether the newline at `nl` is escaped by a `\` (optionally followed by `\r`).
+#[inline]
+fn continues(data: &[u8], nl: usize) -> bool {
+    let mut i = nl;
+    if i > 0 && data[i - 1] == b'\r' {
+        i -= 1;
+    }
+    i > 0 && data[i - 1] == b'\\'
+}
+
+/// Byte cursor over one chunk.
+struct Cursor<'a> {
+    d: &'a [u8],
+    /// Current position (absolute in the file).
+    i: usize,
+    /// End of the chunk (absolute).
+    end: usize,
+}
+
+impl Cursor<'_> {
+    /// Skip spaces, tabs, `\r` and escaped newlines.
+    #[inline]
+    fn skip_blanks(&mut self) {
+        while self.i < self.end {
+            match self.d[self.i] {
+                b' ' | b'\t' | b'\r' | 0x0b | 0x0c => self.i += 1,
+                b'\\' => {
+                    let mut j = self.i + 1;
+                    if j < self.end && self.d[j] == b'\r' {
+                        j += 1;
+                    }
+                    if j < self.end && self.d[j] == b'\n' {
+                        self.i = j + 1;
+                    } else {
+                        return;
+                    }
+                }
+                _ => return,
+            }
+        }
+    }
+
+    /// At the end of the logical line (newline, comment or end of chunk).
+    #[inline]
+    fn at_eol(&self) -> bool {
+        self.i >= self.end || matches!(self.d[self.i], b'\n' | b'#')
+    }
+
+    /// Move past the end of the current logical line.
+    #[inline]
+    fn skip_line(&mut self) {
+        while self.i < self.end {
+            if self.d[self.i] == b'\n' && !continues(self.d, self.i) {
+                self.i += 1;
+                return;
+            }
+            self.i += 1;
+        }
+    }
+
+    /// Whether the byte at the cursor ends a token.
+    #[inline]
+    fn at_token_end(&self) -> bool {
+        self.i >= self.end
+            || matches!(
+                self.d[self.i],
+                b' ' | b'\t' | b'\r' | b'\n' | b'#' | b'\\' | 0x0b | 0x0c
+            )
+    }
+
+    fn token_text(&self) -> String {
+        let mut j = self.i;
+        while j < self.end && !self.d[j].is_ascii_whitespace() {
+            j += 1;
+        }
+        String::from_utf8_lossy(&self.d[self.i..j.min(self.i + 40)]).into_owned()
+    }
+
+    #[inline]
+    fn float(&mut self) -> Option<f64> {
+        match fast_float2::parse_partial::<f64, _>(&self.d[self.i..self.end]) {
+            Ok((v, n)) if n > 0 => {
+                let save = self.i;
+                self.i += n;
+                if self.at_token_end() {
+                    Some(v)
+                } else {
+                    self.i = save;
+                    None
+                }
+            }
+            _ => None,
+        }
+    }
+
+    /// An optionally signed decimal integer; `None` if there is no digit.
+    #[inline]
+    fn int(&mut self) -> Option<i64> {
+        let mut j = self.i;
+        let neg = j < self.end && self.d[j] == b'-';
+        if j < self.end && (self.d[j] == b'-' || self.d[j] == b'+') {
+            j += 1;
+        }
+        let digits = j;
+        let mut v: i64 = 0;
+        while j < self.end && self.d[j].is_ascii_digit() {
+            v = v
+                .saturating_mul(10)
+                .saturating_add((self.d[j] - b'0') as i64);
+            j += 1;
+        }
+        if j == digits {
+            return None;
+        }
+        self.i = j;
+        Some(if neg { -v } else { v })
+    }
+}
+
+fn parse_chunk(data: &[u8], start: usize, end: usize) -> std::result::Result<Chunk, ChunkError> {
+    if let Err(e) = std::str::from_utf8(&data[start..end]) {
+        let at = start + e.valid_up_to();
+        return Err(ChunkError {
+            at,
+            kind: ErrorKind::Parse(format!(
+                "not UTF-8 text (byte 0x{:02x} at offset {at})",
+                data[at]
+            )),
+        });
+    }
+    let mut c = Chunk::default();
+    let mut cur = Cursor {
+        d: data,
+        i: start,
+        end,
+    };
+    let perr = |at: usize, m: String| ChunkError {
+        at,
+        kind: ErrorKind::Parse(m),
+    };
+    while cur.i < end {
+        cur.skip_blanks();
+        if cur.i >= end {
+            break;
+        }
+        let line_start = cur.i;
+        let b = cur.d[cur.i];
+        let next_is_blank = cur.i + 1 >= end
+            || matches!(
+                cur.d[cur.i + 1],
+                b' ' | b'\t' | b'\r' | b'\n' | b'\\' | 0x0b | 0x0c
+            );
+        if b == b'v' && next_is_blank {
+            cur.i += 1;
+            let mut xyz = [0.0f64; 3];
+            for (k, x) in xyz.iter_mut().enumerate() {
+                cur.skip_blanks();
+                if cur.at_eol() {
+                    return Err(perr(
+                        cur.i,
+                        format!("vertex has {k} coordinates, expected 3"),
+                    ));
+                }
+                *x = match cur.float() {
+                    Some(v) => v,
+                    None => {
+                        return Err(perr(
+                            cur.i,
+                            format!("cannot parse vertex coordinate {:?}", cur.token_text()),
+                        ));
+                    }
+                };
+            }
+            let mut extra = 0;
+            let mut w = 1.0;
+            loop {
+                cur.skip_blanks();
+                if cur.at_eol() {
+                    break;
+                }
+                match cur.float() {
+                    Some(v) => {
+                        if extra == 0 {
+                            w = v;
+                        }
+                        extra += 1;
+                    }
+                    None => {
+                        return Err(perr(
+                            cur.i,
+                            format!("cannot parse vertex value {:?}", cur.token_text()),
+                        ));
+                    }
+                }
+            }
+            let mut p = DVec3::from_array(xyz);
+            if extra == 1 {
+                // `v x y z w`: homogeneous coordinates, as tobj reads them.
+                if w == 0.0 {
+                    return Err(ChunkError {
+                        at: line_start,
+                        kind: ErrorKind::Vertex(c.positions.len(), "weight w = 0".into()),
+                    });
+                }
+                p /= w;
+            }
+            if !p.is_finite() {
+                return Err(ChunkError {
+                    at: line_start,
+                    kind: ErrorKind::Vertex(
+                        c.positions.len(),
+                        format!("non-finite coordinate {:?}", p.to_array()),
+                    ),
+                });
+            }
+            c.positions.push(p);
+        } else if b == b'f' && next_is_blank {
+            cur.i += 1;
+            let first = c.corners.len();
+            let face = c.face_len.len();
+            let fail = |m: String| ChunkError {
+                at: line_start,
+                kind: ErrorKind::Face(face, m),
+            };
+            loop {
+                cur.skip_blanks();
+                if cur.at_eol() {
+                    break;
+                }
+                let tok = cur.i;
+                let Some(v) = cur.int() else {
+                    return Err(perr(
+                        tok,
+                        format!("cannot parse face index {:?}", cur.token_text()),
+                    ));
+                };
+                // Texture and normal indices: optional integers after slashes.
+                for _ in 0..2 {
+                    if cur.i < end && cur.d[cur.i] == b'/' {
+                        cur.i += 1;
+                        if cur.i < end && cur.d[cur.i] != b'/' && !cur.at_token_end() {
+                            let _ = cur.int();
+                        }
+                    }
+                }
+                if !cur.at_token_end() {
+                    cur.i = tok;
+                    return Err(perr(
+                        tok,
+                        format!("cannot parse face index {:?}", cur.token_text()),
+                    ));
+                }
+                if v == 0 {
+                    return Err(fail("vertex index 0 (OBJ indices start at 1)".into()));
+                }
+                if v > 0 {
+                    if v > u32::MAX as i64 {
+                        return Err(fail(format!("vertex index {v} out of range")));
+                    }
+                    c.corners.push((v - 1) as u32);
+                } else {
+                    let local = c.positions.len() as i64 + v;
+                    c.relative.push((c.corners.len() as u32, local, v));
+                    c.corners.push(u32::MAX);
+                }
+            }
+            let n = c.corners.len() - first;
+            if n < 3 {
+                return Err(fail(format!(
+                    "face has {n} vertex index(es), at least 3 are needed"
+                )));
+            }
+            c.face_len.push(n as u32);
+            c.face_line.push(line_start as u64);
+        } else {
+            // Comments, empty lines and every other statement (vt, vn, g, o, usemtl, s, l,
+            // p, mtllib, ...) are skipped.
+            cur.skip_line();
+            continue;
+        }
+        // After a v or f statement: only a comment may follow.
+        cur.skip_blanks();
+        if cur.i < end && cur.d[cur.i] != b'#' && cur.d[cur.i] != b'\n' {
+            return Err(perr(cur.i, format!("unexpected {:?}", cur.token_text())));
+        }
+        cur.skip_line();
+    }
+    Ok(c)
+}
+
+/// Read an OBJ file with tobj (`triangulate` off so that polygons can be counted, then split
+/// as the same fan from the first corner that tobj's `triangulate` makes; `ignore_points`,
+/// `ignore_lines`, `single_index: false`), re-joining the models tobj splits at `g`/`o`/`usemtl`.
+///
+/// This is the reference reader the fast [`read_obj`] is tested against. tobj numbers each
+/// model's vertices in order of first use and copies shared vertices into every model that uses
+/// them: the models are re-joined by welding vertices of later models onto bit-identical
+/// positions of earlier models. Unreferenced vertices are dropped (tobj never sees them), so the
+/// vertex count and numbering can differ from the file's; the triangles' corner positions do not.
+///
+/// # Errors
+/// [`Error::Parse`] for anything tobj rejects (without a line number: tobj gives none);
+/// [`Error::InvalidMesh`] for a mesh with no faces.
 pub fn read_obj_tobj(path: &Path) -> Result<LoadedMesh> {
+    if std::fs::metadata(path)
+        .map_err(|e| Error::io(path, e))?
+        .is_dir()
+    {
+        return Err(Error::io(
+            path,
+            std::io::Error::new(std::io::ErrorKind::IsADirectory, "is a directory"),
+        ));
+    }
     let opts = tobj::LoadOptions {
         triangulate: false,
         single_index: false,
@@ -19,22 +620,34 @@ pub fn read_obj_tobj(path: &Path) -> Result<LoadedMesh> {
         ignore_lines: true,
     };
     let (models, _) = tobj::load_obj(path, &opts)
-        .map_err(|e| Error::parse(path, Location::None, format!("OBJ: {e}")))?;
-    // Without single_index, each model's positions are the whole file's positions, so the
-    // groups already share one vertex array: take it once and concatenate the faces.
-    let positions: Vec<DVec3> = match models.first() {
-        Some(m) => m
-            .mesh
-            .positions
-            .chunks_exact(3)
-            .map(|c| DVec3::new(c[0] as f64, c[1] as f64, c[2] as f64))
-            .collect(),
-        None => Vec::new(),
-    };
+        .map_err(|e| Error::parse(path, Location::None, format!("OBJ (tobj): {e}")))?;
+    let name = path.display().to_string();
+    let mut positions: Vec<DVec3> = Vec::new();
+    let mut first_at: HashMap<[u64; 3], u32> = HashMap::new();
     let mut triangles = Vec::new();
     let mut polygons_split = 0;
-    for m in &models {
+    for (mi, m) in models.iter().enumerate() {
         let mesh = &m.mesh;
+        // Model-local vertex -> global vertex.
+        let mut local = Vec::with_capacity(mesh.positions.len() / 3);
+        let mut this_model: Vec<([u64; 3], u32)> = Vec::new();
+        for c in mesh.positions.chunks_exact(3) {
+            let p = DVec3::new(c[0], c[1], c[2]);
+            let key = p.to_array().map(|x| (x + 0.0).to_bits());
+            let g = match first_at.get(&key) {
+                Some(&g) if mi > 0 => g,
+                _ => {
+                    positions.push(p);
+                    let g = (positions.len() - 1) as u32;
+                    this_model.push((key, g));
+                    g
+                }
+            };
+            local.push(g);
+        }
+        for (k, g) in this_model {
+            first_at.entry(k).or_insert(g);
+        }
         let arities: Vec<u32> = if mesh.face_arities.is_empty() {
             vec![3; mesh.indices.len() / 3]
         } else {
@@ -43,7 +656,10 @@ pub fn read_obj_tobj(path: &Path) -> Result<LoadedMesh> {
         let mut at = 0usize;
         for n in arities {
             let n = n as usize;
-            let poly = &mesh.indices[at..at + n];
+            let poly: Vec<u32> = mesh.indices[at..at + n]
+                .iter()
+                .map(|&i| local[i as usize])
+                .collect();
             at += n;
             if n > 3 {
                 polygons_split += 1;
@@ -53,12 +669,11 @@ pub fn read_obj_tobj(path: &Path) -> Result<LoadedMesh> {
             }
         }
     }
-    let mesh = TriMesh::new(positions, triangles)
-        .map_err(|e| e.with_source(&path.display().to_string()))?;
+    let mesh = TriMesh::new(positions, triangles).map_err(|e| e.with_source(&name))?;
     Ok(LoadedMesh {
         mesh,
         polygons_split,
-        source: path.display().to_string(),
+        source: name,
         builtin: None,
     })
 }
