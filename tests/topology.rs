@@ -1,0 +1,343 @@
+//! Topology: closed-form counts on the built-in surfaces, hand-made soups for every problem
+//! kind, and the conventions (edge orientation, face-edge signs, half-edge incidence).
+mod common;
+
+use glam::DVec3;
+use hodge::mesh::TriMesh;
+use hodge::mesh::builtin::Builtin;
+use hodge::topology::Topology;
+use std::collections::BTreeSet;
+
+fn topo(b: Builtin) -> (TriMesh, Topology) {
+    let m = b.mesh();
+    let t = Topology::new(&m);
+    (m, t)
+}
+
+/// Conventions that must hold on every mesh.
+fn check_conventions(m: &TriMesh, t: &Topology) {
+    // Edges: unique, lower -> higher, sorted.
+    for w in t.edges.windows(2) {
+        assert!(w[0] < w[1], "edges not sorted/unique: {w:?}");
+    }
+    for &[a, b] in &t.edges {
+        assert!(a <= b, "edge [{a}, {b}] not lower -> higher");
+    }
+    // face_edges[f][k] joins corners k+1 and k+2; the sign says whether the face runs it
+    // tail -> head.
+    let mut seen = vec![0u32; 3 * m.n_faces()];
+    for (f, tri) in m.triangles.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (tri[(k + 1) % 3], tri[(k + 2) % 3]);
+            let e = t.face_edges[f][k] as usize;
+            assert_eq!(t.edges[e], [a.min(b), a.max(b)], "face {f} edge {k}");
+            let s = t.face_edge_signs[f][k];
+            // (A repeated index makes a degenerate edge [a, a], counted as traversed forwards.)
+            assert_eq!(s, if a <= b { 1 } else { -1 }, "face {f} sign {k}");
+            assert!(t.edge_half_edges(e).contains(&((3 * f + k) as u32)));
+        }
+        // d1 d0 = 0 on this face: the signed edges form a closed chain.
+        if tri[0] != tri[1] && tri[1] != tri[2] && tri[0] != tri[2] {
+            let mut chain = std::collections::HashMap::new();
+            for k in 0..3 {
+                let [tail, head] = t.edges[t.face_edges[f][k] as usize];
+                let s = t.face_edge_signs[f][k] as i32;
+                *chain.entry(head).or_insert(0) += s;
+                *chain.entry(tail).or_insert(0) -= s;
+            }
+            assert!(chain.values().all(|&c| c == 0), "face {f}: {chain:?}");
+        }
+    }
+    // Every half-edge belongs to exactly one edge.
+    for e in 0..t.n_edges() {
+        assert_eq!(t.edge_face_count(e), t.edge_half_edges(e).len());
+        for &h in t.edge_half_edges(e) {
+            seen[h as usize] += 1;
+        }
+    }
+    assert!(seen.iter().all(|&c| c == 1));
+    // Boundary loops walk boundary edges. On a manifold mesh each loop is a cycle using each
+    // boundary edge once; where non-manifold edges make the boundary graph non-Eulerian, the
+    // walk (one per component of that graph) may pass an edge twice, but still covers them all.
+    let boundary: BTreeSet<[u32; 2]> = t
+        .boundary_edges()
+        .iter()
+        .map(|&e| t.edges[e as usize])
+        .collect();
+    let strict = t.is_manifold();
+    let mut walked = BTreeSet::new();
+    for lp in t.boundary_loops() {
+        for i in 0..lp.len() {
+            let (a, b) = (lp[i], lp[(i + 1) % lp.len()]);
+            let key = [a.min(b), a.max(b)];
+            assert!(
+                boundary.contains(&key),
+                "loop {lp:?} step {a}-{b} is not a boundary edge"
+            );
+            assert!(
+                walked.insert(key) || !strict,
+                "boundary edge {key:?} walked twice"
+            );
+        }
+    }
+    assert_eq!(walked, boundary);
+}
+
+#[test]
+fn torus_counts() {
+    for (n, m) in [(3, 3), (8, 5), (64, 32)] {
+        let (mesh, t) = topo(Builtin::Torus { n, m });
+        let (n, m) = (n as usize, m as usize);
+        assert_eq!(mesh.n_vertices(), n * m);
+        assert_eq!(t.n_edges(), 3 * n * m);
+        assert_eq!(t.n_faces(), 2 * n * m);
+        assert_eq!(t.euler_characteristic(), 0);
+        assert_eq!(t.genus(), Some(1));
+        assert!(t.is_closed() && t.is_manifold() && t.is_oriented());
+        assert_eq!(t.n_components(), 1);
+        check_conventions(&mesh, &t);
+    }
+}
+
+#[test]
+fn icosphere_counts() {
+    for level in 0..=4u32 {
+        let (mesh, t) = topo(Builtin::Icosphere { level });
+        let p = 4usize.pow(level);
+        assert_eq!(mesh.n_vertices(), 10 * p + 2, "level {level}");
+        assert_eq!(t.n_edges(), 30 * p);
+        assert_eq!(t.n_faces(), 20 * p);
+        assert_eq!(t.euler_characteristic(), 2);
+        assert_eq!(t.genus(), Some(0));
+        assert!(t.is_closed() && t.is_manifold() && t.is_oriented());
+        assert!(t.problems().unreferenced_vertices.is_empty());
+        check_conventions(&mesh, &t);
+    }
+}
+
+#[test]
+fn grid_has_one_boundary_loop_of_4n_edges() {
+    for n in [1u32, 2, 7, 16] {
+        let (mesh, t) = topo(Builtin::Grid { n });
+        let n = n as usize;
+        assert_eq!(mesh.n_vertices(), (n + 1) * (n + 1));
+        assert_eq!(t.n_faces(), 2 * n * n);
+        assert_eq!(t.n_edges(), 3 * n * n + 2 * n);
+        assert_eq!(t.boundary_edges().len(), 4 * n);
+        assert_eq!(t.boundary_loops().len(), 1);
+        assert_eq!(t.boundary_loops()[0].len(), 4 * n);
+        assert_eq!(t.euler_characteristic(), 1);
+        assert!(!t.is_closed() && t.is_manifold() && t.is_oriented());
+        assert_eq!(t.genus(), None);
+        let on_boundary = t.boundary_vertices().iter().filter(|&&b| b).count();
+        assert_eq!(on_boundary, 4 * n);
+        check_conventions(&mesh, &t);
+    }
+}
+
+#[test]
+fn cylinder_has_two_boundary_loops() {
+    for (n, m) in [(3u32, 1u32), (16, 4), (64, 16)] {
+        let (mesh, t) = topo(Builtin::Cylinder { n, m });
+        let (n, m) = (n as usize, m as usize);
+        assert_eq!(mesh.n_vertices(), n * (m + 1));
+        assert_eq!(t.n_faces(), 2 * n * m);
+        assert_eq!(t.euler_characteristic(), 0);
+        assert_eq!(t.boundary_loops().len(), 2);
+        for lp in t.boundary_loops() {
+            assert_eq!(lp.len(), n);
+        }
+        assert_eq!(t.boundary_edges().len(), 2 * n);
+        assert_eq!(t.genus(), None);
+        check_conventions(&mesh, &t);
+    }
+}
+
+#[test]
+fn platonic_solids_are_spheres() {
+    for (b, v, f) in [
+        (Builtin::Tetrahedron, 4, 4),
+        (Builtin::Cube, 8, 12),
+        (Builtin::Octahedron, 6, 8),
+        (Builtin::Icosahedron, 12, 20),
+    ] {
+        let (mesh, t) = topo(b);
+        assert_eq!(mesh.n_vertices(), v, "{b:?}");
+        assert_eq!(t.n_faces(), f);
+        assert_eq!(t.n_edges(), 3 * f / 2);
+        assert_eq!(t.euler_characteristic(), 2);
+        assert_eq!(t.genus(), Some(0), "{b:?}");
+        check_conventions(&mesh, &t);
+    }
+}
+
+fn soup(n: usize, tris: Vec<[u32; 3]>) -> (TriMesh, Topology) {
+    // Distinct generic positions so that no face is degenerate by accident.
+    let p = (0..n)
+        .map(|i| {
+            let x = i as f64;
+            DVec3::new(x.sin() + x, (1.3 * x).cos(), 0.1 * x * x)
+        })
+        .collect();
+    let m = TriMesh::new(p, tris).unwrap();
+    let t = Topology::new(&m);
+    (m, t)
+}
+
+fn edge_index(t: &Topology, a: u32, b: u32) -> u32 {
+    t.edges
+        .iter()
+        .position(|&e| e == [a.min(b), a.max(b)])
+        .unwrap() as u32
+}
+
+#[test]
+fn non_manifold_edge() {
+    let (m, t) = soup(5, vec![[0, 1, 2], [1, 0, 3], [0, 1, 4]]);
+    let e = edge_index(&t, 0, 1);
+    assert_eq!(t.problems().non_manifold_edges, vec![e]);
+    assert_eq!(t.edge_face_count(e as usize), 3);
+    assert!(!t.is_manifold());
+    assert_eq!(t.genus(), None);
+    check_conventions(&m, &t);
+}
+
+#[test]
+fn pinched_vertex() {
+    // Two triangles touching only at vertex 0: one vertex, two fans.
+    let (m, t) = soup(5, vec![[0, 1, 2], [0, 3, 4]]);
+    assert_eq!(t.problems().non_manifold_vertices, vec![0]);
+    assert_eq!(t.vertex_fans()[0], 2);
+    assert!(t.problems().non_manifold_edges.is_empty());
+    assert!(!t.is_manifold());
+    assert_eq!(t.n_components(), 1);
+    // Two closed tetrahedra glued at one vertex (a closed pinched surface).
+    let tet = |o: u32| {
+        vec![
+            [o, o + 2, o + 1],
+            [o, o + 1, o + 3],
+            [o + 1, o + 2, o + 3],
+            [o, o + 3, o + 2],
+        ]
+    };
+    let mut tris = tet(0);
+    tris.extend(tet(3)); // shares vertex 3
+    let (m2, t2) = soup(7, tris);
+    assert_eq!(t2.problems().non_manifold_vertices, vec![3]);
+    assert!(t2.is_closed());
+    assert_eq!(t2.genus(), None);
+    check_conventions(&m, &t);
+    check_conventions(&m2, &t2);
+}
+
+#[test]
+fn flipped_face() {
+    let mut m = Builtin::Tetrahedron.mesh();
+    assert!(Topology::new(&m).is_oriented());
+    m.triangles[2].swap(0, 1);
+    let t = Topology::new(&m);
+    let tri = m.triangles[2];
+    let mut want: Vec<u32> = (0..3)
+        .map(|k| edge_index(&t, tri[k], tri[(k + 1) % 3]))
+        .collect();
+    want.sort_unstable();
+    let mut got = t.problems().inconsistent_edges.clone();
+    got.sort_unstable();
+    assert_eq!(got, want);
+    assert!(!t.is_oriented());
+    assert!(t.is_manifold() && t.is_closed());
+    assert_eq!(t.genus(), None);
+    check_conventions(&m, &t);
+}
+
+#[test]
+fn duplicate_face() {
+    // The same face twice, once reversed: found, and reported once (the later copy).
+    let (m, t) = soup(4, vec![[0, 1, 2], [1, 2, 3], [2, 1, 0]]);
+    assert_eq!(t.problems().duplicate_faces, vec![2]);
+    let (_, t2) = soup(4, vec![[0, 1, 2], [0, 1, 2], [1, 3, 2]]);
+    assert_eq!(t2.problems().duplicate_faces, vec![1]);
+    // Same direction twice: the shared edges are also inconsistently oriented.
+    assert!(!t2.is_oriented());
+    // Faces sharing two vertices only are not duplicates.
+    let (_, t3) = soup(4, vec![[0, 1, 2], [0, 1, 3]]);
+    assert!(t3.problems().duplicate_faces.is_empty());
+    check_conventions(&m, &t);
+}
+
+#[test]
+fn repeated_index() {
+    let (m, t) = soup(4, vec![[0, 1, 2], [2, 1, 3], [3, 3, 1]]);
+    assert_eq!(t.problems().repeated_index_faces, vec![2]);
+    // Its edge [3, 3] is degenerate but stored like any other (tail == head).
+    assert!(t.edges.contains(&[3, 3]));
+    check_conventions(&m, &t);
+    let report = hodge::report::MeshReport::new(
+        &hodge::io::LoadedMesh {
+            mesh: m.clone(),
+            polygons_split: 0,
+            source: "soup".into(),
+            builtin: None,
+        },
+        &t,
+    );
+    assert_eq!(report.degenerate_faces, 1);
+}
+
+#[test]
+fn unreferenced_vertices_do_not_count_in_chi() {
+    let mut m = Builtin::Icosahedron.mesh();
+    m.positions.push(DVec3::new(5.0, 5.0, 5.0));
+    m.positions.insert(0, DVec3::new(-5.0, 0.0, 0.0));
+    for t in &mut m.triangles {
+        for v in t {
+            *v += 1;
+        }
+    }
+    let t = Topology::new(&m);
+    assert_eq!(t.problems().unreferenced_vertices, vec![0, 13]);
+    assert_eq!(t.n_referenced_vertices(), 12);
+    assert_eq!(t.euler_characteristic(), 2);
+    assert_eq!(t.genus(), Some(0));
+    assert_eq!(t.vertex_component(0), None);
+    assert_eq!(t.vertex_component(1), Some(0));
+    assert!(!t.is_referenced(13));
+    check_conventions(&m, &t);
+}
+
+#[test]
+fn components_are_counted_and_genus_needs_one() {
+    let a = Builtin::Tetrahedron.mesh();
+    let b = Builtin::Torus { n: 6, m: 4 }.mesh();
+    let mut p = a.positions.clone();
+    p.extend(b.positions.iter().map(|&q| q + DVec3::splat(10.0)));
+    let mut tris = a.triangles.clone();
+    tris.extend(b.triangles.iter().map(|t| t.map(|v| v + 4)));
+    let m = TriMesh::new(p, tris).unwrap();
+    let t = Topology::new(&m);
+    assert_eq!(t.n_components(), 2);
+    assert_eq!(t.euler_characteristic(), 2);
+    let comps = t.components();
+    assert_eq!(comps[0].genus(), Some(0));
+    assert_eq!(comps[1].genus(), Some(1));
+    assert_eq!(comps[1].faces, 48);
+    assert_eq!(t.genus(), None, "genus is per component when there are two");
+    check_conventions(&m, &t);
+}
+
+#[test]
+fn shared_meshes_obey_the_conventions() {
+    let Some(dir) = common::shared_meshes("shared_meshes_obey_the_conventions") else {
+        return;
+    };
+    for name in [
+        "teapot.obj",
+        "suzanne.obj",
+        "stanford-bunny.obj",
+        "beast.obj",
+    ] {
+        let m = hodge::io::read_mesh(&dir.join(name)).unwrap().mesh;
+        let t = Topology::new(&m);
+        check_conventions(&m, &t);
+    }
+}
