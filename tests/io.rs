@@ -172,6 +172,21 @@ fn obj_non_utf8() {
     b.push(0xe9); // Latin-1 é
     b.extend_from_slice(b"\nv 0 1 0\nf 1 2 3\n");
     expect("latin1.obj", &b, Kind::Parse, Location::Line(3), &["UTF-8"]);
+    // In an ignored statement, and inside a number.
+    expect(
+        "g.obj",
+        b"v 0 0 0\ng gr\xfcn\n",
+        Kind::Parse,
+        Location::Line(2),
+        &["UTF-8", "0xfc"],
+    );
+    expect(
+        "num.obj",
+        b"v 0 0 0\nv 1 2\xb2 0\n",
+        Kind::Parse,
+        Location::Line(2),
+        &["UTF-8", "0xb2"],
+    );
 }
 
 #[test]

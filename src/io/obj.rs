@@ -194,7 +194,14 @@ pub fn parse_obj_with(
         };
         return Err(Error::invalid(Location::None, what).with_source(&name));
     }
-    let mesh = TriMesh::new(positions, triangles).map_err(|e| e.with_source(&name))?;
+    // The invariants of `TriMesh::new` hold by construction: every index was range-checked
+    // above, every coordinate when it was parsed, and there is a face. (Checking them again
+    // would cost a pass over 1.5 M triangles for nothing.)
+    let mesh = TriMesh {
+        positions,
+        triangles,
+    };
+    debug_assert!(mesh.validate().is_ok());
     Ok(LoadedMesh {
         mesh,
         polygons_split,
@@ -250,7 +257,24 @@ impl ChunkError {
         let line = Location::Line(line_of(data, self.at));
         let name = path.display().to_string();
         match self.kind {
-            ErrorKind::Parse(m) => Error::parse(path, line, m),
+            ErrorKind::Parse(m) => {
+                // A number that fails to parse because of a non-UTF-8 byte: say so.
+                let ls = data[..self.at]
+                    .iter()
+                    .rposition(|&b| b == b'\n')
+                    .map_or(0, |i| i + 1);
+                let le = data[self.at..]
+                    .iter()
+                    .position(|&b| b == b'\n')
+                    .map_or(data.len(), |i| self.at + i);
+                match std::str::from_utf8(&data[ls..le]) {
+                    Ok(_) => Error::parse(path, line, m),
+                    Err(_) => match utf8_error(data, ls).kind {
+                        ErrorKind::Parse(u) => Error::parse(path, line, u),
+                        _ => unreachable!(),
+                    },
+                }
+            }
             ErrorKind::Vertex(v, m) => {
                 let base: usize = before.iter().map(|c| c.positions.len()).sum();
                 Error::InvalidMesh {
@@ -268,6 +292,22 @@ impl ChunkError {
                 }
             }
         }
+    }
+}
+
+/// The error for the first non-UTF-8 byte at or after `from`.
+fn utf8_error(data: &[u8], from: usize) -> ChunkError {
+    let valid = match std::str::from_utf8(&data[from..]) {
+        Ok(_) => data.len() - from,
+        Err(e) => e.valid_up_to(),
+    };
+    let at = (from + valid).min(data.len().saturating_sub(1));
+    ChunkError {
+        at,
+        kind: ErrorKind::Parse(format!(
+            "not UTF-8 text (byte 0x{:02x} at offset {at})",
+            data[at]
+        )),
     }
 }
 
@@ -348,16 +388,22 @@ impl Cursor<'_> {
         self.i >= self.end || matches!(self.d[self.i], b'\n' | b'#')
     }
 
-    /// Move past the end of the current logical line.
+    /// Move past the end of the current logical line; `false` if the skipped bytes are not
+    /// UTF-8 (comments and ignored statements are the only text not parsed as numbers).
     #[inline]
-    fn skip_line(&mut self) {
+    fn skip_line(&mut self) -> bool {
+        let from = self.i;
+        let mut high = 0u8;
         while self.i < self.end {
-            if self.d[self.i] == b'\n' && !continues(self.d, self.i) {
+            let b = self.d[self.i];
+            high |= b;
+            if b == b'\n' && !continues(self.d, self.i) {
                 self.i += 1;
-                return;
+                break;
             }
             self.i += 1;
         }
+        high < 0x80 || std::str::from_utf8(&self.d[from..self.i]).is_ok()
     }
 
     /// Whether the byte at the cursor ends a token.
@@ -420,17 +466,16 @@ impl Cursor<'_> {
 }
 
 fn parse_chunk(data: &[u8], start: usize, end: usize) -> std::result::Result<Chunk, ChunkError> {
-    if let Err(e) = std::str::from_utf8(&data[start..end]) {
-        let at = start + e.valid_up_to();
-        return Err(ChunkError {
-            at,
-            kind: ErrorKind::Parse(format!(
-                "not UTF-8 text (byte 0x{:02x} at offset {at})",
-                data[at]
-            )),
-        });
-    }
-    let mut c = Chunk::default();
+    // Reserve for typical line lengths (a `v` line is rarely under 20 bytes, an `f` line under
+    // 8): untouched capacity costs address space only, and regrowth copies are avoided.
+    let len = end - start;
+    let mut c = Chunk {
+        positions: Vec::with_capacity(len / 40),
+        corners: Vec::with_capacity(len / 8),
+        face_len: Vec::with_capacity(len / 24),
+        face_line: Vec::with_capacity(len / 24),
+        relative: Vec::new(),
+    };
     let mut cur = Cursor {
         d: data,
         i: start,
@@ -577,7 +622,9 @@ fn parse_chunk(data: &[u8], start: usize, end: usize) -> std::result::Result<Chu
         } else {
             // Comments, empty lines and every other statement (vt, vn, g, o, usemtl, s, l,
             // p, mtllib, ...) are skipped.
-            cur.skip_line();
+            if !cur.skip_line() {
+                return Err(utf8_error(data, line_start));
+            }
             continue;
         }
         // After a v or f statement: only a comment may follow.
@@ -585,7 +632,9 @@ fn parse_chunk(data: &[u8], start: usize, end: usize) -> std::result::Result<Chu
         if cur.i < end && cur.d[cur.i] != b'#' && cur.d[cur.i] != b'\n' {
             return Err(perr(cur.i, format!("unexpected {:?}", cur.token_text())));
         }
-        cur.skip_line();
+        if !cur.skip_line() {
+            return Err(utf8_error(data, line_start));
+        }
     }
     Ok(c)
 }
