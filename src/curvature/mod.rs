@@ -1,34 +1,70 @@
 //! Curvature from the operators: mean-curvature normal, signed mean curvature, angle defects,
 //! Gaussian and principal curvatures, geodesic curvature on the boundary, Gauss–Bonnet.
 //!
-//! Names say what a function returns: *integrated* quantities (angle defects, L x) are sums over
-//! a dual cell; *pointwise* ones (K, H, HN) are those divided by the cell's area.
+//! Names say what a function returns: *integrated* quantities (angle defects, $Lx$, the hinge
+//! mean curvature $\psi_e\lvert e\rvert/2$) are sums over a dual cell or an edge; *pointwise* ones
+//! ($K$, $H$, $HN$, $\kappa_{1,2}$) are integrated ones divided by the cell's area $A_i$.
+//!
+//! | quantity | formula | kind |
+//! |---|---|---|
+//! | area gradient | $(Lx)_i = \nabla_{x_i}\text{Area}$ | integrated |
+//! | mean-curvature normal | $H_iN_i = \tfrac12 (M^{-1}Lx)_i$ | pointwise |
+//! | mean curvature | $H_i = \pm\lvert H_iN_i\rvert$, sign of $H_iN_i\cdot n_i$ ($n$ outward) | pointwise |
+//! | hinge mean curvature | $\psi_e\lvert e\rvert/2$, $\psi_e$ the turning angle | integrated, per edge |
+//! | angle defect | $D_i = 2\pi - \sum\theta$ (interior) | integrated |
+//! | geodesic curvature | $\pi - \sum\theta$ (boundary) | integrated |
+//! | Gaussian curvature | $K_i = D_i/A_i$ (interior) | pointwise |
+//! | principal curvatures | $\kappa_{1,2} = H \pm \sqrt{\max(H^2-K, 0)}$ | pointwise |
+//!
+//! **Mass matrix and convergence.** The pointwise values depend on the vertex areas $A_i$. With
+//! mixed (or, on acute meshes, circumcentric) areas they converge to the smooth curvature at second
+//! order on regular meshes (the torus and icosphere tests check it). Barycentric areas do *not*
+//! converge pointwise in general: on the icosphere the errors of H and K stay near 0.146 at every
+//! level, because the barycentric cell of a vertex is not its Voronoi cell on that mesh.
+//!
+//! **Boundary vertices.** There $M^{-1}Lx$ contains the curvature of the boundary curve, and the
+//! angle sum measures how the boundary turns (its geodesic curvature), not the surface's
+//! curvature. hodge therefore sets the pointwise surface curvatures $H$, $K$, $\kappa_{1,2}$ to
+//! **0 at boundary vertices** (and flags them in [`Curvature::boundary`]), keeps the raw
+//! $\tfrac12M^{-1}Lx$ in [`Curvature::mean_curvature_normal`], and reports $\pi - \sum\theta$ in
+//! [`Curvature::integrated_geodesic_curvature`]. Summary statistics and analytic errors use
+//! interior vertices only.
 
-use crate::geometry::{Measures, triangle};
+mod summary;
+
+pub use summary::{AnalyticError, CurvatureSummary, Stats, analytic_error};
+
+use crate::error::Result;
+use crate::geometry::scatter::scatter_corners;
+use crate::geometry::{Measures, VertexNormalWeighting, triangle, turning_angles, vertex_normals};
 use crate::mesh::TriMesh;
+use crate::operators::{self, LaplacianPattern, MassKind};
 use crate::topology::Topology;
+use glam::DVec3;
+use rayon::prelude::*;
+use serde::Serialize;
 
 /// Sum of the corner angles at each vertex, $\sum_{f\ni i}\theta_i^f$ (radians; zero at an
 /// unreferenced vertex; dropped degenerate faces contribute nothing).
+///
+/// Computed in parallel, each vertex summing its faces in face order (thread-count independent).
 pub fn angle_sums(mesh: &TriMesh, measures: &Measures) -> Vec<f64> {
-    let mut s = vec![0.0; mesh.n_vertices()];
-    for (f, t) in mesh.triangles.iter().enumerate() {
-        if !measures.is_active(f) {
-            continue;
+    scatter_corners(mesh.n_vertices(), &mesh.triangles, |f| {
+        if measures.is_active(f) {
+            triangle::corner_angles(&mesh.corners(f))
+        } else {
+            [0.0; 3]
         }
-        let th = triangle::corner_angles(&mesh.corners(f));
-        for k in 0..3 {
-            s[t[k] as usize] += th[k];
-        }
-    }
-    s
+    })
 }
 
 /// Integrated angle defects $D_i = \Theta_i - \sum\theta$ (radians), with $\Theta_i$ the flat
 /// angle sum of [`Topology::flat_angle_sums`]: $2\pi - \sum\theta$ at an interior vertex, and the
 /// integrated geodesic curvature $\pi - \sum\theta$ at a boundary vertex.
 ///
-/// $\sum_i D_i = 2\pi\chi$ holds exactly (to rounding) on every mesh, closed or not.
+/// $\sum_i D_i = 2\pi\chi$ holds exactly (to rounding) on every mesh, closed or not, as long as
+/// no face is dropped (with dropped faces, [`Curvature::compute`] uses the flat angle sums of the
+/// faces that remain).
 pub fn angle_defects(mesh: &TriMesh, topo: &Topology, measures: &Measures) -> Vec<f64> {
     let theta = topo.flat_angle_sums();
     angle_sums(mesh, measures)
@@ -38,52 +74,476 @@ pub fn angle_defects(mesh: &TriMesh, topo: &Topology, measures: &Measures) -> Ve
         .collect()
 }
 
-use crate::error::Result;
-use crate::operators::MassKind;
-use glam::DVec3;
+/// Hinge (edge) mean curvature $\psi_e\lvert e\rvert/2$ per edge (length E), **integrated**: it
+/// sums to the total mean curvature $\int H\,dA$ of the Steiner formula. $\psi_e$ is the turning
+/// angle of [`turning_angles`] (positive on convex edges, zero on boundary and non-manifold edges).
+///
+/// Meaningful as a total, not locally (see the lecture notes: it is linear in ψ and assumes one
+/// principal direction along the edge).
+pub fn hinge_mean_curvature(mesh: &TriMesh, topo: &Topology) -> Vec<f64> {
+    let psi = turning_angles(mesh, topo);
+    psi.into_par_iter()
+        .zip(topo.edges.par_iter())
+        .map(|(psi, &[a, b])| {
+            let len = (mesh.positions[b as usize] - mesh.positions[a as usize]).length();
+            0.5 * psi * len
+        })
+        .collect()
+}
+
+/// Unit area-gradient vertex normals: $\pm (Lx)_i/\lVert (Lx)_i\rVert$, the direction of the
+/// gradient of total area (the mean-curvature normal direction), with the sign chosen so that it
+/// agrees with `reference` (an outward normal, e.g. area weighted).
+///
+/// Falls back to `reference[i]` where the area gradient says nothing about the surface normal:
+/// at boundary vertices (where $Lx$ has an in-surface component from the boundary curve) and at
+/// nearly flat vertices, $\lVert (Lx)_i\rVert \le 10^{-9}\sqrt{A_i}$ (that is, mean curvature times
+/// the local length scale below about $10^{-9}$), with $A_i$ = `mass[i]`.
+pub fn area_gradient_normals(
+    area_gradient: &[DVec3],
+    reference: &[DVec3],
+    boundary: &[bool],
+    mass: &[f64],
+) -> Vec<DVec3> {
+    (0..area_gradient.len())
+        .into_par_iter()
+        .with_min_len(4096)
+        .map(|i| {
+            let g = area_gradient[i];
+            let len = g.length();
+            if boundary[i] || !(len > 1e-9 * mass[i].abs().sqrt()) {
+                return reference[i];
+            }
+            let n = g / len;
+            if n.dot(reference[i]) < 0.0 { -n } else { n }
+        })
+        .collect()
+}
+
+/// The Gauss–Bonnet balance of a mesh (angles in radians).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct GaussBonnet {
+    /// $\sum_{\text{interior } i} D_i$, the total (integrated) Gaussian curvature (summed with
+    /// compensation, and with the 2π of each vertex taken as the true π rather than fl(π)).
+    pub total_angle_defect: f64,
+    /// $\sum_{\text{boundary } i} (\pi - \sum\theta)$, the total geodesic curvature of the
+    /// boundary (0 on a closed mesh). At a non-manifold vertex the flat angle sum of
+    /// [`Topology::flat_angle_sums`] replaces 2π or π.
+    pub total_geodesic_curvature: f64,
+    /// Euler characteristic χ of the faces taking part (all faces unless some were dropped).
+    pub euler_characteristic: i64,
+    /// total_angle_defect + total_geodesic_curvature − 2πχ: zero up to rounding on every mesh.
+    pub residual: f64,
+}
+
+/// Counts that tell whether to trust the numbers (all counts of elements, 0-based data elsewhere).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Diagnostics {
+    /// The degenerate-face policy applied: `error`, `drop` or `clamp(1e5)`.
+    pub degenerate_policy: String,
+    /// Faces found degenerate (zero area); dropped or clamped according to the policy.
+    pub degenerate_faces: usize,
+    /// Edges with a negative cotan weight $w_e < 0$ (L then is not an M-matrix).
+    pub negative_cotan_weights: usize,
+    /// Triangles with an obtuse angle (a negative cotangent).
+    pub obtuse_triangles: usize,
+    /// Referenced vertices whose circumcentric dual area is negative (whatever mass was chosen).
+    pub negative_circumcentric_areas: usize,
+    /// Interior (two-face) edges that are not locally Delaunay, $\alpha+\beta>\pi$. Computed as
+    /// $\cot\alpha+\cot\beta<0$, which is the same condition for angles in $(0,\pi)$; so this is
+    /// `negative_cotan_weights` without the boundary and non-manifold edges.
+    pub non_delaunay_edges: usize,
+    /// Vertices no (remaining) face uses: excluded (zero mass, every value 0).
+    pub unreferenced_vertices: usize,
+    /// Referenced vertices whose mass is exactly zero (e.g. only clamped zero-area faces):
+    /// excluded like unreferenced ones, never divided by.
+    pub zero_mass_vertices: usize,
+    /// Referenced vertices on the boundary (H, K, κ set to 0 there).
+    pub boundary_vertices: usize,
+    /// Interior vertices with $H^2 < K$, where the principal curvatures are clamped to $\kappa_1 =
+    /// \kappa_2 = H$.
+    pub vertices_h2_below_k: usize,
+    /// Closed, consistently oriented components whose faces were oriented inward (negative
+    /// enclosed volume): their normals were flipped so that `normals` point outward.
+    pub inward_components_flipped: usize,
+}
 
 /// Per-vertex curvature of a mesh for one choice of mass matrix.
 ///
-/// Pointwise fields are per unit area; integrated ones are sums over a vertex's dual cell.
-/// Vertices that no face uses have zero mass and are excluded (their fields are zero and
-/// `referenced[i]` is false).
+/// Pointwise fields are per unit area; integrated ones are sums over a vertex's dual cell (or an
+/// edge). Vertices that no face uses, and referenced vertices of zero mass, are excluded: their
+/// fields are zero and `referenced[i]` is false (resp. `mass[i] == 0`). At boundary vertices the
+/// pointwise curvatures are 0 (see the module documentation). No field holds an inf or NaN.
 #[derive(Debug, Clone)]
 pub struct Curvature {
     /// The mass matrix kind used for the pointwise values.
     pub mass_kind: MassKind,
     /// Vertex dual areas $A_i$ (the mass diagonal).
     pub mass: Vec<f64>,
-    /// Pointwise mean-curvature normal $H_iN_i = \tfrac12 (M^{-1}Lx)_i$.
+    /// Integrated area gradient $(Lx)_i = \nabla_{x_i}\mathrm{Area}$ (points outward on a sphere).
+    pub area_gradient: Vec<DVec3>,
+    /// Pointwise mean-curvature normal $H_iN_i = \tfrac12 (M^{-1}Lx)_i$ (at boundary vertices the
+    /// raw value, which includes the boundary curve's curvature).
     pub mean_curvature_normal: Vec<DVec3>,
-    /// Signed pointwise mean curvature $H_i = \pm\lvert H_iN_i\rvert$, the sign of $H_iN_i\cdot n_i$.
+    /// Signed pointwise mean curvature $H_i = \pm\lvert H_iN_i\rvert$, the sign of $H_iN_i\cdot n_i$
+    /// (positive on a sphere); 0 at boundary vertices.
     pub mean_curvature: Vec<f64>,
-    /// Integrated angle defect $D_i$ ([`angle_defects`]); at boundary vertices this is the
-    /// integrated geodesic curvature $\pi - \sum\theta$.
+    /// Integrated angle defect $D_i = \Theta_i - \sum\theta$ ([`angle_defects`]); at boundary
+    /// vertices this is the integrated geodesic curvature $\pi - \sum\theta$.
     pub angle_defect: Vec<f64>,
-    /// Pointwise Gaussian curvature $K_i = D_i/A_i$ at interior vertices (boundary: see
-    /// `geodesic_curvature`).
+    /// Integrated geodesic curvature $\pi - \sum\theta$ at boundary vertices, 0 elsewhere.
+    pub integrated_geodesic_curvature: Vec<f64>,
+    /// Pointwise Gaussian curvature $K_i = D_i/A_i$ at interior vertices; 0 at boundary vertices
+    /// (see `integrated_geodesic_curvature`).
     pub gaussian_curvature: Vec<f64>,
-    /// Principal curvatures $\kappa_{1,2} = H \pm \sqrt{\max(H^2-K, 0)}$.
+    /// Pointwise principal curvatures $\kappa_{1,2} = H \pm \sqrt{\max(H^2-K, 0)}$ (κ₁ ≥ κ₂);
+    /// `[0, 0]` at boundary vertices.
     pub principal_curvatures: Vec<[f64; 2]>,
-    /// Outward unit vertex normals (area weighted).
+    /// Outward unit vertex normals, area weighted (the reference for the sign of H).
     pub normals: Vec<DVec3>,
-    /// Whether each vertex lies on the boundary.
+    /// Unit area-gradient vertex normals ([`area_gradient_normals`]).
+    pub area_gradient_normals: Vec<DVec3>,
+    /// Integrated hinge mean curvature $\psi_e\lvert e\rvert/2$ per edge
+    /// ([`hinge_mean_curvature`]).
+    pub edge_mean_curvature: Vec<f64>,
+    /// Total mean curvature $\sum_e \psi_e\lvert e\rvert/2 \approx \int H\,dA$.
+    pub total_mean_curvature: f64,
+    /// Total area $\sum_f A_f$ of the faces taking part.
+    pub total_area: f64,
+    /// Whether each vertex lies on the boundary (an edge with one face taking part).
     pub boundary: Vec<bool>,
-    /// Whether each vertex is used by a face.
+    /// Whether each vertex is used by a face taking part.
     pub referenced: Vec<bool>,
+    /// The Gauss–Bonnet balance.
+    pub gauss_bonnet: GaussBonnet,
+    /// Trust diagnostics.
+    pub diagnostics: Diagnostics,
 }
 
 impl Curvature {
+    /// Whether vertex `i` has pointwise surface curvatures: referenced, non-zero mass, interior.
+    #[inline]
+    pub fn is_interior(&self, i: usize) -> bool {
+        self.referenced[i] && self.mass[i] != 0.0 && !self.boundary[i]
+    }
+
     /// Compute every field for `mesh` with the given mass kind.
     ///
+    /// `topo` must be the topology of `mesh` and `measures` its measures (they carry the
+    /// degenerate-face policy: with `Drop`, the dropped faces are absent from every quantity,
+    /// including χ and the boundary).
+    ///
     /// # Errors
-    /// See the implementation (in progress).
+    /// [`crate::Error::InvalidArgument`] when `topo` or `measures` do not match `mesh` in size.
     pub fn compute(
-        _mesh: &TriMesh,
-        _topo: &Topology,
-        _measures: &Measures,
-        _kind: MassKind,
+        mesh: &TriMesh,
+        topo: &Topology,
+        measures: &Measures,
+        kind: MassKind,
     ) -> Result<Curvature> {
-        todo!("curvature helper")
+        let (nv, nf) = (mesh.n_vertices(), mesh.n_faces());
+        if topo.n_vertices() != nv || topo.n_faces() != nf {
+            return Err(crate::Error::arg(
+                "topo",
+                "the topology was built from another mesh",
+            ));
+        }
+        if measures.double_areas.len() != nf {
+            return Err(crate::Error::arg(
+                "measures",
+                "the measures were computed on another mesh",
+            ));
+        }
+        let dropped = measures.policy == crate::geometry::DegeneratePolicy::Drop
+            && !measures.degenerate_faces.is_empty();
+
+        // Combinatorics of the faces taking part.
+        let (theta, chi, boundary, referenced) = if dropped {
+            let active = |f: usize| measures.is_active(f);
+            let (theta, chi) = topo.flat_angle_sums_of_faces(active);
+            let (boundary, referenced) = active_boundary_and_use(topo, &active);
+            (theta, chi, boundary, referenced)
+        } else {
+            let referenced = (0..nv).map(|v| topo.is_referenced(v)).collect();
+            (
+                topo.flat_angle_sums(),
+                topo.euler_characteristic(),
+                topo.boundary_vertices(),
+                referenced,
+            )
+        };
+
+        // Operators: L on its pattern, the mass diagonal.
+        let weights = operators::cotan_weights(topo, measures);
+        let l = LaplacianPattern::new(topo).assemble(&weights);
+        // One pass over the faces for the chosen mass, the circumcentric areas (diagnostics)
+        // and the angle sums: the same kernels as mass_diagonal and angle_sums, in one scatter.
+        let fused = scatter_corners(nv, &mesh.triangles, |f| {
+            let m = operators::mass_shares(mesh, measures, kind, f);
+            let c = if kind == MassKind::Circumcentric {
+                m
+            } else {
+                operators::mass_shares(mesh, measures, MassKind::Circumcentric, f)
+            };
+            let a = if measures.is_active(f) {
+                triangle::corner_angles(&mesh.corners(f))
+            } else {
+                [0.0; 3]
+            };
+            [0, 1, 2].map(|k| DVec3::new(m[k], c[k], a[k]))
+        });
+        let mass: Vec<f64> = fused.par_iter().map(|v| v.x).collect();
+        let area_gradient = operators::symmetric_mul_points(&l, &mesh.positions);
+        drop(l);
+
+        // Normals, oriented outward on closed oriented components.
+        let mut normals = vertex_normals(mesh, VertexNormalWeighting::Area);
+        let flips = inward_components(mesh, topo);
+        let inward_components_flipped = flips.iter().filter(|&&f| f).count();
+        if inward_components_flipped > 0 {
+            normals.par_iter_mut().enumerate().for_each(|(v, n)| {
+                if topo.vertex_component(v).is_some_and(|c| flips[c]) {
+                    *n = -*n;
+                }
+            });
+        }
+
+        let angle_defect: Vec<f64> = theta.iter().zip(&fused).map(|(t, s)| t - s.z).collect();
+
+        let valid = |i: usize| referenced[i] && mass[i] != 0.0 && mass[i].is_finite();
+        let interior = |i: usize| valid(i) && !boundary[i];
+
+        // Pointwise values, one parallel pass over the vertices.
+        let per_vertex: Vec<(DVec3, f64, f64, [f64; 2], bool)> = (0..nv)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|i| {
+                if !valid(i) {
+                    return (DVec3::ZERO, 0.0, 0.0, [0.0; 2], false);
+                }
+                let hn = 0.5 * area_gradient[i] / mass[i];
+                if boundary[i] {
+                    return (hn, 0.0, 0.0, [0.0; 2], false);
+                }
+                let h = if hn.dot(normals[i]) < 0.0 {
+                    -hn.length()
+                } else {
+                    hn.length()
+                };
+                let k = angle_defect[i] / mass[i];
+                let disc = h * h - k;
+                let r = disc.max(0.0).sqrt();
+                (hn, h, k, [h + r, h - r], disc < 0.0)
+            })
+            .collect();
+        let mut mean_curvature_normal = Vec::with_capacity(nv);
+        let mut mean_curvature = Vec::with_capacity(nv);
+        let mut gaussian_curvature = Vec::with_capacity(nv);
+        let mut principal_curvatures = Vec::with_capacity(nv);
+        let mut vertices_h2_below_k = 0;
+        for (hn, h, k, kk, below) in per_vertex {
+            mean_curvature_normal.push(hn);
+            mean_curvature.push(h);
+            gaussian_curvature.push(k);
+            principal_curvatures.push(kk);
+            vertices_h2_below_k += below as usize;
+        }
+
+        let area_gradient_normals =
+            area_gradient_normals(&area_gradient, &normals, &boundary, &mass);
+
+        let integrated_geodesic_curvature: Vec<f64> = (0..nv)
+            .map(|i| {
+                if referenced[i] && boundary[i] {
+                    angle_defect[i]
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        // The flat angle sums Θ are exact multiples of fl(π)/2, but the true angles of a face
+        // sum to π, not fl(π): summed over F faces that is a bias of F·(π − fl(π)) ≈ F·1.2e-16,
+        // far above rounding on large meshes. Compensate with π = fl(π) + PI_LO and sum
+        // with Neumaier's algorithm, so the residual measures only rounding.
+        let (mut interior_sum, mut boundary_sum) = (Neumaier::default(), Neumaier::default());
+        for i in 0..nv {
+            if !referenced[i] {
+                continue;
+            }
+            let half_turns = theta[i] / std::f64::consts::PI; // an exact small multiple of 1/2
+            let acc = if boundary[i] {
+                &mut boundary_sum
+            } else {
+                &mut interior_sum
+            };
+            acc.add(angle_defect[i]);
+            acc.add(half_turns * PI_LO);
+        }
+        let total_angle_defect = interior_sum.value();
+        let total_geodesic_curvature = boundary_sum.value();
+        let mut res = Neumaier::default();
+        res.add(total_angle_defect);
+        res.add(total_geodesic_curvature);
+        res.add(-2.0 * std::f64::consts::PI * chi as f64);
+        res.add(-2.0 * PI_LO * chi as f64);
+        let residual = res.value();
+
+        let edge_mean_curvature = hinge_mean_curvature(mesh, topo);
+        let total_mean_curvature = edge_mean_curvature.par_iter().sum();
+
+        // Diagnostics.
+        let negative_cotan_weights = weights.par_iter().filter(|&&w| w < 0.0).count();
+        let non_delaunay_edges = (0..topo.n_edges())
+            .into_par_iter()
+            .filter(|&e| weights[e] < 0.0 && topo.edge_face_count(e) == 2)
+            .count();
+        let obtuse_triangles = (0..nf)
+            .into_par_iter()
+            .filter(|&f| measures.is_active(f) && measures.cotangents[f].iter().any(|&c| c < 0.0))
+            .count();
+        let negative_circumcentric_areas = (0..nv)
+            .filter(|&i| referenced[i] && fused[i].y < 0.0)
+            .count();
+        drop(fused);
+        let diagnostics = Diagnostics {
+            degenerate_policy: measures.policy.describe(),
+            degenerate_faces: measures.degenerate_faces.len(),
+            negative_cotan_weights,
+            obtuse_triangles,
+            negative_circumcentric_areas,
+            non_delaunay_edges,
+            unreferenced_vertices: referenced.iter().filter(|&&r| !r).count(),
+            zero_mass_vertices: (0..nv).filter(|&i| referenced[i] && !valid(i)).count(),
+            boundary_vertices: (0..nv).filter(|&i| referenced[i] && boundary[i]).count(),
+            vertices_h2_below_k,
+            inward_components_flipped,
+        };
+        debug_assert!((0..nv).all(|i| !interior(i) || mean_curvature[i].is_finite()));
+
+        Ok(Curvature {
+            mass_kind: kind,
+            total_area: measures.total_area(),
+            mass,
+            area_gradient,
+            mean_curvature_normal,
+            mean_curvature,
+            angle_defect,
+            integrated_geodesic_curvature,
+            gaussian_curvature,
+            principal_curvatures,
+            normals,
+            area_gradient_normals,
+            edge_mean_curvature,
+            total_mean_curvature,
+            boundary,
+            referenced,
+            gauss_bonnet: GaussBonnet {
+                total_angle_defect,
+                total_geodesic_curvature,
+                euler_characteristic: chi,
+                residual,
+            },
+            diagnostics,
+        })
     }
+}
+
+/// π − fl(π): the part of π that `std::f64::consts::PI` cannot hold.
+const PI_LO: f64 = 1.224_646_799_147_353_2e-16;
+
+/// Neumaier's compensated summation (Kahan–Babuška): the error does not grow with the count.
+#[derive(Default)]
+struct Neumaier {
+    sum: f64,
+    carry: f64,
+}
+
+impl Neumaier {
+    #[inline]
+    fn add(&mut self, x: f64) {
+        let t = self.sum + x;
+        self.carry += if self.sum.abs() >= x.abs() {
+            (self.sum - t) + x
+        } else {
+            (x - t) + self.sum
+        };
+        self.sum = t;
+    }
+
+    fn value(&self) -> f64 {
+        self.sum + self.carry
+    }
+}
+
+/// Boundary flags (an edge with exactly one active face) and use flags (some active face) per
+/// vertex, for the faces with `active(f)`.
+fn active_boundary_and_use(
+    topo: &Topology,
+    active: &dyn Fn(usize) -> bool,
+) -> (Vec<bool>, Vec<bool>) {
+    let nv = topo.n_vertices();
+    let mut boundary = vec![false; nv];
+    let mut used = vec![false; nv];
+    for (e, &[a, b]) in topo.edges.iter().enumerate() {
+        let n = topo
+            .edge_half_edges(e)
+            .iter()
+            .filter(|&&h| active((h / 3) as usize))
+            .count();
+        if n > 0 {
+            used[a as usize] = true;
+            used[b as usize] = true;
+        }
+        if n == 1 {
+            boundary[a as usize] = true;
+            boundary[b as usize] = true;
+        }
+    }
+    (boundary, used)
+}
+
+/// For each component: whether it is closed and consistently oriented with a negative enclosed
+/// volume (its faces point inward).
+fn inward_components(mesh: &TriMesh, topo: &Topology) -> Vec<bool> {
+    let nc = topo.n_components();
+    if nc == 0 {
+        return Vec::new();
+    }
+    let eligible: Vec<bool> = if nc == 1 {
+        vec![topo.is_closed() && topo.is_oriented()]
+    } else {
+        topo.components()
+            .iter()
+            .map(|c| c.boundary_edges == 0 && c.oriented)
+            .collect()
+    };
+    if !eligible.iter().any(|&e| e) {
+        return vec![false; nc];
+    }
+    let component_of = |f: usize| topo.vertex_component(mesh.triangles[f][0] as usize);
+    let volume = (0..mesh.n_faces())
+        .into_par_iter()
+        .with_min_len(1 << 14)
+        .fold(
+            || vec![0.0; nc],
+            |mut acc, f| {
+                if let Some(c) = component_of(f) {
+                    let [a, b, c3] = mesh.corners(f);
+                    acc[c] += a.dot(b.cross(c3));
+                }
+                acc
+            },
+        )
+        .reduce(
+            || vec![0.0; nc],
+            |mut a, b| {
+                a.iter_mut().zip(b).for_each(|(x, y)| *x += y);
+                a
+            },
+        );
+    eligible
+        .iter()
+        .zip(volume)
+        .map(|(&e, v)| e && v < 0.0)
+        .collect()
 }

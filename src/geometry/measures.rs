@@ -172,11 +172,21 @@ pub fn dihedral_angles(mesh: &TriMesh, topo: &Topology) -> Vec<f64> {
 /// the two face normals, positive on convex edges, negative on reflex edges, zero on flat ones.
 ///
 /// $\psi_e = \operatorname{atan2}\big((n_1\times n_2)\cdot\hat e,\; n_1\cdot n_2\big)$ with $\hat e$
-/// the edge direction as face 1 traverses it. Zero on edges without exactly two consistently
-/// oriented faces (see [`dihedral_angles`]).
+/// the edge direction as face 1 traverses it, in $(-\pi, \pi]$. Zero on edges without exactly two
+/// consistently oriented faces (see [`dihedral_angles`]). An edge whose two faces fold back onto
+/// each other ($\cos\psi < 0$ and $\lvert\sin\psi\rvert \le 10^{-12}$, e.g. a duplicate face of
+/// opposite orientation) has the undefined sign of $\pm\pi$ decided by rounding; it gets $+\pi$,
+/// so that results do not change under rigid motions.
 pub fn turning_angles(mesh: &TriMesh, topo: &Topology) -> Vec<f64> {
+    // Each face normal serves three edges: compute it once.
+    let normals: Vec<DVec3> = (0..mesh.n_faces())
+        .into_par_iter()
+        .with_min_len(4096)
+        .map(|f| triangle::unit_normal(&mesh.corners(f)))
+        .collect();
     (0..topo.n_edges())
         .into_par_iter()
+        .with_min_len(4096)
         .map(|e| {
             let hs = topo.edge_half_edges(e);
             if hs.len() != 2 {
@@ -187,15 +197,24 @@ pub fn turning_angles(mesh: &TriMesh, topo: &Topology) -> Vec<f64> {
             if topo.face_edge_signs[f1][k1] == topo.face_edge_signs[f2][k2] {
                 return 0.0;
             }
-            let p1 = mesh.corners(f1);
-            let n1 = triangle::unit_normal(&p1);
-            let n2 = triangle::unit_normal(&mesh.corners(f2));
+            let (n1, n2) = (normals[f1], normals[f2]);
             // Edge k1 of face 1 runs from corner k1+1 to corner k1+2.
-            let dir = (p1[(k1 + 2) % 3] - p1[(k1 + 1) % 3]).normalize_or_zero();
-            n1.cross(n2).dot(dir).atan2(n1.dot(n2))
+            let t = mesh.triangles[f1];
+            let dir = (mesh.positions[t[(k1 + 2) % 3] as usize]
+                - mesh.positions[t[(k1 + 1) % 3] as usize])
+                .normalize_or_zero();
+            let (sin, cos) = (n1.cross(n2).dot(dir), n1.dot(n2));
+            if cos < 0.0 && sin.abs() <= FOLD_TOLERANCE {
+                // Folded back onto itself: ±π, the sign only rounding. Take +π.
+                return std::f64::consts::PI;
+            }
+            sin.atan2(cos)
         })
         .collect()
 }
+
+/// $\lvert\sin\psi\rvert$ below which an edge with $\cos\psi < 0$ counts as folded back onto itself.
+const FOLD_TOLERANCE: f64 = 1e-12;
 
 /// How face normals are averaged into vertex normals.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -213,21 +232,17 @@ pub enum VertexNormalWeighting {
 /// Zero at unreferenced vertices and where the weighted sum vanishes. (The area-gradient normal
 /// is [`crate::curvature::area_gradient_normals`].)
 pub fn vertex_normals(mesh: &TriMesh, weighting: VertexNormalWeighting) -> Vec<DVec3> {
-    let mut acc = vec![DVec3::ZERO; mesh.n_vertices()];
-    for (f, t) in mesh.triangles.iter().enumerate() {
+    let acc = super::scatter::scatter_corners(mesh.n_vertices(), &mesh.triangles, |f| {
         let p = mesh.corners(f);
         let av = triangle::area_vector(&p);
-        let n = av.normalize_or_zero();
         match weighting {
-            VertexNormalWeighting::Uniform => t.iter().for_each(|&v| acc[v as usize] += n),
-            VertexNormalWeighting::Area => t.iter().for_each(|&v| acc[v as usize] += av),
+            VertexNormalWeighting::Uniform => [av.normalize_or_zero(); 3],
+            VertexNormalWeighting::Area => [av; 3],
             VertexNormalWeighting::Angle => {
-                let th = triangle::corner_angles(&p);
-                for k in 0..3 {
-                    acc[t[k] as usize] += th[k] * n;
-                }
+                let n = av.normalize_or_zero();
+                triangle::corner_angles(&p).map(|th| th * n)
             }
         }
-    }
-    acc.into_iter().map(|v| v.normalize_or_zero()).collect()
+    });
+    acc.into_par_iter().map(|v| v.normalize_or_zero()).collect()
 }

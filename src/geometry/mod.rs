@@ -5,6 +5,7 @@
 //! positions move (it holds no cache that could go stale: it *is* the value for one geometry).
 
 mod measures;
+pub(crate) mod scatter;
 pub mod triangle;
 
 pub use measures::{

@@ -1,9 +1,11 @@
 //! Mass matrices: the diagonal (lumped) kinds and the full linear-FEM (Galerkin) mass.
 
 use super::{LaplacianPattern, SparseMatrix, csc_from_parts};
-use crate::geometry::{Measures, triangle};
+use crate::geometry::scatter::scatter_corners;
+use crate::geometry::{DegeneratePolicy, Measures, triangle};
 use crate::mesh::TriMesh;
 use crate::topology::Topology;
+use rayon::prelude::*;
 use std::fmt;
 use std::str::FromStr;
 
@@ -63,32 +65,56 @@ impl FromStr for MassKind {
 }
 
 /// The diagonal of the mass matrix of the given kind (length V; zero at unreferenced vertices
-/// and, with [`crate::geometry::DegeneratePolicy::Drop`], for dropped faces' shares).
+/// and, with [`DegeneratePolicy::Drop`], for dropped faces' shares).
+///
+/// The sum over vertices is the total area for every kind (the circumcentric shares of one
+/// triangle sum to its area). With [`DegeneratePolicy::Clamp`] a degenerate face gives a third
+/// of its (tiny) area to each corner for every kind, since its circumcentre is at infinity.
+///
+/// Computed in parallel; each vertex sums its faces in face order, so the result does not
+/// depend on the number of threads.
 pub fn mass_diagonal(mesh: &TriMesh, measures: &Measures, kind: MassKind) -> Vec<f64> {
-    let mut m = vec![0.0; mesh.n_vertices()];
-    for (f, t) in mesh.triangles.iter().enumerate() {
-        let area = 0.5 * measures.double_areas[f];
-        let shares = match kind {
-            MassKind::Barycentric => [area / 3.0; 3],
-            MassKind::Circumcentric | MassKind::Mixed => {
-                if area == 0.0 && measures.cotangents[f] == [0.0; 3] {
-                    [0.0; 3] // a dropped degenerate face
+    scatter_corners(mesh.n_vertices(), &mesh.triangles, |f| {
+        mass_shares(mesh, measures, kind, f)
+    })
+}
+
+/// Whether face `f` is degenerate and kept with clamped cotangents.
+#[inline]
+fn is_clamped_degenerate(measures: &Measures, f: usize) -> bool {
+    matches!(measures.policy, DegeneratePolicy::Clamp(_))
+        && measures.degenerate_faces.binary_search(&(f as u32)).is_ok()
+}
+
+/// The shares of face `f`'s area that the mass of the given kind gives its three corners.
+#[inline]
+pub(crate) fn mass_shares(
+    mesh: &TriMesh,
+    measures: &Measures,
+    kind: MassKind,
+    f: usize,
+) -> [f64; 3] {
+    let area = 0.5 * measures.double_areas[f];
+    match kind {
+        MassKind::Barycentric => [area / 3.0; 3],
+        MassKind::Circumcentric | MassKind::Mixed => {
+            if area == 0.0 && measures.cotangents[f] == [0.0; 3] {
+                [0.0; 3] // a dropped degenerate face
+            } else if is_clamped_degenerate(measures, f) {
+                // The circumcentre of a degenerate triangle is at infinity: clamped cotangents
+                // would give arbitrary (even negative) shares of a zero area. Split the area.
+                [area / 3.0; 3]
+            } else {
+                let l2 = triangle::edge_lengths_squared(&mesh.corners(f));
+                let cot = measures.cotangents[f];
+                if kind == MassKind::Mixed {
+                    triangle::mixed_shares(cot, l2, area)
                 } else {
-                    let l2 = triangle::edge_lengths_squared(&mesh.corners(f));
-                    let cot = measures.cotangents[f];
-                    if kind == MassKind::Mixed {
-                        triangle::mixed_shares(cot, l2, area)
-                    } else {
-                        triangle::circumcentric_shares(cot, l2)
-                    }
+                    triangle::circumcentric_shares(cot, l2)
                 }
             }
-        };
-        for k in 0..3 {
-            m[t[k] as usize] += shares[k];
         }
     }
-    m
 }
 
 /// The full linear-FEM (Galerkin) mass matrix (V×V, symmetric positive definite on referenced
@@ -100,6 +126,7 @@ pub fn galerkin_mass(
     pattern: &LaplacianPattern,
 ) -> SparseMatrix {
     let off: Vec<f64> = (0..topo.n_edges())
+        .into_par_iter()
         .map(|e| {
             topo.edge_half_edges(e)
                 .iter()

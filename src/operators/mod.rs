@@ -16,6 +16,7 @@ mod laplacian;
 mod mass;
 
 pub use laplacian::{LaplacianPattern, laplacian};
+pub(crate) use mass::mass_shares;
 pub use mass::{MassKind, galerkin_mass, mass_diagonal};
 
 use crate::error::{Error, Location, Result};
@@ -37,6 +38,35 @@ pub(crate) fn csc_from_parts(
 ) -> SparseMatrix {
     let sym = SymbolicSparseColMat::new_checked(nrows, ncols, col_ptr, None, row_idx);
     SparseColMat::new(sym, values)
+}
+
+/// $y = A\,x$ for a **symmetric** sparse matrix `a` (n×n) applied to n points at once (the three
+/// coordinate columns of `x`), e.g. $Lx$ for the positions $x$.
+///
+/// Because `a` is symmetric, row `i` is stored as column `i`, so every output is a gather over one
+/// column: the outputs are computed in parallel, with no write conflicts and in a fixed order
+/// (the result does not depend on the number of threads).
+///
+/// # Panics
+/// If `a` is not square of size `x.len()`. Symmetry is the caller's promise and is not checked;
+/// for a non-symmetric matrix the result is $A^\top x$.
+pub fn symmetric_mul_points(a: &SparseMatrix, x: &[glam::DVec3]) -> Vec<glam::DVec3> {
+    assert_eq!(a.nrows(), x.len(), "matrix size");
+    assert_eq!(a.ncols(), x.len(), "matrix size");
+    let (sym, val) = a.parts();
+    let col_ptr = sym.col_ptr();
+    let row_idx = sym.row_idx();
+    (0..x.len())
+        .into_par_iter()
+        .with_min_len(4096)
+        .map(|j| {
+            let mut acc = glam::DVec3::ZERO;
+            for p in col_ptr[j]..col_ptr[j + 1] {
+                acc += val[p] * x[row_idx[p]];
+            }
+            acc
+        })
+        .collect()
 }
 
 /// A diagonal matrix with the given diagonal.

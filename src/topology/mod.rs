@@ -578,15 +578,46 @@ impl Topology {
     /// exactly on every triangle soup (because $2E - 3F = \sum_e (2 - n_e)$). It is 0 at an
     /// unreferenced vertex.
     pub fn flat_angle_sums(&self) -> Vec<f64> {
+        self.flat_angle_sums_of_faces(|_| true).0
+    }
+
+    /// [`flat_angle_sums`](Self::flat_angle_sums) and the Euler characteristic of the sub-soup
+    /// made of the faces `f` with `active(f)` (for example without dropped degenerate faces):
+    /// edges and vertices count only through active faces, so that
+    /// $\sum_v (\Theta_v - \sum\theta) = 2\pi\chi$ holds exactly for the faces that remain.
+    ///
+    /// Returns `(theta, chi)`; `theta` is 0 at a vertex no active face uses.
+    pub fn flat_angle_sums_of_faces(&self, active: impl Fn(usize) -> bool) -> (Vec<f64>, i64) {
         use std::f64::consts::PI;
-        let mut theta: Vec<f64> = (0..self.n_vertices)
-            .map(|v| if self.is_referenced(v) { 2.0 * PI } else { 0.0 })
-            .collect();
+        let mut theta = vec![0.0; self.n_vertices];
+        let mut used = vec![false; self.n_vertices];
+        let (mut n_edges, mut n_faces) = (0i64, 0i64);
         for (e, &[a, b]) in self.edges.iter().enumerate() {
-            let d = 0.5 * PI * (2.0 - self.edge_face_count(e) as f64);
+            let n = self
+                .edge_half_edges(e)
+                .iter()
+                .filter(|&&h| active((h / 3) as usize))
+                .count();
+            if n == 0 {
+                continue;
+            }
+            n_edges += 1;
+            used[a as usize] = true;
+            used[b as usize] = true;
+            let d = 0.5 * PI * (2.0 - n as f64);
             theta[a as usize] -= d;
             theta[b as usize] -= d;
         }
-        theta
+        let mut n_vertices = 0i64;
+        for (t, u) in theta.iter_mut().zip(&used) {
+            if *u {
+                *t += 2.0 * PI;
+                n_vertices += 1;
+            }
+        }
+        for f in 0..self.n_faces() {
+            n_faces += active(f) as i64;
+        }
+        (theta, n_vertices - n_edges + n_faces)
     }
 }

@@ -1,5 +1,6 @@
 //! The `hodge` command line: a thin layer over the library (parsing and printing only).
 
+mod curvature;
 mod info;
 
 use clap::{Parser, Subcommand};
@@ -30,12 +31,15 @@ struct Cli {
 enum Command {
     /// Topology report: counts, boundary, components, genus, problems.
     Info(info::Args),
+    /// Mean, Gaussian and principal curvature, Gauss–Bonnet check and mesh-quality diagnostics.
+    Curvature(curvature::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Info(a) => info::run(a),
+        Command::Curvature(a) => curvature::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,140 @@
+//! Curvature benchmarks on spot.obj subdivided 1:4 (midpoint) to about 94k, 375k and 1.5M
+//! triangles, on 1 and 2 threads (explicit rayon pools):
+//! - `laplacian`: cotangents (Measures) and L assembly from a given topology;
+//! - `mass`: cotangents and the mixed mass diagonal;
+//! - `job`: the whole curvature job from a loaded mesh (topology, measures, L, M, Lx, H, K,
+//!   principal curvatures, normals, hinge curvature, diagnostics).
+//!
+//! Before timing each size, the extra peak heap memory of one whole job is printed (measured
+//! with a counting global allocator). Skips, saying so, when the shared meshes are absent.
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use hodge::curvature::Curvature;
+use hodge::geometry::{DegeneratePolicy, Measures};
+use hodge::mesh::TriMesh;
+use hodge::mesh::subdivide::midpoint_subdivide;
+use hodge::operators::{self, MassKind};
+use hodge::topology::Topology;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Duration;
+
+struct Counting;
+static CURRENT: AtomicUsize = AtomicUsize::new(0);
+static PEAK: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        let p = unsafe { System.alloc(l) };
+        if !p.is_null() {
+            let now = CURRENT.fetch_add(l.size(), Ordering::Relaxed) + l.size();
+            PEAK.fetch_max(now, Ordering::Relaxed);
+        }
+        p
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        unsafe { System.dealloc(p, l) };
+        CURRENT.fetch_sub(l.size(), Ordering::Relaxed);
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, new: usize) -> *mut u8 {
+        let q = unsafe { System.realloc(p, l, new) };
+        if !q.is_null() {
+            if new > l.size() {
+                let now = CURRENT.fetch_add(new - l.size(), Ordering::Relaxed) + new - l.size();
+                PEAK.fetch_max(now, Ordering::Relaxed);
+            } else {
+                CURRENT.fetch_sub(l.size() - new, Ordering::Relaxed);
+            }
+        }
+        q
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn spot() -> Option<TriMesh> {
+    let dir = std::env::var_os("HODGE_MESHES")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/meshes"));
+    let path = dir.join("spot.obj");
+    if !path.is_file() {
+        eprintln!(
+            "SKIPPED curvature benchmarks: no {} (set HODGE_MESHES)",
+            path.display()
+        );
+        return None;
+    }
+    Some(hodge::io::read_mesh(&path).expect("spot.obj loads").mesh)
+}
+
+fn whole_job(mesh: &TriMesh) -> Curvature {
+    let topo = Topology::new(mesh);
+    let measures = Measures::new(mesh, DegeneratePolicy::Error).expect("no degenerate faces");
+    Curvature::compute(mesh, &topo, &measures, MassKind::Mixed).expect("curvature")
+}
+
+fn bench(c: &mut Criterion) {
+    let Some(mut mesh) = spot() else { return };
+    let pools: Vec<(usize, rayon::ThreadPool)> = [1, 2]
+        .into_iter()
+        .map(|t| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .expect("thread pool");
+            (t, pool)
+        })
+        .collect();
+    let mut group = c.benchmark_group("curvature");
+    group.sample_size(10);
+    group.warm_up_time(Duration::from_secs(1));
+    for _level in 2..=4 {
+        if mesh.n_faces() < 90_000 {
+            mesh = midpoint_subdivide(&midpoint_subdivide(&mesh, None), None);
+        } else {
+            mesh = midpoint_subdivide(&mesh, None);
+        }
+        let nf = mesh.n_faces();
+        let topo = Topology::new(&mesh);
+        for (t, pool) in &pools {
+            pool.install(|| {
+                let before = CURRENT.load(Ordering::Relaxed);
+                PEAK.store(before, Ordering::Relaxed);
+                let curv = whole_job(&mesh);
+                let peak = PEAK.load(Ordering::Relaxed) - before;
+                drop(curv);
+                eprintln!(
+                    "{nf} triangles, {t} thread(s): whole job extra peak heap {:.1} MB",
+                    peak as f64 / 1e6
+                );
+            });
+            let id = format!("{nf}tri/{t}thr");
+            group.bench_function(BenchmarkId::new("laplacian", &id), |b| {
+                b.iter(|| {
+                    pool.install(|| {
+                        let m = Measures::new(&mesh, DegeneratePolicy::Error).unwrap();
+                        black_box(operators::laplacian(&topo, &m))
+                    })
+                })
+            });
+            group.bench_function(BenchmarkId::new("mass", &id), |b| {
+                b.iter(|| {
+                    pool.install(|| {
+                        let m = Measures::new(&mesh, DegeneratePolicy::Error).unwrap();
+                        black_box(operators::mass_diagonal(&mesh, &m, MassKind::Mixed))
+                    })
+                })
+            });
+            group.bench_function(BenchmarkId::new("job", &id), |b| {
+                b.iter(|| pool.install(|| black_box(whole_job(&mesh))))
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,344 @@
+//! `hodge curvature MESH [--mass KIND] [--degenerate POLICY] [-o FILE.csv|.ply] [--json]`.
+
+use hodge::curvature::{Curvature, CurvatureSummary, Stats};
+use hodge::geometry::{DegeneratePolicy, Measures};
+use hodge::io::atomic::{io_err, write_atomic};
+use hodge::mesh::TriMesh;
+use hodge::operators::MassKind;
+use hodge::topology::Topology;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// What to do with zero-area triangles.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum Degenerate {
+    /// Stop with an error naming the faces.
+    Error,
+    /// Leave them out of every quantity (area, L, masses, angles, χ).
+    Drop,
+    /// Keep them with cotangents clamped to ±1e5.
+    Clamp,
+}
+
+/// Arguments of `hodge curvature`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Mesh file or built-in surface (see `hodge --help`).
+    pub mesh: String,
+    /// Vertex areas (mass matrix) for the pointwise curvatures.
+    #[arg(long, default_value = "mixed", value_parser = parse_mass)]
+    pub mass: MassKind,
+    /// Policy for degenerate (zero-area) triangles.
+    #[arg(long, value_enum, default_value = "error")]
+    pub degenerate: Degenerate,
+    /// Write per-vertex fields to FILE: `.csv` (columns x,y,z,area,H,K,k1,k2,nx,ny,nz,boundary)
+    /// or `.ply` (the mesh with these fields as vertex properties).
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parse_mass(s: &str) -> Result<MassKind, String> {
+    s.parse().map_err(|e: hodge::Error| e.to_string())
+}
+
+pub fn run(args: Args) -> hodge::Result<()> {
+    // Check the output format before the work, so a typo fails fast.
+    let format = args.output.as_deref().map(OutputFormat::of).transpose()?;
+    let loaded = hodge::io::load(&args.mesh)?;
+    let mesh = &loaded.mesh;
+    let policy = match args.degenerate {
+        Degenerate::Error => DegeneratePolicy::Error,
+        Degenerate::Drop => DegeneratePolicy::Drop,
+        Degenerate::Clamp => DegeneratePolicy::Clamp(DegeneratePolicy::DEFAULT_CLAMP),
+    };
+    let topo = Topology::new(mesh);
+    let measures = Measures::new(mesh, policy)?;
+    let curv = Curvature::compute(mesh, &topo, &measures, args.mass)?;
+    let summary = CurvatureSummary::new(
+        mesh,
+        topo.n_edges(),
+        &curv,
+        &loaded.source,
+        loaded.builtin.as_ref(),
+    );
+    if let (Some(path), Some(format)) = (&args.output, format) {
+        match format {
+            OutputFormat::Csv => write_csv(path, mesh, &curv)?,
+            OutputFormat::Ply => write_ply_fields(path, mesh, &curv)?,
+        }
+    }
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string(&summary).expect("summary serialises")
+        );
+    } else {
+        print_human(
+            &summary,
+            &topo,
+            loaded.builtin.is_some(),
+            args.output.as_deref(),
+        );
+    }
+    Ok(())
+}
+
+#[derive(Clone, Copy)]
+enum OutputFormat {
+    Csv,
+    Ply,
+}
+
+impl OutputFormat {
+    fn of(path: &Path) -> hodge::Result<OutputFormat> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("")
+            .to_ascii_lowercase();
+        match ext.as_str() {
+            "csv" => Ok(OutputFormat::Csv),
+            "ply" => Ok(OutputFormat::Ply),
+            _ => Err(hodge::Error::arg(
+                "output",
+                format!(
+                    "{}: unknown output format {ext:?} (expected .csv or .ply)",
+                    path.display()
+                ),
+            )),
+        }
+    }
+}
+
+/// The per-vertex columns written by `-o`, in header order after x, y, z.
+fn fields(curv: &Curvature) -> Vec<(&'static str, Vec<f64>)> {
+    let k1 = curv.principal_curvatures.iter().map(|k| k[0]).collect();
+    let k2 = curv.principal_curvatures.iter().map(|k| k[1]).collect();
+    let n = |c: usize| curv.normals.iter().map(|n| n[c]).collect();
+    vec![
+        ("area", curv.mass.clone()),
+        ("H", curv.mean_curvature.clone()),
+        ("K", curv.gaussian_curvature.clone()),
+        ("k1", k1),
+        ("k2", k2),
+        ("nx", n(0)),
+        ("ny", n(1)),
+        ("nz", n(2)),
+        (
+            "boundary",
+            curv.boundary.iter().map(|&b| b as u8 as f64).collect(),
+        ),
+    ]
+}
+
+fn write_csv(path: &Path, mesh: &TriMesh, curv: &Curvature) -> hodge::Result<()> {
+    let cols = fields(curv);
+    write_atomic(path, |w| {
+        let e = io_err(path);
+        writeln!(w, "x,y,z,area,H,K,k1,k2,nx,ny,nz,boundary").map_err(&e)?;
+        for (i, p) in mesh.positions.iter().enumerate() {
+            // `{}` prints the shortest representation that reads back to the same f64.
+            write!(w, "{},{},{}", p.x, p.y, p.z).map_err(&e)?;
+            for (name, c) in &cols {
+                if *name == "boundary" {
+                    write!(w, ",{}", c[i] as u8).map_err(&e)?;
+                } else {
+                    write!(w, ",{}", c[i]).map_err(&e)?;
+                }
+            }
+            writeln!(w).map_err(&e)?;
+        }
+        Ok(())
+    })
+}
+
+fn write_ply_fields(path: &Path, mesh: &TriMesh, curv: &Curvature) -> hodge::Result<()> {
+    let cols = fields(curv);
+    let props: Vec<(&str, &[f64])> = cols.iter().map(|(n, v)| (*n, v.as_slice())).collect();
+    ply_shim::write_ply(path, mesh, &props)
+}
+
+/// MERGE: delete this module and call `hodge::io::ply::write_ply` (same signature) once the
+/// IO engineer's PLY writer lands. Binary little-endian PLY: positions (double), the given
+/// per-vertex properties (double), faces as `list uchar int`.
+mod ply_shim {
+    use hodge::io::atomic::{io_err, write_atomic};
+    use hodge::mesh::TriMesh;
+    use std::io::Write;
+    use std::path::Path;
+
+    pub fn write_ply(path: &Path, mesh: &TriMesh, props: &[(&str, &[f64])]) -> hodge::Result<()> {
+        write_atomic(path, |w| {
+            let e = io_err(path);
+            let mut header = format!(
+                "ply\nformat binary_little_endian 1.0\ncomment written by hodge\n\
+                 element vertex {}\nproperty double x\nproperty double y\nproperty double z\n",
+                mesh.n_vertices()
+            );
+            for (name, _) in props {
+                header.push_str(&format!("property double {name}\n"));
+            }
+            header.push_str(&format!(
+                "element face {}\nproperty list uchar int vertex_indices\nend_header\n",
+                mesh.n_faces()
+            ));
+            w.write_all(header.as_bytes()).map_err(&e)?;
+            for (i, p) in mesh.positions.iter().enumerate() {
+                for c in p.to_array() {
+                    w.write_all(&c.to_le_bytes()).map_err(&e)?;
+                }
+                for (_, v) in props {
+                    w.write_all(&v[i].to_le_bytes()).map_err(&e)?;
+                }
+            }
+            for t in &mesh.triangles {
+                w.write_all(&[3u8]).map_err(&e)?;
+                for &v in t {
+                    w.write_all(&(v as i32).to_le_bytes()).map_err(&e)?;
+                }
+            }
+            Ok(())
+        })
+    }
+}
+
+fn fmt_stats(s: &Option<Stats>) -> String {
+    match s {
+        Some(s) => format!(
+            "{:>13.6e} {:>13.6e} {:>13.6e} {:>13.6e}",
+            s.min, s.median, s.max, s.mean
+        ),
+        None => "(no interior vertices)".into(),
+    }
+}
+
+fn print_human(s: &CurvatureSummary, topo: &Topology, builtin: bool, output: Option<&Path>) {
+    let yn = |b: bool, y: &'static str, n: &'static str| if b { y } else { n };
+    println!("mesh        {}", s.source);
+    println!(
+        "            {} vertices, {} triangles, {} edges; χ = {}{}",
+        s.vertices,
+        s.faces,
+        s.edges,
+        s.euler_characteristic,
+        match topo.genus() {
+            Some(g) => format!(" (genus {g})"),
+            None => String::new(),
+        }
+    );
+    println!(
+        "            {}, {}, {}; area {:.6e}",
+        yn(topo.is_closed(), "closed", "with boundary"),
+        yn(topo.is_manifold(), "manifold", "non-manifold"),
+        yn(topo.is_oriented(), "oriented", "not consistently oriented"),
+        s.area
+    );
+    let mass_note = match s.mass.as_str() {
+        "mixed" => "Meyer et al. mixed Voronoi areas",
+        "circumcentric" => "signed circumcentric (DEC) dual areas",
+        _ => "a third of each face's area per corner",
+    };
+    println!("mass        {} ({mass_note})", s.mass);
+    println!();
+    println!(
+        "pointwise curvature over {} interior vertices (H > 0 where convex; boundary vertices excluded)",
+        s.interior_vertices
+    );
+    println!(
+        "            {:>13} {:>13} {:>13} {:>13}",
+        "min", "median", "max", "mean"
+    );
+    println!("  H         {}", fmt_stats(&s.mean_curvature));
+    println!("  K         {}", fmt_stats(&s.gaussian_curvature));
+    println!();
+    let two_pi_chi = 2.0 * std::f64::consts::PI * s.euler_characteristic as f64;
+    println!("integrated");
+    println!(
+        "  total angle defect Σ D          {:.12}   (2πχ = {:.12})",
+        s.total_angle_defect, two_pi_chi
+    );
+    if s.boundary_vertices > 0 {
+        println!(
+            "  boundary geodesic curvature     {:.12}   over {} boundary vertices",
+            s.total_geodesic_curvature, s.boundary_vertices
+        );
+    }
+    println!(
+        "  Gauss–Bonnet residual           {:.3e}   (should be at rounding level)",
+        s.gauss_bonnet_residual
+    );
+    println!(
+        "  total mean curvature Σ ψ|e|/2   {:.12}",
+        s.total_mean_curvature
+    );
+    if let Some(e) = &s.analytic_error {
+        println!();
+        println!(
+            "error against the analytic curvature of the built-in surface ({} vertices)",
+            e.vertices
+        );
+        println!("  H         max {:.3e}   rms {:.3e}", e.h_max, e.h_rms);
+        println!("  K         max {:.3e}   rms {:.3e}", e.k_max, e.k_rms);
+    } else if builtin {
+        println!();
+        println!("analytic error: this built-in polyhedron has no smooth analytic curvature");
+    }
+    println!();
+    println!("diagnostics");
+    let interior_edges =
+        topo.n_edges() - topo.boundary_edges().len() - topo.problems().non_manifold_edges.len();
+    let rows: [(String, String); 9] = [
+        (
+            "negative cotan weights".into(),
+            format!("{} of {} edges", s.negative_cotan_weights, s.edges),
+        ),
+        (
+            "non-Delaunay edges (α+β > π)".into(),
+            format!(
+                "{} of {} interior edges",
+                s.non_delaunay_edges, interior_edges
+            ),
+        ),
+        (
+            "obtuse triangles".into(),
+            format!("{} of {}", s.obtuse_triangles, s.faces),
+        ),
+        (
+            "negative circumcentric areas".into(),
+            format!("{} vertices", s.negative_circumcentric_areas),
+        ),
+        (
+            "vertices with H² < K".into(),
+            format!(
+                "{} (principal curvatures set to H there)",
+                s.vertices_h2_below_k
+            ),
+        ),
+        (
+            "unreferenced vertices".into(),
+            format!("{} (excluded)", s.unreferenced_vertices),
+        ),
+        (
+            "zero-mass vertices".into(),
+            format!("{} (excluded)", s.zero_mass_vertices),
+        ),
+        (
+            "degenerate faces".into(),
+            format!("{} (policy: {})", s.degenerate_faces, s.degenerate_policy),
+        ),
+        (
+            "inward components flipped".into(),
+            format!("{}", s.inward_components_flipped),
+        ),
+    ];
+    for (name, value) in rows {
+        println!("  {name:<32}{value}");
+    }
+    if let Some(p) = output {
+        println!();
+        println!("wrote per-vertex fields to {}", p.display());
+    }
+}

@@ -1,0 +1,413 @@
+//! Identities of the DEC operators over the fixture set (every built-in and every shared mesh),
+//! and hand-computed entries on single triangles and the regular tetrahedron.
+
+mod common;
+mod fixtures;
+
+use faer::Par;
+use faer::sparse::linalg::matmul::sparse_sparse_matmul;
+use glam::{DQuat, DVec3};
+use hodge::geometry::{DegeneratePolicy, Measures};
+use hodge::mesh::TriMesh;
+use hodge::operators::{self, LaplacianPattern, MassKind, SparseMatrix};
+use hodge::topology::Topology;
+use std::collections::HashMap;
+
+fn entries(m: &SparseMatrix) -> HashMap<(usize, usize), f64> {
+    let (sym, val) = m.parts();
+    let mut out = HashMap::new();
+    for j in 0..m.ncols() {
+        for p in sym.col_ptr()[j]..sym.col_ptr()[j + 1] {
+            *out.entry((sym.row_idx()[p], j)).or_insert(0.0) += val[p];
+        }
+    }
+    out
+}
+
+fn dense(m: &SparseMatrix) -> Vec<Vec<f64>> {
+    let mut d = vec![vec![0.0; m.ncols()]; m.nrows()];
+    for ((i, j), v) in entries(m) {
+        d[i][j] = v;
+    }
+    d
+}
+
+struct Ops {
+    topo: Topology,
+    measures: Measures,
+    l: SparseMatrix,
+}
+
+fn ops(mesh: &TriMesh) -> Ops {
+    let topo = Topology::new(mesh);
+    let measures = Measures::new(mesh, DegeneratePolicy::Error).expect("no degenerate faces");
+    let l = operators::laplacian(&topo, &measures);
+    Ops { topo, measures, l }
+}
+
+/// Largest |entry| of each column (the scale rounding errors are measured against).
+fn column_scale(m: &SparseMatrix) -> Vec<f64> {
+    let (sym, val) = m.parts();
+    (0..m.ncols())
+        .map(|j| {
+            (sym.col_ptr()[j]..sym.col_ptr()[j + 1])
+                .map(|p| val[p].abs())
+                .fold(0.0, f64::max)
+        })
+        .collect()
+}
+
+/// Assert that `a` and `b` are equal up to `rel` times each column's scale in `a`.
+fn assert_close(name: &str, what: &str, a: &SparseMatrix, b: &SparseMatrix, rel: f64) {
+    assert_eq!(
+        (a.nrows(), a.ncols()),
+        (b.nrows(), b.ncols()),
+        "{name}: {what}: shape"
+    );
+    let scale = column_scale(a);
+    let (ea, eb) = (entries(a), entries(b));
+    for (&(i, j), &v) in ea.iter().chain(eb.iter()) {
+        let x = ea.get(&(i, j)).copied().unwrap_or(0.0);
+        let y = eb.get(&(i, j)).copied().unwrap_or(0.0);
+        let tol = rel * scale[j].max(f64::MIN_POSITIVE);
+        assert!(
+            (x - y).abs() <= tol,
+            "{name}: {what}: entry ({i},{j}) {x} vs {y} (value {v}, tolerance {tol:e})"
+        );
+    }
+}
+
+#[test]
+fn laplacian_is_symmetric_and_annihilates_constants() {
+    for (name, mesh) in fixtures::all("laplacian_is_symmetric_and_annihilates_constants") {
+        let o = ops(&mesh);
+        let e = entries(&o.l);
+        for (&(i, j), &v) in &e {
+            // Exactly symmetric: both entries are −w_e of the same edge weight.
+            assert_eq!(e.get(&(j, i)), Some(&v), "{name}: L[{i},{j}] != L[{j},{i}]");
+        }
+        let ones = vec![DVec3::ONE; mesh.n_vertices()];
+        let l1 = operators::symmetric_mul_points(&o.l, &ones);
+        let scale = column_scale(&o.l);
+        for (i, v) in l1.iter().enumerate() {
+            assert!(
+                v.abs().max_element() <= 1e-13 * scale[i].max(1e-300),
+                "{name}: (L·1)[{i}] = {} (column scale {})",
+                v.x,
+                scale[i]
+            );
+        }
+        // Sign convention: L is positive semidefinite, so the Dirichlet energy xᵀLx of the
+        // coordinates is positive on meshes whose cotan weights are positive.
+        if name.starts_with("icosphere") || name == "tetrahedron" {
+            let lx = operators::symmetric_mul_points(&o.l, &mesh.positions);
+            let energy: f64 = lx.iter().zip(&mesh.positions).map(|(a, b)| a.dot(*b)).sum();
+            assert!(energy > 0.0, "{name}: xᵀLx = {energy} should be positive");
+        }
+    }
+}
+
+#[test]
+fn laplacian_equals_d0t_star1_d0() {
+    for (name, mesh) in fixtures::all("laplacian_equals_d0t_star1_d0") {
+        let o = ops(&mesh);
+        let d0 = operators::d0(&o.topo);
+        let star1 = operators::star1(&o.topo, &o.measures);
+        let s1d0 = sparse_sparse_matmul(star1.as_ref(), d0.as_ref(), 1.0, Par::Seq).unwrap();
+        let d0t = d0.as_ref().transpose().to_col_major().unwrap();
+        let product = sparse_sparse_matmul(d0t.as_ref(), s1d0.as_ref(), 1.0, Par::Seq).unwrap();
+        assert_close(&name, "L vs d0ᵀ⋆1d0", &o.l, &product, 1e-13);
+        assert_close(&name, "d0ᵀ⋆1d0 vs L", &product, &o.l, 1e-13);
+    }
+}
+
+#[test]
+fn d1_d0_is_exactly_zero() {
+    for (name, mesh) in fixtures::all("d1_d0_is_exactly_zero") {
+        let topo = Topology::new(&mesh);
+        let (d0, d1) = (operators::d0(&topo), operators::d1(&topo));
+        assert_eq!(d0.nrows(), topo.n_edges());
+        assert_eq!(d1.nrows(), topo.n_faces());
+        let p = sparse_sparse_matmul(d1.as_ref(), d0.as_ref(), 1.0, Par::Seq).unwrap();
+        for ((i, j), v) in entries(&p) {
+            assert!(v == 0.0, "{name}: (d1 d0)[{i},{j}] = {v}");
+        }
+        // d0 has −1 at the tail (lower index) and +1 at the head of every edge.
+        let e0 = entries(&d0);
+        for (e, &[a, b]) in topo.edges.iter().enumerate() {
+            if a != b {
+                assert_eq!(e0[&(e, a as usize)], -1.0, "{name}: d0 tail");
+                assert_eq!(e0[&(e, b as usize)], 1.0, "{name}: d0 head");
+            }
+        }
+    }
+}
+
+#[test]
+fn masses_sum_to_the_area() {
+    for (name, mesh) in fixtures::all("masses_sum_to_the_area") {
+        let o = ops(&mesh);
+        let area = o.measures.total_area();
+        // The issue asks for barycentric and mixed everywhere and circumcentric on closed
+        // meshes; circumcentric shares sum to each triangle's area, so it holds everywhere.
+        for kind in MassKind::ALL {
+            let m = operators::mass_diagonal(&mesh, &o.measures, kind);
+            let total: f64 = m.iter().sum();
+            assert!(
+                (total - area).abs() <= 1e-12 * area,
+                "{name}: Σ M_ii ({kind}) = {total}, area {area}"
+            );
+            for (v, &x) in m.iter().enumerate() {
+                assert!(x.is_finite(), "{name}: {kind} mass of vertex {v} is {x}");
+                if kind != MassKind::Circumcentric && o.topo.is_referenced(v) {
+                    assert!(x > 0.0, "{name}: {kind} mass of vertex {v} is {x}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn galerkin_row_sums_are_barycentric_areas() {
+    for (name, mesh) in fixtures::all("galerkin_row_sums_are_barycentric_areas") {
+        let o = ops(&mesh);
+        let pattern = LaplacianPattern::new(&o.topo);
+        let g = operators::galerkin_mass(&o.topo, &o.measures, &pattern);
+        let ones = vec![DVec3::ONE; mesh.n_vertices()];
+        let rows = operators::symmetric_mul_points(&g, &ones);
+        let bary = operators::mass_diagonal(&mesh, &o.measures, MassKind::Barycentric);
+        for (i, (r, b)) in rows.iter().zip(&bary).enumerate() {
+            assert!(
+                (r.x - b).abs() <= 1e-13 * b.abs().max(1e-300),
+                "{name}: Galerkin row {i} sums to {}, barycentric {b}",
+                r.x
+            );
+        }
+        let e = entries(&g);
+        for (&(i, j), &v) in &e {
+            assert_eq!(e.get(&(j, i)), Some(&v), "{name}: Galerkin not symmetric");
+            assert!(v >= 0.0, "{name}: Galerkin entry ({i},{j}) = {v}");
+        }
+    }
+}
+
+/// The operators of `mesh` and of `f(mesh)` compared entry by entry.
+fn compare_after(name: &str, mesh: &TriMesh, moved: &TriMesh, l_scale: f64, m_scale: f64) {
+    let (a, b) = (ops(mesh), ops(moved));
+    let scaled_l = {
+        let (sym, val) = a.l.parts();
+        let vals: Vec<f64> = val.iter().map(|v| v * l_scale).collect();
+        SparseMatrix::new(sym.to_owned().unwrap(), vals)
+    };
+    assert_close(name, "L", &scaled_l, &b.l, 1e-10);
+    for kind in MassKind::ALL {
+        let ma = operators::mass_diagonal(mesh, &a.measures, kind);
+        let mb = operators::mass_diagonal(moved, &b.measures, kind);
+        let scale = ma.iter().fold(0.0f64, |s, x| s.max(x.abs()));
+        for (i, (x, y)) in ma.iter().zip(&mb).enumerate() {
+            assert!(
+                (x * m_scale - y).abs() <= 1e-10 * scale * m_scale,
+                "{name}: {kind} mass of vertex {i}: {} vs {y}",
+                x * m_scale
+            );
+        }
+    }
+}
+
+#[test]
+fn rigid_motions_leave_operators_unchanged() {
+    let q = DQuat::from_axis_angle(DVec3::new(1.0, 2.0, -0.5).normalize(), 0.83);
+    let t = DVec3::new(3.0, -1.5, 7.25);
+    for (name, mesh) in fixtures::all("rigid_motions_leave_operators_unchanged") {
+        let moved = mesh.map_positions(|p| q * p + t);
+        compare_after(&name, &mesh, &moved, 1.0, 1.0);
+    }
+}
+
+#[test]
+fn scaling_leaves_l_unchanged_and_scales_masses_by_s_squared() {
+    let s = 3.7;
+    for (name, mesh) in fixtures::all("scaling_leaves_l_unchanged_and_scales_masses") {
+        let moved = mesh.map_positions(|p| s * p);
+        compare_after(&name, &mesh, &moved, 1.0, s * s);
+    }
+}
+
+#[test]
+fn vertex_relabelling_permutes_operators() {
+    for (name, mesh) in fixtures::all("vertex_relabelling_permutes_operators") {
+        let n = mesh.n_vertices() as u64;
+        // A fixed pseudo-random permutation: i -> (a i + c) mod n with gcd(a, n) = 1.
+        let mut a = 7919u64 % n.max(1);
+        while n > 1 && gcd(a, n) != 1 {
+            a += 1;
+        }
+        let perm: Vec<u32> = (0..n).map(|i| ((a * i + 13) % n) as u32).collect();
+        let moved = mesh.relabel_vertices(&perm);
+        let (x, y) = (ops(&mesh), ops(&moved));
+        let (ex, ey) = (entries(&x.l), entries(&y.l));
+        assert_eq!(ex.len(), ey.len(), "{name}: L pattern size");
+        let scale = column_scale(&x.l);
+        for (&(i, j), &v) in &ex {
+            let w = ey[&(perm[i] as usize, perm[j] as usize)];
+            assert!(
+                (v - w).abs() <= 1e-13 * scale[j],
+                "{name}: L[{i},{j}] = {v} but relabelled {w}"
+            );
+        }
+        for kind in MassKind::ALL {
+            let mx = operators::mass_diagonal(&mesh, &x.measures, kind);
+            let my = operators::mass_diagonal(&moved, &y.measures, kind);
+            for i in 0..mx.len() {
+                let w = my[perm[i] as usize];
+                assert!(
+                    (mx[i] - w).abs() <= 1e-13 * mx[i].abs().max(1e-300),
+                    "{name}: {kind} mass {i}: {} vs {w}",
+                    mx[i]
+                );
+            }
+        }
+    }
+}
+
+fn gcd(a: u64, b: u64) -> u64 {
+    if b == 0 { a } else { gcd(b, a % b) }
+}
+
+fn assert_dense(name: &str, got: &[Vec<f64>], want: &[[f64; 3]; 3]) {
+    for i in 0..3 {
+        for j in 0..3 {
+            assert!(
+                (got[i][j] - want[i][j]).abs() < 1e-14,
+                "{name}: [{i},{j}] = {} expected {}",
+                got[i][j],
+                want[i][j]
+            );
+        }
+    }
+}
+
+fn single(p: [DVec3; 3]) -> TriMesh {
+    TriMesh::new(p.to_vec(), vec![[0, 1, 2]]).unwrap()
+}
+
+#[test]
+fn right_triangle_by_hand() {
+    // Right angle at corner 0, π/4 at corners 1 and 2: cot = 0, 1, 1.
+    let mesh = single([DVec3::ZERO, DVec3::X, DVec3::Y]);
+    let o = ops(&mesh);
+    assert_eq!(o.measures.cotangents[0], [0.0, 1.0, 1.0]);
+    // Boundary edges carry one cotangent: w01 = cot θ2/2 = 1/2, w02 = 1/2, w12 = cot θ0/2 = 0.
+    assert_dense(
+        "right triangle L",
+        &dense(&o.l),
+        &[[1.0, -0.5, -0.5], [-0.5, 0.5, 0.0], [-0.5, 0.0, 0.5]],
+    );
+    let m = |k| operators::mass_diagonal(&mesh, &o.measures, k);
+    let third = 0.5 / 3.0;
+    assert_eq!(m(MassKind::Barycentric), vec![third; 3]);
+    // Circumcentre at the hypotenuse's midpoint: 1/4 to the right-angle corner, 1/8 to the others.
+    assert_eq!(m(MassKind::Circumcentric), vec![0.25, 0.125, 0.125]);
+    assert_eq!(m(MassKind::Mixed), vec![0.25, 0.125, 0.125]);
+    let g = operators::galerkin_mass(&o.topo, &o.measures, &LaplacianPattern::new(&o.topo));
+    let a = 0.5 / 12.0;
+    assert_dense(
+        "right triangle Galerkin",
+        &dense(&g),
+        &[[2.0 * a, a, a], [a, 2.0 * a, a], [a, a, 2.0 * a]],
+    );
+}
+
+#[test]
+fn obtuse_triangle_by_hand() {
+    // p0 = (0,0), p1 = (2,0), p2 = (1, 1/2): obtuse at corner 2. 2A = 1.
+    // cot θ0 = cot θ1 = 2, cot θ2 = −3/4.
+    let mesh = single([
+        DVec3::ZERO,
+        DVec3::new(2.0, 0.0, 0.0),
+        DVec3::new(1.0, 0.5, 0.0),
+    ]);
+    let o = ops(&mesh);
+    assert_eq!(o.measures.cotangents[0], [2.0, 2.0, -0.75]);
+    // w01 = −3/8 (negative: the edge opposite the obtuse angle), w02 = w12 = 1.
+    assert_dense(
+        "obtuse triangle L",
+        &dense(&o.l),
+        &[
+            [0.625, 0.375, -1.0],
+            [0.375, 0.625, -1.0],
+            [-1.0, -1.0, 2.0],
+        ],
+    );
+    let weights = operators::cotan_weights(&o.topo, &o.measures);
+    assert_eq!(weights.iter().filter(|&&w| w < 0.0).count(), 1);
+    let m = |k| operators::mass_diagonal(&mesh, &o.measures, k);
+    // Circumcentric: (1/8)(|e|² cot) with |e0|² = |e1|² = 5/4, |e2|² = 4: −1/16, −1/16, 5/8.
+    assert_eq!(m(MassKind::Circumcentric), vec![-0.0625, -0.0625, 0.625]);
+    // Mixed: A/4, A/4 and A/2 at the obtuse corner.
+    assert_eq!(m(MassKind::Mixed), vec![0.125, 0.125, 0.25]);
+    let third = 0.5 / 3.0;
+    assert_eq!(m(MassKind::Barycentric), vec![third; 3]);
+}
+
+#[test]
+fn regular_tetrahedron_by_hand() {
+    let mesh = hodge::mesh::builtin::Builtin::Tetrahedron.mesh();
+    let o = ops(&mesh);
+    // Equilateral faces: every cotangent is 1/√3; each edge has two faces, w = 1/√3.
+    let w = 1.0 / 3f64.sqrt();
+    let d = dense(&o.l);
+    for (i, row) in d.iter().enumerate() {
+        for (j, &v) in row.iter().enumerate() {
+            let want = if i == j { 3.0 * w } else { -w };
+            assert!(
+                (v - want).abs() < 1e-14,
+                "tetrahedron L[{i},{j}] = {v}, want {want}"
+            );
+        }
+    }
+    // Edge 2√2, face area 2√3, each vertex in three faces: every mass kind gives 2√3.
+    for kind in MassKind::ALL {
+        for (i, &m) in operators::mass_diagonal(&mesh, &o.measures, kind)
+            .iter()
+            .enumerate()
+        {
+            assert!(
+                (m - 2.0 * 3f64.sqrt()).abs() < 1e-14,
+                "tetrahedron {kind} mass {i} = {m}"
+            );
+        }
+    }
+    // ⋆2 = 1/A_f.
+    for &s in &operators::star2_diagonal(&o.measures).unwrap() {
+        assert!((s - 1.0 / (2.0 * 3f64.sqrt())).abs() < 1e-15);
+    }
+}
+
+#[test]
+fn pattern_refill_matches_fresh_assembly() {
+    let mesh = hodge::mesh::builtin::Builtin::Torus { n: 10, m: 6 }.mesh();
+    let topo = Topology::new(&mesh);
+    let pattern = LaplacianPattern::new(&topo);
+    let w0 = operators::cotan_weights(
+        &topo,
+        &Measures::new(&mesh, DegeneratePolicy::Error).unwrap(),
+    );
+    let mut l = pattern.assemble(&w0);
+    let moved = mesh.map_positions(|p| DVec3::new(p.x * 1.3, p.y, p.z * 0.7 + 0.1 * p.x));
+    let m1 = Measures::new(&moved, DegeneratePolicy::Error).unwrap();
+    pattern.refill(&operators::cotan_weights(&topo, &m1), &mut l);
+    let fresh = operators::laplacian(&topo, &m1);
+    assert_eq!(entries(&l), entries(&fresh));
+    // M + tL on the same pattern.
+    let mass = operators::mass_diagonal(&moved, &m1, MassKind::Mixed);
+    let shifted = pattern.assemble_shifted(&mass, 0.25, &operators::cotan_weights(&topo, &m1));
+    let (es, el) = (entries(&shifted), entries(&fresh));
+    for (&(i, j), &v) in &es {
+        let want = 0.25 * el[&(i, j)] + if i == j { mass[i] } else { 0.0 };
+        assert!(
+            (v - want).abs() < 1e-14 * (1.0 + want.abs()),
+            "M + tL at ({i},{j})"
+        );
+    }
+}
