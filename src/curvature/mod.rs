@@ -36,7 +36,7 @@ pub use summary::{AnalyticError, CurvatureSummary, Stats, analytic_error};
 
 use crate::error::Result;
 use crate::geometry::scatter::scatter_corners;
-use crate::geometry::{Measures, VertexNormalWeighting, triangle, turning_angles, vertex_normals};
+use crate::geometry::{Measures, triangle};
 use crate::mesh::TriMesh;
 use crate::operators::{self, LaplacianPattern, MassKind};
 use crate::topology::Topology;
@@ -76,19 +76,12 @@ pub fn angle_defects(mesh: &TriMesh, topo: &Topology, measures: &Measures) -> Ve
 
 /// Hinge (edge) mean curvature $\psi_e\lvert e\rvert/2$ per edge (length E), **integrated**: it
 /// sums to the total mean curvature $\int H\,dA$ of the Steiner formula. $\psi_e$ is the turning
-/// angle of [`turning_angles`] (positive on convex edges, zero on boundary and non-manifold edges).
+/// angle of [`crate::geometry::turning_angles`] (positive on convex edges, zero on boundary and non-manifold edges).
 ///
 /// Meaningful as a total, not locally (see the lecture notes: it is linear in ψ and assumes one
 /// principal direction along the edge).
 pub fn hinge_mean_curvature(mesh: &TriMesh, topo: &Topology) -> Vec<f64> {
-    let psi = turning_angles(mesh, topo);
-    psi.into_par_iter()
-        .zip(topo.edges.par_iter())
-        .map(|(psi, &[a, b])| {
-            let len = (mesh.positions[b as usize] - mesh.positions[a as usize]).length();
-            0.5 * psi * len
-        })
-        .collect()
+    crate::geometry::per_edge_turning(mesh, topo, |psi, edge| 0.5 * psi * edge.length())
 }
 
 /// Unit area-gradient vertex normals: $\pm (Lx)_i/\lVert (Lx)_i\rVert$, the direction of the
@@ -276,8 +269,9 @@ impl Curvature {
         // Operators: L on its pattern, the mass diagonal.
         let weights = operators::cotan_weights(topo, measures);
         let l = LaplacianPattern::new(topo).assemble(&weights);
-        // One pass over the faces for the chosen mass, the circumcentric areas (diagnostics)
-        // and the angle sums: the same kernels as mass_diagonal and angle_sums, in one scatter.
+        // One pass over the faces for the chosen mass, the circumcentric areas (diagnostics),
+        // the angle sums and the area-weighted normals: the kernels of mass_diagonal,
+        // angle_sums and vertex_normals, in one scatter (same sums, same order).
         let fused = scatter_corners(nv, &mesh.triangles, |f| {
             let m = operators::mass_shares(mesh, measures, kind, f);
             let c = if kind == MassKind::Circumcentric {
@@ -285,19 +279,29 @@ impl Curvature {
             } else {
                 operators::mass_shares(mesh, measures, MassKind::Circumcentric, f)
             };
+            let p = mesh.corners(f);
             let a = if measures.is_active(f) {
-                triangle::corner_angles(&mesh.corners(f))
+                triangle::corner_angles(&p)
             } else {
                 [0.0; 3]
             };
-            [0, 1, 2].map(|k| DVec3::new(m[k], c[k], a[k]))
+            let av = triangle::area_vector(&p);
+            [0, 1, 2].map(|k| CornerSums {
+                mass: m[k],
+                circumcentric: c[k],
+                angle: a[k],
+                area_vector: av,
+            })
         });
-        let mass: Vec<f64> = fused.par_iter().map(|v| v.x).collect();
+        let mass: Vec<f64> = fused.par_iter().map(|v| v.mass).collect();
         let area_gradient = operators::symmetric_mul_points(&l, &mesh.positions);
         drop(l);
 
         // Normals, oriented outward on closed oriented components.
-        let mut normals = vertex_normals(mesh, VertexNormalWeighting::Area);
+        let mut normals: Vec<DVec3> = fused
+            .par_iter()
+            .map(|v| v.area_vector.normalize_or_zero())
+            .collect();
         let flips = inward_components(mesh, topo);
         let inward_components_flipped = flips.iter().filter(|&&f| f).count();
         if inward_components_flipped > 0 {
@@ -308,7 +312,7 @@ impl Curvature {
             });
         }
 
-        let angle_defect: Vec<f64> = theta.iter().zip(&fused).map(|(t, s)| t - s.z).collect();
+        let angle_defect: Vec<f64> = theta.iter().zip(&fused).map(|(t, s)| t - s.angle).collect();
 
         let valid = |i: usize| referenced[i] && mass[i] != 0.0 && mass[i].is_finite();
         let interior = |i: usize| valid(i) && !boundary[i];
@@ -402,7 +406,7 @@ impl Curvature {
             .filter(|&f| measures.is_active(f) && measures.cotangents[f].iter().any(|&c| c < 0.0))
             .count();
         let negative_circumcentric_areas = (0..nv)
-            .filter(|&i| referenced[i] && fused[i].y < 0.0)
+            .filter(|&i| referenced[i] && fused[i].circumcentric < 0.0)
             .count();
         drop(fused);
         let diagnostics = Diagnostics {
@@ -445,6 +449,25 @@ impl Curvature {
             },
             diagnostics,
         })
+    }
+}
+
+/// What one face contributes to each of its corners in [`Curvature::compute`]'s single scatter.
+#[derive(Clone, Copy, Default)]
+struct CornerSums {
+    mass: f64,
+    circumcentric: f64,
+    angle: f64,
+    area_vector: DVec3,
+}
+
+impl std::ops::AddAssign for CornerSums {
+    #[inline]
+    fn add_assign(&mut self, o: CornerSums) {
+        self.mass += o.mass;
+        self.circumcentric += o.circumcentric;
+        self.angle += o.angle;
+        self.area_vector += o.area_vector;
     }
 }
 

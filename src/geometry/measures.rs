@@ -173,11 +173,19 @@ pub fn dihedral_angles(mesh: &TriMesh, topo: &Topology) -> Vec<f64> {
 ///
 /// $\psi_e = \operatorname{atan2}\big((n_1\times n_2)\cdot\hat e,\; n_1\cdot n_2\big)$ with $\hat e$
 /// the edge direction as face 1 traverses it, in $(-\pi, \pi]$. Zero on edges without exactly two
-/// consistently oriented faces (see [`dihedral_angles`]). An edge whose two faces fold back onto
-/// each other ($\cos\psi < 0$ and $\lvert\sin\psi\rvert \le 10^{-12}$, e.g. a duplicate face of
-/// opposite orientation) has the undefined sign of $\pm\pi$ decided by rounding; it gets $+\pi$,
-/// so that results do not change under rigid motions.
+/// consistently oriented faces (see [`dihedral_angles`]). The per-edge formula, including the
+/// rule for edges folded back onto themselves, is [`triangle::turning_angle`].
 pub fn turning_angles(mesh: &TriMesh, topo: &Topology) -> Vec<f64> {
+    per_edge_turning(mesh, topo, |psi, _| psi)
+}
+
+/// `f(ψ_e, edge vector)` for every edge, with ψ_e the turning angle of [`turning_angles`] (0 on
+/// edges without two consistently oriented faces) and the edge vector from tail to head.
+pub(crate) fn per_edge_turning(
+    mesh: &TriMesh,
+    topo: &Topology,
+    f: impl Fn(f64, DVec3) -> f64 + Sync,
+) -> Vec<f64> {
     // Each face normal serves three edges: compute it once.
     let normals: Vec<DVec3> = (0..mesh.n_faces())
         .into_par_iter()
@@ -188,33 +196,27 @@ pub fn turning_angles(mesh: &TriMesh, topo: &Topology) -> Vec<f64> {
         .into_par_iter()
         .with_min_len(4096)
         .map(|e| {
+            let [a, b] = topo.edges[e];
+            let edge = mesh.positions[b as usize] - mesh.positions[a as usize];
             let hs = topo.edge_half_edges(e);
             if hs.len() != 2 {
-                return 0.0;
+                return f(0.0, edge);
             }
             let (f1, k1) = ((hs[0] / 3) as usize, (hs[0] % 3) as usize);
             let (f2, k2) = ((hs[1] / 3) as usize, (hs[1] % 3) as usize);
-            if topo.face_edge_signs[f1][k1] == topo.face_edge_signs[f2][k2] {
-                return 0.0;
+            let s1 = topo.face_edge_signs[f1][k1];
+            if s1 == topo.face_edge_signs[f2][k2] {
+                return f(0.0, edge);
             }
-            let (n1, n2) = (normals[f1], normals[f2]);
-            // Edge k1 of face 1 runs from corner k1+1 to corner k1+2.
-            let t = mesh.triangles[f1];
-            let dir = (mesh.positions[t[(k1 + 2) % 3] as usize]
-                - mesh.positions[t[(k1 + 1) % 3] as usize])
-                .normalize_or_zero();
-            let (sin, cos) = (n1.cross(n2).dot(dir), n1.dot(n2));
-            if cos < 0.0 && sin.abs() <= FOLD_TOLERANCE {
-                // Folded back onto itself: ±π, the sign only rounding. Take +π.
-                return std::f64::consts::PI;
-            }
-            sin.atan2(cos)
+            // Face 1 traverses the edge tail → head when its sign is +1.
+            let along = if s1 > 0 { edge } else { -edge };
+            f(
+                triangle::turning_angle(normals[f1], normals[f2], along),
+                edge,
+            )
         })
         .collect()
 }
-
-/// $\lvert\sin\psi\rvert$ below which an edge with $\cos\psi < 0$ counts as folded back onto itself.
-const FOLD_TOLERANCE: f64 = 1e-12;
 
 /// How face normals are averaged into vertex normals.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -6,6 +6,7 @@
 
 mod measures;
 pub(crate) mod scatter;
+pub(crate) use measures::per_edge_turning;
 pub mod triangle;
 
 pub use measures::{

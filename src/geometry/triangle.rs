@@ -123,3 +123,29 @@ pub fn mixed_shares(cot: [f64; 3], l2: [f64; 3], area: f64) -> [f64; 3] {
         circumcentric_shares(cot, l2)
     }
 }
+
+/// $\lvert\sin\psi\rvert$ below which an edge with $\cos\psi < 0$ counts as folded back onto itself.
+pub const FOLD_TOLERANCE: f64 = 1e-12;
+
+/// Turning angle of an edge between two faces with unit normals `n1`, `n2`, where `edge` is the
+/// edge vector as face 1 traverses it (any length):
+/// $\psi = \operatorname{atan2}\big((n_1\times n_2)\cdot\hat e,\; n_1\cdot n_2\big) \in (-\pi, \pi]$,
+/// positive on a convex edge, zero on a flat one; $\pi$ minus the dihedral angle.
+///
+/// An edge whose faces fold back onto each other ($\cos\psi < 0$, $\lvert\sin\psi\rvert \le$
+/// [`FOLD_TOLERANCE`], e.g. a duplicate face of opposite orientation) has a sign that only
+/// rounding decides; it gets $+\pi$, so that results do not change under rigid motions.
+#[inline]
+pub fn turning_angle(n1: DVec3, n2: DVec3, edge: DVec3) -> f64 {
+    let len = edge.length();
+    let sin = if len > 0.0 {
+        n1.cross(n2).dot(edge) / len
+    } else {
+        0.0
+    };
+    let cos = n1.dot(n2);
+    if cos < 0.0 && sin.abs() <= FOLD_TOLERANCE {
+        return std::f64::consts::PI;
+    }
+    sin.atan2(cos)
+}

@@ -101,33 +101,37 @@ impl LaplacianPattern {
     fn fill(&self, off: &[f64], scale: f64, diag_extra: Option<&[f64]>, values: &mut [f64]) {
         assert_eq!(values.len(), self.nnz());
         let col_ptr = &self.col_ptr;
-        // Split values into per-column slices so columns fill in parallel without overlap.
-        let mut cols: Vec<&mut [f64]> = Vec::with_capacity(self.n);
+        // Split values into blocks of whole columns so blocks fill in parallel without overlap
+        // (a few hundred slices rather than one per column).
+        const BLOCK: usize = 2048;
+        let mut blocks: Vec<(usize, &mut [f64])> = Vec::with_capacity(self.n / BLOCK + 1);
         let mut rest = values;
-        for j in 0..self.n {
-            let (c, r) = rest.split_at_mut(col_ptr[j + 1] - col_ptr[j]);
-            cols.push(c);
+        for j0 in (0..self.n).step_by(BLOCK) {
+            let j1 = (j0 + BLOCK).min(self.n);
+            let (c, r) = rest.split_at_mut(col_ptr[j1] - col_ptr[j0]);
+            blocks.push((j0, c));
             rest = r;
         }
-        cols.into_par_iter()
-            .enumerate()
-            .with_min_len(1024)
-            .for_each(|(j, col)| {
-                let base = col_ptr[j];
+        blocks.into_par_iter().for_each(|(j0, vals)| {
+            let j1 = (j0 + BLOCK).min(self.n);
+            let offset = col_ptr[j0];
+            for j in j0..j1 {
+                let (start, end) = (col_ptr[j] - offset, col_ptr[j + 1] - offset);
                 let mut diag_sum = 0.0;
-                let mut diag_at = 0;
-                for (i, v) in col.iter_mut().enumerate() {
-                    let e = self.entry_edge[base + i];
+                let mut diag_at = start;
+                for p in start..end {
+                    let e = self.entry_edge[offset + p];
                     if e == DIAG {
-                        diag_at = i;
+                        diag_at = p;
                     } else {
                         let w = off[e as usize];
-                        *v = -scale * w;
+                        vals[p] = -scale * w;
                         diag_sum += w;
                     }
                 }
-                col[diag_at] = scale * diag_sum + diag_extra.map_or(0.0, |d| d[j]);
-            });
+                vals[diag_at] = scale * diag_sum + diag_extra.map_or(0.0, |d| d[j]);
+            }
+        });
     }
 
     /// The matrix with off-diagonal entries $-w_e$ and diagonal $\sum_{e \ni j} w_e$, i.e.
