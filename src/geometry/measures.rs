@@ -172,27 +172,48 @@ pub fn dihedral_angles(mesh: &TriMesh, topo: &Topology) -> Vec<f64> {
 /// the two face normals, positive on convex edges, negative on reflex edges, zero on flat ones.
 ///
 /// $\psi_e = \operatorname{atan2}\big((n_1\times n_2)\cdot\hat e,\; n_1\cdot n_2\big)$ with $\hat e$
-/// the edge direction as face 1 traverses it. Zero on edges without exactly two consistently
-/// oriented faces (see [`dihedral_angles`]).
+/// the edge direction as face 1 traverses it, in $(-\pi, \pi]$. Zero on edges without exactly two
+/// consistently oriented faces (see [`dihedral_angles`]). The per-edge formula, including the
+/// rule for edges folded back onto themselves, is [`triangle::turning_angle`].
 pub fn turning_angles(mesh: &TriMesh, topo: &Topology) -> Vec<f64> {
+    per_edge_turning(mesh, topo, |psi, _| psi)
+}
+
+/// `f(ψ_e, edge vector)` for every edge, with ψ_e the turning angle of [`turning_angles`] (0 on
+/// edges without two consistently oriented faces) and the edge vector from tail to head.
+pub(crate) fn per_edge_turning(
+    mesh: &TriMesh,
+    topo: &Topology,
+    f: impl Fn(f64, DVec3) -> f64 + Sync,
+) -> Vec<f64> {
+    // Each face normal serves three edges: compute it once.
+    let normals: Vec<DVec3> = (0..mesh.n_faces())
+        .into_par_iter()
+        .with_min_len(4096)
+        .map(|f| triangle::unit_normal(&mesh.corners(f)))
+        .collect();
     (0..topo.n_edges())
         .into_par_iter()
+        .with_min_len(4096)
         .map(|e| {
+            let [a, b] = topo.edges[e];
+            let edge = mesh.positions[b as usize] - mesh.positions[a as usize];
             let hs = topo.edge_half_edges(e);
             if hs.len() != 2 {
-                return 0.0;
+                return f(0.0, edge);
             }
             let (f1, k1) = ((hs[0] / 3) as usize, (hs[0] % 3) as usize);
             let (f2, k2) = ((hs[1] / 3) as usize, (hs[1] % 3) as usize);
-            if topo.face_edge_signs[f1][k1] == topo.face_edge_signs[f2][k2] {
-                return 0.0;
+            let s1 = topo.face_edge_signs[f1][k1];
+            if s1 == topo.face_edge_signs[f2][k2] {
+                return f(0.0, edge);
             }
-            let p1 = mesh.corners(f1);
-            let n1 = triangle::unit_normal(&p1);
-            let n2 = triangle::unit_normal(&mesh.corners(f2));
-            // Edge k1 of face 1 runs from corner k1+1 to corner k1+2.
-            let dir = (p1[(k1 + 2) % 3] - p1[(k1 + 1) % 3]).normalize_or_zero();
-            n1.cross(n2).dot(dir).atan2(n1.dot(n2))
+            // Face 1 traverses the edge tail → head when its sign is +1.
+            let along = if s1 > 0 { edge } else { -edge };
+            f(
+                triangle::turning_angle(normals[f1], normals[f2], along),
+                edge,
+            )
         })
         .collect()
 }
@@ -213,21 +234,17 @@ pub enum VertexNormalWeighting {
 /// Zero at unreferenced vertices and where the weighted sum vanishes. (The area-gradient normal
 /// is [`crate::curvature::area_gradient_normals`].)
 pub fn vertex_normals(mesh: &TriMesh, weighting: VertexNormalWeighting) -> Vec<DVec3> {
-    let mut acc = vec![DVec3::ZERO; mesh.n_vertices()];
-    for (f, t) in mesh.triangles.iter().enumerate() {
+    let acc = super::scatter::scatter_corners(mesh.n_vertices(), &mesh.triangles, |f| {
         let p = mesh.corners(f);
         let av = triangle::area_vector(&p);
-        let n = av.normalize_or_zero();
         match weighting {
-            VertexNormalWeighting::Uniform => t.iter().for_each(|&v| acc[v as usize] += n),
-            VertexNormalWeighting::Area => t.iter().for_each(|&v| acc[v as usize] += av),
+            VertexNormalWeighting::Uniform => [av.normalize_or_zero(); 3],
+            VertexNormalWeighting::Area => [av; 3],
             VertexNormalWeighting::Angle => {
-                let th = triangle::corner_angles(&p);
-                for k in 0..3 {
-                    acc[t[k] as usize] += th[k] * n;
-                }
+                let n = av.normalize_or_zero();
+                triangle::corner_angles(&p).map(|th| th * n)
             }
         }
-    }
-    acc.into_iter().map(|v| v.normalize_or_zero()).collect()
+    });
+    acc.into_par_iter().map(|v| v.normalize_or_zero()).collect()
 }

@@ -5,6 +5,8 @@
 //! positions move (it holds no cache that could go stale: it *is* the value for one geometry).
 
 mod measures;
+pub(crate) mod scatter;
+pub(crate) use measures::per_edge_turning;
 pub mod triangle;
 
 pub use measures::{
