@@ -1,5 +1,6 @@
 //! The `hodge` command line: a thin layer over the library (parsing and printing only).
 
+mod export;
 mod info;
 
 use clap::{Parser, Subcommand};
@@ -30,12 +31,15 @@ struct Cli {
 enum Command {
     /// Topology report: counts, boundary, components, genus, problems.
     Info(info::Args),
+    /// Write operators and fields as Matrix Market, SciPy npz/npy or PETSc binary files.
+    Export(export::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Info(a) => info::run(a),
+        Command::Export(a) => export::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
