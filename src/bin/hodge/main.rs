@@ -1,6 +1,7 @@
 //! The `hodge` command line: a thin layer over the library (parsing and printing only).
 
 mod curvature;
+mod export;
 mod info;
 
 use clap::{Parser, Subcommand};
@@ -33,6 +34,8 @@ enum Command {
     Info(info::Args),
     /// Mean, Gaussian and principal curvature, Gauss–Bonnet check and mesh-quality diagnostics.
     Curvature(curvature::Args),
+    /// Write operators and fields as Matrix Market, SciPy npz/npy or PETSc binary files.
+    Export(export::Args),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +43,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Info(a) => info::run(a),
         Command::Curvature(a) => curvature::run(a),
+        Command::Export(a) => export::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
