@@ -1,6 +1,7 @@
 //! The `hodge` command line: a thin layer over the library (parsing and printing only).
 
 mod info;
+mod steiner;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -30,12 +31,15 @@ struct Cli {
 enum Command {
     /// Topology report: counts, boundary, components, genus, problems.
     Info(info::Args),
+    /// Steiner-volume check of curvature: predicted vs measured volume of the inflated solid.
+    Steiner(steiner::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Info(a) => info::run(a),
+        Command::Steiner(a) => steiner::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
