@@ -35,7 +35,7 @@ pub fn weighted_poly_fit(x: &[f64], y: &[f64], cov: &[f64], powers: &[u32]) -> O
         return None;
     }
     let scale = x.iter().fold(0.0f64, |a, b| a.max(b.abs()));
-    if !(scale > 0.0) {
+    if scale.is_nan() || scale <= 0.0 {
         return None;
     }
     let sw: Vec<f64> = (0..n)

@@ -358,11 +358,10 @@ pub fn measure_parallel_volumes(
     let q_by_set: Vec<u64> = leaf_counts
         .iter()
         .map(|&m| {
-            if m == 0 {
-                2
-            } else {
-                (share / m).clamp(2, MAX_SAMPLES_PER_LEAF)
-            }
+            share
+                .checked_div(m)
+                .unwrap_or(2)
+                .clamp(2, MAX_SAMPLES_PER_LEAF)
         })
         .collect();
 

@@ -3,8 +3,7 @@
 //!
 //! For the solid $S$ bounded by a closed mesh and $S_\varepsilon = \{x : d(x, S) \le \varepsilon\}$
 //! (the Minkowski sum $S + B_\varepsilon$), the discrete Steiner formula is
-//! $$V(S_\varepsilon) = V + \varepsilon A + \varepsilon^2 \sum_e \frac{\psi_e \lvert e\rvert}{2}
-//!   + \frac{\varepsilon^3}{3}\sum_v D_v,$$
+//! $$V(S_\varepsilon) = V + \varepsilon A + \varepsilon^2 \sum_e \frac{\psi_e \lvert e\rvert}{2} + \frac{\varepsilon^3}{3}\sum_v D_v,$$
 //! with $V$ the enclosed volume (divergence theorem), $A$ the area, $\psi_e$ the turning angle of
 //! edge $e$ ([`crate::geometry::turning_angles`], positive on convex edges) and $D_v$ the
 //! integrated angle defect ([`crate::curvature::angle_defects`]). The $\varepsilon^2$
@@ -228,7 +227,8 @@ pub fn prepare(mesh: &TriMesh) -> Result<Prepared> {
     let signed = enclosed_volume(mesh);
     let (lo, hi) = mesh.bounding_box();
     let diag = (hi - lo).length();
-    if !(signed.abs() > 1e-12 * diag.powi(3)) {
+    // NaN (non-finite input) fails the comparison too.
+    if signed.abs().partial_cmp(&(1e-12 * diag.powi(3))) != Some(std::cmp::Ordering::Greater) {
         return Err(Error::Unsupported {
             operation: "the Steiner volume check".into(),
             requirement: "a mesh that encloses a solid".into(),

@@ -12,7 +12,7 @@ pub struct Args {
     pub mesh: String,
     /// Inflation radii, comma separated (default: 7 values from 1e-3 to 1 times the bounding-box
     /// diagonal, geometrically spaced).
-    #[arg(long, value_delimiter = ',', num_args = 1..)]
+    #[arg(long, value_delimiter = ',', value_name = "E1,E2,...")]
     pub eps: Option<Vec<f64>>,
     /// Sample budget of the volume measurement (more: smaller error bars, slower).
     #[arg(long, default_value_t = DEFAULT_SAMPLES)]
