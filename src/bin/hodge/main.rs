@@ -3,6 +3,7 @@
 mod curvature;
 mod export;
 mod info;
+mod steiner;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -36,6 +37,8 @@ enum Command {
     Curvature(curvature::Args),
     /// Write operators and fields as Matrix Market, SciPy npz/npy or PETSc binary files.
     Export(export::Args),
+    /// Steiner-volume check of curvature: predicted vs measured volume of the inflated solid.
+    Steiner(steiner::Args),
 }
 
 fn main() -> ExitCode {
@@ -44,6 +47,7 @@ fn main() -> ExitCode {
         Command::Info(a) => info::run(a),
         Command::Curvature(a) => curvature::run(a),
         Command::Export(a) => export::run(a),
+        Command::Steiner(a) => steiner::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
