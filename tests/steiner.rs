@@ -105,8 +105,8 @@ fn standard_errors_are_honest_across_seeds() {
     let (mut sum, mut n) = (0.0, 0);
     for seed in 0..24 {
         let m = measure_parallel_volumes(&cube, &eps, 6_000, seed, &()).unwrap();
-        for k in 0..eps.len() {
-            let z = (m.volumes[k] - unit_cube_exact(eps[k])) / m.std_error(k);
+        for (k, &e) in eps.iter().enumerate() {
+            let z = (m.volumes[k] - unit_cube_exact(e)) / m.std_error(k);
             sum += z * z;
             n += 1;
         }
@@ -198,13 +198,12 @@ fn scaling_multiplies_coefficients_by_powers_of_s() {
     let eps: Vec<f64> = default_eps(&base);
     let ra = run(&base, Some(eps.clone()), 150_000, 1);
     let rb = run(&big, Some(eps.iter().map(|e| s * e).collect()), 150_000, 2);
-    for i in 0..eps.len() {
+    for (i, e) in eps.iter().enumerate() {
         let (ma, sa) = (s.powi(3) * ra.measured[i], s.powi(3) * ra.measured_error[i]);
         let (mb, sb) = (rb.measured[i], rb.measured_error[i]);
         assert!(
             (ma - mb).abs() <= 3.0 * (sa * sa + sb * sb).sqrt(),
-            "ε = {}: {ma} vs {mb}",
-            eps[i]
+            "ε = {e}: {ma} vs {mb}"
         );
     }
     for (pw, x, y) in [

@@ -20,6 +20,36 @@ pub struct PolyFit {
     /// $\mathrm{Cov}(r) = (I - XA)\Sigma(I - XA)^\top$ the residuals' covariance under the
     /// model (0 when the fit interpolates). A few units at most when the model holds.
     pub max_abs_z: f64,
+    /// The linear map from the data to the coefficients, row-major `powers.len()` × n:
+    /// $\beta_j = \sum_i \texttt{data\_map}_{ji}\,y_i$.
+    #[serde(skip)]
+    pub data_map: Vec<f64>,
+}
+
+impl PolyFit {
+    /// The fitted polynomial at `x`.
+    pub fn eval(&self, x: f64) -> f64 {
+        self.powers
+            .iter()
+            .zip(&self.coefficients)
+            .map(|(&p, c)| c * x.powi(p as i32))
+            .sum()
+    }
+
+    /// The weights $w_i$ with which the fitted value at `x` depends on the data:
+    /// $\hat y(x) = \sum_i w_i y_i$.
+    pub fn eval_weights(&self, x: f64) -> Vec<f64> {
+        let n = self.data_map.len() / self.powers.len().max(1);
+        (0..n)
+            .map(|i| {
+                self.powers
+                    .iter()
+                    .enumerate()
+                    .map(|(j, &p)| x.powi(p as i32) * self.data_map[j * n + i])
+                    .sum()
+            })
+            .collect()
+    }
 }
 
 /// Fit $y \approx \sum_j \beta_j x^{p_j}$ by weighted least squares with weights
@@ -104,7 +134,11 @@ pub fn weighted_poly_fit(x: &[f64], y: &[f64], cov: &[f64], powers: &[u32]) -> O
         }
     }
     let dof = n - p;
+    let data_map: Vec<f64> = (0..p * n)
+        .map(|ji| unscale[ji / n] * a[(ji / n, ji % n)])
+        .collect();
     Some(PolyFit {
+        data_map,
         max_abs_z,
         powers: powers.to_vec(),
         coefficients,
@@ -134,6 +168,12 @@ mod tests {
             assert!((c - e).abs() < 1e-9, "{c} vs {e}");
         }
         assert!(f.errors.iter().all(|e| *e > 0.0 && e.is_finite()));
+        // The data map reproduces the fitted values, also when extrapolating.
+        for x0 in [0.2, 3.0] {
+            let w = f.eval_weights(x0);
+            let via_map: f64 = w.iter().zip(&y).map(|(w, y)| w * y).sum();
+            assert!((via_map - f.eval(x0)).abs() < 1e-9 * f.eval(x0).abs());
+        }
         // One parameter, n equal-variance data: the error of the mean is σ/√n.
         let g = weighted_poly_fit(&x, &y, &cov, &[0]).unwrap();
         assert!((g.errors[0] - 1e-3 / (n as f64).sqrt()).abs() < 1e-12);

@@ -277,8 +277,10 @@ pub fn measure_parallel_volumes(
                 ijk[2] as f64 + 0.5,
             ) * s
     };
-    // Half-diagonal, enlarged by a hair so that rounding cannot prove a wrong constant.
-    let half_diag = |d: u32| 0.5 * 3f64.sqrt() * cell_side(d) * (1.0 + 1e-12);
+    // Half-diagonal, enlarged by more than the rounding of a distance query (relative to the
+    // coordinates' magnitude) so that rounding cannot prove a wrong constant.
+    let slack = 1e-12 * (side + origin.abs().max_element());
+    let half_diag = |d: u32| 0.5 * 3f64.sqrt() * cell_side(d) * (1.0 + 1e-12) + slack;
 
     let mut known = vec![0.0; n_sets];
     let root_vol = side.powi(3);

@@ -411,7 +411,8 @@ pub struct Compared {
 /// The four coefficients, predicted against measured.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct ComparedCoefficients {
-    /// $V$: measured as the constant of the cubic fit of $V(\varepsilon)$.
+    /// $V$: the measured volume of the solid, $\hat V(0)$, from the same samples as the
+    /// radii (the constant of the cubic fit is in [`SteinerReport::fit_volume`]).
     pub volume: Compared,
     /// $A$: the $\varepsilon$ coefficient of the fit of $V(\varepsilon) - V(0)$.
     pub area: Compared,
@@ -474,7 +475,7 @@ pub struct SteinerReport {
     pub fit_shell: Option<PolyFit>,
     /// The largest radius of the fits: the longest run of smallest radii on which the measured
     /// $V(\varepsilon) - V(0)$ is a cubic (every standardised residual at most
-    /// [`CUBIC_RESIDUAL_Z`]). All radii on a convex mesh; below the scale where distant parts
+    /// [`CUBIC_RESIDUAL_Z`], and each radius predicted by the cubic of the smaller ones). All radii on a convex mesh; below the scale where distant parts
     /// of the surface meet on a non-convex one. Chosen from the measurement alone.
     pub fit_max_eps: Option<f64>,
     /// Agreement threshold in standard errors.
@@ -590,7 +591,8 @@ pub fn compare(prep: &Prepared, meas: &ParallelVolumes, seed: u64) -> SteinerRep
 }
 
 /// Fit the cubic to the smallest radii: the longest ascending run (at least 3 radii) whose shell
-/// fit has every standardised residual within [`CUBIC_RESIDUAL_Z`]. Returns the volume fit, the
+/// fit has every standardised residual within [`CUBIC_RESIDUAL_Z`] and whose every radius past
+/// the third is predicted, within as many standard errors, by the cubic of the smaller ones. Returns the volume fit, the
 /// shell fit and the largest radius used.
 fn fit_cubic_range(
     meas: &ParallelVolumes,
@@ -598,6 +600,7 @@ fn fit_cubic_range(
 ) -> (Option<PolyFit>, Option<PolyFit>, Option<f64>) {
     let n_all = meas.n_level_sets();
     let mut best = (None, None, None);
+    let mut prev: Option<PolyFit> = None;
     for m in 3..=order.len() {
         let sel = &order[..m];
         // Level-set indices: 0 the solid, i + 1 radius i.
@@ -631,15 +634,31 @@ fn fit_cubic_range(
             })
             .collect();
         let fs = weighted_poly_fit(&x[1..], &shell, &cs, &[1, 2, 3]);
-        let ok = fs.as_ref().is_some_and(|f| f.max_abs_z <= CUBIC_RESIDUAL_Z);
+        let mut ok = fs.as_ref().is_some_and(|f| f.max_abs_z <= CUBIC_RESIDUAL_Z);
+        // The newest radius must also be predicted by the cubic of the smaller ones: a free cubic
+        // can bend through a kink (a torus's hole filling) that extrapolation exposes.
+        if let (true, Some(prev)) = (m > 3, &prev) {
+            let r = k - 1;
+            let w = prev.eval_weights(x[k]);
+            let mut var = cs[r * k + r];
+            for i in 0..r {
+                var -= 2.0 * w[i] * cs[i * k + r];
+                for j in 0..r {
+                    var += w[i] * cs[i * k + j] * w[j];
+                }
+            }
+            let z = (shell[r] - prev.eval(x[k])) / var.max(f64::MIN_POSITIVE).sqrt();
+            ok &= z.abs() <= CUBIC_RESIDUAL_Z;
+        }
         if !ok && m > 3 {
             break;
         }
         let fv = weighted_poly_fit(&x, &y, &cov, &[0, 1, 2, 3]);
-        best = (fv, fs, Some(x[n - 1]));
+        best = (fv, fs.clone(), Some(x[n - 1]));
         if !ok {
             break;
         }
+        prev = fs;
     }
     best
 }
