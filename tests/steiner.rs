@@ -177,6 +177,31 @@ fn convex_polytopes_agree_within_three_standard_errors() {
 }
 
 #[test]
+fn mesh_far_from_the_origin() {
+    let offset = DVec3::new(1e4, -2e4, 3e4);
+    let ico = Builtin::Icosahedron.mesh();
+    let far = ico.map_positions(|p| p + offset);
+    let (a, b) = (
+        prepare(&ico).unwrap().predicted,
+        prepare(&far).unwrap().predicted,
+    );
+    assert!(
+        (a.volume - b.volume).abs() < 1e-9 * a.volume,
+        "{} vs {}",
+        a.volume,
+        b.volume
+    );
+    let r = run(&far, None, 100_000, 8);
+    for i in 0..r.eps.len() {
+        assert!(
+            r.agree[i],
+            "ε = {}: {} vs {}",
+            r.eps[i], r.measured[i], r.predicted[i]
+        );
+    }
+}
+
+#[test]
 fn scaling_multiplies_coefficients_by_powers_of_s() {
     let base = Builtin::Icosphere { level: 1 }
         .mesh()

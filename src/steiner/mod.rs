@@ -261,8 +261,10 @@ pub fn prepare(mesh: &TriMesh) -> Result<Prepared> {
         })
         .sum();
     let sum_defects: f64 = defects.iter().sum();
+    // About the bounding-box centre: the divergence-theorem sum cancels less far from the origin.
+    let centre = 0.5 * (lo + hi);
     let predicted = Coefficients {
-        volume: enclosed_volume(&mesh),
+        volume: enclosed_volume(&mesh.map_positions(|p| p - centre)),
         area: total_area(&mesh),
         total_mean_curvature,
         total_angle_defect: sum_defects,
