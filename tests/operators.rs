@@ -17,8 +17,9 @@ fn entries(m: &SparseMatrix) -> HashMap<(usize, usize), f64> {
     let (sym, val) = m.parts();
     let mut out = HashMap::new();
     for j in 0..m.ncols() {
-        for p in sym.col_ptr()[j]..sym.col_ptr()[j + 1] {
-            *out.entry((sym.row_idx()[p], j)).or_insert(0.0) += val[p];
+        let range = sym.col_ptr()[j]..sym.col_ptr()[j + 1];
+        for (&i, &v) in sym.row_idx()[range.clone()].iter().zip(&val[range]) {
+            *out.entry((i, j)).or_insert(0.0) += v;
         }
     }
     out

@@ -104,7 +104,7 @@ pub fn area_gradient_normals(
         .map(|i| {
             let g = area_gradient[i];
             let len = g.length();
-            if boundary[i] || !(len > 1e-9 * mass[i].abs().sqrt()) {
+            if boundary[i] || len.is_nan() || len <= 1e-9 * mass[i].abs().sqrt() {
                 return reference[i];
             }
             let n = g / len;
@@ -268,7 +268,13 @@ impl Curvature {
 
         // Operators: L on its pattern, the mass diagonal.
         let weights = operators::cotan_weights(topo, measures);
-        let l = LaplacianPattern::new(topo).assemble(&weights);
+        let negative_cotan_weights = weights.par_iter().filter(|&&w| w < 0.0).count();
+        let non_delaunay_edges = (0..topo.n_edges())
+            .into_par_iter()
+            .filter(|&e| weights[e] < 0.0 && topo.edge_face_count(e) == 2)
+            .count();
+        let l = LaplacianPattern::new(topo).into_matrix(&weights);
+        drop(weights);
         // One pass over the faces for the chosen mass, the circumcentric areas (diagnostics),
         // the angle sums and the area-weighted normals: the kernels of mass_diagonal,
         // angle_sums and vertex_normals, in one scatter (same sums, same order).
@@ -297,6 +303,11 @@ impl Curvature {
         let area_gradient = operators::symmetric_mul_points(&l, &mesh.positions);
         drop(l);
 
+        // Early, while few per-vertex outputs exist: its per-face normals are the largest
+        // transient buffer after L.
+        let edge_mean_curvature = hinge_mean_curvature(mesh, topo);
+        let total_mean_curvature = edge_mean_curvature.par_iter().sum();
+
         // Normals, oriented outward on closed oriented components.
         let mut normals: Vec<DVec3> = fused
             .par_iter()
@@ -313,45 +324,43 @@ impl Curvature {
         }
 
         let angle_defect: Vec<f64> = theta.iter().zip(&fused).map(|(t, s)| t - s.angle).collect();
+        let negative_circumcentric_areas = (0..nv)
+            .filter(|&i| referenced[i] && fused[i].circumcentric < 0.0)
+            .count();
+        drop(fused);
 
         let valid = |i: usize| referenced[i] && mass[i] != 0.0 && mass[i].is_finite();
         let interior = |i: usize| valid(i) && !boundary[i];
 
-        // Pointwise values, one parallel pass over the vertices.
-        let per_vertex: Vec<(DVec3, f64, f64, [f64; 2], bool)> = (0..nv)
-            .into_par_iter()
+        // Pointwise values, one parallel pass over the vertices, written in place.
+        let mut mean_curvature_normal = vec![DVec3::ZERO; nv];
+        let mut mean_curvature = vec![0.0; nv];
+        let mut gaussian_curvature = vec![0.0; nv];
+        let mut principal_curvatures = vec![[0.0; 2]; nv];
+        let vertices_h2_below_k = mean_curvature_normal
+            .par_iter_mut()
+            .zip(mean_curvature.par_iter_mut())
+            .zip(gaussian_curvature.par_iter_mut())
+            .zip(principal_curvatures.par_iter_mut())
+            .enumerate()
             .with_min_len(4096)
-            .map(|i| {
+            .map(|(i, (((hn, h), k), kk))| {
                 if !valid(i) {
-                    return (DVec3::ZERO, 0.0, 0.0, [0.0; 2], false);
+                    return 0;
                 }
-                let hn = 0.5 * area_gradient[i] / mass[i];
+                *hn = 0.5 * area_gradient[i] / mass[i];
                 if boundary[i] {
-                    return (hn, 0.0, 0.0, [0.0; 2], false);
+                    return 0;
                 }
-                let h = if hn.dot(normals[i]) < 0.0 {
-                    -hn.length()
-                } else {
-                    hn.length()
-                };
-                let k = angle_defect[i] / mass[i];
-                let disc = h * h - k;
+                let len = hn.length();
+                *h = if hn.dot(normals[i]) < 0.0 { -len } else { len };
+                *k = angle_defect[i] / mass[i];
+                let disc = *h * *h - *k;
                 let r = disc.max(0.0).sqrt();
-                (hn, h, k, [h + r, h - r], disc < 0.0)
+                *kk = [*h + r, *h - r];
+                (disc < 0.0) as usize
             })
-            .collect();
-        let mut mean_curvature_normal = Vec::with_capacity(nv);
-        let mut mean_curvature = Vec::with_capacity(nv);
-        let mut gaussian_curvature = Vec::with_capacity(nv);
-        let mut principal_curvatures = Vec::with_capacity(nv);
-        let mut vertices_h2_below_k = 0;
-        for (hn, h, k, kk, below) in per_vertex {
-            mean_curvature_normal.push(hn);
-            mean_curvature.push(h);
-            gaussian_curvature.push(k);
-            principal_curvatures.push(kk);
-            vertices_h2_below_k += below as usize;
-        }
+            .sum();
 
         let area_gradient_normals =
             area_gradient_normals(&area_gradient, &normals, &boundary, &mass);
@@ -391,24 +400,13 @@ impl Curvature {
         res.add(-2.0 * std::f64::consts::PI * chi as f64);
         res.add(-2.0 * PI_LO * chi as f64);
         let residual = res.value();
-
-        let edge_mean_curvature = hinge_mean_curvature(mesh, topo);
-        let total_mean_curvature = edge_mean_curvature.par_iter().sum();
+        drop(theta);
 
         // Diagnostics.
-        let negative_cotan_weights = weights.par_iter().filter(|&&w| w < 0.0).count();
-        let non_delaunay_edges = (0..topo.n_edges())
-            .into_par_iter()
-            .filter(|&e| weights[e] < 0.0 && topo.edge_face_count(e) == 2)
-            .count();
         let obtuse_triangles = (0..nf)
             .into_par_iter()
             .filter(|&f| measures.is_active(f) && measures.cotangents[f].iter().any(|&c| c < 0.0))
             .count();
-        let negative_circumcentric_areas = (0..nv)
-            .filter(|&i| referenced[i] && fused[i].circumcentric < 0.0)
-            .count();
-        drop(fused);
         let diagnostics = Diagnostics {
             degenerate_policy: measures.policy.describe(),
             degenerate_faces: measures.degenerate_faces.len(),

@@ -94,7 +94,8 @@ pub fn is_degenerate(p: &[DVec3; 3]) -> bool {
     let l = edge_lengths_squared(p);
     let lmax = l[0].max(l[1]).max(l[2]);
     let a2 = double_area(p);
-    !(a2 > DEGENERATE_TOLERANCE * lmax)
+    // NaN (from a non-finite input) counts as degenerate.
+    a2.is_nan() || lmax.is_nan() || a2 <= DEGENERATE_TOLERANCE * lmax
 }
 
 /// Circumcentric (DEC) dual-area shares of a triangle's corners from its corner cotangents and

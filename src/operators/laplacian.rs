@@ -117,19 +117,20 @@ impl LaplacianPattern {
             let offset = col_ptr[j0];
             for j in j0..j1 {
                 let (start, end) = (col_ptr[j] - offset, col_ptr[j + 1] - offset);
+                let col = &mut vals[start..end];
+                let edges = &self.entry_edge[col_ptr[j]..col_ptr[j + 1]];
                 let mut diag_sum = 0.0;
-                let mut diag_at = start;
-                for p in start..end {
-                    let e = self.entry_edge[offset + p];
+                let mut diag_at = 0;
+                for (i, (v, &e)) in col.iter_mut().zip(edges).enumerate() {
                     if e == DIAG {
-                        diag_at = p;
+                        diag_at = i;
                     } else {
                         let w = off[e as usize];
-                        vals[p] = -scale * w;
+                        *v = -scale * w;
                         diag_sum += w;
                     }
                 }
-                vals[diag_at] = scale * diag_sum + diag_extra.map_or(0.0, |d| d[j]);
+                col[diag_at] = scale * diag_sum + diag_extra.map_or(0.0, |d| d[j]);
             }
         });
     }
@@ -146,6 +147,20 @@ impl LaplacianPattern {
             self.row_idx.clone(),
             values,
         )
+    }
+
+    /// As [`assemble`](Self::assemble), consuming the pattern: its index arrays move into the
+    /// matrix instead of being copied (for one-off assembly, e.g. [`laplacian`]).
+    pub fn into_matrix(self, edge_weights: &[f64]) -> SparseMatrix {
+        let mut values = vec![0.0; self.nnz()];
+        self.fill(edge_weights, 1.0, None, &mut values);
+        let LaplacianPattern {
+            n,
+            col_ptr,
+            row_idx,
+            ..
+        } = self;
+        csc_from_parts(n, n, col_ptr, row_idx, values)
     }
 
     /// Refill the values of a matrix previously returned by [`assemble`](Self::assemble) (same
@@ -196,5 +211,5 @@ impl LaplacianPattern {
 /// $L\mathbf 1 = 0$. libigl's `cotmatrix` is $-L$. For repeated assembly on moving positions keep
 /// a [`LaplacianPattern`] and call [`LaplacianPattern::refill`].
 pub fn laplacian(topo: &Topology, measures: &Measures) -> SparseMatrix {
-    LaplacianPattern::new(topo).assemble(&cotan_weights(topo, measures))
+    LaplacianPattern::new(topo).into_matrix(&cotan_weights(topo, measures))
 }
