@@ -224,7 +224,14 @@ impl Curvature {
     ///
     /// `topo` must be the topology of `mesh` and `measures` its measures (they carry the
     /// degenerate-face policy: with `Drop`, the dropped faces are absent from every quantity,
-    /// including χ and the boundary).
+    /// including χ and the boundary; with `Clamp`, they stay, with clamped cotangents in L and
+    /// a third of their (tiny) area per corner in every mass). A clamped face with collinear
+    /// distinct corners keeps exact angles (0, 0, π); one with two coincident corners has no
+    /// defined angles, its atan2 values do not sum to π and the Gauss–Bonnet residual is off by
+    /// a multiple of π, which flags it: drop such faces instead.
+    ///
+    /// Runs in parallel on the current rayon pool; every sum is taken in a fixed order, so the
+    /// result does not depend on the number of threads.
     ///
     /// # Errors
     /// [`crate::Error::InvalidArgument`] when `topo` or `measures` do not match `mesh` in size.

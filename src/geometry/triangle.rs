@@ -17,9 +17,10 @@ pub fn edge_lengths_squared(p: &[DVec3; 3]) -> [f64; 3] {
     edge_vectors(p).map(|e| e.length_squared())
 }
 
-/// Twice the (unsigned) area vector magnitude, $\lVert (p_1-p_0)\times(p_2-p_0)\rVert$, computed
-/// from the two *shortest* edges, which keeps it accurate for needle triangles (the cross product
-/// of the two shorter edge vectors has the smallest rounding error relative to the area).
+/// Twice the area vector, $(p_1-p_0)\times(p_2-p_0)$: normal to the triangle (right-hand rule on
+/// the corner order), of length $2A$. Computed from the two *shortest* edges, which keeps it
+/// accurate for needle triangles (the cross product of the two shorter edge vectors has the
+/// smallest rounding error relative to the area).
 #[inline]
 pub fn area_vector(p: &[DVec3; 3]) -> DVec3 {
     let e = edge_vectors(p);
