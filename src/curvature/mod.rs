@@ -273,7 +273,7 @@ impl Curvature {
             )
         };
 
-        // Operators: L on its pattern, the mass diagonal.
+        // L on its pattern, and Lx (the area gradient).
         let weights = operators::cotan_weights(topo, measures);
         let negative_cotan_weights = weights.par_iter().filter(|&&w| w < 0.0).count();
         let non_delaunay_edges = (0..topo.n_edges())
@@ -282,6 +282,14 @@ impl Curvature {
             .count();
         let l = LaplacianPattern::new(topo).into_matrix(&weights);
         drop(weights);
+        let area_gradient = operators::symmetric_mul_points(&l, &mesh.positions);
+        drop(l);
+
+        // Before the per-vertex outputs exist: its per-face normals are the largest transient
+        // buffer after L.
+        let edge_mean_curvature = hinge_mean_curvature(mesh, topo);
+        let total_mean_curvature = edge_mean_curvature.par_iter().sum();
+
         // One pass over the faces for the chosen mass, the circumcentric areas (diagnostics),
         // the angle sums and the area-weighted normals: the kernels of mass_diagonal,
         // angle_sums and vertex_normals, in one scatter (same sums, same order).
@@ -307,13 +315,6 @@ impl Curvature {
             })
         });
         let mass: Vec<f64> = fused.par_iter().map(|v| v.mass).collect();
-        let area_gradient = operators::symmetric_mul_points(&l, &mesh.positions);
-        drop(l);
-
-        // Early, while few per-vertex outputs exist: its per-face normals are the largest
-        // transient buffer after L.
-        let edge_mean_curvature = hinge_mean_curvature(mesh, topo);
-        let total_mean_curvature = edge_mean_curvature.par_iter().sum();
 
         // Normals, oriented outward on closed oriented components.
         let mut normals: Vec<DVec3> = fused
