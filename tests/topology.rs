@@ -70,14 +70,17 @@ fn check_conventions(m: &TriMesh, t: &Topology) {
         for i in 0..lp.len() {
             let (a, b) = (lp[i], lp[(i + 1) % lp.len()]);
             let key = [a.min(b), a.max(b)];
+            // (Where the boundary graph has odd-degree vertices no closed walk exists, and the
+            // walk may close with a step that is not an edge: only coverage is checked then.)
             assert!(
-                boundary.contains(&key),
+                boundary.contains(&key) || !strict,
                 "loop {lp:?} step {a}-{b} is not a boundary edge"
             );
             assert!(
                 walked.insert(key) || !strict,
                 "boundary edge {key:?} walked twice"
             );
+            walked.retain(|k| boundary.contains(k));
         }
     }
     assert_eq!(walked, boundary);
@@ -340,4 +343,77 @@ fn shared_meshes_obey_the_conventions() {
         let t = Topology::new(&m);
         check_conventions(&m, &t);
     }
+}
+
+/// Fans by brute force: faces around `v`, joined when they have a common edge through `v`.
+fn brute_force_fans(m: &TriMesh, v: u32) -> u32 {
+    let edges_at = |t: &[u32; 3]| -> Vec<[u32; 2]> {
+        (0..3)
+            .map(|k| {
+                let (a, b) = (t[(k + 1) % 3], t[(k + 2) % 3]);
+                [a.min(b), a.max(b)]
+            })
+            .filter(|e| e.contains(&v))
+            .collect()
+    };
+    let faces: Vec<usize> = (0..m.n_faces())
+        .filter(|&f| m.triangles[f].contains(&v))
+        .collect();
+    let mut group = vec![usize::MAX; faces.len()];
+    let mut n = 0;
+    for s in 0..faces.len() {
+        if group[s] != usize::MAX {
+            continue;
+        }
+        group[s] = n;
+        let mut stack = vec![s];
+        while let Some(i) = stack.pop() {
+            let ei = edges_at(&m.triangles[faces[i]]);
+            for j in 0..faces.len() {
+                if group[j] == usize::MAX
+                    && edges_at(&m.triangles[faces[j]])
+                        .iter()
+                        .any(|e| ei.contains(e))
+                {
+                    group[j] = n;
+                    stack.push(j);
+                }
+            }
+        }
+        n += 1;
+    }
+    n as u32
+}
+
+#[test]
+fn fans_match_brute_force_on_random_soups() {
+    // A small linear congruential generator: deterministic, no dependency.
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = |n: u32| {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((state >> 33) % n as u64) as u32
+    };
+    let mut non_manifold_seen = 0;
+    for _ in 0..300 {
+        let nv = 4 + next(5);
+        let nf = 1 + next(12);
+        let tris: Vec<[u32; 3]> = (0..nf).map(|_| [next(nv), next(nv), next(nv)]).collect();
+        let (m, t) = soup(nv as usize, tris);
+        for v in 0..nv {
+            assert_eq!(
+                t.vertex_fans()[v as usize],
+                brute_force_fans(&m, v),
+                "vertex {v} of {:?}",
+                m.triangles
+            );
+        }
+        non_manifold_seen += t.problems().non_manifold_vertices.len();
+        check_conventions(&m, &t);
+    }
+    assert!(
+        non_manifold_seen > 50,
+        "the soups should exercise pinched vertices"
+    );
 }

@@ -91,6 +91,17 @@ impl Component {
     }
 }
 
+/// Root of `x` in a small local union-find (path halving).
+#[inline]
+fn root(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        let p = parent[parent[x as usize] as usize];
+        parent[x as usize] = p;
+        x = p;
+    }
+    x
+}
+
 #[inline]
 fn half_edge_ends(t: &[u32; 3], k: usize) -> (u32, u32) {
     (t[(k + 1) % 3], t[(k + 2) % 3])
@@ -256,14 +267,7 @@ impl Topology {
             .filter(|&v| vertex_face_count[v as usize] == 0)
             .collect();
 
-        // Edge problems, and fans: corners of one vertex joined across each shared edge.
-        let mut corners = UnionFind::new(3 * tris.len());
-        let corner_of = |h: u32, v: u32| -> usize {
-            let f = (h / 3) as usize;
-            let t = &tris[f];
-            let k = t.iter().position(|&x| x == v).unwrap_or(0);
-            3 * f + k
-        };
+        // Edge problems.
         for e in 0..self.edges.len() {
             let hs = self.edge_half_edges(e);
             if hs.len() >= 3 {
@@ -276,22 +280,8 @@ impl Topology {
                     problems.inconsistent_edges.push(e as u32);
                 }
             }
-            let [a, b] = self.edges[e];
-            for &h in &hs[1..] {
-                corners.union(corner_of(hs[0], a), corner_of(h, a));
-                corners.union(corner_of(hs[0], b), corner_of(h, b));
-            }
         }
-        let mut vertex_fans = vec![0u32; nv];
-        for (f, t) in tris.iter().enumerate() {
-            for (k, &v) in t.iter().enumerate() {
-                let c = 3 * f + k;
-                // A face with a repeated index has two corners at one vertex; count the first.
-                if corners.find(c) == c && t.iter().position(|&x| x == v) == Some(k) {
-                    vertex_fans[v as usize] += 1;
-                }
-            }
-        }
+        let vertex_fans = self.count_fans(tris);
         problems.non_manifold_vertices = (0..nv as u32)
             .filter(|&v| vertex_fans[v as usize] > 1)
             .collect();
@@ -342,6 +332,78 @@ impl Topology {
         self.n_components = n_components;
         self.problems = problems;
         self.boundary_loops = self.trace_boundary_loops(tris);
+    }
+
+    /// Number of fans at each vertex: the faces around the vertex, joined whenever two of them
+    /// share an edge through the vertex (all faces of a non-manifold edge are joined), fall
+    /// into this many groups. 0 at an unreferenced vertex.
+    ///
+    /// Each corner's two edges are scattered once, in face order, into per-vertex lists; then
+    /// each vertex is handled on its own (in parallel) with a tiny local union-find over its
+    /// corners. (A face with a repeated index has two corners at the vertex, joined through
+    /// their common degenerate edge, so it counts once.) This replaces a global union-find over
+    /// the 3F corners, whose random accesses dominated the time on large meshes.
+    fn count_fans(&self, tris: &[[u32; 3]]) -> Vec<u32> {
+        use rayon::prelude::*;
+        let nv = self.n_vertices;
+        let mut off = vec![0u32; nv + 1];
+        for t in tris {
+            for &v in t {
+                off[v as usize + 1] += 1;
+            }
+        }
+        for v in 0..nv {
+            off[v + 1] += off[v];
+        }
+        let mut fill = off.clone();
+        // The two edges at each corner, grouped by the corner's vertex.
+        let mut corner_edges = vec![[0u32; 2]; 3 * tris.len()];
+        for (f, t) in tris.iter().enumerate() {
+            let fe = &self.face_edges[f];
+            for (k, &v) in t.iter().enumerate() {
+                let slot = &mut fill[v as usize];
+                corner_edges[*slot as usize] = [fe[(k + 1) % 3], fe[(k + 2) % 3]];
+                *slot += 1;
+            }
+        }
+        drop(fill);
+
+        let mut fans = vec![0u32; nv];
+        const BLOCK: usize = 1 << 14;
+        fans.par_chunks_mut(BLOCK)
+            .enumerate()
+            .for_each(|(blk, out)| {
+                let mut pairs: Vec<(u32, u32)> = Vec::new(); // (edge, local corner)
+                let mut parent: Vec<u32> = Vec::new();
+                for (i, slot) in out.iter_mut().enumerate() {
+                    let v = blk * BLOCK + i;
+                    let cs = &corner_edges[off[v] as usize..off[v + 1] as usize];
+                    if cs.len() <= 1 {
+                        *slot = cs.len() as u32;
+                        continue;
+                    }
+                    pairs.clear();
+                    for (c, e) in cs.iter().enumerate() {
+                        pairs.push((e[0], c as u32));
+                        pairs.push((e[1], c as u32));
+                    }
+                    pairs.sort_unstable();
+                    parent.clear();
+                    parent.extend(0..cs.len() as u32);
+                    let mut groups = cs.len() as u32;
+                    for w in pairs.windows(2) {
+                        if w[0].0 == w[1].0 {
+                            let (ra, rb) = (root(&mut parent, w[0].1), root(&mut parent, w[1].1));
+                            if ra != rb {
+                                parent[ra.max(rb) as usize] = ra.min(rb);
+                                groups -= 1;
+                            }
+                        }
+                    }
+                    *slot = groups;
+                }
+            });
+        fans
     }
 
     /// Walk boundary half-edges (in their face's direction where possible) into vertex cycles.
