@@ -1096,7 +1096,7 @@ fn stl_bad_input() {
 fn awkward_mesh() -> TriMesh {
     let mut m = Builtin::Torus { n: 12, m: 8 }.mesh();
     m.positions
-        .push(DVec3::new(1e-300, -0.1, 123456789.123456789)); // unreferenced
+        .push(DVec3::new(1e-300, -0.1, 123_456_789.123_456_79)); // unreferenced
     m.positions[3] = DVec3::new(1.0 / 3.0, -2.0f64.sqrt(), 5e-324);
     m.triangles[0].swap(1, 2);
     m

@@ -431,7 +431,7 @@ pub fn write_ply(path: &Path, mesh: &TriMesh, vertex_props: &[(&str, &[f64])]) -
     super::atomic::write_atomic(path, |w| {
         ply_rs_bw::writer::Writer::<Skip>::new()
             .write_header(w, &header)
-            .map_err(|e| Error::io(path, e.into()))?;
+            .map_err(|e| Error::io(path, e))?;
         for (v, p) in mesh.positions.iter().enumerate() {
             for x in p.to_array() {
                 w.write_all(&x.to_le_bytes()).map_err(&io)?;

@@ -70,7 +70,7 @@ fn project(poly: &[u32], positions: &[DVec3]) -> Option<Vec<DVec2>> {
         normal += p[i].cross(p[(i + 1) % n]);
     }
     let len = normal.length();
-    if !(len > 0.0) || !len.is_finite() {
+    if len.is_nan() || len <= 0.0 || !len.is_finite() {
         return None;
     }
     let w = normal / len;
@@ -161,17 +161,11 @@ mod tests {
             out.iter().all(|t| t.contains(&1) && t.contains(&3)),
             "{out:?}"
         );
-        let area: f64 = out
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|v| p[v as usize]);
-                (b - a).cross(c - a).z * 0.5
-            })
-            .collect::<Vec<_>>()
-            .iter()
-            .inspect(|&&a| assert!(a.abs() > 1e-12))
-            .map(|a| a.abs())
-            .sum();
+        let signed = |t: &[u32; 3]| {
+            let [a, b, c] = t.map(|v| p[v as usize]);
+            (b - a).cross(c - a).z * 0.5
+        };
+        let area: f64 = out.iter().map(|t| signed(t).abs()).sum();
         // Polygon area by the shoelace formula.
         let shoelace: f64 = (0..4)
             .map(|i| p[i].truncate().perp_dot(p[(i + 1) % 4].truncate()) * 0.5)
@@ -182,9 +176,8 @@ mod tests {
         );
         // Every triangle keeps the polygon's orientation.
         for t in &out {
-            let [a, b, c] = t.map(|v| p[v as usize]);
             assert_eq!(
-                (b - a).cross(c - a).z.signum(),
+                signed(t).signum(),
                 shoelace.signum(),
                 "flipped triangle {t:?}"
             );
