@@ -1084,6 +1084,18 @@ fn stl_bad_input() {
         "{e:?}"
     );
     expect("t.stl", bad.as_bytes(), Kind::Parse, e_loc(&e), &["facet"]);
+    // ASCII cut inside facet 1.
+    let a = stl_ascii("solid cube", &tris[..3]);
+    let cut = &a[..a.find("endloop").unwrap()
+        + a[a.find("endloop").unwrap()..].find("vertex").unwrap()
+        + 9];
+    expect(
+        "acut.stl",
+        cut.as_bytes(),
+        Kind::Parse,
+        Location::Face(1),
+        &["facet 1"],
+    );
     let mut u = stl_ascii("solid cube", &tris[..1]).into_bytes();
     u[20] = 0xff;
     expect("u.stl", &u, Kind::Parse, Location::Line(2), &["UTF-8"]);

@@ -2,6 +2,16 @@
 //!
 //! [`load`] is the entry point used by the CLI: it accepts a built-in surface specification
 //! (see [`crate::mesh::builtin`]) or a path to an `.obj`, `.off`, `.ply` or `.stl` file.
+//! [`read_mesh`] reads a file ([`obj`], [`off`], [`ply`], [`stl`]); polygons are split by
+//! [`polygon::triangulate_polygon`] and counted in [`LoadedMesh::polygons_split`].
+//! [`write_mesh`] writes `.obj`, `.off` or `.ply` (binary little-endian; [`ply::write_ply`]
+//! adds per-vertex scalar properties), always atomically ([`atomic::write_atomic`]).
+//!
+//! Bad input is an error naming the file and the line (text), byte (binary), face or vertex:
+//! [`Error::Io`] (missing, unreadable, a directory), [`Error::UnknownFormat`], [`Error::Parse`]
+//! (syntax, numbers, non-UTF-8 text, truncation, headers whose counts disagree with the data)
+//! and [`Error::InvalidMesh`] (non-finite coordinates, indices out of range, faces with fewer
+//! than three corners, no faces).
 
 pub mod atomic;
 pub mod obj;
