@@ -5,6 +5,23 @@
 //! a one-thread pool, to compare with single-threaded tools), `read_obj_tobj` (the tobj
 //! reference reader), `topology` (`Topology::new`), `read_and_topology` (what `hodge info`
 //! pays before its report). Skips, saying so, when the shared meshes are absent.
+//!
+//! Measured 2026-12-14 on the project's 2-core machine while ~6 other builds ran (load 5-7),
+//! so every wall time is inflated: tobj, quoted at ~570 ms for 1.5 M triangles on a quiet
+//! machine, took 1294 ms here. Median wall times:
+//!
+//! | triangles | read_obj | read_obj_1thread | read_obj_tobj | topology | read_and_topology |
+//! |---|---|---|---|---|---|
+//! | 5 856 (spot) | 1.19 ms | 1.21 ms | 3.57 ms | 1.38 ms | 2.57 ms |
+//! | 93 696 | 15.5 ms | 16.2 ms | 45.7 ms | 16.4 ms | 34.2 ms |
+//! | 374 784 | 65.2 ms | 77.2 ms | 272 ms | 79.9 ms | 155 ms |
+//! | 1 499 136 | 313 ms | 241 ms | 1294 ms | 462 ms | 788 ms |
+//!
+//! Process CPU time on one thread at 1.5 M triangles (less sensitive to the load): read_obj
+//! 165 ms, Topology::new 220 ms, tobj 800 ms; read + topology is 0.48 of tobj alone, i.e.
+//! about 275 ms at tobj's quiet-machine 570 ms, before either phase's parallelism (on two free
+//! cores the reader and the fan count run in parallel). The written OBJ is 69 MB (shortest
+//! round-trip coordinates).
 
 use criterion::{BenchmarkId, Criterion};
 use hodge::io::obj;
