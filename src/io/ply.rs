@@ -362,11 +362,24 @@ fn one_line(e: &ParseError) -> String {
         (Some(_), Some((head, rest))) if head.starts_with("Line ") => rest.to_string(),
         _ => text,
     };
-    text.split(['\n', '\t'])
+    // Its nested form is "what\n\tString: 'line'\n\tError: ... Error: cause": keep the
+    // outer what, the offending line and the innermost cause.
+    let parts: Vec<&str> = text
+        .split(['\n', '\t'])
         .map(str::trim)
         .filter(|s| !s.is_empty())
-        .collect::<Vec<_>>()
-        .join("; ")
+        .collect();
+    let line = parts.iter().find_map(|p| p.strip_prefix("String:"));
+    let cause = parts.iter().rev().find_map(|p| p.strip_prefix("Error:"));
+    match (parts.first(), line, cause) {
+        (Some(what), Some(line), Some(cause)) => format!(
+            "{} '{}': {}",
+            what.trim_end_matches('.'),
+            line.trim().trim_matches('\''),
+            cause.trim()
+        ),
+        _ => parts.join("; "),
+    }
 }
 
 fn find(hay: &[u8], needle: &[u8]) -> Option<usize> {
