@@ -181,12 +181,13 @@ impl Topology {
             start[v + 1] += start[v];
         }
         let mut fill = start.clone();
-        let mut bucket: Vec<(u32, u32)> = vec![(0, 0); 3 * nf]; // (higher vertex, half-edge)
+        // Keys `higher vertex << 32 | half-edge`: one u64 comparison sorts by both.
+        let mut bucket: Vec<u64> = vec![0; 3 * nf];
         for (f, t) in tris.iter().enumerate() {
             for k in 0..3 {
                 let (a, b) = half_edge_ends(t, k);
                 let slot = &mut fill[a.min(b) as usize];
-                bucket[*slot as usize] = (a.max(b), (3 * f + k) as u32);
+                bucket[*slot as usize] = (a.max(b) as u64) << 32 | (3 * f + k) as u64;
                 *slot += 1;
             }
         }
@@ -204,12 +205,12 @@ impl Topology {
             }
             let mut i = 0;
             while i < b.len() {
-                let hi = b[i].0;
+                let hi = (b[i] >> 32) as u32;
                 let e = edges.len() as u32;
                 edges.push([v as u32, hi]);
                 edge_offsets.push(edge_corners.len() as u32);
-                while i < b.len() && b[i].0 == hi {
-                    let h = b[i].1;
+                while i < b.len() && (b[i] >> 32) as u32 == hi {
+                    let h = b[i] as u32;
                     edge_corners.push(h);
                     face_edges[(h / 3) as usize][(h % 3) as usize] = e;
                     i += 1;
@@ -217,7 +218,6 @@ impl Topology {
             }
         }
         edge_offsets.push(edge_corners.len() as u32);
-        drop(bucket);
         drop(start);
 
         let face_edge_signs: Vec<[i8; 3]> = tris
@@ -244,11 +244,12 @@ impl Topology {
             boundary_loops: Vec::new(),
             problems: Problems::default(),
         };
-        topo.analyse(mesh);
+        // The bucket's memory is reused for the fan count (same size: one u64 per corner).
+        topo.analyse(mesh, bucket);
         topo
     }
 
-    fn analyse(&mut self, mesh: &TriMesh) {
+    fn analyse(&mut self, mesh: &TriMesh, scratch: Vec<u64>) {
         let nv = self.n_vertices;
         let tris = &mesh.triangles;
         let mut problems = Problems::default();
@@ -281,7 +282,7 @@ impl Topology {
                 }
             }
         }
-        let vertex_fans = self.count_fans(tris);
+        let vertex_fans = self.count_fans(tris, scratch);
         problems.non_manifold_vertices = (0..nv as u32)
             .filter(|&v| vertex_fans[v as usize] > 1)
             .collect();
@@ -343,7 +344,7 @@ impl Topology {
     /// corners. (A face with a repeated index has two corners at the vertex, joined through
     /// their common degenerate edge, so it counts once.) This replaces a global union-find over
     /// the 3F corners, whose random accesses dominated the time on large meshes.
-    fn count_fans(&self, tris: &[[u32; 3]]) -> Vec<u32> {
+    fn count_fans(&self, tris: &[[u32; 3]], scratch: Vec<u64>) -> Vec<u32> {
         use rayon::prelude::*;
         let nv = self.n_vertices;
         let mut off = vec![0u32; nv + 1];
@@ -356,13 +357,15 @@ impl Topology {
             off[v + 1] += off[v];
         }
         let mut fill = off.clone();
-        // The two edges at each corner, grouped by the corner's vertex.
-        let mut corner_edges = vec![[0u32; 2]; 3 * tris.len()];
+        // The two edges at each corner (`e0 | e1 << 32`), grouped by the corner's vertex.
+        let mut corner_edges = scratch;
+        corner_edges.resize(3 * tris.len(), 0);
         for (f, t) in tris.iter().enumerate() {
             let fe = &self.face_edges[f];
             for (k, &v) in t.iter().enumerate() {
                 let slot = &mut fill[v as usize];
-                corner_edges[*slot as usize] = [fe[(k + 1) % 3], fe[(k + 2) % 3]];
+                corner_edges[*slot as usize] =
+                    fe[(k + 1) % 3] as u64 | (fe[(k + 2) % 3] as u64) << 32;
                 *slot += 1;
             }
         }
@@ -373,7 +376,7 @@ impl Topology {
         fans.par_chunks_mut(BLOCK)
             .enumerate()
             .for_each(|(blk, out)| {
-                let mut pairs: Vec<(u32, u32)> = Vec::new(); // (edge, local corner)
+                let mut pairs: Vec<u64> = Vec::new(); // edge << 32 | local corner
                 let mut parent: Vec<u32> = Vec::new();
                 for (i, slot) in out.iter_mut().enumerate() {
                     let v = blk * BLOCK + i;
@@ -384,16 +387,19 @@ impl Topology {
                     }
                     pairs.clear();
                     for (c, e) in cs.iter().enumerate() {
-                        pairs.push((e[0], c as u32));
-                        pairs.push((e[1], c as u32));
+                        pairs.push((e & 0xffff_ffff) << 32 | c as u64);
+                        pairs.push((e >> 32) << 32 | c as u64);
                     }
                     pairs.sort_unstable();
                     parent.clear();
                     parent.extend(0..cs.len() as u32);
                     let mut groups = cs.len() as u32;
                     for w in pairs.windows(2) {
-                        if w[0].0 == w[1].0 {
-                            let (ra, rb) = (root(&mut parent, w[0].1), root(&mut parent, w[1].1));
+                        if w[0] >> 32 == w[1] >> 32 {
+                            let (ra, rb) = (
+                                root(&mut parent, w[0] as u32),
+                                root(&mut parent, w[1] as u32),
+                            );
                             if ra != rb {
                                 parent[ra.max(rb) as usize] = ra.min(rb);
                                 groups -= 1;
