@@ -17,6 +17,8 @@
 //! | 374 784 | 37.2 ms | 66.4 ms | 238 ms | 44.0 ms | 94.8 ms |
 //! | 1 499 136 | 173 ms | 239 ms | 1162 ms | 320 ms | 372 ms |
 //!
+//! (The isolated `topology` figure at 1.5 M is the noisiest: inside `read_and_topology` the
+//! same step took ~200 ms; one-thread A/B runs of `Topology::new` alone gave 195 ms.)
 //! read + topology at 1.5 M triangles is 0.32 of tobj's read alone in the same run; scaled by
 //! tobj's quiet-machine time that is ~180 ms, against gpytoolbox `read_mesh`'s 547 ms and
 //! libigl `read_triangle_mesh`'s 2441 ms (the reference points). The written OBJ is
@@ -44,7 +46,8 @@ fn main() {
     };
     let tmp = tempfile::tempdir().expect("temporary folder");
     let spot = obj::read_obj(&dir.join("spot.obj")).expect("spot.obj").mesh;
-    // (label, file): spot itself, then 4, 16 and 64 times its triangles... up to 256x.
+    // (label, file): spot itself, then spot subdivided 2, 3 and 4 times (16, 64 and 256 times
+    // its triangles: ~94 k, 375 k, 1.5 M).
     let mut files = vec![(format!("{}", spot.n_faces()), dir.join("spot.obj"))];
     let mut m = spot;
     for level in 1..=4 {
