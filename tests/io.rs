@@ -1084,6 +1084,18 @@ fn stl_bad_input() {
         "{e:?}"
     );
     expect("t.stl", bad.as_bytes(), Kind::Parse, e_loc(&e), &["facet"]);
+    // ASCII cut inside facet 1.
+    let a = stl_ascii("solid cube", &tris[..3]);
+    let cut = &a[..a.find("endloop").unwrap()
+        + a[a.find("endloop").unwrap()..].find("vertex").unwrap()
+        + 9];
+    expect(
+        "acut.stl",
+        cut.as_bytes(),
+        Kind::Parse,
+        Location::Face(1),
+        &["facet 1"],
+    );
     let mut u = stl_ascii("solid cube", &tris[..1]).into_bytes();
     u[20] = 0xff;
     expect("u.stl", &u, Kind::Parse, Location::Line(2), &["UTF-8"]);
@@ -1096,7 +1108,7 @@ fn stl_bad_input() {
 fn awkward_mesh() -> TriMesh {
     let mut m = Builtin::Torus { n: 12, m: 8 }.mesh();
     m.positions
-        .push(DVec3::new(1e-300, -0.1, 123456789.123456789)); // unreferenced
+        .push(DVec3::new(1e-300, -0.1, 123_456_789.123_456_79)); // unreferenced
     m.positions[3] = DVec3::new(1.0 / 3.0, -2.0f64.sqrt(), 5e-324);
     m.triangles[0].swap(1, 2);
     m

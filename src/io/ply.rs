@@ -362,11 +362,24 @@ fn one_line(e: &ParseError) -> String {
         (Some(_), Some((head, rest))) if head.starts_with("Line ") => rest.to_string(),
         _ => text,
     };
-    text.split(['\n', '\t'])
+    // Its nested form is "what\n\tString: 'line'\n\tError: ... Error: cause": keep the
+    // outer what, the offending line and the innermost cause.
+    let parts: Vec<&str> = text
+        .split(['\n', '\t'])
         .map(str::trim)
         .filter(|s| !s.is_empty())
-        .collect::<Vec<_>>()
-        .join("; ")
+        .collect();
+    let line = parts.iter().find_map(|p| p.strip_prefix("String:"));
+    let cause = parts.iter().rev().find_map(|p| p.strip_prefix("Error:"));
+    match (parts.first(), line, cause) {
+        (Some(what), Some(line), Some(cause)) => format!(
+            "{} '{}': {}",
+            what.trim_end_matches('.'),
+            line.trim().trim_matches('\''),
+            cause.trim()
+        ),
+        _ => parts.join("; "),
+    }
 }
 
 fn find(hay: &[u8], needle: &[u8]) -> Option<usize> {
@@ -431,7 +444,7 @@ pub fn write_ply(path: &Path, mesh: &TriMesh, vertex_props: &[(&str, &[f64])]) -
     super::atomic::write_atomic(path, |w| {
         ply_rs_bw::writer::Writer::<Skip>::new()
             .write_header(w, &header)
-            .map_err(|e| Error::io(path, e.into()))?;
+            .map_err(|e| Error::io(path, e))?;
         for (v, p) in mesh.positions.iter().enumerate() {
             for x in p.to_array() {
                 w.write_all(&x.to_le_bytes()).map_err(&io)?;
