@@ -158,52 +158,9 @@ fn write_csv(path: &Path, mesh: &TriMesh, curv: &Curvature) -> hodge::Result<()>
 fn write_ply_fields(path: &Path, mesh: &TriMesh, curv: &Curvature) -> hodge::Result<()> {
     let cols = fields(curv);
     let props: Vec<(&str, &[f64])> = cols.iter().map(|(n, v)| (*n, v.as_slice())).collect();
-    ply_shim::write_ply(path, mesh, &props)
+    hodge::io::ply::write_ply(path, mesh, &props)
 }
 
-/// MERGE: delete this module and call `hodge::io::ply::write_ply` (same signature) once the
-/// IO engineer's PLY writer lands. Binary little-endian PLY: positions (double), the given
-/// per-vertex properties (double), faces as `list uchar int`.
-mod ply_shim {
-    use hodge::io::atomic::{io_err, write_atomic};
-    use hodge::mesh::TriMesh;
-    use std::io::Write;
-    use std::path::Path;
-
-    pub fn write_ply(path: &Path, mesh: &TriMesh, props: &[(&str, &[f64])]) -> hodge::Result<()> {
-        write_atomic(path, |w| {
-            let e = io_err(path);
-            let mut header = format!(
-                "ply\nformat binary_little_endian 1.0\ncomment written by hodge\n\
-                 element vertex {}\nproperty double x\nproperty double y\nproperty double z\n",
-                mesh.n_vertices()
-            );
-            for (name, _) in props {
-                header.push_str(&format!("property double {name}\n"));
-            }
-            header.push_str(&format!(
-                "element face {}\nproperty list uchar int vertex_indices\nend_header\n",
-                mesh.n_faces()
-            ));
-            w.write_all(header.as_bytes()).map_err(&e)?;
-            for (i, p) in mesh.positions.iter().enumerate() {
-                for c in p.to_array() {
-                    w.write_all(&c.to_le_bytes()).map_err(&e)?;
-                }
-                for (_, v) in props {
-                    w.write_all(&v[i].to_le_bytes()).map_err(&e)?;
-                }
-            }
-            for t in &mesh.triangles {
-                w.write_all(&[3u8]).map_err(&e)?;
-                for &v in t {
-                    w.write_all(&(v as i32).to_le_bytes()).map_err(&e)?;
-                }
-            }
-            Ok(())
-        })
-    }
-}
 
 fn fmt_stats(s: &Option<Stats>) -> String {
     match s {
