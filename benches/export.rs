@@ -1,5 +1,6 @@
 //! Export speed at about 1.5 M triangles (spot.obj split 1:4 four times), L and M together:
-//! npz (stored), PETSc binary and Matrix Market, each written atomically (temporary file,
+//! npz (stored), PETSc binary (the symmetric path `hodge export` takes for L and M) and
+//! Matrix Market, each written atomically (temporary file,
 //! fsync, rename) exactly as `hodge export` writes them.
 //!
 //! After the criterion groups, the same writes are timed (median of several runs) next to
@@ -8,7 +9,7 @@
 //! target/, else python3), and the ratios printed. Skipped when the shared meshes are absent.
 
 use criterion::{Criterion, Throughput};
-use hodge::export::{write_mtx_sparse, write_npz, write_petsc_mat};
+use hodge::export::{write_mtx_sparse, write_npz, write_petsc_mat_symmetric};
 use hodge::geometry::{DegeneratePolicy, Measures};
 use hodge::io::atomic::write_atomic;
 use hodge::mesh::subdivide::midpoint_subdivide;
@@ -44,14 +45,17 @@ fn npz(p: &Path, m: &SparseMatrix) -> hodge::Result<()> {
     write_atomic(p, |w| write_npz(&mut *w, m, false, p))
 }
 fn petsc(p: &Path, m: &SparseMatrix) -> hodge::Result<()> {
-    write_atomic(p, |w| write_petsc_mat(w, m, p))
+    write_atomic(p, |w| write_petsc_mat_symmetric(w, m, p))
 }
 fn mtx(p: &Path, m: &SparseMatrix) -> hodge::Result<()> {
     write_atomic(p, |w| write_mtx_sparse(w, m, true, &["bench".into()], p))
 }
 
-const FORMATS: [(&str, &str, Writer); 3] =
-    [("npz", "npz", npz), ("petsc", "petsc", petsc), ("mtx", "mtx", mtx)];
+const FORMATS: [(&str, &str, Writer); 3] = [
+    ("npz", "npz", npz),
+    ("petsc", "petsc", petsc),
+    ("mtx", "mtx", mtx),
+];
 
 fn write_both(out: &Path, ext: &str, f: Writer, l: &SparseMatrix, m: &SparseMatrix) {
     f(&out.join(format!("L.{ext}")), l).unwrap();
@@ -105,8 +109,9 @@ fn main() {
     }
     c.final_summary();
 
-    // Same-run comparison with SciPy: median wall time of writing L and M.
-    const RUNS: usize = 5;
+    // Same-run comparison with SciPy: wall time of writing L and M, median and minimum of
+    // several runs (the minimum is the least disturbed by other work on the machine).
+    const RUNS: usize = 7;
     let mut ours = Vec::new();
     for (name, ext, f) in FORMATS {
         let runs = if name == "mtx" { 3 } else { RUNS };
@@ -117,9 +122,14 @@ fn main() {
                 s.elapsed().as_secs_f64()
             })
             .collect();
-        let bytes = std::fs::metadata(out.join(format!("L.{ext}"))).unwrap().len()
-            + std::fs::metadata(out.join(format!("M.{ext}"))).unwrap().len();
-        ours.push((name, median(t), bytes));
+        let bytes = std::fs::metadata(out.join(format!("L.{ext}")))
+            .unwrap()
+            .len()
+            + std::fs::metadata(out.join(format!("M.{ext}")))
+                .unwrap()
+                .len();
+        let min = t.iter().copied().fold(f64::INFINITY, f64::min);
+        ours.push((name, median(t), min, bytes));
     }
     let Some(py) = python() else {
         println!("SciPy comparison SKIPPED: no Python with scipy (set HODGE_PYTHON)");
@@ -143,32 +153,42 @@ fn main() {
     print!("{text}");
     let get = |key: &str| -> f64 {
         text.lines()
-            .find_map(|l| l.strip_prefix(key))
+            .find_map(|l| l.strip_prefix(key).and_then(|r| r.strip_prefix(' ')))
             .and_then(|v| v.trim().parse().ok())
             .expect("timing line")
     };
-    let (sp, sp_sync) = (get("scipy_save_npz_s"), get("scipy_save_npz_fsync_s"));
-    println!("\nwriting L and M ({nnz} stored entries), median wall time; ratio = SciPy / hodge (> 1: hodge faster)");
-    println!(
-        "{:<28} {:>9} {:>10} {:>14} {:>20}",
-        "writer", "seconds", "MB", "vs save_npz", "vs save_npz+fsync"
+    let sp = (get("scipy_save_npz_s"), get("scipy_save_npz_s_min"));
+    let sps = (
+        get("scipy_save_npz_fsync_s"),
+        get("scipy_save_npz_fsync_s_min"),
     );
     println!(
-        "{:<28} {:>9.3} {:>10} {:>14} {:>20}",
-        "scipy save_npz (no fsync)", sp, "", "1.00", ""
+        "\nwriting L and M ({nnz} stored entries), wall time median / min of {RUNS} runs;\n\
+         ratio = SciPy time / hodge time (>= 1: hodge at least as fast), median and min"
     );
     println!(
-        "{:<28} {:>9.3} {:>10} {:>14} {:>20}",
-        "scipy save_npz + fsync", sp_sync, "", "", "1.00"
+        "{:<30} {:>15} {:>7} {:>18} {:>22}",
+        "writer", "s (med / min)", "MB", "vs save_npz", "vs save_npz+fsync"
     );
-    for (name, t, bytes) in ours {
+    println!(
+        "{:<30} {:>7.3} / {:.3} {:>7} {:>18} {:>22}",
+        "scipy save_npz (no fsync)", sp.0, sp.1, "", "1", ""
+    );
+    println!(
+        "{:<30} {:>7.3} / {:.3} {:>7} {:>18} {:>22}",
+        "scipy save_npz + fsync", sps.0, sps.1, "", "", "1"
+    );
+    for (name, med, min, bytes) in ours {
         println!(
-            "{:<28} {:>9.3} {:>10.1} {:>14.2} {:>20.2}",
+            "{:<30} {:>7.3} / {:.3} {:>7.1} {:>10.2} / {:.2} {:>14.2} / {:.2}",
             format!("hodge {name} (atomic, fsync)"),
-            t,
+            med,
+            min,
             bytes as f64 / 1e6,
-            sp / t,
-            sp_sync / t
+            sp.0 / med,
+            sp.1 / min,
+            sps.0 / med,
+            sps.1 / min
         );
     }
 }

@@ -1,6 +1,6 @@
 """Time scipy.sparse.save_npz(compressed=False) on the L and M that benches/export.rs wrote.
 
-Usage: python export_scipy.py DIR RUNS. Prints `scipy_save_npz_s <median seconds>` for writing
+Usage: python export_scipy.py DIR RUNS. Prints `scipy_save_npz_s <median seconds>` (and `_min`) for writing
 both matrices, and `scipy_save_npz_fsync_s` for the same followed by fsync of each file (hodge's
 writers fsync before renaming, so this is the like-for-like number).
 """
@@ -31,4 +31,5 @@ for sync, key in [(False, "scipy_save_npz_s"), (True, "scipy_save_npz_fsync_s")]
     once(sync)  # warm up
     ts = sorted(once(sync) for _ in range(runs))
     print(f"{key} {ts[len(ts) // 2]:.6f}")
+    print(f"{key}_min {ts[0]:.6f}")
 print(f"scipy {scipy.__version__}, L nnz {mats['L'].nnz}, index dtype {mats['L'].indices.dtype}")

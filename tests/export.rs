@@ -33,11 +33,11 @@ fn assert_same(a: &SparseMatrix, b: &SparseMatrix) {
 fn dense(m: &SparseMatrix) -> Vec<Vec<f64>> {
     let mut d = vec![vec![0.0; m.ncols()]; m.nrows()];
     let (s, v) = m.parts();
-    for j in 0..m.ncols() {
+    (0..m.ncols()).for_each(|j| {
         for k in s.col_range(j) {
             d[s.row_idx()[k]][j] += v[k];
         }
-    }
+    });
     d
 }
 

@@ -35,7 +35,10 @@ pub use interop::{from_sprs, to_sprs};
 pub use mtx::read_mtx;
 pub use mtx::{read_mtx_array, write_mtx_array, write_mtx_sparse};
 pub use npy::{read_npy, read_npz, write_npy, write_npz};
-pub use petsc::{PetscObject, read_petsc, write_petsc_array, write_petsc_mat, write_petsc_vec};
+pub use petsc::{
+    PetscObject, read_petsc, write_petsc_array, write_petsc_mat, write_petsc_mat_symmetric,
+    write_petsc_vec,
+};
 
 use crate::curvature::{self, Curvature};
 use crate::error::{Error, Result};
@@ -861,7 +864,13 @@ fn write_payload(
             "NumPy .npy (C order)".into()
         }
         (ExportFormat::Petsc, Payload::Sparse(m)) => {
-            write_petsc_mat(w, m, path)?;
+            if info.symmetric {
+                // Symmetric by construction (checked exactly in the tests and by the
+                // conformance run): skip the check, which costs as much as the write.
+                petsc::write_petsc_mat_symmetric(w, m, path)?;
+            } else {
+                write_petsc_mat(w, m, path)?;
+            }
             "PETSc binary Mat (AIJ, big-endian, 32-bit indices)".into()
         }
         (ExportFormat::Petsc, Payload::Dense(a)) => {

@@ -15,6 +15,11 @@ use crate::operators::SparseMatrix;
 use std::io::{Read, Seek, Write};
 use std::path::Path;
 
+/// Elements converted per chunk when streaming an array: 128 Ki elements (1 MiB of float64),
+/// so that each chunk is at least as large as the writer's buffer and goes straight through it
+/// rather than being copied once more.
+const CHUNK: usize = 1 << 17;
+
 /// The npy element types hodge writes and reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Dtype {
@@ -99,12 +104,9 @@ pub fn npy_header(dtype: Dtype, shape: &[usize]) -> Result<Vec<u8>> {
     Ok(h)
 }
 
-/// Elements converted per chunk when streaming an array (64 KiB of output at 8 bytes each).
-const CHUNK: usize = 8192;
-
 /// Stream `values` as little-endian float64.
 pub(crate) fn write_f64_le<W: Write>(w: &mut W, values: &[f64]) -> std::io::Result<()> {
-    let mut buf = [0u8; CHUNK * 8];
+    let mut buf = vec![0u8; CHUNK * 8];
     for chunk in values.chunks(CHUNK) {
         for (o, v) in buf.chunks_exact_mut(8).zip(chunk) {
             o.copy_from_slice(&v.to_le_bytes());
@@ -114,25 +116,49 @@ pub(crate) fn write_f64_le<W: Write>(w: &mut W, values: &[f64]) -> std::io::Resu
     Ok(())
 }
 
+/// Integers that npy index arrays are made from.
+pub(crate) trait ToI64 {
+    fn to_i64(self) -> i64;
+}
+impl ToI64 for usize {
+    #[inline]
+    fn to_i64(self) -> i64 {
+        self as i64
+    }
+}
+impl ToI64 for i64 {
+    #[inline]
+    fn to_i64(self) -> i64 {
+        self
+    }
+}
+
 /// Stream `values` as little-endian integers of the given width (4 or 8 bytes). The caller has
 /// checked that every value fits.
-pub(crate) fn write_index_le<W: Write, T: Copy + TryInto<i64>>(
+pub(crate) fn write_index_le<W: Write, T: Copy + ToI64>(
     w: &mut W,
     values: &[T],
     dtype: Dtype,
 ) -> std::io::Result<()> {
-    let size = dtype.size();
-    let mut buf = [0u8; CHUNK * 8];
-    for chunk in values.chunks(CHUNK) {
-        for (o, &v) in buf.chunks_exact_mut(size).zip(chunk) {
-            let x: i64 = v.try_into().unwrap_or(i64::MAX);
-            if size == 4 {
-                o.copy_from_slice(&(x as i32).to_le_bytes());
-            } else {
-                o.copy_from_slice(&x.to_le_bytes());
+    let mut buf = vec![0u8; CHUNK * 8];
+    // One loop per width, without a per-element branch, so that the conversion vectorises.
+    match dtype {
+        Dtype::I32 => {
+            for chunk in values.chunks(CHUNK) {
+                for (o, &v) in buf.chunks_exact_mut(4).zip(chunk) {
+                    o.copy_from_slice(&(v.to_i64() as i32).to_le_bytes());
+                }
+                w.write_all(&buf[..chunk.len() * 4])?;
             }
         }
-        w.write_all(&buf[..chunk.len() * size])?;
+        _ => {
+            for chunk in values.chunks(CHUNK) {
+                for (o, &v) in buf.chunks_exact_mut(8).zip(chunk) {
+                    o.copy_from_slice(&v.to_i64().to_le_bytes());
+                }
+                w.write_all(&buf[..chunk.len() * 8])?;
+            }
+        }
     }
     Ok(())
 }

@@ -13,12 +13,15 @@ use crate::operators::SparseMatrix;
 use std::io::{Read, Write};
 use std::path::Path;
 
+/// Elements converted per chunk when streaming an array: 128 Ki elements (1 MiB of float64),
+/// so that each chunk is at least as large as the writer's buffer and goes straight through it
+/// rather than being copied once more.
+const CHUNK: usize = 1 << 17;
+
 /// PETSc's class id of a matrix (`MAT_FILE_CLASSID`).
 pub const MAT_FILE_CLASSID: i32 = 1211216;
 /// PETSc's class id of a vector (`VEC_FILE_CLASSID`).
 pub const VEC_FILE_CLASSID: i32 = 1211214;
-
-const CHUNK: usize = 8192;
 
 fn to_i32(x: usize, what: &str, path: &Path) -> Result<i32> {
     i32::try_from(x).map_err(|_| {
@@ -36,7 +39,7 @@ fn write_i32_be<W: Write>(
     w: &mut W,
     values: impl ExactSizeIterator<Item = i32>,
 ) -> std::io::Result<()> {
-    let mut buf = [0u8; CHUNK * 4];
+    let mut buf = vec![0u8; CHUNK * 4];
     let mut n = 0;
     for v in values {
         buf[n..n + 4].copy_from_slice(&v.to_be_bytes());
@@ -49,8 +52,20 @@ fn write_i32_be<W: Write>(
     w.write_all(&buf[..n])
 }
 
+/// Stream `values` (each known to fit) as big-endian int32, a chunk at a time.
+fn write_usize_as_i32_be<W: Write>(w: &mut W, values: &[usize]) -> std::io::Result<()> {
+    let mut buf = vec![0u8; CHUNK * 4];
+    for chunk in values.chunks(CHUNK) {
+        for (o, &v) in buf.chunks_exact_mut(4).zip(chunk) {
+            o.copy_from_slice(&(v as i32).to_be_bytes());
+        }
+        w.write_all(&buf[..chunk.len() * 4])?;
+    }
+    Ok(())
+}
+
 fn write_f64_be<W: Write>(w: &mut W, values: &[f64]) -> std::io::Result<()> {
-    let mut buf = [0u8; CHUNK * 8];
+    let mut buf = vec![0u8; CHUNK * 8];
     for chunk in values.chunks(CHUNK) {
         for (o, v) in buf.chunks_exact_mut(8).zip(chunk) {
             o.copy_from_slice(&v.to_be_bytes());
@@ -86,15 +101,44 @@ pub(crate) fn csr_of(p: &CscParts) -> (Vec<usize>, Vec<u32>, Vec<f64>) {
     (row_ptr, col, val)
 }
 
-/// Write a sparse matrix in PETSc's binary `Mat` format (AIJ, compressed rows). A symmetric
-/// matrix with sorted rows is written straight from its columns (they are its rows); any
-/// other is transposed first.
+/// Write a sparse matrix in PETSc's binary `Mat` format (AIJ, compressed rows). An exactly
+/// symmetric matrix is written straight from its columns (they are its rows); any other is
+/// transposed first. (Checking symmetry costs about as much as writing; a caller that knows
+/// the matrix is symmetric can use [`write_petsc_mat_symmetric`].)
 ///
 /// # Errors
 /// [`Error::InvalidArgument`] when a dimension or the number of entries exceeds $2^{31}-1$;
 /// [`Error::Io`] naming `path` when writing fails.
 pub fn write_petsc_mat<W: Write>(w: &mut W, m: &SparseMatrix, path: &Path) -> Result<()> {
     let p = CscParts::of(m);
+    let symmetric = super::mtx::is_symmetric(&p);
+    write_parts(w, &p, symmetric, path)
+}
+
+/// [`write_petsc_mat`] for a matrix the caller knows to be symmetric (L, the mass matrices,
+/// the Hodge stars): its columns are written as its rows without checking. If `m` is not
+/// symmetric the file holds $m^\top$.
+///
+/// # Errors
+/// As [`write_petsc_mat`].
+pub fn write_petsc_mat_symmetric<W: Write>(w: &mut W, m: &SparseMatrix, path: &Path) -> Result<()> {
+    let p = CscParts::of(m);
+    if p.nrows != p.ncols {
+        return Err(Error::arg(
+            "petsc",
+            format!(
+                "{}: a {}x{} matrix cannot be symmetric",
+                path.display(),
+                p.nrows,
+                p.ncols
+            ),
+        ));
+    }
+    debug_assert!(super::mtx::is_symmetric(&p), "matrix is not symmetric");
+    write_parts(w, &p, true, path)
+}
+
+fn write_parts<W: Write>(w: &mut W, p: &CscParts, symmetric: bool, path: &Path) -> Result<()> {
     let nnz = p.row_idx.len();
     let header = [
         MAT_FILE_CLASSID,
@@ -105,13 +149,13 @@ pub fn write_petsc_mat<W: Write>(w: &mut W, m: &SparseMatrix, path: &Path) -> Re
     let io = |e| Error::io(path, e);
     write_i32_be(w, header.into_iter()).map_err(io)?;
     // CscParts has sorted rows, so a symmetric matrix's columns are its sorted rows.
-    if super::mtx::is_symmetric(&p) {
+    if symmetric {
         let lens = (0..p.ncols).map(|j| (p.col_ptr[j + 1] - p.col_ptr[j]) as i32);
         write_i32_be(w, lens).map_err(io)?;
-        write_i32_be(w, p.row_idx.iter().map(|&i| i as i32)).map_err(io)?;
+        write_usize_as_i32_be(w, &p.row_idx).map_err(io)?;
         write_f64_be(w, &p.values).map_err(io)?;
     } else {
-        let (row_ptr, col, val) = csr_of(&p);
+        let (row_ptr, col, val) = csr_of(p);
         let lens = (0..p.nrows).map(|i| (row_ptr[i + 1] - row_ptr[i]) as i32);
         write_i32_be(w, lens).map_err(io)?;
         write_i32_be(w, col.iter().map(|&j| j as i32)).map_err(io)?;

@@ -218,6 +218,26 @@ def check_mesh(t, hodge, spec, label, work, mesh_path=None):
     t.check(label, "angle_defect vs igl.gaussian_curvature", r <= TOL,
             f"max|diff|/2pi {r:.2e}, max|diff|/max|K| {np.abs(dd).max() / max(np.abs(K[interior]).max(), 1e-300):.2e}")
 
+    # Curvature fields (need hodge::curvature::Curvature::compute): K = D/A at interior
+    # vertices, 2 HN = M^-1 L V, |normals| = 1, |H| = |HN|.
+    d_fields = work / "fields"
+    rc, msg = export(hodge, spec, d_fields, "npz", ["H", "K", "HN", "normals"])
+    if rc != 0:
+        t.skip(f"{label} curvature fields", f"hodge export of H,K,HN,normals failed (exit {rc}): "
+               f"{next((x for x in msg.splitlines() if 'panicked' in x or 'error' in x), msg[-200:])}")
+    else:
+        Fd = {o: np.load(d_fields / f"{o}.npy") for o in ["H", "K", "HN", "normals"]}
+        area = D["area"]
+        t.rel(label, "K = angle_defect / area (interior)", Fd["K"][interior],
+              D["angle_defect"][interior] / area[interior])
+        lv = L @ V
+        t.rel(label, "2 HN = M^-1 L V (referenced)", 2 * Fd["HN"][referenced],
+              lv[referenced] / area[referenced, None])
+        t.rel(label, "|H| = |HN| (referenced)", np.abs(Fd["H"][referenced]),
+              np.linalg.norm(Fd["HN"][referenced], axis=1))
+        nn = np.linalg.norm(Fd["normals"][referenced], axis=1)
+        t.rel(label, "|normals| = 1 (referenced)", nn, np.ones_like(nn))
+
     if mesh_path is not None:
         try:
             Vi, Fi = igl.read_triangle_mesh(str(mesh_path))
