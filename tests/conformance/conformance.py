@@ -146,7 +146,13 @@ def check_mesh(t, hodge, spec, label, work, mesh_path=None):
                             (d_bary, "npz", "barycentric", ["M"])]:
         rc, msg = export(hodge, spec, d, fmt, o, mass)
         if rc != 0:
-            t.skip(label, f"hodge export --format {fmt} failed (exit {rc}): {msg}")
+            # Only these refusals are skips: a reader this build does not have yet, and a mesh
+            # with zero-area faces (which hodge refuses by default and libigl would turn into
+            # inf/NaN). Anything else is a failure.
+            if "reader not implemented" in msg or "degenerate" in msg:
+                t.skip(label, f"hodge export --format {fmt} refused (exit {rc}): {msg}")
+            else:
+                t.check(label, f"hodge export --format {fmt}", False, f"exit {rc}: {msg}")
             return
     S = {op: sp.load_npz(d_npz / f"{op}.npz").tocsc() for op in SPARSE_OPS}
     Smtx = {op: sp.csc_matrix(sio.mmread(d_mtx / f"{op}.mtx")) for op in SPARSE_OPS}
@@ -222,9 +228,11 @@ def check_mesh(t, hodge, spec, label, work, mesh_path=None):
     # vertices, 2 HN = M^-1 L V, |normals| = 1, |H| = |HN|.
     d_fields = work / "fields"
     rc, msg = export(hodge, spec, d_fields, "npz", ["H", "K", "HN", "normals"])
-    if rc != 0:
-        t.skip(f"{label} curvature fields", f"hodge export of H,K,HN,normals failed (exit {rc}): "
-               f"{next((x for x in msg.splitlines() if 'panicked' in x or 'error' in x), msg[-200:])}")
+    if rc != 0 and "not yet implemented: curvature" in msg:
+        # Before the curvature module lands, Curvature::compute is a todo!().
+        t.skip(f"{label} curvature fields", "Curvature::compute is not implemented in this build")
+    elif rc != 0:
+        t.check(label, "hodge export H,K,HN,normals", False, f"exit {rc}: {msg[-300:]}")
     else:
         Fd = {o: np.load(d_fields / f"{o}.npy") for o in ["H", "K", "HN", "normals"]}
         area = D["area"]
