@@ -281,7 +281,9 @@ def petsc_check(t, hodge, spec, label, work, S, D, petsc_script, have_solve):
         return
     V = D["V"]
     f = np.sin(3 * V[:, 0]) + V[:, 1] * V[:, 2]
-    tstep = 1e-2 * float(D["area"].sum()) / len(V) * 100  # a diffusion time of ~100 mean dual areas
+    # t = the mean dual area (in length^2): diffusion over about one vertex ring. `hodge solve`
+    # is assumed to use the default (mixed) diagonal mass, the same M that export writes.
+    tstep = float(D["area"].sum()) / len(V)
     np.save(work / "f.npy", f)
     L, M = S["L"], S["M"]
     u_ref = spla.spsolve((M + tstep * L).tocsc(), M @ f)
@@ -324,8 +326,8 @@ def main():
     shutil.rmtree(work, ignore_errors=True)
     work.mkdir(parents=True)
     t = Tally()
-    print(f"numpy {np.__version__}, scipy {sp.__name__ and __import__('scipy').__version__}, libigl "
-          f"{getattr(igl, '__version__', '?')}")
+    from importlib.metadata import version
+    print(f"numpy {np.__version__}, scipy {version('scipy')}, libigl {version('libigl')}")
     meshes = []
     md = Path(a.meshes)
     if md.is_dir():
