@@ -146,7 +146,13 @@ def check_mesh(t, hodge, spec, label, work, mesh_path=None):
                             (d_bary, "npz", "barycentric", ["M"])]:
         rc, msg = export(hodge, spec, d, fmt, o, mass)
         if rc != 0:
-            t.skip(label, f"hodge export --format {fmt} failed (exit {rc}): {msg}")
+            # Only these refusals are skips: a reader this build does not have yet, and a mesh
+            # with zero-area faces (which hodge refuses by default and libigl would turn into
+            # inf/NaN). Anything else is a failure.
+            if "reader not implemented" in msg or "degenerate" in msg:
+                t.skip(label, f"hodge export --format {fmt} refused (exit {rc}): {msg}")
+            else:
+                t.check(label, f"hodge export --format {fmt}", False, f"exit {rc}: {msg}")
             return
     S = {op: sp.load_npz(d_npz / f"{op}.npz").tocsc() for op in SPARSE_OPS}
     Smtx = {op: sp.csc_matrix(sio.mmread(d_mtx / f"{op}.mtx")) for op in SPARSE_OPS}
@@ -218,6 +224,28 @@ def check_mesh(t, hodge, spec, label, work, mesh_path=None):
     t.check(label, "angle_defect vs igl.gaussian_curvature", r <= TOL,
             f"max|diff|/2pi {r:.2e}, max|diff|/max|K| {np.abs(dd).max() / max(np.abs(K[interior]).max(), 1e-300):.2e}")
 
+    # Curvature fields (need hodge::curvature::Curvature::compute): K = D/A at interior
+    # vertices, 2 HN = M^-1 L V, |normals| = 1, |H| = |HN|.
+    d_fields = work / "fields"
+    rc, msg = export(hodge, spec, d_fields, "npz", ["H", "K", "HN", "normals"])
+    if rc != 0 and "not yet implemented: curvature" in msg:
+        # Before the curvature module lands, Curvature::compute is a todo!().
+        t.skip(f"{label} curvature fields", "Curvature::compute is not implemented in this build")
+    elif rc != 0:
+        t.check(label, "hodge export H,K,HN,normals", False, f"exit {rc}: {msg[-300:]}")
+    else:
+        Fd = {o: np.load(d_fields / f"{o}.npy") for o in ["H", "K", "HN", "normals"]}
+        area = D["area"]
+        t.rel(label, "K = angle_defect / area (interior)", Fd["K"][interior],
+              D["angle_defect"][interior] / area[interior])
+        lv = L @ V
+        t.rel(label, "2 HN = M^-1 L V (referenced)", 2 * Fd["HN"][referenced],
+              lv[referenced] / area[referenced, None])
+        t.rel(label, "|H| = |HN| (referenced)", np.abs(Fd["H"][referenced]),
+              np.linalg.norm(Fd["HN"][referenced], axis=1))
+        nn = np.linalg.norm(Fd["normals"][referenced], axis=1)
+        t.rel(label, "|normals| = 1 (referenced)", nn, np.ones_like(nn))
+
     if mesh_path is not None:
         try:
             Vi, Fi = igl.read_triangle_mesh(str(mesh_path))
@@ -253,7 +281,9 @@ def petsc_check(t, hodge, spec, label, work, S, D, petsc_script, have_solve):
         return
     V = D["V"]
     f = np.sin(3 * V[:, 0]) + V[:, 1] * V[:, 2]
-    tstep = 1e-2 * float(D["area"].sum()) / len(V) * 100  # a diffusion time of ~100 mean dual areas
+    # t = the mean dual area (in length^2): diffusion over about one vertex ring. `hodge solve`
+    # is assumed to use the default (mixed) diagonal mass, the same M that export writes.
+    tstep = float(D["area"].sum()) / len(V)
     np.save(work / "f.npy", f)
     L, M = S["L"], S["M"]
     u_ref = spla.spsolve((M + tstep * L).tocsc(), M @ f)
@@ -296,8 +326,8 @@ def main():
     shutil.rmtree(work, ignore_errors=True)
     work.mkdir(parents=True)
     t = Tally()
-    print(f"numpy {np.__version__}, scipy {sp.__name__ and __import__('scipy').__version__}, libigl "
-          f"{getattr(igl, '__version__', '?')}")
+    from importlib.metadata import version
+    print(f"numpy {np.__version__}, scipy {version('scipy')}, libigl {version('libigl')}")
     meshes = []
     md = Path(a.meshes)
     if md.is_dir():
