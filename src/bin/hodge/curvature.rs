@@ -161,7 +161,6 @@ fn write_ply_fields(path: &Path, mesh: &TriMesh, curv: &Curvature) -> hodge::Res
     hodge::io::ply::write_ply(path, mesh, &props)
 }
 
-
 fn fmt_stats(s: &Option<Stats>) -> String {
     match s {
         Some(s) => format!(
