@@ -6,7 +6,7 @@
 //! | `torus[:NxM]` | R = 2, r = 1, an N×M grid in (u, v), every quad split along the same diagonal (default 64x32) | 2NM | H = (R + 2r cos v)/(2r(R + r cos v)), K = cos v/(r(R + r cos v)) |
 //! | `cylinder[:NxM]` | open cylinder of radius 1 and height 1, N around, M along (default 64x16) | 2NM | H = 1/2, K = 0 |
 //! | `grid[:N]` | the unit square in the plane z = 0, N×N quads split (default 16) | 2N² | H = 0, K = 0 |
-//! | `cube` | the unit cube [0,1]³ | 12 | — |
+//! | `cube` | the unit cube `[0,1]^3` | 12 | — |
 //! | `tetrahedron`, `octahedron`, `icosahedron` | regular solids (octahedron and icosahedron inscribed in the unit sphere) | 4, 8, 20 | — |
 //!
 //! All closed surfaces are oriented with outward normals, so H > 0 on the sphere.
