@@ -225,7 +225,7 @@ def check_mesh(t, hodge, spec, label, work, mesh_path=None):
             f"max|diff|/2pi {r:.2e}, max|diff|/max|K| {np.abs(dd).max() / max(np.abs(K[interior]).max(), 1e-300):.2e}")
 
     # Curvature fields (need hodge::curvature::Curvature::compute): K = D/A at interior
-    # vertices, 2 HN = M^-1 L V, |normals| = 1, |H| = |HN|.
+    # vertices, 2 HN = M^-1 L V, |normals| = 1, |H| = |HN| at interior vertices.
     d_fields = work / "fields"
     rc, msg = export(hodge, spec, d_fields, "npz", ["H", "K", "HN", "normals"])
     if rc != 0 and "not yet implemented: curvature" in msg:
@@ -241,10 +241,17 @@ def check_mesh(t, hodge, spec, label, work, mesh_path=None):
         lv = L @ V
         t.rel(label, "2 HN = M^-1 L V (referenced)", 2 * Fd["HN"][referenced],
               lv[referenced] / area[referenced, None])
-        t.rel(label, "|H| = |HN| (referenced)", np.abs(Fd["H"][referenced]),
-              np.linalg.norm(Fd["HN"][referenced], axis=1))
+        # H is defined at interior vertices; hodge documents H = 0 at boundary vertices (where
+        # M^-1 L V carries the boundary term, not the mean curvature) and flags them.
+        t.rel(label, "|H| = |HN| (interior)", np.abs(Fd["H"][interior]),
+              np.linalg.norm(Fd["HN"][interior], axis=1))
+        # The area-weighted normal is documented as zero where the area vectors around a vertex
+        # cancel (e.g. a face and its reversed duplicate): unit everywhere else.
         nn = np.linalg.norm(Fd["normals"][referenced], axis=1)
-        t.rel(label, "|normals| = 1 (referenced)", nn, np.ones_like(nn))
+        nz = nn > 0
+        if (~nz).any():
+            print(f"       {int((~nz).sum())} referenced vertices have a zero normal (area vectors cancel)")
+        t.rel(label, "|normals| = 1 (referenced, non-zero)", nn[nz], np.ones(int(nz.sum())))
 
     if mesh_path is not None:
         try:
