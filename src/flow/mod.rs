@@ -1,1 +1,542 @@
-//! (in progress)
+//! Curvature flows and smoothing: implicit mean curvature flow, conformalized mean curvature
+//! flow, explicit/implicit Laplacian smoothing and Taubin λ/μ smoothing.
+//!
+//! All flows move the vertex positions $X$ (V×3) in time steps of length $\tau$ (`dt`):
+//!
+//! | flow | one step |
+//! |---|---|
+//! | [`FlowKind::Mcf`] | $(M_k + \tau L_k)\,X_{k+1} = M_k X_k$, L and M rebuilt from $X_k$ (backward Euler for $\partial_t x = -M^{-1}Lx = -2HN$) |
+//! | [`FlowKind::Cmcf`] | $(M_k + \tau L_0)\,X_{k+1} = M_k X_k$ with $L_0$ from the initial mesh, then re-centred and re-scaled to the initial area |
+//! | [`FlowKind::LaplacianExplicit`] | $X_{k+1} = X_k - \tau M^{-1}LX_k$ |
+//! | [`FlowKind::LaplacianImplicit`] | $(M + \tau L)X_{k+1} = MX_k$ |
+//! | [`FlowKind::Taubin`] | $X' = X - \lambda M^{-1}LX$, then $X_{k+1} = X' - \mu M^{-1}LX'$ with $\mu < -\lambda < 0$ |
+//!
+//! With [`Weights::Cotan`], L is the cotan Laplacian and M the diagonal mass of the chosen
+//! [`MassKind`]; with [`Weights::Uniform`], every edge has weight 1 and M is the vertex degree,
+//! so $M^{-1}L = I - D^{-1}A$ is the "umbrella" operator (dimensionless: a stable explicit step
+//! needs $\tau < 1$, while the cotan operator has units of 1/length², so explicit cotan
+//! smoothing needs $\tau$ below about the smallest squared edge length).
+//!
+//! The implicit flows reuse one symbolic Cholesky analysis for the whole run (the pattern never
+//! changes) and refill the matrix in place; uniform implicit smoothing factors once.
+//!
+//! Boundary vertices are fixed by default ([`Boundary::Fixed`], a Dirichlet condition moved to
+//! the right-hand side); unreferenced vertices never move. cMCF re-scales about the centroid only
+//! when no boundary vertex is held fixed (re-scaling would move them).
+//!
+//! Degenerate triangles appear in MCF (thin parts pinch) and late in cMCF. Each step computes
+//! the measures of its result: with [`DegenerateMode::Stop`] a step that produces a degenerate
+//! triangle returns [`Error::DegenerateFaces`] and the flow keeps the state of the last good
+//! step; with [`DegenerateMode::Clamp`] the cotangents are clamped to
+//! [`DegeneratePolicy::DEFAULT_CLAMP`] and the flow goes on (counting them in
+//! [`StepReport::degenerate_faces`]).
+//!
+//! cMCF rounds a genus-0 mesh toward a sphere, but thin parts (ears, fingers, tails) pinch
+//! before they round out at moderate resolution; on spot the roundness improves for about 60
+//! unit steps and then drifts as triangles degenerate (see `tests/flow.rs`).
+
+use crate::error::{Error, Result};
+use crate::geometry::{DegeneratePolicy, Measures, enclosed_volume};
+use crate::mesh::TriMesh;
+use crate::operators::{LaplacianPattern, MassKind, SparseMatrix, cotan_weights, mass_diagonal};
+use crate::solve::{CholeskyOptions, SpdCholesky, SymbolicAnalysis};
+use crate::topology::Topology;
+use faer::Mat;
+use glam::DVec3;
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Edge weights of the Laplacian used by the smoothing flows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Weights {
+    /// Cotan weights with the chosen diagonal mass.
+    #[default]
+    Cotan,
+    /// Unit weights with the vertex degree as mass (the umbrella operator).
+    Uniform,
+}
+
+/// The flow to run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FlowKind {
+    /// Implicit mean curvature flow, L and M from the current positions.
+    Mcf,
+    /// Conformalized mean curvature flow (Kazhdan, Solomon & Ben-Chen 2012).
+    Cmcf,
+    /// Explicit (forward Euler) Laplacian smoothing.
+    LaplacianExplicit(Weights),
+    /// Implicit (backward Euler) Laplacian smoothing.
+    LaplacianImplicit(Weights),
+    /// Taubin λ/μ smoothing: `lambda > 0`, `mu < -lambda`. One step applies both passes.
+    Taubin {
+        /// The shrinking factor λ (0.5 is usual with uniform weights).
+        lambda: f64,
+        /// The inflating factor μ (−0.53 is usual).
+        mu: f64,
+        /// The Laplacian's weights (uniform is Taubin's original).
+        weights: Weights,
+    },
+}
+
+impl FlowKind {
+    /// A short name: `mcf`, `cmcf`, `laplacian-explicit`, `laplacian-implicit`, `taubin`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            FlowKind::Mcf => "mcf",
+            FlowKind::Cmcf => "cmcf",
+            FlowKind::LaplacianExplicit(_) => "laplacian-explicit",
+            FlowKind::LaplacianImplicit(_) => "laplacian-implicit",
+            FlowKind::Taubin { .. } => "taubin",
+        }
+    }
+
+    /// The Laplacian weights the flow uses (cotan for MCF and cMCF).
+    pub fn weights(&self) -> Weights {
+        match *self {
+            FlowKind::Mcf | FlowKind::Cmcf => Weights::Cotan,
+            FlowKind::LaplacianExplicit(w) | FlowKind::LaplacianImplicit(w) => w,
+            FlowKind::Taubin { weights, .. } => weights,
+        }
+    }
+}
+
+/// What happens to boundary vertices.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Boundary {
+    /// Boundary vertices do not move (the default).
+    #[default]
+    Fixed,
+    /// Boundary vertices move like the others (natural boundary condition).
+    Free,
+}
+
+/// What to do when a step produces degenerate triangles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DegenerateMode {
+    /// Refuse the step: [`Flow::step`] returns [`Error::DegenerateFaces`], the flow keeps its
+    /// last good state.
+    #[default]
+    Stop,
+    /// Clamp cotangents (to ±[`DegeneratePolicy::DEFAULT_CLAMP`]) and go on.
+    Clamp,
+}
+
+/// Options of a [`Flow`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlowOptions {
+    /// The flow.
+    pub kind: FlowKind,
+    /// Time step $\tau$ (ignored by Taubin, whose steps are λ and μ).
+    pub dt: f64,
+    /// The diagonal mass (cotan weights only).
+    pub mass: MassKind,
+    /// Boundary condition.
+    pub boundary: Boundary,
+    /// Degenerate triangles.
+    pub degenerate: DegenerateMode,
+    /// Reuse the symbolic Cholesky analysis across steps (the default; `false` re-analyses at
+    /// every step, for comparison).
+    pub reuse_symbolic: bool,
+    /// Cholesky parameters.
+    pub cholesky: CholeskyOptions,
+}
+
+impl FlowOptions {
+    /// Defaults for `kind`: `dt` 1e-3 (cMCF: 1e-3 as well; its natural scale is the mesh area),
+    /// mixed mass, fixed boundary, stop at degenerate triangles.
+    pub fn new(kind: FlowKind) -> FlowOptions {
+        FlowOptions {
+            kind,
+            dt: 1e-3,
+            mass: MassKind::Mixed,
+            boundary: Boundary::Fixed,
+            degenerate: DegenerateMode::Stop,
+            reuse_symbolic: true,
+            cholesky: CholeskyOptions::default(),
+        }
+    }
+}
+
+/// What one step did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport {
+    /// Steps done so far (1 after the first step).
+    pub step: usize,
+    /// Flow time after the step ($k\tau$; Taubin counts steps).
+    pub time: f64,
+    /// Surface area after the step.
+    pub area: f64,
+    /// Signed enclosed volume after the step (meaningful on closed meshes).
+    pub volume: f64,
+    /// Largest distance a vertex moved in the step.
+    pub max_displacement: f64,
+    /// Milliseconds in the linear algebra of the step: assembly, numeric factorisation and
+    /// solve (implicit flows), or the operator products (explicit flows).
+    pub solve_ms: f64,
+    /// Degenerate triangles after the step (non-zero only with [`DegenerateMode::Clamp`]).
+    pub degenerate_faces: usize,
+}
+
+/// A running flow: the current mesh and the state reused between steps.
+#[derive(Debug)]
+pub struct Flow {
+    options: FlowOptions,
+    mesh: TriMesh,
+    topo: Topology,
+    pattern: LaplacianPattern,
+    measures: Measures,
+    fixed: Vec<bool>,
+    any_fixed_boundary: bool,
+    initial_weights: Option<Vec<f64>>,
+    initial_area: f64,
+    matrix: Option<SparseMatrix>,
+    chol: Option<SpdCholesky>,
+    symbolic: Option<SymbolicAnalysis>,
+    step: usize,
+    time: f64,
+}
+
+impl Flow {
+    /// Start a flow on `mesh`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] for a non-positive or non-finite `dt` or bad Taubin factors;
+    /// [`Error::DegenerateFaces`] if the initial mesh has degenerate triangles and the mode is
+    /// [`DegenerateMode::Stop`].
+    pub fn new(mesh: TriMesh, options: FlowOptions) -> Result<Flow> {
+        if let FlowKind::Taubin { lambda, mu, .. } = options.kind {
+            if !(lambda > 0.0 && mu < -lambda && mu.is_finite() && lambda.is_finite()) {
+                return Err(Error::arg(
+                    "lambda/mu",
+                    format!("Taubin smoothing needs λ > 0 and μ < −λ, got λ = {lambda}, μ = {mu}"),
+                ));
+            }
+        } else if !(options.dt > 0.0 && options.dt.is_finite()) {
+            return Err(Error::arg(
+                "dt",
+                format!("must be positive and finite, got {}", options.dt),
+            ));
+        }
+        let topo = Topology::new(&mesh);
+        let pattern = LaplacianPattern::new(&topo);
+        let measures = Measures::new(&mesh, policy(options.degenerate))?;
+        let boundary = topo.boundary_vertices();
+        let mut any_fixed_boundary = false;
+        let fixed: Vec<bool> = (0..mesh.n_vertices())
+            .map(|v| {
+                let b = options.boundary == Boundary::Fixed && boundary[v];
+                any_fixed_boundary |= b;
+                b || !topo.is_referenced(v)
+            })
+            .collect();
+        let initial_weights = match options.kind {
+            FlowKind::Cmcf => Some(cotan_weights(&topo, &measures)),
+            _ => None,
+        };
+        let initial_area = measures.total_area();
+        Ok(Flow {
+            options,
+            mesh,
+            topo,
+            pattern,
+            measures,
+            fixed,
+            any_fixed_boundary,
+            initial_weights,
+            initial_area,
+            matrix: None,
+            chol: None,
+            symbolic: None,
+            step: 0,
+            time: 0.0,
+        })
+    }
+
+    /// The current mesh.
+    pub fn mesh(&self) -> &TriMesh {
+        &self.mesh
+    }
+
+    /// The mesh's topology.
+    pub fn topology(&self) -> &Topology {
+        &self.topo
+    }
+
+    /// Steps done.
+    pub fn steps_done(&self) -> usize {
+        self.step
+    }
+
+    /// Flow time so far.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The options.
+    pub fn options(&self) -> &FlowOptions {
+        &self.options
+    }
+
+    /// The symbolic analysis in use (after the first implicit step).
+    pub fn symbolic(&self) -> Option<&SymbolicAnalysis> {
+        self.symbolic.as_ref()
+    }
+
+    /// Edge weights and diagonal of the current Laplacian: cotan weights and the mass, or unit
+    /// weights and the degree.
+    fn operator(&self, weights: Weights) -> (Vec<f64>, Vec<f64>) {
+        match weights {
+            Weights::Cotan => (
+                cotan_weights(&self.topo, &self.measures),
+                mass_diagonal(&self.mesh, &self.measures, self.options.mass),
+            ),
+            Weights::Uniform => {
+                let w: Vec<f64> = self
+                    .topo
+                    .edges
+                    .iter()
+                    .map(|&[a, b]| if a == b { 0.0 } else { 1.0 })
+                    .collect();
+                let mut d = vec![0.0; self.mesh.n_vertices()];
+                for (&[a, b], &we) in self.topo.edges.iter().zip(&w) {
+                    d[a as usize] += we;
+                    d[b as usize] += we;
+                }
+                (w, d)
+            }
+        }
+    }
+
+    /// Do one step.
+    ///
+    /// # Errors
+    /// [`Error::DegenerateFaces`] when the step's result has degenerate triangles (mode
+    /// [`DegenerateMode::Stop`]); [`Error::NotPositiveDefinite`] if the system cannot be
+    /// factored (e.g. a zero mass at a vertex whose triangles all collapsed); [`Error::Numerical`]
+    /// for non-finite positions. After an error the flow is unchanged (the last good state).
+    pub fn step(&mut self) -> Result<StepReport> {
+        let t0 = Instant::now();
+        let x = positions_mat(&self.mesh.positions);
+        let new_x = match self.options.kind {
+            FlowKind::Mcf => {
+                let (w, m) = self.operator(Weights::Cotan);
+                self.implicit(&w, &m, self.options.dt, &x, false)?
+            }
+            FlowKind::Cmcf => {
+                let (_, m) = self.operator(Weights::Cotan);
+                let w0 = self.initial_weights.take().expect("cmcf keeps L0");
+                let r = self.implicit(&w0, &m, self.options.dt, &x, false);
+                self.initial_weights = Some(w0);
+                r?
+            }
+            FlowKind::LaplacianImplicit(weights) => {
+                let (w, m) = self.operator(weights);
+                // Uniform weights do not depend on the positions: factor once.
+                let constant = weights == Weights::Uniform;
+                self.implicit(&w, &m, self.options.dt, &x, constant)?
+            }
+            FlowKind::LaplacianExplicit(weights) => {
+                let (w, m) = self.operator(weights);
+                self.explicit(&w, &m, self.options.dt, &x)
+            }
+            FlowKind::Taubin {
+                lambda,
+                mu,
+                weights,
+            } => {
+                let (w, m) = self.operator(weights);
+                let half = self.explicit(&w, &m, lambda, &x);
+                // The second pass uses the operator at the intermediate positions when it depends
+                // on them (cotan), as Taubin's two-pass filter on the current geometry.
+                let (w2, m2) = if weights == Weights::Cotan {
+                    let mid = TriMesh {
+                        positions: mat_positions(&half),
+                        triangles: self.mesh.triangles.clone(),
+                    };
+                    let meas = Measures::new(&mid, policy(self.options.degenerate))?;
+                    (
+                        cotan_weights(&self.topo, &meas),
+                        mass_diagonal(&mid, &meas, self.options.mass),
+                    )
+                } else {
+                    (w, m)
+                };
+                self.explicit(&w2, &m2, mu, &half)
+            }
+        };
+        let solve_ms = t0.elapsed().as_secs_f64() * 1e3;
+        let mut positions = mat_positions(&new_x);
+        if let Some(v) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(Error::Numerical {
+                operation: format!("{} step {}", self.options.kind.name(), self.step + 1),
+                message: format!("vertex {v} got a non-finite position"),
+            });
+        }
+        let pol = policy(self.options.degenerate);
+        let mut mesh = TriMesh {
+            positions: positions.clone(),
+            triangles: self.mesh.triangles.clone(),
+        };
+        let mut measures = Measures::new(&mesh, pol)?;
+        if self.options.kind == FlowKind::Cmcf && !self.any_fixed_boundary {
+            let area = measures.total_area();
+            let c = surface_centroid(&mesh, &measures);
+            let s = (self.initial_area / area).sqrt();
+            for p in &mut positions {
+                *p = (*p - c) * s;
+            }
+            mesh.positions = positions;
+            measures = Measures::new(&mesh, pol)?;
+        }
+        let max_displacement = mesh
+            .positions
+            .iter()
+            .zip(&self.mesh.positions)
+            .map(|(a, b)| a.distance(*b))
+            .fold(0.0, f64::max);
+        self.mesh = mesh;
+        self.measures = measures;
+        self.step += 1;
+        self.time = match self.options.kind {
+            FlowKind::Taubin { .. } => self.step as f64,
+            _ => self.step as f64 * self.options.dt,
+        };
+        Ok(StepReport {
+            step: self.step,
+            time: self.time,
+            area: self.measures.total_area(),
+            volume: enclosed_volume(&self.mesh),
+            max_displacement,
+            solve_ms,
+            degenerate_faces: self.measures.degenerate_faces.len(),
+        })
+    }
+
+    /// Solve $(D + \tau L_w)X' = DX$ with fixed vertices held (Dirichlet, moved to the
+    /// right-hand side).
+    fn implicit(
+        &mut self,
+        w: &[f64],
+        diag: &[f64],
+        tau: f64,
+        x: &Mat<f64>,
+        constant: bool,
+    ) -> Result<Mat<f64>> {
+        let n = x.nrows();
+        let mut rhs = Mat::from_fn(n, 3, |i, j| diag[i] * x[(i, j)]);
+        let reuse_numeric = constant && self.chol.is_some();
+        // Refilled even when the factor is reused: the Dirichlet coupling below reads it.
+        match &mut self.matrix {
+            None => self.matrix = Some(self.pattern.assemble_shifted(diag, tau, w)),
+            Some(m) => self.pattern.refill_shifted(diag, tau, w, m),
+        }
+        let matrix = self.matrix.as_mut().expect("assembled");
+        // Dirichlet rows and columns: move the coupling to the right-hand side, keep the
+        // pattern (zeros stay stored) so the symbolic analysis still applies.
+        let (col_ptr, row_idx) = (self.pattern.col_ptr(), self.pattern.row_idx());
+        let vals = matrix.val_mut();
+        for j in 0..n {
+            for p in col_ptr[j]..col_ptr[j + 1] {
+                let i = row_idx[p];
+                if self.fixed[j] && !self.fixed[i] {
+                    for c in 0..3 {
+                        rhs[(i, c)] -= vals[p] * x[(j, c)];
+                    }
+                }
+                if self.fixed[i] || self.fixed[j] {
+                    vals[p] = if i == j { 1.0 } else { 0.0 };
+                }
+            }
+        }
+        for j in 0..n {
+            if self.fixed[j] {
+                for c in 0..3 {
+                    rhs[(j, c)] = x[(j, c)];
+                }
+            }
+        }
+        let matrix = self.matrix.as_ref().expect("assembled");
+        if !reuse_numeric {
+            match (&mut self.chol, self.options.reuse_symbolic) {
+                (Some(ch), true) => ch.refactor(matrix)?,
+                _ => {
+                    let ch = match (&self.symbolic, self.options.reuse_symbolic) {
+                        (Some(s), true) => SpdCholesky::with_symbolic(s.clone(), matrix)?,
+                        _ => SpdCholesky::new(matrix, self.options.cholesky)?,
+                    };
+                    self.symbolic = Some(ch.symbolic().clone());
+                    self.chol = Some(ch);
+                }
+            }
+        }
+        self.chol
+            .as_ref()
+            .expect("factored")
+            .solve_in_place(rhs.as_mut());
+        Ok(rhs)
+    }
+
+    /// $X - \tau D^{-1} L_w X$, fixed vertices held.
+    fn explicit(&self, w: &[f64], diag: &[f64], tau: f64, x: &Mat<f64>) -> Mat<f64> {
+        let l = self.pattern.assemble(w);
+        let (cp, ri, v) = (
+            l.symbolic().col_ptr(),
+            l.symbolic().row_idx(),
+            l.val(),
+        );
+        let n = x.nrows();
+        let rows: Vec<[f64; 3]> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let mut out = [x[(i, 0)], x[(i, 1)], x[(i, 2)]];
+                if self.fixed[i] || diag[i] == 0.0 {
+                    return out;
+                }
+                // L is symmetric: column i is row i.
+                let mut lx = [0.0; 3];
+                for p in cp[i]..cp[i + 1] {
+                    for (c, acc) in lx.iter_mut().enumerate() {
+                        *acc += v[p] * x[(ri[p], c)];
+                    }
+                }
+                for c in 0..3 {
+                    out[c] -= tau * lx[c] / diag[i];
+                }
+                out
+            })
+            .collect();
+        Mat::from_fn(n, 3, |i, j| rows[i][j])
+    }
+}
+
+fn policy(mode: DegenerateMode) -> DegeneratePolicy {
+    match mode {
+        DegenerateMode::Stop => DegeneratePolicy::Error,
+        DegenerateMode::Clamp => DegeneratePolicy::Clamp(DegeneratePolicy::DEFAULT_CLAMP),
+    }
+}
+
+/// The area-weighted centroid of the surface, $\sum_f A_f c_f / \sum_f A_f$ ($c_f$ the face
+/// centroid).
+pub fn surface_centroid(mesh: &TriMesh, measures: &Measures) -> DVec3 {
+    let (s, a) = (0..mesh.n_faces())
+        .map(|f| {
+            let [p, q, r] = mesh.corners(f);
+            let a = 0.5 * measures.double_areas[f];
+            ((p + q + r) * (a / 3.0), a)
+        })
+        .fold((DVec3::ZERO, 0.0), |(s, t), (x, a)| (s + x, t + a));
+    s / a
+}
+
+/// Positions as a V×3 matrix.
+pub fn positions_mat(p: &[DVec3]) -> Mat<f64> {
+    Mat::from_fn(p.len(), 3, |i, j| p[i][j])
+}
+
+/// A V×3 matrix as positions.
+pub fn mat_positions(x: &Mat<f64>) -> Vec<DVec3> {
+    (0..x.nrows())
+        .map(|i| DVec3::new(x[(i, 0)], x[(i, 1)], x[(i, 2)]))
+        .collect()
+}

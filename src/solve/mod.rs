@@ -1,1 +1,46 @@
-//! (in progress)
+//! Sparse symmetric positive definite solvers on faer's sparse Cholesky.
+//!
+//! - [`SpdCholesky`]: $PAP^\top = LL^\top$ with a [`SymbolicAnalysis`] (AMD ordering, elimination
+//!   tree, supernodes) made once per sparsity pattern and a numeric factorisation refilled in
+//!   place per set of values; solves many right-hand sides at once (e.g. the three coordinate
+//!   columns of a flow step).
+//! - [`ScreenedPoisson`]: $(M + tL)u = Mf$, $t > 0$ (backward Euler for the heat equation, one
+//!   step of implicit mean curvature flow).
+//! - [`Poisson`]: $Lu = M(f - \bar f)$, $u$ of zero mean per component.
+//!
+//! L itself is singular (constants per component), so no type here factors it: the typed
+//! systems need $t > 0$ and a positive mass, or pin one vertex per component. Handing L to
+//! the general [`SpdCholesky`] gives [`crate::Error::NotPositiveDefinite`] (a non-positive or
+//! rounding-level pivot, see [`CholeskyOptions::singular_tolerance`]).
+//!
+//! ## Which factorisation faer picks
+//! faer chooses supernodal when the flop count per factor entry exceeds 40 (its
+//! `SupernodalThreshold::AUTO`). With AMD on cotan Laplacians this happens from a few thousand
+//! vertices on: icosphere:3 (642 vertices) is simplicial, icosphere:5 (10k) and spot and its
+//! subdivisions are supernodal (see `tests/solve.rs::faer_choice_of_factorisation` and
+//! BENCHMARKS.md for the measured timings).
+//!
+//! ## Example
+//! ```
+//! use hodge::{geometry::{Measures, DegeneratePolicy}, mesh::builtin::Builtin, operators, topology::Topology};
+//! use hodge::solve::{ScreenedPoisson, CholeskyOptions};
+//! let mesh = Builtin::Icosphere { level: 3 }.mesh();
+//! let topo = Topology::new(&mesh);
+//! let meas = Measures::new(&mesh, DegeneratePolicy::Error)?;
+//! let w = operators::cotan_weights(&topo, &meas);
+//! let m = operators::mass_diagonal(&mesh, &meas, operators::MassKind::Mixed);
+//! let sp = ScreenedPoisson::new(&topo, &w, &m, 0.1, CholeskyOptions::default())?;
+//! // f = z is a degree-1 spherical harmonic: u ≈ z / (1 + 2t).
+//! let f = faer::Mat::from_fn(mesh.n_vertices(), 1, |i, _| mesh.positions[i].z);
+//! let u = sp.solve(f.as_ref())?;
+//! let top = (0..mesh.n_vertices()).max_by(|&a, &b| f[(a, 0)].total_cmp(&f[(b, 0)])).unwrap();
+//! assert!((u[(top, 0)] - 1.0 / 1.2).abs() < 1e-2);
+//! # Ok::<(), hodge::Error>(())
+//! ```
+
+mod cholesky;
+pub mod npy_io;
+mod poisson;
+
+pub use cholesky::{CholeskyOptions, FactorKind, Ordering, SpdCholesky, SymbolicAnalysis};
+pub use poisson::{Poisson, ScreenedPoisson};

@@ -1,1 +1,489 @@
-//! (in progress)
+//! The smallest eigenpairs of the generalized problem $L\varphi = \lambda M\varphi$ (L the cotan
+//! Laplacian, M a positive diagonal mass) by shift-invert Lanczos.
+//!
+//! With $\psi = M^{1/2}\varphi$ the problem is the standard symmetric one
+//! $M^{-1/2}LM^{-1/2}\psi = \lambda\psi$. For a shift $\sigma < 0$, $L - \sigma M$ is symmetric
+//! positive definite; it is factored once by sparse Cholesky and the operator
+//! $$T = M^{1/2}(L - \sigma M)^{-1}M^{1/2}, \qquad T\psi = \theta\psi,\quad \theta = \frac{1}{\lambda - \sigma}$$
+//! is applied by one multi-right-hand-side solve per block. A thick-restart **block** Lanczos
+//! with full reorthogonalisation (written here) finds its largest $\theta$, i.e. the smallest
+//! $\lambda$. Orthonormal $\psi$ give M-orthonormal $\varphi = M^{-1/2}\psi$:
+//! $\Phi^\top M\Phi = I$.
+//!
+//! Why not faer's `matrix_free::eigen::partial_self_adjoint_eigen` (restarted single-vector
+//! Lanczos behind a `LinOp`): it was tried first. A single start vector spans one direction of
+//! each eigenspace; the sphere's exactly repeated eigenvalues ($2l+1$ copies) then appear only
+//! through rounding, and on icosphere:5 with k = 20 it did not converge in minutes (with
+//! k = 25 it returned eigenvalues with members of the clusters missing). A block of b vectors
+//! (b = clamp(k/2, 4, 12)) resolves multiplicities up to b at once.
+//!
+//! The shift is $\sigma = -10^{-2}\cdot 4\pi/A$ (A the total area): −0.01 on the unit sphere,
+//! well below $\lambda_0 = 0$ and small against $\lambda_1$ ($\approx 8\pi/A$ for a round
+//! sphere), so the wanted eigenvalues are well separated after inversion while
+//! $L - \sigma M$ stays well conditioned (condition number about $10^3 V$). It scales with the
+//! mesh so that the result does not depend on the units.
+//!
+//! Small problems (at most max(64, 3k + 48) referenced vertices) are solved densely.
+//! Unreferenced vertices (zero mass) are excluded: their eigenvector entries are 0.
+
+use crate::error::{Error, Result};
+use crate::geometry::Measures;
+use crate::mesh::TriMesh;
+use crate::operators::{LaplacianPattern, MassKind, cotan_weights, mass_diagonal};
+use crate::solve::{CholeskyOptions, SpdCholesky};
+use crate::topology::Topology;
+use faer::{Mat, MatMut, MatRef, Side};
+
+/// Parameters of [`eigenpairs`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpectrumOptions {
+    /// The shift $\sigma < 0$; `None` for the default $-10^{-2}\cdot 4\pi/A$.
+    pub shift: Option<f64>,
+    /// Convergence tolerance on the Lanczos residual $\lVert T\psi - \theta\psi\rVert$ of each
+    /// wanted Ritz pair, relative to the largest $\theta = 1/(\lambda_0 - \sigma)$.
+    pub tolerance: f64,
+    /// Maximum Lanczos restarts.
+    pub max_restarts: usize,
+    /// Krylov subspace dimension before a restart (0: the default, about max(2k + b, k + 4b)
+    /// with the block size b = clamp(k/2, 4, 12)).
+    pub subspace: usize,
+    /// Cholesky parameters for $L - \sigma M$.
+    pub cholesky: CholeskyOptions,
+}
+
+impl Default for SpectrumOptions {
+    fn default() -> Self {
+        SpectrumOptions {
+            shift: None,
+            tolerance: 1e-12,
+            max_restarts: 1000,
+            subspace: 0,
+            cholesky: CholeskyOptions::default(),
+        }
+    }
+}
+
+/// Eigenpairs of $L\varphi = \lambda M\varphi$, eigenvalues ascending.
+#[derive(Debug, Clone)]
+pub struct Spectrum {
+    /// $\lambda_0 \le \lambda_1 \le \dots$ (length k). Units 1/length².
+    pub eigenvalues: Vec<f64>,
+    /// $\varphi_j$ as columns (V×k), M-orthonormal: $\Phi^\top M \Phi = I$.
+    pub eigenvectors: Mat<f64>,
+    /// $\lVert L\varphi_j - \lambda_j M\varphi_j\rVert_2$ (Euclidean norm of the weak
+    /// residual, with M-normalised $\varphi_j$).
+    pub residuals: Vec<f64>,
+    /// The shift used.
+    pub shift: f64,
+}
+
+/// The shift-invert operator $M^{1/2}(L - \sigma M)^{-1}M^{1/2}$.
+struct ShiftInvert<'a> {
+    chol: &'a SpdCholesky,
+    sqrt_m: &'a [f64],
+}
+
+impl std::fmt::Debug for ShiftInvert<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ShiftInvert").finish_non_exhaustive()
+    }
+}
+
+impl ShiftInvert<'_> {
+    fn dim(&self) -> usize {
+        self.sqrt_m.len()
+    }
+
+    /// `out = T rhs` for all columns at once (one multi-right-hand-side solve).
+    fn apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>) {
+        let mut out = out;
+        for j in 0..rhs.ncols() {
+            for i in 0..rhs.nrows() {
+                out[(i, j)] = self.sqrt_m[i] * rhs[(i, j)];
+            }
+        }
+        self.chol.solve_in_place(out.as_mut());
+        for j in 0..rhs.ncols() {
+            for i in 0..rhs.nrows() {
+                out[(i, j)] *= self.sqrt_m[i];
+            }
+        }
+    }
+}
+
+/// A deterministic generator of start vectors (xorshift64), uniform in [−½, ½).
+struct Xorshift(u64);
+
+impl Xorshift {
+    fn next(&mut self) -> f64 {
+        let mut x = self.0;
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        self.0 = x;
+        ((x >> 11) as f64) / ((1u64 << 53) as f64) - 0.5
+    }
+}
+
+/// Orthonormalise the columns of `w` against `basis` (twice, classical Gram–Schmidt in blocks)
+/// and among themselves (modified Gram–Schmidt, twice). Returns the projection coefficients
+/// $h = B^\top W$ (before orthogonalisation) and the triangular factor R of the remainder.
+/// A column that vanishes (rank deficiency) is replaced by a fresh random direction in the
+/// support of `mask`, with a zero column in R.
+fn orthonormalise(
+    basis: MatRef<'_, f64>,
+    w: &mut Mat<f64>,
+    mask: &[f64],
+    rng: &mut Xorshift,
+) -> (Mat<f64>, Mat<f64>) {
+    let b = w.ncols();
+    let mut h = Mat::<f64>::zeros(basis.ncols(), b);
+    if basis.ncols() > 0 {
+        for _ in 0..2 {
+            let c = basis.transpose() * w.as_ref();
+            *w -= basis * &c;
+            h += &c;
+        }
+    }
+    let mut r = Mat::<f64>::zeros(b, b);
+    for j in 0..b {
+        let before = w.col(j).norm_l2();
+        for _ in 0..2 {
+            for i in 0..j {
+                let d = w.col(i).transpose() * w.col(j);
+                r[(i, j)] += d;
+                let (ci, mut cj) = w.as_mut().two_cols_mut(i, j);
+                cj -= d * ci;
+            }
+        }
+        let mut norm = w.col(j).norm_l2();
+        if norm <= 1e-10 * before.max(f64::MIN_POSITIVE) {
+            // Deflate: a new random direction, orthogonal to everything so far.
+            for i in 0..w.nrows() {
+                w[(i, j)] = rng.next() * mask[i];
+            }
+            for _ in 0..2 {
+                if basis.ncols() > 0 {
+                    let c = basis.transpose() * w.col(j);
+                    let upd = basis * &c;
+                    let mut cj = w.col_mut(j);
+                    cj -= &upd;
+                }
+                for i in 0..j {
+                    let d = w.col(i).transpose() * w.col(j);
+                    let (ci, mut cj) = w.as_mut().two_cols_mut(i, j);
+                    cj -= d * ci;
+                }
+            }
+            norm = w.col(j).norm_l2();
+            r[(j, j)] = 0.0;
+        } else {
+            r[(j, j)] = norm;
+        }
+        let inv = 1.0 / norm;
+        let mut cj = w.col_mut(j);
+        cj *= inv;
+    }
+    (h, r)
+}
+
+/// Thick-restart block Lanczos for the `k` largest eigenvalues of the symmetric positive
+/// operator `op`, with full reorthogonalisation.
+///
+/// A block of `b` vectors finds eigenvalues of multiplicity up to `b` directly (single-vector
+/// Lanczos, as in faer's `partial_self_adjoint_eigen`, finds one vector per exactly repeated
+/// eigenvalue and waits for rounding to reveal the others, which on the sphere's $2l+1$-fold
+/// eigenvalues takes forever). The basis grows to `max_dim` vectors; then the `k + b` best Ritz
+/// vectors are kept with the last block (a Krylov–Schur style restart) and it grows again.
+/// Converged when every wanted Ritz pair has $\lVert T\psi - \theta\psi\rVert \le$
+/// `tolerance` × the largest $\theta$.
+fn block_lanczos(op: &ShiftInvert<'_>, k: usize, options: SpectrumOptions) -> Result<(Vec<f64>, Mat<f64>)> {
+    let n = op.dim();
+    let b = (k / 2).clamp(4, 12);
+    let want = options.subspace.max(2 * k + b).max(k + 4 * b);
+    let max_dim = (want.div_ceil(b) * b).min(n / b * b);
+    let keep_max = (k + b).min(max_dim - 2 * b);
+    let mask: Vec<f64> = op.sqrt_m.iter().map(|&s| if s > 0.0 { 1.0 } else { 0.0 }).collect();
+    let mut rng = Xorshift(0x9E37_79B9_7F4A_7C15);
+    let mut q = Mat::<f64>::zeros(n, max_dim);
+    let mut h = Mat::<f64>::zeros(max_dim, max_dim);
+    // Start block.
+    let mut w = Mat::from_fn(n, b, |i, _| rng.next() * mask[i]);
+    let _ = orthonormalise(q.get(.., ..0), &mut w, &mask, &mut rng);
+    q.get_mut(.., 0..b).copy_from(&w);
+    let mut cur = b; // columns of q in use; the last block is q[:, cur-b..cur]
+    let mut restarts = 0;
+    loop {
+        // Expand until the basis is full.
+        while cur < max_dim {
+            let mut tw = Mat::<f64>::zeros(n, b);
+            op.apply(tw.as_mut(), q.get(.., cur - b..cur));
+            let (hc, r) = orthonormalise(q.get(.., ..cur), &mut tw, &mask, &mut rng);
+            // H[:cur, last block] = Qᵀ T Q_last (symmetrised below).
+            for j in 0..b {
+                for i in 0..cur {
+                    h[(i, cur - b + j)] = hc[(i, j)];
+                    h[(cur - b + j, i)] = hc[(i, j)];
+                }
+            }
+            if cur + b > max_dim {
+                break;
+            }
+            q.get_mut(.., cur..cur + b).copy_from(&tw);
+            for j in 0..b {
+                for i in 0..b {
+                    h[(cur + i, cur - b + j)] = r[(i, j)];
+                    h[(cur - b + j, cur + i)] = r[(i, j)];
+                }
+            }
+            cur += b;
+        }
+        // The last block's T-image: residual block F = T Q_last − Q H[:, last] (its norm gives
+        // the Ritz residuals).
+        let mut tw = Mat::<f64>::zeros(n, b);
+        op.apply(tw.as_mut(), q.get(.., cur - b..cur));
+        let (hc, r) = orthonormalise(q.get(.., ..cur), &mut tw, &mask, &mut rng);
+        for j in 0..b {
+            for i in 0..cur {
+                h[(i, cur - b + j)] = hc[(i, j)];
+                h[(cur - b + j, i)] = hc[(i, j)];
+            }
+        }
+        let hm = h.get(..cur, ..cur).to_owned();
+        let evd = hm.self_adjoint_eigen(Side::Lower).map_err(|e| Error::Numerical {
+            operation: "block Lanczos Rayleigh–Ritz".into(),
+            message: format!("{e:?}"),
+        })?;
+        let (s, y) = (evd.S(), evd.U());
+        // Largest first.
+        let order: Vec<usize> = (0..cur).rev().collect();
+        let theta_max = s[order[0]].abs();
+        let residual = |c: usize| -> f64 {
+            // ‖R · Y[last block, c]‖.
+            let mut acc = 0.0;
+            for i in 0..b {
+                let mut v = 0.0;
+                for j in 0..b {
+                    v += r[(i, j)] * y[(cur - b + j, c)];
+                }
+                acc += v * v;
+            }
+            acc.sqrt()
+        };
+        let converged = order[..k]
+            .iter()
+            .all(|&c| residual(c) <= options.tolerance * theta_max);
+        if converged || restarts >= options.max_restarts {
+            if !converged {
+                let worst = order[..k].iter().map(|&c| residual(c)).fold(0.0, f64::max);
+                return Err(Error::Numerical {
+                    operation: "shift-invert block Lanczos".into(),
+                    message: format!(
+                        "not converged after {restarts} restarts (worst relative residual {:.2e}, tolerance {:e}); raise the subspace or the restarts",
+                        worst / theta_max,
+                        options.tolerance
+                    ),
+                });
+            }
+            let theta: Vec<f64> = order[..k].iter().map(|&c| s[c]).collect();
+            let yk = Mat::from_fn(cur, k, |i, j| y[(i, order[j])]);
+            let psi = q.get(.., ..cur) * &yk;
+            return Ok((theta, psi));
+        }
+        // Thick restart: keep the best Ritz vectors and the next block.
+        restarts += 1;
+        let keep = keep_max;
+        let yk = Mat::from_fn(cur, keep, |i, j| y[(i, order[j])]);
+        let kept = q.get(.., ..cur) * &yk;
+        q.get_mut(.., ..keep).copy_from(&kept);
+        q.get_mut(.., keep..keep + b).copy_from(&tw);
+        h.fill(0.0);
+        for j in 0..keep {
+            h[(j, j)] = s[order[j]];
+        }
+        // Coupling of the next block to the kept vectors: R · Y[last block, kept].
+        for c in 0..keep {
+            for i in 0..b {
+                let mut v = 0.0;
+                for j in 0..b {
+                    v += r[(i, j)] * y[(cur - b + j, order[c])];
+                }
+                h[(keep + i, c)] = v;
+                h[(c, keep + i)] = v;
+            }
+        }
+        cur = keep + b;
+    }
+}
+
+/// The `k` smallest eigenpairs of the cotan Laplacian of `mesh` with the diagonal mass `mass`.
+///
+/// # Errors
+/// As [`eigenpairs`], and [`Error::DegenerateFaces`] for degenerate triangles.
+pub fn laplacian_spectrum(
+    mesh: &TriMesh,
+    k: usize,
+    mass: MassKind,
+    options: SpectrumOptions,
+) -> Result<Spectrum> {
+    let topo = Topology::new(mesh);
+    let meas = Measures::new(mesh, Default::default())?;
+    let w = cotan_weights(&topo, &meas);
+    let m = mass_diagonal(mesh, &meas, mass);
+    eigenpairs(&topo, &w, &m, k, options)
+}
+
+/// The `k` smallest eigenpairs of $L\varphi = \lambda M\varphi$, $L = d_0^\top\operatorname{diag}(w)d_0$
+/// (V×V), M = diag(`mass`), by shift-invert Lanczos (see the module documentation).
+///
+/// # Errors
+/// [`Error::InvalidArgument`] for `k` = 0 or more than the referenced vertices, a
+/// non-negative shift, a mass that is not positive on a referenced vertex, or lengths that do
+/// not match; [`Error::NotPositiveDefinite`] if $L - \sigma M$ cannot be factored (weights
+/// that make L indefinite); [`Error::Numerical`] if fewer than `k` eigenpairs converge.
+pub fn eigenpairs(
+    topo: &Topology,
+    edge_weights: &[f64],
+    mass: &[f64],
+    k: usize,
+    options: SpectrumOptions,
+) -> Result<Spectrum> {
+    let n = topo.n_vertices();
+    if mass.len() != n || edge_weights.len() != topo.n_edges() {
+        return Err(Error::arg("mass/edge_weights", "lengths do not match the mesh"));
+    }
+    let mut active = Vec::with_capacity(n);
+    for (i, &m) in mass.iter().enumerate() {
+        if topo.is_referenced(i) {
+            if !(m > 0.0 && m.is_finite()) {
+                return Err(Error::arg(
+                    "mass",
+                    format!("vertex {i} has mass {m}; the eigenproblem needs a positive diagonal mass (use mixed or barycentric)"),
+                ));
+            }
+            active.push(i);
+        }
+    }
+    let nact = active.len();
+    if k == 0 || k > nact {
+        return Err(Error::arg(
+            "k",
+            format!("must be between 1 and the number of referenced vertices ({nact}), got {k}"),
+        ));
+    }
+    let area: f64 = mass.iter().filter(|m| m.is_finite()).sum();
+    let shift = options
+        .shift
+        .unwrap_or(-1e-2 * 4.0 * std::f64::consts::PI / area);
+    if !(shift < 0.0 && shift.is_finite()) {
+        return Err(Error::arg(
+            "shift",
+            format!("must be negative (L − σM is then positive definite), got {shift}"),
+        ));
+    }
+    let sqrt_m: Vec<f64> = (0..n)
+        .map(|i| if topo.is_referenced(i) { mass[i].sqrt() } else { 0.0 })
+        .collect();
+
+    let pattern = LaplacianPattern::new(topo);
+    let (mut values, vectors) = {
+        let diag: Vec<f64> = (0..n)
+            .map(|i| if topo.is_referenced(i) { -shift * mass[i] } else { 1.0 })
+            .collect();
+        let a = pattern.assemble_shifted(&diag, 1.0, edge_weights);
+        let krylov = options.subspace.max(64).max(3 * k + 48);
+        if nact <= krylov {
+            dense_eigenpairs(&a, &sqrt_m, &active, k, shift)?
+        } else {
+            let chol = SpdCholesky::new(&a, options.cholesky)?;
+            let op = ShiftInvert {
+                chol: &chol,
+                sqrt_m: &sqrt_m,
+            };
+            let (theta, mut vecs) = block_lanczos(&op, k, options)?;
+            let lambda: Vec<f64> = theta.iter().map(|t| shift + 1.0 / t).collect();
+            // ψ → φ = M^{-1/2} ψ.
+            for j in 0..k {
+                for i in 0..n {
+                    vecs[(i, j)] = if sqrt_m[i] > 0.0 { vecs[(i, j)] / sqrt_m[i] } else { 0.0 };
+                }
+            }
+            (lambda, vecs)
+        }
+    };
+    // Ascending order (faer returns decreasing |θ|, i.e. ascending λ, but make it certain).
+    let mut order: Vec<usize> = (0..k).collect();
+    order.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
+    let eigenvectors = Mat::from_fn(n, k, |i, j| vectors[(i, order[j])]);
+    values = order.iter().map(|&j| values[j]).collect();
+    let l = pattern.assemble(edge_weights);
+    let residuals = (0..k)
+        .map(|j| {
+            let phi = eigenvectors.col(j);
+            let (cp, ri, v) = (l.symbolic().col_ptr(), l.symbolic().row_idx(), l.val());
+            let mut s = 0.0;
+            for c in 0..n {
+                let mut lphi = 0.0;
+                for p in cp[c]..cp[c + 1] {
+                    lphi += v[p] * phi[ri[p]];
+                }
+                let r = lphi - values[j] * mass[c] * phi[c];
+                s += r * r;
+            }
+            s.sqrt()
+        })
+        .collect();
+    Ok(Spectrum {
+        eigenvalues: values,
+        eigenvectors,
+        residuals,
+        shift,
+    })
+}
+
+/// Dense fallback: eigen-decompose $M^{-1/2}(L - \sigma M)M^{-1/2} + \sigma I$ restricted to
+/// the referenced vertices.
+fn dense_eigenpairs(
+    a: &crate::operators::SparseMatrix,
+    sqrt_m: &[f64],
+    active: &[usize],
+    k: usize,
+    shift: f64,
+) -> Result<(Vec<f64>, Mat<f64>)> {
+    let n = sqrt_m.len();
+    let na = active.len();
+    let mut pos = vec![usize::MAX; n];
+    for (r, &i) in active.iter().enumerate() {
+        pos[i] = r;
+    }
+    // B = M^{-1/2} (L − σM) M^{-1/2} on the referenced vertices: eigenvalues λ − σ.
+    let mut b = Mat::<f64>::zeros(na, na);
+    let (cp, ri, v) = (a.symbolic().col_ptr(), a.symbolic().row_idx(), a.val());
+    for j in 0..n {
+        if pos[j] == usize::MAX {
+            continue;
+        }
+        for p in cp[j]..cp[j + 1] {
+            let i = ri[p];
+            if pos[i] != usize::MAX {
+                b[(pos[i], pos[j])] = v[p] / (sqrt_m[i] * sqrt_m[j]);
+            }
+        }
+    }
+    let evd = b.self_adjoint_eigen(Side::Lower).map_err(|e| Error::Numerical {
+        operation: "dense symmetric eigendecomposition".into(),
+        message: format!("{e:?}"),
+    })?;
+    let s = evd.S();
+    let u = evd.U();
+    // Eigenvalues of B are λ − σ, ascending.
+    let lambda: Vec<f64> = (0..k).map(|j| s[j] + shift).collect();
+    let vecs = Mat::from_fn(n, k, |i, j| {
+        if pos[i] == usize::MAX {
+            0.0
+        } else {
+            u[(pos[i], j)] / sqrt_m[i]
+        }
+    });
+    Ok((lambda, vecs))
+}

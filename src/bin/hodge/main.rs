@@ -1,6 +1,9 @@
 //! The `hodge` command line: a thin layer over the library (parsing and printing only).
 
 mod info;
+mod smooth;
+mod solve;
+mod spectrum;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -30,12 +33,21 @@ struct Cli {
 enum Command {
     /// Topology report: counts, boundary, components, genus, problems.
     Info(info::Args),
+    /// Screened Poisson (M + tL)u = Mf or Poisson Lu = M(f − f̄) solve; writes u as .npy.
+    Solve(solve::Args),
+    /// Curvature flows and smoothing (mcf, cmcf, laplacian, taubin).
+    Smooth(smooth::Args),
+    /// Smallest eigenpairs of L φ = λ M φ (shift-invert Lanczos).
+    Spectrum(spectrum::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Info(a) => info::run(a),
+        Command::Solve(a) => solve::run(a),
+        Command::Smooth(a) => smooth::run(a),
+        Command::Spectrum(a) => spectrum::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

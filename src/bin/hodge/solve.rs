@@ -1,0 +1,86 @@
+//! `hodge solve MESH (--t T | --poisson) (--rhs FILE.npy | --rhs-fn x|y|z) [--mass KIND] -o u.npy`.
+
+use hodge::geometry::{DegeneratePolicy, Measures};
+use hodge::operators::{MassKind, cotan_weights, mass_diagonal};
+use hodge::solve::npy_io::{NpyArray, read_npy, write_npy};
+use hodge::solve::{CholeskyOptions, Poisson, ScreenedPoisson};
+use hodge::topology::Topology;
+use std::path::PathBuf;
+
+/// Arguments of `hodge solve`.
+#[derive(clap::Args)]
+#[command(group(clap::ArgGroup::new("source").required(true).args(["rhs", "rhs_fn"])))]
+pub struct Args {
+    /// Mesh file or built-in surface (see `hodge --help`).
+    pub mesh: String,
+    /// Screening t > 0: solve the screened Poisson system (M + tL) u = M f.
+    #[arg(long = "t", required_unless_present = "poisson", allow_negative_numbers = true)]
+    pub t: Option<f64>,
+    /// Solve the Poisson problem L u = M (f − mean f) with u of zero mean per component.
+    #[arg(long, conflicts_with = "t")]
+    pub poisson: bool,
+    /// Right-hand side f (pointwise values): .npy of float64, shape (V,) or (V, k) in C order.
+    #[arg(long)]
+    pub rhs: Option<PathBuf>,
+    /// Right-hand side from the vertex coordinates: x, y, z, or a comma list such as x,y,z.
+    #[arg(long = "rhs-fn")]
+    pub rhs_fn: Option<String>,
+    /// Diagonal mass: mixed (default), barycentric or circumcentric.
+    #[arg(long, default_value = "mixed")]
+    pub mass: MassKind,
+    /// Output .npy (float64): shape (V,) for one right-hand side given as (V,) or by one
+    /// coordinate, (V, k) otherwise.
+    #[arg(short = 'o', long = "output")]
+    pub output: PathBuf,
+}
+
+pub fn run(args: Args) -> hodge::Result<()> {
+    let loaded = hodge::io::load(&args.mesh)?;
+    let mesh = &loaded.mesh;
+    let n = mesh.n_vertices();
+    let (f, one_d) = match (&args.rhs, &args.rhs_fn) {
+        (Some(path), _) => {
+            let a = read_npy(path)?;
+            if a.shape[0] != n {
+                return Err(hodge::Error::arg(
+                    "rhs",
+                    format!(
+                        "{} has {} rows, the mesh {} has {n} vertices",
+                        path.display(),
+                        a.shape[0],
+                        loaded.source
+                    ),
+                ));
+            }
+            (a.to_mat(), a.shape.len() == 1)
+        }
+        (None, Some(spec)) => {
+            let axes: Vec<usize> = spec
+                .split(',')
+                .map(|s| match s.trim() {
+                    "x" => Ok(0),
+                    "y" => Ok(1),
+                    "z" => Ok(2),
+                    o => Err(hodge::Error::arg(
+                        "rhs-fn",
+                        format!("unknown function {o:?} (expected x, y or z)"),
+                    )),
+                })
+                .collect::<hodge::Result<_>>()?;
+            let m = faer::Mat::from_fn(n, axes.len(), |i, j| mesh.positions[i][axes[j]]);
+            (m, axes.len() == 1)
+        }
+        (None, None) => unreachable!("clap requires one source"),
+    };
+    let topo = Topology::new(mesh);
+    let meas = Measures::new(mesh, DegeneratePolicy::Error)?;
+    let w = cotan_weights(&topo, &meas);
+    let m = mass_diagonal(mesh, &meas, args.mass);
+    let u = if args.poisson {
+        Poisson::new(&topo, &w, &m, CholeskyOptions::default())?.solve(f.as_ref())?
+    } else {
+        let t = args.t.expect("clap requires --t without --poisson");
+        ScreenedPoisson::new(&topo, &w, &m, t, CholeskyOptions::default())?.solve(f.as_ref())?
+    };
+    write_npy(&args.output, &NpyArray::from_mat(u.as_ref(), one_d))
+}

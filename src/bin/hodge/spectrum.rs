@@ -1,0 +1,65 @@
+//! `hodge spectrum MESH -k K [--mass KIND] [--json] [-o eig.npz]`.
+
+use hodge::operators::MassKind;
+use hodge::solve::npy_io::{NpyArray, write_npz};
+use hodge::spectrum::{SpectrumOptions, laplacian_spectrum};
+use std::path::PathBuf;
+
+/// Arguments of `hodge spectrum`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Mesh file or built-in surface (see `hodge --help`).
+    pub mesh: String,
+    /// Number of eigenpairs (the smallest eigenvalues of L φ = λ M φ).
+    #[arg(short = 'k', default_value_t = 10)]
+    pub k: usize,
+    /// Diagonal mass: mixed (default), barycentric or circumcentric.
+    #[arg(long, default_value = "mixed")]
+    pub mass: MassKind,
+    /// Print one JSON object: mesh, mass, shift, eigenvalues, residuals.
+    #[arg(long)]
+    pub json: bool,
+    /// Write eigenvalues (k,) and M-orthonormal eigenvectors (V, k) to an .npz.
+    #[arg(short = 'o', long = "output")]
+    pub output: Option<PathBuf>,
+}
+
+#[derive(serde::Serialize)]
+struct Report<'a> {
+    mesh: &'a str,
+    mass: &'a str,
+    shift: f64,
+    eigenvalues: &'a [f64],
+    /// ‖Lφ − λMφ‖₂ with Mφ-normalised φ.
+    residuals: &'a [f64],
+}
+
+pub fn run(args: Args) -> hodge::Result<()> {
+    let loaded = hodge::io::load(&args.mesh)?;
+    let s = laplacian_spectrum(&loaded.mesh, args.k, args.mass, SpectrumOptions::default())?;
+    if let Some(path) = &args.output {
+        let vals = NpyArray {
+            shape: vec![s.eigenvalues.len()],
+            data: s.eigenvalues.clone(),
+        };
+        let vecs = NpyArray::from_mat(s.eigenvectors.as_ref(), false);
+        write_npz(path, &[("eigenvalues", &vals), ("eigenvectors", &vecs)])?;
+    }
+    if args.json {
+        let r = Report {
+            mesh: &loaded.source,
+            mass: args.mass.name(),
+            shift: s.shift,
+            eigenvalues: &s.eigenvalues,
+            residuals: &s.residuals,
+        };
+        println!("{}", serde_json::to_string(&r).expect("report serialises"));
+    } else {
+        println!("# L φ = λ M φ on {} ({} mass), shift σ = {:e}", loaded.source, args.mass, s.shift);
+        println!("{:>5}  {:>22}  {:>10}", "j", "eigenvalue", "residual");
+        for (j, (l, r)) in s.eigenvalues.iter().zip(&s.residuals).enumerate() {
+            println!("{j:>5}  {l:>22.15e}  {r:>10.2e}");
+        }
+    }
+    Ok(())
+}
