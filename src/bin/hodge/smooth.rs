@@ -67,10 +67,10 @@ pub struct Args {
     #[arg(long, value_enum)]
     pub weights: Option<WeightsArg>,
     /// Taubin's λ (> 0).
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = 0.33)]
     pub lambda: f64,
     /// Taubin's μ (< −λ).
-    #[arg(long, default_value_t = -0.53, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = -0.34, allow_negative_numbers = true)]
     pub mu: f64,
     /// Boundary vertices: fixed (default) or free.
     #[arg(long, value_enum, default_value = "fixed")]
