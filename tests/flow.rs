@@ -2,7 +2,9 @@
 mod common;
 
 use glam::DVec3;
-use hodge::flow::{Boundary, DegenerateMode, Flow, FlowKind, FlowOptions, Weights, surface_centroid};
+use hodge::flow::{
+    Boundary, DegenerateMode, Flow, FlowKind, FlowOptions, Weights, surface_centroid,
+};
 use hodge::geometry::{DegeneratePolicy, Measures, enclosed_volume, total_area};
 use hodge::mesh::TriMesh;
 use hodge::mesh::builtin::Builtin;
@@ -56,13 +58,22 @@ fn mcf_sphere_radius_follows_sqrt_1_minus_4t_and_area_decreases() {
     let mut area = total_area(flow.mesh());
     for _ in 0..100 {
         let r = flow.step().unwrap();
-        assert!(r.area < area, "area rose at step {}: {} -> {}", r.step, area, r.area);
+        assert!(
+            r.area < area,
+            "area rose at step {}: {} -> {}",
+            r.step,
+            area,
+            r.area
+        );
         area = r.area;
     }
     assert!((flow.time() - 0.1).abs() < 1e-12);
     let r = mean_radius(flow.mesh());
     let exact = (1.0f64 - 4.0 * 0.1).sqrt();
-    eprintln!("MCF icosphere:4, t = 0.1: mean radius {r:.5}, exact {exact:.5}, error {:.2e}", r - exact);
+    eprintln!(
+        "MCF icosphere:4, t = 0.1: mean radius {r:.5}, exact {exact:.5}, error {:.2e}",
+        r - exact
+    );
     assert!((r - exact).abs() < 2e-3, "mean radius {r} vs {exact}");
 }
 
@@ -89,7 +100,12 @@ fn reusing_the_symbolic_analysis_gives_the_fresh_result() {
     eprintln!("reused vs fresh symbolic after 10 MCF steps: max difference {d:e}");
     assert!(d < 1e-13, "{d}");
     // The flow moved the mesh (the comparison is not trivial).
-    assert!(a.positions.iter().zip(&mesh.positions).any(|(p, q)| p.distance(*q) > 1e-3));
+    assert!(
+        a.positions
+            .iter()
+            .zip(&mesh.positions)
+            .any(|(p, q)| p.distance(*q) > 1e-3)
+    );
 }
 
 #[test]
@@ -115,7 +131,11 @@ fn taubin_keeps_volume_where_laplacian_smoothing_shrinks() {
     );
     let lap = run(FlowKind::LaplacianExplicit(Weights::Uniform), 0.5);
     let lap_implicit = run(FlowKind::LaplacianImplicit(Weights::Uniform), 0.5);
-    let (vt, vl, vi) = (enclosed_volume(&taubin), enclosed_volume(&lap), enclosed_volume(&lap_implicit));
+    let (vt, vl, vi) = (
+        enclosed_volume(&taubin),
+        enclosed_volume(&lap),
+        enclosed_volume(&lap_implicit),
+    );
     eprintln!(
         "volume change after 20 steps: taubin {:.3}%, laplacian explicit {:.3}%, implicit {:.3}%",
         100.0 * (vt / v0 - 1.0),
@@ -123,8 +143,14 @@ fn taubin_keeps_volume_where_laplacian_smoothing_shrinks() {
         100.0 * (vi / v0 - 1.0)
     );
     assert!((vt / v0 - 1.0).abs() < 0.01, "Taubin volume {vt} vs {v0}");
-    assert!(vl / v0 < 0.95, "Laplacian smoothing should shrink: {vl} vs {v0}");
-    assert!(vi / v0 < 0.95, "implicit Laplacian smoothing should shrink: {vi} vs {v0}");
+    assert!(
+        vl / v0 < 0.95,
+        "Laplacian smoothing should shrink: {vl} vs {v0}"
+    );
+    assert!(
+        vi / v0 < 0.95,
+        "implicit Laplacian smoothing should shrink: {vi} vs {v0}"
+    );
     // Both smooth: the noise (roundness error) goes down.
     assert!(roundness(&taubin) < 0.5 * roundness(&mesh));
 }
@@ -134,7 +160,11 @@ fn fixed_boundary_does_not_move() {
     let grid = Builtin::Grid { n: 12 }.mesh();
     // Lift the interior into a bump so that the flow has something to do.
     let mesh = grid.map_positions(|p| DVec3::new(p.x, p.y, (p.x * 3.0).sin() * (p.y * 3.0).sin()));
-    for kind in [FlowKind::Mcf, FlowKind::LaplacianImplicit(Weights::Cotan), FlowKind::LaplacianExplicit(Weights::Uniform)] {
+    for kind in [
+        FlowKind::Mcf,
+        FlowKind::LaplacianImplicit(Weights::Cotan),
+        FlowKind::LaplacianExplicit(Weights::Uniform),
+    ] {
         let mut o = FlowOptions::new(kind);
         o.dt = 1e-3;
         o.boundary = Boundary::Fixed;
@@ -146,7 +176,11 @@ fn fixed_boundary_does_not_move() {
         let mut moved_interior = false;
         for (v, b) in bnd.iter().enumerate() {
             if *b {
-                assert_eq!(f.mesh().positions[v], mesh.positions[v], "{kind:?}: boundary vertex {v} moved");
+                assert_eq!(
+                    f.mesh().positions[v],
+                    mesh.positions[v],
+                    "{kind:?}: boundary vertex {v} moved"
+                );
             } else if f.mesh().positions[v].distance(mesh.positions[v]) > 1e-6 {
                 moved_interior = true;
             }
@@ -207,8 +241,14 @@ fn mcf_stops_cleanly_at_degenerate_triangles() {
             break;
         }
     }
-    eprintln!("with clamped cotangents: reached step {} (past the stop: {went_past})", g.steps_done());
-    assert!(g.steps_done() >= stopped.unwrap(), "clamping did not get past step {stopped:?}");
+    eprintln!(
+        "with clamped cotangents: reached step {} (past the stop: {went_past})",
+        g.steps_done()
+    );
+    assert!(
+        g.steps_done() >= stopped.unwrap(),
+        "clamping did not get past step {stopped:?}"
+    );
 }
 
 #[test]
@@ -216,18 +256,27 @@ fn cmcf_rounds_spot() {
     let Some(dir) = common::shared_meshes("cmcf_rounds_spot") else {
         return;
     };
-    let mesh = hodge::io::load(dir.join("spot.obj").to_str().unwrap()).unwrap().mesh;
+    let mesh = hodge::io::load(dir.join("spot.obj").to_str().unwrap())
+        .unwrap()
+        .mesh;
     let a0 = total_area(&mesh);
     let mut o = FlowOptions::new(FlowKind::Cmcf);
     o.dt = 1.0;
     let mut f = Flow::new(mesh.clone(), o).unwrap();
-    eprintln!("cMCF on spot, τ = 1, mixed mass: initial roundness {:.4}", roundness(&mesh));
+    eprintln!(
+        "cMCF on spot, τ = 1, mixed mass: initial roundness {:.4}",
+        roundness(&mesh)
+    );
     let (mut at60, mut at60_vertex) = (f64::NAN, f64::NAN);
     let mut history = Vec::new();
     for step in 1..=150 {
         match f.step() {
             Ok(r) => {
-                assert!((r.area - a0).abs() < 1e-9 * a0, "area not restored: {}", r.area);
+                assert!(
+                    (r.area - a0).abs() < 1e-9 * a0,
+                    "area not restored: {}",
+                    r.area
+                );
             }
             Err(e) => {
                 eprintln!("cMCF stopped at step {step}: {e}");
@@ -242,18 +291,30 @@ fn cmcf_rounds_spot() {
             at60_vertex = history.last().unwrap().2;
         }
     }
-    for (s, q, qv) in history.iter().filter(|(s, _, _)| [10, 20, 30, 40, 60, 80, 100, 120, 150].contains(s)) {
+    for (s, q, qv) in history
+        .iter()
+        .filter(|(s, _, _)| [10, 20, 30, 40, 60, 80, 100, 120, 150].contains(s))
+    {
         eprintln!(
             "  step {s:>3}: std/mean of distances to the area centroid {:.3}%, to the vertex mean {:.3}%",
             100.0 * q,
             100.0 * qv
         );
     }
-    let best = history.iter().cloned().fold((0, f64::INFINITY, 0.0), |a, b| if b.1 < a.1 { b } else { a });
+    let best = history.iter().cloned().fold(
+        (0, f64::INFINITY, 0.0),
+        |a, b| if b.1 < a.1 { b } else { a },
+    );
     eprintln!("  best {:.3}% at step {}", 100.0 * best.1, best.0);
     // The measure (distances to the vertex average) below 2% after 60 steps; it drifts
     // up afterwards as the vertex distribution concentrates, while the shape itself stays
     // round about its area centroid.
-    assert!(at60_vertex < 0.02, "roundness (vertex mean) after 60 steps {at60_vertex}");
-    assert!(at60 < 0.01, "roundness (area centroid) after 60 steps {at60}");
+    assert!(
+        at60_vertex < 0.02,
+        "roundness (vertex mean) after 60 steps {at60_vertex}"
+    );
+    assert!(
+        at60 < 0.01,
+        "roundness (area centroid) after 60 steps {at60}"
+    );
 }

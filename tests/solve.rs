@@ -52,8 +52,8 @@ fn screened_poisson_manufactured_solution_second_order() {
         let mut errs = Vec::new();
         for level in 2..=5 {
             let s = sphere(level);
-            let sp = ScreenedPoisson::new(&s.topo, &s.w, &s.m, t, CholeskyOptions::default())
-                .unwrap();
+            let sp =
+                ScreenedPoisson::new(&s.topo, &s.w, &s.m, t, CholeskyOptions::default()).unwrap();
             // Evaluate the harmonic at the radial projection (vertices are on the sphere).
             let f = column(&s.mesh, y);
             let u = sp.solve(f.as_ref()).unwrap();
@@ -64,7 +64,10 @@ fn screened_poisson_manufactured_solution_second_order() {
         let rates: Vec<f64> = errs.windows(2).map(|e| (e[0] / e[1]).log2()).collect();
         eprintln!("l = {l}: errors {errs:?}, rates {rates:.3?}");
         for r in &rates {
-            assert!(*r > 1.8, "l = {l}: convergence rate {r} below second order: {errs:?}");
+            assert!(
+                *r > 1.8,
+                "l = {l}: convergence rate {r} below second order: {errs:?}"
+            );
         }
         assert!(errs[3] < 1e-3, "l = {l}: error at level 5 {}", errs[3]);
     }
@@ -113,8 +116,12 @@ fn poisson_zero_mean_solution() {
     let mean: f64 = (0..s.m.len()).map(|i| s.m[i] * u[(i, 0)]).sum();
     assert!(mean.abs() < 1e-13, "mass-weighted mean {mean}");
     // The discrete equation holds exactly (to rounding): L u = M (f − f̄).
-    let l = operators::laplacian(&s.topo, &Measures::new(&s.mesh, DegeneratePolicy::Error).unwrap());
-    let fbar: f64 = (0..s.m.len()).map(|i| s.m[i] * f[(i, 0)]).sum::<f64>() / s.m.iter().sum::<f64>();
+    let l = operators::laplacian(
+        &s.topo,
+        &Measures::new(&s.mesh, DegeneratePolicy::Error).unwrap(),
+    );
+    let fbar: f64 =
+        (0..s.m.len()).map(|i| s.m[i] * f[(i, 0)]).sum::<f64>() / s.m.iter().sum::<f64>();
     let (cp, ri, v) = (l.symbolic().col_ptr(), l.symbolic().row_idx(), l.val());
     // The pinned row carries the accumulated rounding of the other rows (its equation holds
     // because the columns of L sum to zero), so compare with the 1-norm of the right-hand side.
@@ -135,7 +142,11 @@ fn poisson_zero_mean_per_component_and_unreferenced_vertices() {
     let a = Builtin::Icosphere { level: 3 }.mesh();
     let mut positions = a.positions.clone();
     let off = positions.len() as u32;
-    positions.extend(a.positions.iter().map(|p| *p * 2.0 + DVec3::new(5.0, 0.0, 0.0)));
+    positions.extend(
+        a.positions
+            .iter()
+            .map(|p| *p * 2.0 + DVec3::new(5.0, 0.0, 0.0)),
+    );
     let mut triangles = a.triangles.clone();
     triangles.extend(a.triangles.iter().map(|t| t.map(|v| v + off)));
     positions.push(DVec3::new(9.0, 9.0, 9.0));
@@ -163,7 +174,11 @@ fn poisson_zero_mean_per_component_and_unreferenced_vertices() {
 fn singular_laplacian_is_refused_with_a_typed_error() {
     let s = sphere(3);
     let l = LaplacianPattern::new(&s.topo).assemble(&s.w);
-    for kind in [FactorKind::Simplicial, FactorKind::Supernodal, FactorKind::Auto] {
+    for kind in [
+        FactorKind::Simplicial,
+        FactorKind::Supernodal,
+        FactorKind::Auto,
+    ] {
         let opts = CholeskyOptions {
             kind,
             ..Default::default()
@@ -179,7 +194,10 @@ fn singular_laplacian_is_refused_with_a_typed_error() {
     // The typed systems refuse t ≤ 0 and non-positive mass before factoring anything.
     for t in [0.0, -1.0, f64::NAN, f64::INFINITY] {
         let r = ScreenedPoisson::new(&s.topo, &s.w, &s.m, t, CholeskyOptions::default());
-        assert!(matches!(r, Err(Error::InvalidArgument { .. })), "t = {t}: {r:?}");
+        assert!(
+            matches!(r, Err(Error::InvalidArgument { .. })),
+            "t = {t}: {r:?}"
+        );
     }
     let mut m = s.m.clone();
     m[17] = 0.0;
@@ -214,12 +232,16 @@ fn indefinite_matrix_reports_not_positive_definite() {
 fn reused_symbolic_factorisation_equals_fresh_one() {
     let s = sphere(4);
     // A second geometry on the same connectivity.
-    let moved = s.mesh.map_positions(|p| DVec3::new(p.x * 1.3, p.y, p.z * 0.7 + 0.1 * p.x * p.y));
+    let moved = s
+        .mesh
+        .map_positions(|p| DVec3::new(p.x * 1.3, p.y, p.z * 0.7 + 0.1 * p.x * p.y));
     let s2 = setup(moved, MassKind::Mixed);
     let t = 0.02;
-    let mut reused = ScreenedPoisson::new(&s.topo, &s.w, &s.m, t, CholeskyOptions::default()).unwrap();
+    let mut reused =
+        ScreenedPoisson::new(&s.topo, &s.w, &s.m, t, CholeskyOptions::default()).unwrap();
     reused.update(&s2.w, &s2.m, t).unwrap();
-    let fresh = ScreenedPoisson::new(&s2.topo, &s2.w, &s2.m, t, CholeskyOptions::default()).unwrap();
+    let fresh =
+        ScreenedPoisson::new(&s2.topo, &s2.w, &s2.m, t, CholeskyOptions::default()).unwrap();
     let n = s.mesh.n_vertices();
     let f = Mat::from_fn(n, 3, |i, j| s2.mesh.positions[i][j]);
     let a = reused.solve(f.as_ref()).unwrap();
@@ -241,7 +263,8 @@ fn reused_symbolic_factorisation_equals_fresh_one() {
 fn faer_choice_of_factorisation() {
     for (level, supernodal) in [(2, false), (5, true)] {
         let s = sphere(level);
-        let sp = ScreenedPoisson::new(&s.topo, &s.w, &s.m, 0.1, CholeskyOptions::default()).unwrap();
+        let sp =
+            ScreenedPoisson::new(&s.topo, &s.w, &s.m, 0.1, CholeskyOptions::default()).unwrap();
         let sym = sp.cholesky().symbolic();
         eprintln!(
             "icosphere:{level}: V = {}, supernodal = {}, factor values = {}",
@@ -262,7 +285,10 @@ fn faer_choice_of_factorisation() {
                 ..Default::default()
             };
             let sp = ScreenedPoisson::new(&s.topo, &s.w, &s.m, 0.1, opts).unwrap();
-            assert_eq!(sp.cholesky().symbolic().is_supernodal(), kind == FactorKind::Supernodal);
+            assert_eq!(
+                sp.cholesky().symbolic().is_supernodal(),
+                kind == FactorKind::Supernodal
+            );
             sp.solve(f.as_ref()).unwrap()
         })
         .collect();

@@ -35,10 +35,16 @@ fn icosphere5_spherical_harmonic_eigenvalues() {
         assert!(spread < allowed * exact, "l = {l}: cluster spread {spread}");
         if start + mult < ev.len() {
             let gap = ev[start + mult] - ev[start + mult - 1];
-            assert!(gap > 0.2 * exact, "l = {l}: no gap after the cluster ({gap})");
+            assert!(
+                gap > 0.2 * exact,
+                "l = {l}: no gap after the cluster ({gap})"
+            );
         }
         let gap_before = ev[start] - ev[start - 1];
-        assert!(gap_before > 0.5, "l = {l}: no gap before the cluster ({gap_before})");
+        assert!(
+            gap_before > 0.5,
+            "l = {l}: no gap before the cluster ({gap_before})"
+        );
         start += mult;
     }
     eprintln!("max relative error over l = 1..4: {worst:.3e}");
@@ -103,7 +109,10 @@ fn bad_arguments_are_refused() {
     let mesh = Builtin::Icosphere { level: 2 }.mesh();
     for k in [0, 10_000] {
         let r = laplacian_spectrum(&mesh, k, MassKind::Mixed, SpectrumOptions::default());
-        assert!(matches!(r, Err(hodge::Error::InvalidArgument { .. })), "k = {k}");
+        assert!(
+            matches!(r, Err(hodge::Error::InvalidArgument { .. })),
+            "k = {k}"
+        );
     }
     let opts = SpectrumOptions {
         shift: Some(0.5),
@@ -118,7 +127,9 @@ fn spot_spectrum_if_available() {
     let Some(dir) = common::shared_meshes("spot_spectrum_if_available") else {
         return;
     };
-    let mesh = hodge::io::load(dir.join("spot.obj").to_str().unwrap()).unwrap().mesh;
+    let mesh = hodge::io::load(dir.join("spot.obj").to_str().unwrap())
+        .unwrap()
+        .mesh;
     let s = laplacian_spectrum(&mesh, 20, MassKind::Mixed, SpectrumOptions::default()).unwrap();
     // Closed and connected: one zero eigenvalue, then positive ones, ascending.
     assert!(s.eigenvalues[0].abs() < 1e-9, "{:?}", s.eigenvalues);

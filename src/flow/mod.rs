@@ -482,11 +482,7 @@ impl Flow {
     /// $X - \tau D^{-1} L_w X$, fixed vertices held.
     fn explicit(&self, w: &[f64], diag: &[f64], tau: f64, x: &Mat<f64>) -> Mat<f64> {
         let l = self.pattern.assemble(w);
-        let (cp, ri, v) = (
-            l.symbolic().col_ptr(),
-            l.symbolic().row_idx(),
-            l.val(),
-        );
+        let (cp, ri, v) = (l.symbolic().col_ptr(), l.symbolic().row_idx(), l.val());
         let n = x.nrows();
         let rows: Vec<[f64; 3]> = (0..n)
             .into_par_iter()

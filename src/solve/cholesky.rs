@@ -7,12 +7,12 @@ use crate::error::{Error, Result};
 use crate::operators::SparseMatrix;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::linalg::solvers::LltError;
+use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
     factorize_symbolic_cholesky,
 };
-use faer::linalg::solvers::LltError;
-use faer::sparse::linalg::SupernodalThreshold;
 use faer::{Conj, MatMut, Par, Side};
 use std::sync::Arc;
 
@@ -246,7 +246,10 @@ impl SpdCholesky {
         if let Some(p) = matrix.val().iter().position(|v| !v.is_finite()) {
             return Err(Error::Numerical {
                 operation: "Cholesky factorisation".into(),
-                message: format!("non-finite matrix entry {} (stored entry {p})", matrix.val()[p]),
+                message: format!(
+                    "non-finite matrix entry {} (stored entry {p})",
+                    matrix.val()[p]
+                ),
             });
         }
         let par = self.symbolic.options.par();
@@ -337,7 +340,11 @@ impl SpdCholesky {
     /// # Panics
     /// If `rhs` does not have [`SymbolicAnalysis::dim`] rows.
     pub fn solve_in_place(&self, rhs: MatMut<'_, f64>) {
-        assert_eq!(rhs.nrows(), self.symbolic.dim(), "right-hand side has wrong length");
+        assert_eq!(
+            rhs.nrows(),
+            self.symbolic.dim(),
+            "right-hand side has wrong length"
+        );
         let par = self.symbolic.options.par();
         let req = self
             .symbolic

@@ -40,7 +40,11 @@ fn check_weights(topo: &Topology, w: &[f64]) -> Result<()> {
     if w.len() != topo.n_edges() {
         return Err(Error::arg(
             "edge_weights",
-            format!("has length {}, the mesh has {} edges", w.len(), topo.n_edges()),
+            format!(
+                "has length {}, the mesh has {} edges",
+                w.len(),
+                topo.n_edges()
+            ),
         ));
     }
     if let Some(e) = w.iter().position(|x| !x.is_finite()) {
@@ -333,7 +337,8 @@ impl Poisson {
         }
         let pattern = LaplacianPattern::new(topo);
         let mut matrix = pattern.assemble(edge_weights);
-        let mut identity_rows: Vec<usize> = pins.iter().copied().filter(|&p| p != usize::MAX).collect();
+        let mut identity_rows: Vec<usize> =
+            pins.iter().copied().filter(|&p| p != usize::MAX).collect();
         identity_rows.extend(unreferenced);
         identity_rows.sort_unstable();
         let is_pinned = {

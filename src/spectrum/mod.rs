@@ -197,13 +197,21 @@ fn orthonormalise(
 /// vectors are kept with the last block (a Krylov–Schur style restart) and it grows again.
 /// Converged when every wanted Ritz pair has $\lVert T\psi - \theta\psi\rVert \le$
 /// `tolerance` × the largest $\theta$.
-fn block_lanczos(op: &ShiftInvert<'_>, k: usize, options: SpectrumOptions) -> Result<(Vec<f64>, Mat<f64>)> {
+fn block_lanczos(
+    op: &ShiftInvert<'_>,
+    k: usize,
+    options: SpectrumOptions,
+) -> Result<(Vec<f64>, Mat<f64>)> {
     let n = op.dim();
     let b = (k / 2).clamp(4, 12);
     let want = options.subspace.max(2 * k + b).max(k + 4 * b);
     let max_dim = (want.div_ceil(b) * b).min(n / b * b);
     let keep_max = (k + b).min(max_dim - 2 * b);
-    let mask: Vec<f64> = op.sqrt_m.iter().map(|&s| if s > 0.0 { 1.0 } else { 0.0 }).collect();
+    let mask: Vec<f64> = op
+        .sqrt_m
+        .iter()
+        .map(|&s| if s > 0.0 { 1.0 } else { 0.0 })
+        .collect();
     let mut rng = Xorshift(0x9E37_79B9_7F4A_7C15);
     let mut q = Mat::<f64>::zeros(n, max_dim);
     let mut h = Mat::<f64>::zeros(max_dim, max_dim);
@@ -250,10 +258,12 @@ fn block_lanczos(op: &ShiftInvert<'_>, k: usize, options: SpectrumOptions) -> Re
             }
         }
         let hm = h.get(..cur, ..cur).to_owned();
-        let evd = hm.self_adjoint_eigen(Side::Lower).map_err(|e| Error::Numerical {
-            operation: "block Lanczos Rayleigh–Ritz".into(),
-            message: format!("{e:?}"),
-        })?;
+        let evd = hm
+            .self_adjoint_eigen(Side::Lower)
+            .map_err(|e| Error::Numerical {
+                operation: "block Lanczos Rayleigh–Ritz".into(),
+                message: format!("{e:?}"),
+            })?;
         let (s, y) = (evd.S(), evd.U());
         // Largest first.
         let order: Vec<usize> = (0..cur).rev().collect();
@@ -350,7 +360,10 @@ pub fn eigenpairs(
 ) -> Result<Spectrum> {
     let n = topo.n_vertices();
     if mass.len() != n || edge_weights.len() != topo.n_edges() {
-        return Err(Error::arg("mass/edge_weights", "lengths do not match the mesh"));
+        return Err(Error::arg(
+            "mass/edge_weights",
+            "lengths do not match the mesh",
+        ));
     }
     let mut active = Vec::with_capacity(n);
     for (i, &m) in mass.iter().enumerate() {
@@ -358,7 +371,9 @@ pub fn eigenpairs(
             if !(m > 0.0 && m.is_finite()) {
                 return Err(Error::arg(
                     "mass",
-                    format!("vertex {i} has mass {m}; the eigenproblem needs a positive diagonal mass (use mixed or barycentric)"),
+                    format!(
+                        "vertex {i} has mass {m}; the eigenproblem needs a positive diagonal mass (use mixed or barycentric)"
+                    ),
                 ));
             }
             active.push(i);
@@ -382,13 +397,25 @@ pub fn eigenpairs(
         ));
     }
     let sqrt_m: Vec<f64> = (0..n)
-        .map(|i| if topo.is_referenced(i) { mass[i].sqrt() } else { 0.0 })
+        .map(|i| {
+            if topo.is_referenced(i) {
+                mass[i].sqrt()
+            } else {
+                0.0
+            }
+        })
         .collect();
 
     let pattern = LaplacianPattern::new(topo);
     let (mut values, vectors) = {
         let diag: Vec<f64> = (0..n)
-            .map(|i| if topo.is_referenced(i) { -shift * mass[i] } else { 1.0 })
+            .map(|i| {
+                if topo.is_referenced(i) {
+                    -shift * mass[i]
+                } else {
+                    1.0
+                }
+            })
             .collect();
         let a = pattern.assemble_shifted(&diag, 1.0, edge_weights);
         let krylov = options.subspace.max(64).max(3 * k + 48);
@@ -405,7 +432,11 @@ pub fn eigenpairs(
             // ψ → φ = M^{-1/2} ψ.
             for j in 0..k {
                 for i in 0..n {
-                    vecs[(i, j)] = if sqrt_m[i] > 0.0 { vecs[(i, j)] / sqrt_m[i] } else { 0.0 };
+                    vecs[(i, j)] = if sqrt_m[i] > 0.0 {
+                        vecs[(i, j)] / sqrt_m[i]
+                    } else {
+                        0.0
+                    };
                 }
             }
             (lambda, vecs)
@@ -470,10 +501,12 @@ fn dense_eigenpairs(
             }
         }
     }
-    let evd = b.self_adjoint_eigen(Side::Lower).map_err(|e| Error::Numerical {
-        operation: "dense symmetric eigendecomposition".into(),
-        message: format!("{e:?}"),
-    })?;
+    let evd = b
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|e| Error::Numerical {
+            operation: "dense symmetric eigendecomposition".into(),
+            message: format!("{e:?}"),
+        })?;
     let s = evd.S();
     let u = evd.U();
     // Eigenvalues of B are λ − σ, ascending.

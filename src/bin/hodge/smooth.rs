@@ -225,8 +225,14 @@ fn mesh_format(path: &Path) -> hodge::Result<MeshExt> {
 
 /// OUT.obj → OUT_00010.obj for step 10.
 fn frame_path(out: &Path, step: usize) -> PathBuf {
-    let stem = out.file_stem().map(|s| s.to_string_lossy()).unwrap_or_default();
-    let ext = out.extension().map(|s| s.to_string_lossy()).unwrap_or_default();
+    let stem = out
+        .file_stem()
+        .map(|s| s.to_string_lossy())
+        .unwrap_or_default();
+    let ext = out
+        .extension()
+        .map(|s| s.to_string_lossy())
+        .unwrap_or_default();
     out.with_file_name(format!("{stem}_{step:05}.{ext}"))
 }
 

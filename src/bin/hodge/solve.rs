@@ -14,7 +14,11 @@ pub struct Args {
     /// Mesh file or built-in surface (see `hodge --help`).
     pub mesh: String,
     /// Screening t > 0: solve the screened Poisson system (M + tL) u = M f.
-    #[arg(long = "t", required_unless_present = "poisson", allow_negative_numbers = true)]
+    #[arg(
+        long = "t",
+        required_unless_present = "poisson",
+        allow_negative_numbers = true
+    )]
     pub t: Option<f64>,
     /// Solve the Poisson problem L u = M (f − mean f) with u of zero mean per component.
     #[arg(long, conflicts_with = "t")]

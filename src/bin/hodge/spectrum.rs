@@ -55,7 +55,10 @@ pub fn run(args: Args) -> hodge::Result<()> {
         };
         println!("{}", serde_json::to_string(&r).expect("report serialises"));
     } else {
-        println!("# L φ = λ M φ on {} ({} mass), shift σ = {:e}", loaded.source, args.mass, s.shift);
+        println!(
+            "# L φ = λ M φ on {} ({} mass), shift σ = {:e}",
+            loaded.source, args.mass, s.shift
+        );
         println!("{:>5}  {:>22}  {:>10}", "j", "eigenvalue", "residual");
         for (j, (l, r)) in s.eigenvalues.iter().zip(&s.residuals).enumerate() {
             println!("{j:>5}  {l:>22.15e}  {r:>10.2e}");

@@ -1,0 +1,395 @@
+//! The `hodge solve`, `hodge smooth` and `hodge spectrum` commands.
+mod common;
+
+use hodge::solve::npy_io::{NpyArray, read_npy, write_npy};
+use std::path::Path;
+use std::process::Command;
+
+fn hodge(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_hodge"))
+        .args(args)
+        .output()
+        .expect("run hodge")
+}
+
+fn p(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+#[test]
+fn solve_1d_npy_matches_the_library() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = hodge::io::load("icosphere:3").unwrap().mesh;
+    let n = mesh.n_vertices();
+    let f: Vec<f64> = mesh.positions.iter().map(|q| q.x * q.y + q.z).collect();
+    let rhs = dir.path().join("f.npy");
+    write_npy(
+        &rhs,
+        &NpyArray {
+            shape: vec![n],
+            data: f.clone(),
+        },
+    )
+    .unwrap();
+    let out = dir.path().join("u.npy");
+    let o = hodge(&[
+        "solve",
+        "icosphere:3",
+        "--t",
+        "0.25",
+        "--rhs",
+        p(&rhs),
+        "-o",
+        p(&out),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let u = read_npy(&out).unwrap();
+    assert_eq!(u.shape, vec![n]);
+    // Same system through the library.
+    let topo = hodge::topology::Topology::new(&mesh);
+    let meas = hodge::geometry::Measures::new(&mesh, Default::default()).unwrap();
+    let w = hodge::operators::cotan_weights(&topo, &meas);
+    let m = hodge::operators::mass_diagonal(&mesh, &meas, hodge::operators::MassKind::Mixed);
+    let sp = hodge::solve::ScreenedPoisson::new(&topo, &w, &m, 0.25, Default::default()).unwrap();
+    let fm = faer::Mat::from_fn(n, 1, |i, _| f[i]);
+    let v = sp.solve(fm.as_ref()).unwrap();
+    for i in 0..n {
+        assert_eq!(u.data[i], v[(i, 0)]);
+    }
+}
+
+#[test]
+fn solve_2d_rhs_rhs_fn_and_poisson() {
+    let dir = tempfile::tempdir().unwrap();
+    let n = hodge::io::load("icosphere:2").unwrap().mesh.n_vertices();
+    // 2-D (V×2) in, 2-D out.
+    let rhs = dir.path().join("f2.npy");
+    let data: Vec<f64> = (0..2 * n).map(|i| (i as f64 * 0.37).sin()).collect();
+    write_npy(
+        &rhs,
+        &NpyArray {
+            shape: vec![n, 2],
+            data,
+        },
+    )
+    .unwrap();
+    let out = dir.path().join("u2.npy");
+    let o = hodge(&[
+        "solve",
+        "icosphere:2",
+        "--t",
+        "1e-2",
+        "--rhs",
+        p(&rhs),
+        "-o",
+        p(&out),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(read_npy(&out).unwrap().shape, vec![n, 2]);
+    // --rhs-fn z: 1-D; x,y,z: V×3, its z column equal to the 1-D result.
+    let oz = dir.path().join("uz.npy");
+    let o = hodge(&[
+        "solve",
+        "icosphere:2",
+        "--t",
+        "0.1",
+        "--rhs-fn",
+        "z",
+        "-o",
+        p(&oz),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let uz = read_npy(&oz).unwrap();
+    assert_eq!(uz.shape, vec![n]);
+    let o3 = dir.path().join("u3.npy");
+    let o = hodge(&[
+        "solve",
+        "icosphere:2",
+        "--t",
+        "0.1",
+        "--rhs-fn",
+        "x,y,z",
+        "-o",
+        p(&o3),
+    ]);
+    assert!(o.status.success());
+    let u3 = read_npy(&o3).unwrap();
+    assert_eq!(u3.shape, vec![n, 3]);
+    for i in 0..n {
+        assert!((u3.data[3 * i + 2] - uz.data[i]).abs() < 1e-14);
+    }
+    // Poisson: −Δu = z → u ≈ z/2, zero mean.
+    let op = dir.path().join("up.npy");
+    let o = hodge(&[
+        "solve",
+        "icosphere:4",
+        "--poisson",
+        "--rhs-fn",
+        "z",
+        "-o",
+        p(&op),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let up = read_npy(&op).unwrap();
+    let mesh = hodge::io::load("icosphere:4").unwrap().mesh;
+    let worst = (0..mesh.n_vertices())
+        .map(|i| (up.data[i] - mesh.positions[i].z / 2.0).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 5e-3, "{worst}");
+}
+
+#[test]
+fn solve_errors_exit_2_with_a_message() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("u.npy");
+    let bad = dir.path().join("short.npy");
+    write_npy(
+        &bad,
+        &NpyArray {
+            shape: vec![5],
+            data: vec![1.0; 5],
+        },
+    )
+    .unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec![
+                "solve",
+                "icosphere:2",
+                "--t",
+                "0.1",
+                "--rhs",
+                p(&bad),
+                "-o",
+                p(&out),
+            ],
+            "5 rows",
+        ),
+        (
+            vec![
+                "solve",
+                "icosphere:2",
+                "--t",
+                "0",
+                "--rhs-fn",
+                "z",
+                "-o",
+                p(&out),
+            ],
+            "positive",
+        ),
+        (
+            vec![
+                "solve",
+                "icosphere:2",
+                "--t",
+                "-1",
+                "--rhs-fn",
+                "z",
+                "-o",
+                p(&out),
+            ],
+            "positive",
+        ),
+        (
+            vec![
+                "solve",
+                "icosphere:2",
+                "--t",
+                "0.1",
+                "--rhs-fn",
+                "w",
+                "-o",
+                p(&out),
+            ],
+            "unknown function",
+        ),
+        (
+            vec![
+                "solve",
+                "icosphere:2",
+                "--t",
+                "0.1",
+                "--rhs",
+                "/nonexistent/f.npy",
+                "-o",
+                p(&out),
+            ],
+            "nonexistent",
+        ),
+    ];
+    for (args, msg) in cases {
+        let o = hodge(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(msg), "{args:?}: {err}");
+    }
+    assert!(!out.exists(), "no output after failures");
+    // Circumcentric masses are positive on the icosphere (no obtuse triangles): accepted.
+    let o = hodge(&[
+        "solve",
+        "icosphere:2",
+        "--t",
+        "0.1",
+        "--rhs-fn",
+        "z",
+        "--mass",
+        "circumcentric",
+        "-o",
+        p(&out),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn smooth_writes_frames_mesh_and_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s.obj");
+    let log = dir.path().join("log.csv");
+    let o = hodge(&[
+        "smooth",
+        "icosphere:3",
+        "--flow",
+        "mcf",
+        "--dt",
+        "1e-3",
+        "--steps",
+        "6",
+        "--every",
+        "2",
+        "-o",
+        p(&out),
+        "--log",
+        p(&log),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&log).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "step,time,area,volume,max_displacement,solve_ms");
+    assert_eq!(lines.len(), 7);
+    let areas: Vec<f64> = lines[1..]
+        .iter()
+        .map(|l| l.split(',').nth(2).unwrap().parse().unwrap())
+        .collect();
+    assert!(areas.windows(2).all(|w| w[1] < w[0]));
+    for s in [2, 4, 6] {
+        let frame = dir.path().join(format!("s_{s:05}.obj"));
+        assert!(frame.exists(), "{}", frame.display());
+    }
+    let m = hodge::io::load(p(&out)).unwrap().mesh;
+    let last = hodge::io::load(p(&dir.path().join("s_00006.obj")))
+        .unwrap()
+        .mesh;
+    assert_eq!(m, last);
+    let a = hodge::geometry::total_area(&m);
+    assert!((a - areas[5]).abs() < 1e-12 * a);
+    // PLY output and the other flows run.
+    for flow in [
+        ["--flow", "cmcf"],
+        ["--flow", "taubin"],
+        ["--flow", "laplacian"],
+    ] {
+        let out = dir.path().join("t.ply");
+        let o = hodge(&[
+            "smooth",
+            "icosphere:2",
+            flow[0],
+            flow[1],
+            "--steps",
+            "2",
+            "-o",
+            p(&out),
+        ]);
+        assert!(
+            o.status.success(),
+            "{flow:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(std::fs::read_to_string(&out).unwrap().starts_with("ply\n"));
+    }
+}
+
+#[test]
+fn smooth_stopping_at_degenerate_triangles_keeps_what_it_has() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("c.obj");
+    let log = dir.path().join("c.csv");
+    let o = hodge(&[
+        "smooth",
+        "cylinder:16x16",
+        "--flow",
+        "mcf",
+        "--dt",
+        "0.05",
+        "--steps",
+        "50",
+        "--boundary",
+        "free",
+        "--every",
+        "1",
+        "-o",
+        p(&out),
+        "--log",
+        p(&log),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("degenerate"), "{err}");
+    assert!(
+        err.contains("step 4 failed") && err.contains("holds step 3"),
+        "{err}"
+    );
+    let rows = std::fs::read_to_string(&log).unwrap().lines().count() - 1;
+    assert_eq!(rows, 3);
+    let m = hodge::io::load(p(&out)).unwrap().mesh;
+    let f3 = hodge::io::load(p(&dir.path().join("c_00003.obj")))
+        .unwrap()
+        .mesh;
+    assert_eq!(m, f3);
+    assert!(!dir.path().join("c_00004.obj").exists());
+    // No temporary files left behind.
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty());
+}
+
+#[test]
+fn spectrum_json_and_npz() {
+    let dir = tempfile::tempdir().unwrap();
+    let npz = dir.path().join("eig.npz");
+    let o = hodge(&[
+        "spectrum",
+        "icosphere:3",
+        "-k",
+        "9",
+        "--json",
+        "-o",
+        p(&npz),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let ev: Vec<f64> = v["eigenvalues"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    let res = v["residuals"].as_array().unwrap();
+    assert_eq!(ev.len(), 9);
+    assert_eq!(res.len(), 9);
+    assert!(ev[0].abs() < 1e-10 && (ev[1] - 2.0).abs() < 1e-3 && (ev[8] - 6.0).abs() < 0.05);
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(&npz).unwrap()).unwrap();
+    let names: Vec<String> = (0..zip.len())
+        .map(|i| zip.by_index(i).unwrap().name().unwrap().to_string())
+        .collect();
+    assert_eq!(names, vec!["eigenvalues.npy", "eigenvectors.npy"]);
+    let mut bytes = Vec::new();
+    std::io::Read::read_to_end(&mut zip.by_name("eigenvectors.npy").unwrap(), &mut bytes).unwrap();
+    let tmp = dir.path().join("vecs.npy");
+    std::fs::write(&tmp, bytes).unwrap();
+    let vecs = read_npy(&tmp).unwrap();
+    assert_eq!(vecs.shape, vec![642, 9]);
+}
