@@ -47,7 +47,8 @@ fn screened_poisson_manufactured_solution_second_order() {
     // On the unit sphere −Δ Y_l = l(l+1) Y_l, so (M + tL)u = Mf with f = Y_l has the exact
     // solution u = f / (1 + t l(l+1)) (pointwise u − tΔu = f).
     let t = 0.1;
-    let harmonics: [(u32, fn(DVec3) -> f64); 2] = [(1, |p| p.z), (2, |p| 3.0 * p.z * p.z - 1.0)];
+    type Harmonic = (u32, fn(DVec3) -> f64);
+    let harmonics: [Harmonic; 2] = [(1, |p| p.z), (2, |p| 3.0 * p.z * p.z - 1.0)];
     for (l, y) in harmonics {
         let mut errs = Vec::new();
         for level in 2..=5 {

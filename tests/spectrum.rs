@@ -22,9 +22,8 @@ fn icosphere5_spherical_harmonic_eigenvalues() {
     for l in 1..=4usize {
         let exact = (l * (l + 1)) as f64;
         let mult = 2 * l + 1;
-        for j in start..start + mult {
-            let rel = (ev[j] - exact).abs() / exact;
-            worst = worst.max(rel);
+        for e in &ev[start..start + mult] {
+            worst = worst.max((e - exact).abs() / exact);
         }
         // Multiplicities exact: 2l+1 values in a cluster separated from its neighbours by
         // gaps. Inside the cluster the icosahedral symmetry splits l = 3 into 3 + 4 and

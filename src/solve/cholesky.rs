@@ -304,11 +304,8 @@ impl SpdCholesky {
                 let cp = s.col_ptr();
                 let ri = s.row_idx();
                 for j in 0..s.nrows() {
-                    for p in cp[j]..cp[j + 1] {
-                        if ri[p] == j {
-                            visit(j, self.values[p]);
-                            break;
-                        }
+                    if let Some(p) = (cp[j]..cp[j + 1]).find(|&p| ri[p] == j) {
+                        visit(j, self.values[p]);
                     }
                 }
             }

@@ -206,7 +206,7 @@ impl ScreenedPoisson {
         }
         for (i, &m) in mass.iter().enumerate() {
             let pinned = self.pinned.binary_search(&i).is_ok();
-            if !pinned && !(m > 0.0 && m.is_finite()) {
+            if !(pinned || (m > 0.0 && m.is_finite())) {
                 return Err(Error::arg(
                     "mass",
                     format!("vertex {i} has mass {m}; a positive mass is needed"),
