@@ -33,7 +33,6 @@ fn bench(c: &mut Criterion) {
         threads: 1,
         ..Default::default()
     };
-    let tau = 1e-3;
     for level in 1..=4 {
         mesh = midpoint_subdivide(&mesh, None);
         if level < 3 {
@@ -44,6 +43,8 @@ fn bench(c: &mut Criterion) {
         let meas = Measures::new(&mesh, DegeneratePolicy::Error).unwrap();
         let w = cotan_weights(&topo, &meas);
         let m = mass_diagonal(&mesh, &meas, MassKind::Mixed);
+        // As the peers' script: t = 1e-3 × total area.
+        let tau = 1e-3 * meas.total_area();
         let pattern = LaplacianPattern::new(&topo);
         let a = pattern.assemble_shifted(&m, tau, &w);
         let sym = SymbolicAnalysis::new(&a, opts).unwrap();

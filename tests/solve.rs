@@ -173,6 +173,16 @@ fn poisson_zero_mean_per_component_and_unreferenced_vertices() {
 
 #[test]
 fn singular_laplacian_is_refused_with_a_typed_error() {
+    // A closed surface and one with boundary (Neumann: L is singular there too).
+    for mesh in [
+        Builtin::Icosphere { level: 5 }.mesh(),
+        Builtin::Grid { n: 40 }.mesh(),
+    ] {
+        let g = setup(mesh, MassKind::Mixed);
+        let l = LaplacianPattern::new(&g.topo).assemble(&g.w);
+        let r = SpdCholesky::new(&l, CholeskyOptions::default());
+        assert!(matches!(r, Err(Error::NotPositiveDefinite { .. })), "{r:?}");
+    }
     let s = sphere(3);
     let l = LaplacianPattern::new(&s.topo).assemble(&s.w);
     for kind in [
@@ -297,4 +307,34 @@ fn faer_choice_of_factorisation() {
         .map(|i| (sols[0][(i, 0)] - sols[1][(i, 0)]).abs())
         .fold(0.0, f64::max);
     assert!(d < 1e-14, "{d}");
+}
+
+#[test]
+fn non_positive_pivot_names_the_right_column() {
+    // A diagonal matrix with one negative entry: the failing column is known exactly.
+    let mut d = vec![1.0; 50];
+    d[17] = -2.0;
+    let a = operators::diagonal(&d);
+    for kind in [FactorKind::Simplicial, FactorKind::Supernodal] {
+        for ordering in [
+            hodge::solve::Ordering::Identity,
+            hodge::solve::Ordering::Amd,
+        ] {
+            let opts = CholeskyOptions {
+                kind,
+                ordering,
+                ..Default::default()
+            };
+            match SpdCholesky::new(&a, opts) {
+                Err(Error::NotPositiveDefinite { details }) => {
+                    assert!(
+                        details.contains("column/vertex 17 "),
+                        "{kind:?} {ordering:?}: {details}"
+                    );
+                    assert!(details.contains("-2e0"), "{details}");
+                }
+                other => panic!("{other:?}"),
+            }
+        }
+    }
 }

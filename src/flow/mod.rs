@@ -31,9 +31,15 @@
 //! [`DegeneratePolicy::DEFAULT_CLAMP`] and the flow goes on (counting them in
 //! [`StepReport::degenerate_faces`]).
 //!
-//! cMCF rounds a genus-0 mesh toward a sphere, but thin parts (ears, fingers, tails) pinch
-//! before they round out at moderate resolution; on spot the roundness improves for about 60
-//! unit steps and then drifts as triangles degenerate (see `tests/flow.rs`).
+//! cMCF rounds a genus-0 mesh toward a sphere. Measured on spot (τ = 1, mixed mass,
+//! `tests/flow.rs`): the standard deviation of the vertex distances to the *vertex average*
+//! over their mean is 1.56% after 30 steps, 0.83% after 60, then drifts up again (1.04% at 80,
+//! 1.65% at 100, 3.5% at 150) because the conformal flow crowds vertices into the regions that
+//! were thin parts (ears, horns, legs), which pulls the vertex average; about the area-weighted
+//! centroid the same shapes are round to 0.20% from step 40 on and keep improving slowly
+//! (0.196% at 150). No triangle became degenerate in 150 steps. Thin parts are shrunk to tiny,
+//! crowded regions rather than rounded out at this resolution: a quantity sampled per vertex
+//! there (texture coordinates, a conformal map) loses resolution.
 
 use crate::error::{Error, Result};
 use crate::geometry::{DegeneratePolicy, Measures, enclosed_volume};

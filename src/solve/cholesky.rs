@@ -266,6 +266,14 @@ impl SpdCholesky {
         match res {
             Ok(_) => {}
             Err(LltError::NonPositivePivot { index }) => {
+                // faer 0.24 reports the simplicial failure 1-based (k + 1) and the supernodal
+                // one 0-based (supernode start + dense index).
+                let index = if self.symbolic.is_supernodal() {
+                    index
+                } else {
+                    index.saturating_sub(1)
+                }
+                .min(self.symbolic.dim() - 1);
                 let col = self.symbolic.forward(index);
                 return Err(Error::NotPositiveDefinite {
                     details: format!(

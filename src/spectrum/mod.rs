@@ -47,6 +47,9 @@ pub struct SpectrumOptions {
     /// Krylov subspace dimension before a restart (0: the default, about max(2k + b, k + 4b)
     /// with the block size b = clamp(k/2, 4, 12)).
     pub subspace: usize,
+    /// Lanczos block size (0: the default). Eigenvalues of multiplicity up to the block size
+    /// are resolved at once; larger multiplicities only through rounding, slowly.
+    pub block: usize,
     /// Cholesky parameters for $L - \sigma M$.
     pub cholesky: CholeskyOptions,
 }
@@ -58,6 +61,7 @@ impl Default for SpectrumOptions {
             tolerance: 1e-12,
             max_restarts: 1000,
             subspace: 0,
+            block: 0,
             cholesky: CholeskyOptions::default(),
         }
     }
@@ -139,10 +143,16 @@ fn orthonormalise(
     let b = w.ncols();
     let mut h = Mat::<f64>::zeros(basis.ncols(), b);
     if basis.ncols() > 0 {
-        for _ in 0..2 {
+        // Classical Gram–Schmidt against the basis, repeated only when the first pass removed
+        // most of the block (the DGKS criterion, ‖after‖ < ‖before‖/√2): twice is enough.
+        for pass in 0..2 {
+            let before = w.norm_l2();
             let c = basis.transpose() * w.as_ref();
             *w -= basis * &c;
             h += &c;
+            if pass == 0 && w.norm_l2() >= std::f64::consts::FRAC_1_SQRT_2 * before {
+                break;
+            }
         }
     }
     let mut r = Mat::<f64>::zeros(b, b);
@@ -203,7 +213,11 @@ fn block_lanczos(
     options: SpectrumOptions,
 ) -> Result<(Vec<f64>, Mat<f64>)> {
     let n = op.dim();
-    let b = (k / 2).clamp(4, 12);
+    let b = if options.block > 0 {
+        options.block
+    } else {
+        (k / 2).clamp(4, 12)
+    };
     let want = options.subspace.max(2 * k + b).max(k + 4 * b);
     let max_dim = (want.div_ceil(b) * b).min(n / b * b);
     let keep_max = (k + b).min(max_dim - 2 * b);
