@@ -393,3 +393,57 @@ fn spectrum_json_and_npz() {
     let vecs = read_npy(&tmp).unwrap();
     assert_eq!(vecs.shape, vec![642, 9]);
 }
+
+#[test]
+fn smooth_ctrl_c_keeps_frames_and_writes_whole_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("i.obj");
+    let log = dir.path().join("i.csv");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hodge"))
+        .args([
+            "smooth",
+            "icosphere:4",
+            "--flow",
+            "mcf",
+            "--dt",
+            "1e-6",
+            "--steps",
+            "1000000",
+            "--every",
+            "3",
+            "-o",
+            p(&out),
+            "--log",
+            p(&log),
+        ])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let k = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(k.success());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted"), "{err}");
+    let rows = std::fs::read_to_string(&log).unwrap().lines().count() - 1;
+    assert!(rows > 0 && rows < 1_000_000, "{rows}");
+    let frames = std::fs::read_dir(dir.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with("i_"))
+        .count();
+    assert_eq!(frames, rows / 3, "frames {frames}, steps {rows}");
+    // The final mesh is the last completed step, whole.
+    let m = hodge::io::load(p(&out)).unwrap().mesh;
+    assert_eq!(m.n_vertices(), 2562);
+    assert!(
+        std::fs::read_dir(dir.path())
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .all(|e| !e.file_name().to_string_lossy().ends_with(".tmp"))
+    );
+}

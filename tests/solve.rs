@@ -338,3 +338,38 @@ fn non_positive_pivot_names_the_right_column() {
         }
     }
 }
+
+#[test]
+fn heat_diffusion_of_a_spherical_harmonic() {
+    // exp(−TΔ_S) z = e^{−2T} z on the unit sphere; backward Euler gives (1 + 2T/n)^{−n} z plus
+    // the spatial error, so the error against e^{−2T} falls like 1/n until the spatial error.
+    let s = sphere(5);
+    let total = 0.5;
+    let f = column(&s.mesh, |p| p.z);
+    let mut errs = Vec::new();
+    for n in [5usize, 10, 20, 40] {
+        let sp = ScreenedPoisson::new(
+            &s.topo,
+            &s.w,
+            &s.m,
+            total / n as f64,
+            CholeskyOptions::default(),
+        )
+        .unwrap();
+        let u = sp.heat_diffusion(f.as_ref(), n).unwrap();
+        let euler = column(&s.mesh, |p| {
+            p.z * (1.0 + 2.0 * total / n as f64).powi(-(n as i32))
+        });
+        let exact = column(&s.mesh, |p| p.z * (-2.0 * total).exp());
+        assert!(
+            l2_err(&s.m, &u, &euler) < 1e-4,
+            "n = {n}: discrete vs backward Euler"
+        );
+        errs.push(l2_err(&s.m, &u, &exact));
+    }
+    eprintln!("heat diffusion errors against exp(-2T) z: {errs:?}");
+    for w in errs.windows(2) {
+        let ratio = w[0] / w[1];
+        assert!(ratio > 1.8 && ratio < 2.2, "first order in time: {errs:?}");
+    }
+}

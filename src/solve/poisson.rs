@@ -242,6 +242,22 @@ impl ScreenedPoisson {
         Ok(b)
     }
 
+    /// Heat diffusion by `steps` implicit (backward Euler) steps of length $t$:
+    /// $u_{k+1} = (M + tL)^{-1}Mu_k$, $u_0 = f$ (V×k, pointwise), approximating
+    /// $\exp(-T M^{-1}L) f$ at $T = $ `steps`·t to first order in $t$, reusing the
+    /// factorisation for every step and every column. Unconditionally stable.
+    ///
+    /// # Errors
+    /// As [`ScreenedPoisson::solve`].
+    pub fn heat_diffusion(&self, f: MatRef<'_, f64>, steps: usize) -> Result<Mat<f64>> {
+        check_rhs(self.mass.len(), f)?;
+        let mut u = f.to_owned();
+        for _ in 0..steps {
+            u = self.solve(u.as_ref())?;
+        }
+        Ok(u)
+    }
+
     /// Solve $(M + tL)u = b$ for a weak (already integrated) right-hand side `b` (V×k).
     /// Unreferenced vertices get $u_i = b_i$.
     ///
