@@ -399,7 +399,7 @@ fn smooth_ctrl_c_keeps_frames_and_writes_whole_files() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("i.obj");
     let log = dir.path().join("i.csv");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_hodge"))
+    let child = Command::new(env!("CARGO_BIN_EXE_hodge"))
         .args([
             "smooth",
             "icosphere:4",
