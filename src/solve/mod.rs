@@ -15,10 +15,11 @@
 //!
 //! ## Which factorisation faer picks
 //! faer chooses supernodal when the flop count per factor entry exceeds 40 (its
-//! `SupernodalThreshold::AUTO`). With AMD on cotan Laplacians this happens from a few thousand
-//! vertices on: icosphere:3 (642 vertices) is simplicial, icosphere:5 (10k) and spot and its
-//! subdivisions are supernodal (see `tests/solve.rs::faer_choice_of_factorisation` and
-//! BENCHMARKS.md for the measured timings).
+//! `SupernodalThreshold::AUTO`). With AMD on cotan Laplacians, icosphere:2 (162 vertices) is
+//! factored simplicially, icosphere:5 (10,242 vertices) and spot subdivided to 375k and 1.5M
+//! triangles supernodally (`tests/solve.rs::faer_choice_of_factorisation`, `benches/solve.rs`;
+//! timings in BENCHMARKS.md). AMD is the only fill-reducing ordering faer 0.24 offers besides the
+//! identity (which fills far more); [`FactorKind`] forces either variant.
 //!
 //! ## Example
 //! ```
