@@ -136,15 +136,26 @@ impl Xorshift {
 /// support of `mask`, with a zero column in R.
 fn orthonormalise(
     basis: MatRef<'_, f64>,
+    local_start: usize,
     w: &mut Mat<f64>,
     mask: &[f64],
     rng: &mut Xorshift,
 ) -> (Mat<f64>, Mat<f64>) {
     let b = w.ncols();
-    let mut h = Mat::<f64>::zeros(basis.ncols(), b);
-    if basis.ncols() > 0 {
-        // Classical Gram–Schmidt against the basis, repeated only when the first pass removed
-        // most of the block (the DGKS criterion, ‖after‖ < ‖before‖/√2): twice is enough.
+    let cur = basis.ncols();
+    let mut h = Mat::<f64>::zeros(cur, b);
+    if cur > 0 {
+        // In exact arithmetic T·Q_j only has components along the blocks from `local_start` on
+        // (the last two blocks; after a restart, also the kept Ritz vectors): remove those
+        // first, cheaply. Then one classical Gram–Schmidt pass against the whole basis removes
+        // what rounding left; it is repeated only if it removed much (the DGKS criterion,
+        // ‖after‖ < ‖before‖/√2).
+        if local_start > 0 {
+            let local = basis.get(.., local_start..);
+            let c = local.transpose() * w.as_ref();
+            *w -= local * &c;
+            h.get_mut(local_start.., ..).copy_from(&c);
+        }
         for pass in 0..2 {
             let before = w.norm_l2();
             let c = basis.transpose() * w.as_ref();
@@ -231,16 +242,23 @@ fn block_lanczos(
     let mut h = Mat::<f64>::zeros(max_dim, max_dim);
     // Start block.
     let mut w = Mat::from_fn(n, b, |i, _| rng.next() * mask[i]);
-    let _ = orthonormalise(q.get(.., ..0), &mut w, &mask, &mut rng);
+    let _ = orthonormalise(q.get(.., ..0), 0, &mut w, &mask, &mut rng);
     q.get_mut(.., 0..b).copy_from(&w);
     let mut cur = b; // columns of q in use; the last block is q[:, cur-b..cur]
     let mut restarts = 0;
+    // Columns before `restart_at` are kept Ritz vectors (0 before the first restart).
+    let mut restart_at = 0;
     loop {
         // Expand until the basis is full.
         while cur < max_dim {
             let mut tw = Mat::<f64>::zeros(n, b);
             op.apply(tw.as_mut(), q.get(.., cur - b..cur));
-            let (hc, r) = orthonormalise(q.get(.., ..cur), &mut tw, &mask, &mut rng);
+            let local = if cur - b == restart_at {
+                0
+            } else {
+                cur - 2 * b
+            };
+            let (hc, r) = orthonormalise(q.get(.., ..cur), local, &mut tw, &mask, &mut rng);
             // H[:cur, last block] = Qᵀ T Q_last (symmetrised below).
             for j in 0..b {
                 for i in 0..cur {
@@ -264,7 +282,12 @@ fn block_lanczos(
         // the Ritz residuals).
         let mut tw = Mat::<f64>::zeros(n, b);
         op.apply(tw.as_mut(), q.get(.., cur - b..cur));
-        let (hc, r) = orthonormalise(q.get(.., ..cur), &mut tw, &mask, &mut rng);
+        let local = if cur - b == restart_at {
+            0
+        } else {
+            cur - 2 * b
+        };
+        let (hc, r) = orthonormalise(q.get(.., ..cur), local, &mut tw, &mask, &mut rng);
         for j in 0..b {
             for i in 0..cur {
                 h[(i, cur - b + j)] = hc[(i, j)];
@@ -337,6 +360,7 @@ fn block_lanczos(
             }
         }
         cur = keep + b;
+        restart_at = keep;
     }
 }
 
