@@ -4,6 +4,9 @@ mod curvature;
 mod export;
 mod info;
 mod steiner;
+mod smooth;
+mod solve;
+mod spectrum;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -39,6 +42,12 @@ enum Command {
     Export(export::Args),
     /// Steiner-volume check of curvature: predicted vs measured volume of the inflated solid.
     Steiner(steiner::Args),
+    /// Screened Poisson (M + tL)u = Mf or Poisson Lu = M(f − f̄) solve; writes u as .npy.
+    Solve(solve::Args),
+    /// Curvature flows and smoothing (mcf, cmcf, laplacian, taubin).
+    Smooth(smooth::Args),
+    /// Smallest eigenpairs of L φ = λ M φ (shift-invert Lanczos).
+    Spectrum(spectrum::Args),
 }
 
 fn main() -> ExitCode {
@@ -48,6 +57,9 @@ fn main() -> ExitCode {
         Command::Curvature(a) => curvature::run(a),
         Command::Export(a) => export::run(a),
         Command::Steiner(a) => steiner::run(a),
+        Command::Solve(a) => solve::run(a),
+        Command::Smooth(a) => smooth::run(a),
+        Command::Spectrum(a) => spectrum::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
