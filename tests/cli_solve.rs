@@ -1,7 +1,7 @@
 //! The `hodge solve`, `hodge smooth` and `hodge spectrum` commands.
 mod common;
 
-use hodge::solve::npy_io::{NpyArray, read_npy, write_npy};
+use hodge::export::{DenseArray, read_npy, save_npy};
 use std::path::Path;
 use std::process::Command;
 
@@ -23,14 +23,7 @@ fn solve_1d_npy_matches_the_library() {
     let n = mesh.n_vertices();
     let f: Vec<f64> = mesh.positions.iter().map(|q| q.x * q.y + q.z).collect();
     let rhs = dir.path().join("f.npy");
-    write_npy(
-        &rhs,
-        &NpyArray {
-            shape: vec![n],
-            data: f.clone(),
-        },
-    )
-    .unwrap();
+    save_npy(&rhs, &DenseArray::vector(f.clone())).unwrap();
     let out = dir.path().join("u.npy");
     let o = hodge(&[
         "solve",
@@ -44,7 +37,8 @@ fn solve_1d_npy_matches_the_library() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let u = read_npy(&out).unwrap();
-    assert_eq!(u.shape, vec![n]);
+    assert_eq!(u.npy_shape(), vec![n]);
+    let u = u.to_mat().unwrap();
     // Same system through the library.
     let topo = hodge::topology::Topology::new(&mesh);
     let meas = hodge::geometry::Measures::new(&mesh, Default::default()).unwrap();
@@ -54,7 +48,7 @@ fn solve_1d_npy_matches_the_library() {
     let fm = faer::Mat::from_fn(n, 1, |i, _| f[i]);
     let v = sp.solve(fm.as_ref()).unwrap();
     for i in 0..n {
-        assert_eq!(u.data[i], v[(i, 0)]);
+        assert_eq!(u[(i, 0)], v[(i, 0)]);
     }
 }
 
@@ -65,11 +59,13 @@ fn solve_2d_rhs_rhs_fn_and_poisson() {
     // 2-D (V×2) in, 2-D out.
     let rhs = dir.path().join("f2.npy");
     let data: Vec<f64> = (0..2 * n).map(|i| (i as f64 * 0.37).sin()).collect();
-    write_npy(
+    save_npy(
         &rhs,
-        &NpyArray {
-            shape: vec![n, 2],
-            data,
+        &DenseArray {
+            rows: n,
+            cols: 2,
+            vector: false,
+            data: hodge::export::DenseData::Real(data),
         },
     )
     .unwrap();
@@ -85,7 +81,55 @@ fn solve_2d_rhs_rhs_fn_and_poisson() {
         p(&out),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert_eq!(read_npy(&out).unwrap().shape, vec![n, 2]);
+    let u2 = read_npy(&out).unwrap();
+    assert_eq!(u2.npy_shape(), vec![n, 2]);
+    // The same values as float32 in Fortran order (as NumPy writes np.asfortranarray(f32)):
+    // widened exactly, so the solution equals that of the float64 file of the f32 values.
+    let f32s: Vec<f32> = (0..2 * n).map(|i| (i as f64 * 0.37).sin() as f32).collect();
+    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+    let mut dict = format!("{{'descr': '<f4', 'fortran_order': True, 'shape': ({n}, 2), }}");
+    while (10 + dict.len() + 1) % 64 != 0 {
+        dict.push(' ');
+    }
+    dict.push('\n');
+    bytes.extend((dict.len() as u16).to_le_bytes());
+    bytes.extend(dict.as_bytes());
+    for j in 0..2 {
+        for i in 0..n {
+            bytes.extend(f32s[2 * i + j].to_le_bytes());
+        }
+    }
+    let rhs32 = dir.path().join("f32.npy");
+    std::fs::write(&rhs32, bytes).unwrap();
+    let rhs64 = dir.path().join("f64.npy");
+    save_npy(
+        &rhs64,
+        &DenseArray {
+            rows: n,
+            cols: 2,
+            vector: false,
+            data: hodge::export::DenseData::Real(f32s.iter().map(|&x| x as f64).collect()),
+        },
+    )
+    .unwrap();
+    let mut solved = Vec::new();
+    for (rhs, name) in [(&rhs32, "u32.npy"), (&rhs64, "u64.npy")] {
+        let out = dir.path().join(name);
+        let o = hodge(&[
+            "solve",
+            "icosphere:2",
+            "--t",
+            "1e-2",
+            "--rhs",
+            p(rhs),
+            "-o",
+            p(&out),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        solved.push(read_npy(&out).unwrap());
+    }
+    assert_eq!(solved[0], solved[1]);
+    assert_eq!(solved[0].npy_shape(), vec![n, 2]);
     // --rhs-fn z: 1-D; x,y,z: V×3, its z column equal to the 1-D result.
     let oz = dir.path().join("uz.npy");
     let o = hodge(&[
@@ -100,7 +144,8 @@ fn solve_2d_rhs_rhs_fn_and_poisson() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let uz = read_npy(&oz).unwrap();
-    assert_eq!(uz.shape, vec![n]);
+    assert_eq!(uz.npy_shape(), vec![n]);
+    let uz = uz.to_mat().unwrap();
     let o3 = dir.path().join("u3.npy");
     let o = hodge(&[
         "solve",
@@ -114,9 +159,10 @@ fn solve_2d_rhs_rhs_fn_and_poisson() {
     ]);
     assert!(o.status.success());
     let u3 = read_npy(&o3).unwrap();
-    assert_eq!(u3.shape, vec![n, 3]);
+    assert_eq!(u3.npy_shape(), vec![n, 3]);
+    let u3 = u3.to_mat().unwrap();
     for i in 0..n {
-        assert!((u3.data[3 * i + 2] - uz.data[i]).abs() < 1e-14);
+        assert!((u3[(i, 2)] - uz[(i, 0)]).abs() < 1e-14);
     }
     // Poisson: −Δu = z → u ≈ z/2, zero mean.
     let op = dir.path().join("up.npy");
@@ -130,10 +176,10 @@ fn solve_2d_rhs_rhs_fn_and_poisson() {
         p(&op),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let up = read_npy(&op).unwrap();
+    let up = read_npy(&op).unwrap().to_mat().unwrap();
     let mesh = hodge::io::load("icosphere:4").unwrap().mesh;
     let worst = (0..mesh.n_vertices())
-        .map(|i| (up.data[i] - mesh.positions[i].z / 2.0).abs())
+        .map(|i| (up[(i, 0)] - mesh.positions[i].z / 2.0).abs())
         .fold(0.0, f64::max);
     assert!(worst < 5e-3, "{worst}");
 }
@@ -143,11 +189,16 @@ fn solve_errors_exit_2_with_a_message() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("u.npy");
     let bad = dir.path().join("short.npy");
-    write_npy(
-        &bad,
-        &NpyArray {
-            shape: vec![5],
-            data: vec![1.0; 5],
+    save_npy(&bad, &DenseArray::vector(vec![1.0; 5])).unwrap();
+    let n = hodge::io::load("icosphere:2").unwrap().mesh.n_vertices();
+    let ints = dir.path().join("ints.npy");
+    save_npy(
+        &ints,
+        &DenseArray {
+            rows: n,
+            cols: 1,
+            vector: true,
+            data: hodge::export::DenseData::Index(vec![1; n]),
         },
     )
     .unwrap();
@@ -164,6 +215,19 @@ fn solve_errors_exit_2_with_a_message() {
                 p(&out),
             ],
             "5 rows",
+        ),
+        (
+            vec![
+                "solve",
+                "icosphere:2",
+                "--t",
+                "0.1",
+                "--rhs",
+                p(&ints),
+                "-o",
+                p(&out),
+            ],
+            "\"<i8\" is not supported",
         ),
         (
             vec![
@@ -391,7 +455,7 @@ fn spectrum_json_and_npz() {
     let tmp = dir.path().join("vecs.npy");
     std::fs::write(&tmp, bytes).unwrap();
     let vecs = read_npy(&tmp).unwrap();
-    assert_eq!(vecs.shape, vec![642, 9]);
+    assert_eq!(vecs.npy_shape(), vec![642, 9]);
 }
 
 #[test]

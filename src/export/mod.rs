@@ -34,7 +34,9 @@ pub use interop::{from_sprs, to_sprs};
 #[cfg(feature = "sprs")]
 pub use mtx::read_mtx;
 pub use mtx::{read_mtx_array, write_mtx_array, write_mtx_sparse};
-pub use npy::{read_npy, read_npz, write_npy, write_npz};
+pub use npy::{
+    read_npy, read_npy_real, read_npz, save_npy, save_npz, write_npy, write_npz, write_npz_arrays,
+};
 pub use petsc::{
     PetscObject, read_petsc, write_petsc_array, write_petsc_mat, write_petsc_mat_symmetric,
     write_petsc_vec,
@@ -185,7 +187,34 @@ impl DenseArray {
         }
     }
 
-    pub(crate) fn npy_shape(&self) -> Vec<usize> {
+    /// A real `n × k` array from a matrix; with `vector` and `k = 1` it is written with npy
+    /// shape `(n,)`.
+    pub fn from_mat(m: faer::MatRef<'_, f64>, vector: bool) -> DenseArray {
+        let (rows, cols) = (m.nrows(), m.ncols());
+        let mut data = Vec::with_capacity(rows * cols);
+        for i in 0..rows {
+            data.extend((0..cols).map(|j| m[(i, j)]));
+        }
+        DenseArray {
+            rows,
+            cols,
+            vector: vector && cols == 1,
+            data: DenseData::Real(data),
+        }
+    }
+
+    /// The array as a `rows × cols` matrix; `None` for integer data.
+    pub fn to_mat(&self) -> Option<faer::Mat<f64>> {
+        match &self.data {
+            DenseData::Real(v) => Some(faer::Mat::from_fn(self.rows, self.cols, |i, j| {
+                v[i * self.cols + j]
+            })),
+            DenseData::Index(_) => None,
+        }
+    }
+
+    /// The shape as `.npy` records it: `[rows]` for a vector, else `[rows, cols]`.
+    pub fn npy_shape(&self) -> Vec<usize> {
         if self.vector && self.cols == 1 {
             vec![self.rows]
         } else {

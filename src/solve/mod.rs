@@ -40,7 +40,6 @@
 //! ```
 
 mod cholesky;
-pub mod npy_io;
 mod poisson;
 
 pub use cholesky::{CholeskyOptions, FactorKind, Ordering, SpdCholesky, SymbolicAnalysis};

@@ -1,8 +1,8 @@
 //! `hodge solve MESH (--t T | --poisson) (--rhs FILE.npy | --rhs-fn x|y|z) [--mass KIND] -o u.npy`.
 
+use hodge::export::{DenseArray, read_npy_real, save_npy};
 use hodge::geometry::{DegeneratePolicy, Measures};
 use hodge::operators::{MassKind, cotan_weights, mass_diagonal};
-use hodge::solve::npy_io::{NpyArray, read_npy, write_npy};
 use hodge::solve::{CholeskyOptions, Poisson, ScreenedPoisson};
 use hodge::topology::Topology;
 use std::path::PathBuf;
@@ -23,7 +23,8 @@ pub struct Args {
     /// Solve the Poisson problem L u = M (f − mean f) with u of zero mean per component.
     #[arg(long, conflicts_with = "t")]
     pub poisson: bool,
-    /// Right-hand side f (pointwise values): .npy of float64, shape (V,) or (V, k) in C order.
+    /// Right-hand side f (pointwise values): .npy of float64 or float32, shape (V,) or (V, k),
+    /// C or Fortran order.
     #[arg(long)]
     pub rhs: Option<PathBuf>,
     /// Right-hand side from the vertex coordinates: x, y, z, or a comma list such as x,y,z.
@@ -44,19 +45,20 @@ pub fn run(args: Args) -> hodge::Result<()> {
     let n = mesh.n_vertices();
     let (f, one_d) = match (&args.rhs, &args.rhs_fn) {
         (Some(path), _) => {
-            let a = read_npy(path)?;
-            if a.shape[0] != n {
+            let a = read_npy_real(path)?;
+            if a.rows != n {
                 return Err(hodge::Error::arg(
                     "rhs",
                     format!(
                         "{} has {} rows, the mesh {} has {n} vertices",
                         path.display(),
-                        a.shape[0],
+                        a.rows,
                         loaded.source
                     ),
                 ));
             }
-            (a.to_mat(), a.shape.len() == 1)
+            let f = a.to_mat().expect("read_npy_real gives real data");
+            (f, a.vector)
         }
         (None, Some(spec)) => {
             let axes: Vec<usize> = spec
@@ -86,5 +88,5 @@ pub fn run(args: Args) -> hodge::Result<()> {
         let t = args.t.expect("clap requires --t without --poisson");
         ScreenedPoisson::new(&topo, &w, &m, t, CholeskyOptions::default())?.solve(f.as_ref())?
     };
-    write_npy(&args.output, &NpyArray::from_mat(u.as_ref(), one_d))
+    save_npy(&args.output, &DenseArray::from_mat(u.as_ref(), one_d))
 }

@@ -1,7 +1,7 @@
 //! `hodge spectrum MESH -k K [--mass KIND] [--json] [-o eig.npz]`.
 
+use hodge::export::{DenseArray, save_npz};
 use hodge::operators::MassKind;
-use hodge::solve::npy_io::{NpyArray, write_npz};
 use hodge::spectrum::{SpectrumOptions, laplacian_spectrum};
 use std::path::PathBuf;
 
@@ -38,12 +38,9 @@ pub fn run(args: Args) -> hodge::Result<()> {
     let loaded = hodge::io::load(&args.mesh)?;
     let s = laplacian_spectrum(&loaded.mesh, args.k, args.mass, SpectrumOptions::default())?;
     if let Some(path) = &args.output {
-        let vals = NpyArray {
-            shape: vec![s.eigenvalues.len()],
-            data: s.eigenvalues.clone(),
-        };
-        let vecs = NpyArray::from_mat(s.eigenvectors.as_ref(), false);
-        write_npz(path, &[("eigenvalues", &vals), ("eigenvectors", &vecs)])?;
+        let vals = DenseArray::vector(s.eigenvalues.clone());
+        let vecs = DenseArray::from_mat(s.eigenvectors.as_ref(), false);
+        save_npz(path, &[("eigenvalues", &vals), ("eigenvectors", &vecs)])?;
     }
     if args.json {
         let r = Report {
