@@ -3,10 +3,10 @@
 mod curvature;
 mod export;
 mod info;
-mod steiner;
 mod smooth;
 mod solve;
 mod spectrum;
+mod steiner;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
