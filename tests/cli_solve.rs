@@ -369,7 +369,28 @@ fn smooth_writes_frames_mesh_and_log() {
             "{flow:?}: {}",
             String::from_utf8_lossy(&o.stderr)
         );
-        assert!(std::fs::read_to_string(&out).unwrap().starts_with("ply\n"));
+        // hodge::io::write_mesh writes binary PLY: check the magic on the bytes, then read it.
+        assert!(std::fs::read(&out).unwrap().starts_with(b"ply\n"));
+        assert_eq!(hodge::io::load(p(&out)).unwrap().mesh.n_vertices(), 162);
+    }
+    // An output name hodge cannot write is refused before the flow runs (no log either).
+    for bad in ["t.stl", "t.txt"] {
+        let out = dir.path().join(bad);
+        let log = dir.path().join("bad.csv");
+        let o = hodge(&[
+            "smooth",
+            "icosphere:2",
+            "--flow",
+            "mcf",
+            "-o",
+            p(&out),
+            "--log",
+            p(&log),
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(bad), "{err}");
+        assert!(!out.exists() && !log.exists());
     }
 }
 

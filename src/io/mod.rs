@@ -21,7 +21,7 @@ pub mod polygon;
 pub mod stl;
 mod write;
 
-pub use write::{write_mesh, write_obj, write_off};
+pub use write::{writable_format, write_mesh, write_obj, write_off};
 
 use crate::error::{Error, Location, Result};
 use crate::mesh::TriMesh;

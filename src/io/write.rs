@@ -17,14 +17,26 @@ use std::path::Path;
 /// [`Error::UnknownFormat`] for any other extension (STL is read, not written);
 /// [`Error::Io`] if the file cannot be written.
 pub fn write_mesh(path: &Path, mesh: &TriMesh) -> Result<()> {
-    match Format::from_path(path)? {
+    match writable_format(path)? {
         Format::Obj => write_obj(path, mesh),
         Format::Off => write_off(path, mesh),
         Format::Ply => super::ply::write_ply(path, mesh, &[]),
+        Format::Stl => unreachable!("writable_format refuses STL"),
+    }
+}
+
+/// The format [`write_mesh`] would write `path` in, so that a command can refuse a bad output
+/// name before doing its work.
+///
+/// # Errors
+/// [`Error::UnknownFormat`] for an extension other than `.obj`, `.off` and `.ply`.
+pub fn writable_format(path: &Path) -> Result<Format> {
+    match Format::from_path(path)? {
         Format::Stl => Err(Error::UnknownFormat {
             path: path.to_path_buf(),
             extension: "stl (hodge reads STL but writes only .obj, .off and .ply)".into(),
         }),
+        f => Ok(f),
     }
 }
 

@@ -1,9 +1,9 @@
-//! `hodge smooth MESH --flow mcf|cmcf|laplacian|taubin --dt T --steps N [--every K] -o OUT.obj|.ply
-//! [--log log.csv]`.
+//! `hodge smooth MESH --flow mcf|cmcf|laplacian|taubin --dt T --steps N [--every K]
+//! -o OUT.obj|.off|.ply [--log log.csv]`.
 
 use hodge::flow::{Boundary, DegenerateMode, Flow, FlowKind, FlowOptions, StepReport, Weights};
 use hodge::io::atomic::{io_err, write_atomic};
-use hodge::mesh::TriMesh;
+use hodge::io::write_mesh;
 use hodge::operators::MassKind;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -81,7 +81,7 @@ pub struct Args {
     /// Write a frame every K steps: OUT_00010.obj, ... (0: no frames).
     #[arg(long, default_value_t = 0)]
     pub every: usize,
-    /// Output mesh (.obj or .ply): the last completed step.
+    /// Output mesh (.obj, .off or .ply; PLY is binary): the last completed step.
     #[arg(short = 'o', long = "output")]
     pub output: PathBuf,
     /// CSV log, one row per step: step,time,area,volume,max_displacement,solve_ms.
@@ -90,7 +90,8 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> hodge::Result<()> {
-    let ext = mesh_format(&args.output)?;
+    // Refuse an output name hodge cannot write before running the flow.
+    hodge::io::writable_format(&args.output)?;
     let loaded = hodge::io::load(&args.mesh)?;
     let kind = match args.flow {
         FlowArg::Mcf => FlowKind::Mcf,
@@ -151,7 +152,7 @@ pub fn run(args: Args) -> hodge::Result<()> {
                 bar.set_message(format!("area {:.4e}", r.area));
                 if args.every > 0 && r.step % args.every == 0 {
                     let frame = frame_path(&args.output, r.step);
-                    if let Err(e) = write_mesh(&frame, ext, flow.mesh()) {
+                    if let Err(e) = write_mesh(&frame, flow.mesh()) {
                         failure = Some(e);
                         break;
                     }
@@ -165,7 +166,7 @@ pub fn run(args: Args) -> hodge::Result<()> {
     }
     bar.finish_and_clear();
     // Whatever happened, the last completed step is a whole mesh: write it and the log.
-    write_mesh(&args.output, ext, flow.mesh())?;
+    write_mesh(&args.output, flow.mesh())?;
     if let Some(log) = &args.log {
         write_log(log, &rows)?;
     }
@@ -201,28 +202,6 @@ fn weights(w: WeightsArg) -> Weights {
     }
 }
 
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum MeshExt {
-    Obj,
-    Ply,
-}
-
-fn mesh_format(path: &Path) -> hodge::Result<MeshExt> {
-    match path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(|e| e.to_ascii_lowercase())
-        .as_deref()
-    {
-        Some("obj") => Ok(MeshExt::Obj),
-        Some("ply") => Ok(MeshExt::Ply),
-        _ => Err(hodge::Error::arg(
-            "output",
-            format!("{}: expected a .obj or .ply file name", path.display()),
-        )),
-    }
-}
-
 /// OUT.obj → OUT_00010.obj for step 10.
 fn frame_path(out: &Path, step: usize) -> PathBuf {
     let stem = out
@@ -234,39 +213,6 @@ fn frame_path(out: &Path, step: usize) -> PathBuf {
         .map(|s| s.to_string_lossy())
         .unwrap_or_default();
     out.with_file_name(format!("{stem}_{step:05}.{ext}"))
-}
-
-/// Interim OBJ / ASCII PLY writer, until `hodge::io::write_mesh` lands (then use that).
-fn write_mesh(path: &Path, ext: MeshExt, mesh: &TriMesh) -> hodge::Result<()> {
-    write_atomic(path, |w| {
-        let e = io_err(path);
-        match ext {
-            MeshExt::Obj => {
-                for p in &mesh.positions {
-                    writeln!(w, "v {} {} {}", p.x, p.y, p.z).map_err(&e)?;
-                }
-                for t in &mesh.triangles {
-                    writeln!(w, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1).map_err(&e)?;
-                }
-            }
-            MeshExt::Ply => {
-                write!(
-                    w,
-                    "ply\nformat ascii 1.0\nelement vertex {}\nproperty double x\nproperty double y\nproperty double z\nelement face {}\nproperty list uchar int vertex_indices\nend_header\n",
-                    mesh.n_vertices(),
-                    mesh.n_faces()
-                )
-                .map_err(&e)?;
-                for p in &mesh.positions {
-                    writeln!(w, "{} {} {}", p.x, p.y, p.z).map_err(&e)?;
-                }
-                for t in &mesh.triangles {
-                    writeln!(w, "3 {} {} {}", t[0], t[1], t[2]).map_err(&e)?;
-                }
-            }
-        }
-        Ok(())
-    })
 }
 
 fn write_log(path: &Path, rows: &[StepReport]) -> hodge::Result<()> {
