@@ -591,3 +591,111 @@ fn real_mesh_exports_read_back() {
     };
     assert_same(&p, &l);
 }
+
+#[test]
+fn all_skips_an_inverse_star_that_does_not_exist_and_records_it() {
+    // torus:32x16 has cotan weights that are exactly zero: ⋆1⁻¹ does not exist there.
+    let (loaded, topo, me) = ops_of("torus:32x16");
+    let w = operators::cotan_weights(&topo, &me);
+    let first = w
+        .iter()
+        .position(|&x| x == 0.0)
+        .expect("a zero cotan weight");
+    let dir = tempfile::tempdir().unwrap();
+    let all = Quantity::parse_requests("all").unwrap();
+    assert_eq!(all.len(), Quantity::ALL.len());
+    assert!(all.iter().all(|r| !r.required));
+    let m = export::export_requests(&loaded, &all, dir.path(), &ExportOptions::default()).unwrap();
+    assert_eq!(m.files.len(), Quantity::ALL.len() - 1);
+    assert!(m.files.iter().all(|e| e.operator != "star1_inv"));
+    assert_eq!(m.skipped.len(), 1, "{:?}", m.skipped);
+    let s = &m.skipped[0];
+    assert_eq!(
+        (s.operator.as_str(), s.file.as_str()),
+        ("star1_inv", "star1_inv.npz")
+    );
+    assert_eq!(s.format, ExportFormat::Npz);
+    assert!(
+        s.reason
+            .starts_with(&format!("edge {first} has diagonal entry 0")),
+        "{}",
+        s.reason
+    );
+    assert!(s.mesh.starts_with("torus:32x16"));
+    assert!(!dir.path().join("star1_inv.npz").exists());
+    let text = std::fs::read_to_string(dir.path().join("manifest.json")).unwrap();
+    assert_eq!(serde_json::from_str::<Manifest>(&text).unwrap(), m);
+    // A second format into the same folder adds its own skip; an export that does not ask
+    // for star1_inv keeps both.
+    let mtx = ExportOptions {
+        format: ExportFormat::Mtx,
+        ..Default::default()
+    };
+    let m = export::export_requests(&loaded, &all, dir.path(), &mtx).unwrap();
+    assert_eq!(m.skipped.len(), 2);
+    let forced = ExportOptions {
+        force: true,
+        ..Default::default()
+    };
+    let m = export::export(&loaded, &[Quantity::L], dir.path(), &forced).unwrap();
+    let files: Vec<&str> = m.skipped.iter().map(|s| s.file.as_str()).collect();
+    assert_eq!(files, ["star1_inv.npz", "star1_inv.mtx"]);
+    // Named explicitly (alone or next to `all`) it is an error naming the edge.
+    let again = tempfile::tempdir().unwrap();
+    for list in ["star1_inv", "all,star1_inv", "star1_inv,all"] {
+        let r = Quantity::parse_requests(list).unwrap();
+        assert!(
+            r.iter()
+                .any(|r| r.quantity == Quantity::Star1Inv && r.required)
+        );
+        let e = export::export_requests(&loaded, &r, again.path(), &ExportOptions::default())
+            .unwrap_err();
+        assert!(e.to_string().contains(&format!("edge {first} ")), "{e}");
+        assert_eq!(std::fs::read_dir(again.path()).unwrap().count(), 0);
+    }
+    // A manifest written before `skipped` existed still reads.
+    let mut old: serde_json::Value = serde_json::from_str(&text).unwrap();
+    old.as_object_mut().unwrap().remove("skipped");
+    let old: Manifest = serde_json::from_value(old).unwrap();
+    assert!(old.skipped.is_empty());
+}
+
+#[test]
+fn cli_export_all_notes_the_skip_and_explicit_star1_inv_fails() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |ops: &str, out: &Path| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_hodge"))
+            .args(["export", "torus:32x16", "--ops", ops, "-o", out.to_str().unwrap()])
+            .output()
+            .unwrap()
+    };
+    let (_, topo, me) = ops_of("torus:32x16");
+    let w = operators::cotan_weights(&topo, &me);
+    let first = w
+        .iter()
+        .position(|&x| x == 0.0)
+        .expect("a zero cotan weight");
+    let out = dir.path().join("all");
+    let o = run("all", &out);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("star1_inv") && err.contains(&format!("edge {first} ")),
+        "{err}"
+    );
+    let m: Manifest =
+        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(m.files.len(), Quantity::ALL.len() - 1);
+    assert_eq!(m.skipped.len(), 1);
+    assert!(!out.join("star1_inv.npz").exists());
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(stdout.lines().count(), Quantity::ALL.len(), "{stdout}");
+    // Named: exit 2, the edge named, nothing written.
+    let out = dir.path().join("one");
+    let o = run("L,star1_inv", &out);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains(&format!("edge {first} ")), "{err}");
+    assert!(!out.join("L.npz").exists() && !out.join("manifest.json").exists());
+}

@@ -21,6 +21,11 @@
 //! Writing is atomic for the whole set: each file goes to a temporary name in the output
 //! folder and all are renamed only once every one is complete, so an error part-way leaves no
 //! half-written file and destroys no old one. See [`export`].
+//!
+//! `--ops all` means every quantity defined on the mesh: an inverse star whose diagonal has a
+//! zero entry (⋆1⁻¹ where a cotan weight is exactly 0, as on `torus`) is skipped and listed in
+//! the manifest's `skipped`; asked for by name it is an error naming the element. See
+//! [`export_requests`].
 
 pub mod interop;
 pub mod mtx;
@@ -290,9 +295,10 @@ pub enum Quantity {
     Star1,
     /// ⋆2 (F×F diagonal, 1/A_f).
     Star2,
-    /// ⋆0⁻¹ (0 at unreferenced vertices).
+    /// ⋆0⁻¹ (0 at unreferenced vertices; not defined if a referenced vertex has zero mass).
     Star0Inv,
-    /// ⋆1⁻¹ (an error if a cotan weight is zero).
+    /// ⋆1⁻¹ (not defined if a cotan weight is zero: an error when asked for by name, skipped
+    /// by `all`).
     Star1Inv,
     /// ⋆2⁻¹ (diagonal A_f).
     Star2Inv,
@@ -340,7 +346,8 @@ pub struct QuantityInfo {
 }
 
 impl Quantity {
-    /// Every quantity, in the order `--ops all` writes them.
+    /// Every quantity, in the order `--ops all` writes them (those defined on the mesh; see
+    /// [`Request`]).
     pub const ALL: [Quantity; 20] = [
         Quantity::L,
         Quantity::M,
@@ -594,16 +601,34 @@ impl Quantity {
     /// # Errors
     /// [`Error::InvalidArgument`] naming an unknown operator and listing the known ones.
     pub fn parse_list(list: &str) -> Result<Vec<Quantity>> {
-        let mut out: Vec<Quantity> = Vec::new();
+        Ok(Quantity::parse_requests(list)?
+            .into_iter()
+            .map(|r| r.quantity)
+            .collect())
+    }
+
+    /// Parse a comma-separated list of names, or `all`, recording which quantities were named
+    /// (required) and which come only from `all` (written when defined on the mesh, skipped
+    /// otherwise; see [`export_requests`]). Repeats are written once; a name given both ways
+    /// is required.
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] naming an unknown operator and listing the known ones.
+    pub fn parse_requests(list: &str) -> Result<Vec<Request>> {
+        let mut out: Vec<Request> = Vec::new();
         for name in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-            let found: Vec<Quantity> = if name == "all" {
-                Quantity::ALL.to_vec()
+            let (found, required): (Vec<Quantity>, bool) = if name == "all" {
+                (Quantity::ALL.to_vec(), false)
             } else {
-                vec![name.parse()?]
+                (vec![name.parse()?], true)
             };
             for q in found {
-                if !out.contains(&q) {
-                    out.push(q);
+                match out.iter_mut().find(|r| r.quantity == q) {
+                    Some(r) => r.required |= required,
+                    None => out.push(Request {
+                        quantity: q,
+                        required,
+                    }),
                 }
             }
         }
@@ -612,6 +637,17 @@ impl Quantity {
         }
         Ok(out)
     }
+}
+
+/// One quantity asked of [`export_requests`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Request {
+    /// What to write.
+    pub quantity: Quantity,
+    /// Named explicitly: a quantity not defined on the mesh (an inverse star with a zero
+    /// diagonal entry) is an error. Otherwise (from `all`) it is skipped and listed in
+    /// [`Manifest::skipped`].
+    pub required: bool,
 }
 
 impl FromStr for Quantity {
@@ -700,11 +736,23 @@ impl<'a> Source<'a> {
     /// [`Error::InvalidMesh`] for ⋆2 on a face of zero area; the curvature's errors for the
     /// curvature fields.
     pub fn compute(&self, q: Quantity) -> Result<Payload> {
+        Ok(self.try_compute(q)??)
+    }
+
+    /// Compute one quantity, or say why it is not defined on this mesh: `Ok(Err(_))` for an
+    /// inverse star with no inverse, naming its first zero (or non-finite) diagonal entry.
+    ///
+    /// # Errors
+    /// As [`Source::compute`], except for the inverse stars' missing inverse.
+    pub fn try_compute(
+        &self,
+        q: Quantity,
+    ) -> Result<std::result::Result<Payload, operators::NonInvertible>> {
         let mesh = &self.loaded.mesh;
         let (topo, me) = (&self.topo, &self.measures);
         let dense = Payload::Dense;
         let sparse = Payload::Sparse;
-        Ok(match q {
+        Ok(Ok(match q {
             Quantity::L => sparse(self.pattern().assemble(&operators::cotan_weights(topo, me))),
             Quantity::M | Quantity::Star0 => sparse(operators::star0(mesh, me, self.mass)),
             Quantity::MGalerkin => sparse(operators::galerkin_mass(topo, me, self.pattern())),
@@ -714,24 +762,24 @@ impl<'a> Source<'a> {
             Quantity::Star2 => sparse(operators::star2(me)?),
             Quantity::Star0Inv => {
                 let d = operators::mass_diagonal(mesh, me, self.mass);
-                let inv = operators::invert_diagonal(&d, "vertex", |i| !topo.is_referenced(i))?;
-                sparse(operators::diagonal(&inv))
+                match operators::try_invert_diagonal(&d, "vertex", |i| !topo.is_referenced(i)) {
+                    Ok(inv) => sparse(operators::diagonal(&inv)),
+                    Err(e) => return Ok(Err(e)),
+                }
             }
             Quantity::Star1Inv => {
                 let w = operators::cotan_weights(topo, me);
-                sparse(operators::diagonal(&operators::invert_diagonal(
-                    &w,
-                    "edge",
-                    |_| false,
-                )?))
+                match operators::try_invert_diagonal(&w, "edge", |_| false) {
+                    Ok(inv) => sparse(operators::diagonal(&inv)),
+                    Err(e) => return Ok(Err(e)),
+                }
             }
             Quantity::Star2Inv => {
                 let s2 = operators::star2_diagonal(me)?;
-                sparse(operators::diagonal(&operators::invert_diagonal(
-                    &s2,
-                    "face",
-                    |_| false,
-                )?))
+                match operators::try_invert_diagonal(&s2, "face", |_| false) {
+                    Ok(inv) => sparse(operators::diagonal(&inv)),
+                    Err(e) => return Ok(Err(e)),
+                }
             }
             Quantity::V => dense(DenseArray::from_rows(
                 &mesh
@@ -768,7 +816,7 @@ impl<'a> Source<'a> {
                     .map(|p| p.to_array())
                     .collect::<Vec<_>>(),
             )),
-        })
+        }))
     }
 
     /// A one-line description of the mesh for file headers: source and counts.
@@ -845,6 +893,23 @@ pub struct ManifestEntry {
     pub hodge_version: String,
 }
 
+/// A quantity that `all` asked for but that is not defined on the mesh, so no file was written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SkippedEntry {
+    /// The file name it would have had.
+    pub file: String,
+    /// The quantity's name (`star1_inv`, ...).
+    pub operator: String,
+    /// `mtx`, `npz` or `petsc`.
+    pub format: ExportFormat,
+    /// Why: the first diagonal entry with no inverse (`edge 12 has diagonal entry 0, ...`).
+    pub reason: String,
+    /// The source mesh with its counts.
+    pub mesh: String,
+    /// hodge's version that skipped it.
+    pub hodge_version: String,
+}
+
 /// `manifest.json`: every file hodge has written into the folder.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Manifest {
@@ -854,6 +919,10 @@ pub struct Manifest {
     pub convention: String,
     /// One entry per file.
     pub files: Vec<ManifestEntry>,
+    /// Quantities requested through `all` that are not defined on the mesh and were not
+    /// written (absent in manifests of older hodge versions).
+    #[serde(default)]
+    pub skipped: Vec<SkippedEntry>,
 }
 
 /// The manifest's file name.
@@ -964,7 +1033,29 @@ impl Staged {
 }
 
 /// Export `quantities` of `loaded` into the folder `dir` (created if absent), plus or updating
-/// `manifest.json`.
+/// `manifest.json`; every quantity is required ([`export_requests`] with
+/// [`Request::required`] set).
+///
+/// # Errors
+/// As [`export_requests`].
+pub fn export(
+    loaded: &LoadedMesh,
+    quantities: &[Quantity],
+    dir: &Path,
+    opts: &ExportOptions,
+) -> Result<Manifest> {
+    let requests: Vec<Request> = quantities
+        .iter()
+        .map(|&quantity| Request {
+            quantity,
+            required: true,
+        })
+        .collect();
+    export_requests(loaded, &requests, dir, opts)
+}
+
+/// Export the requested quantities of `loaded` into the folder `dir` (created if absent), plus
+/// or updating `manifest.json`.
 ///
 /// Files are named `<name>.<ext>` (`L.npz`, `V.npy`, `d0.mtx`, `M.petsc`). Before anything is
 /// computed, existing files of those names are an error unless `opts.force`. Every file is
@@ -973,14 +1064,21 @@ impl Staged {
 /// entries for other files that still exist (so that exports in several formats into one
 /// folder are all listed).
 ///
+/// A request that is not [`Request::required`] (from `all`) and not defined on this mesh (an
+/// inverse star with a zero diagonal entry, see [`Source::try_compute`]) writes no file and is
+/// listed in [`Manifest::skipped`] with the first such entry; a required one is an error.
+/// Skips recorded by earlier exports stay listed unless this export asks for that file again
+/// or the file now exists.
+///
 /// # Errors
 /// [`Error::Io`] naming an existing file (without `force`) or a file that cannot be written;
 /// [`Error::InvalidArgument`] for `compress` with a format other than npz, or an unreadable
-/// existing manifest (without `force`); and the errors of [`Source::compute`]. On any error no
-/// file of the set has been created or changed.
-pub fn export(
+/// existing manifest (without `force`); and the errors of [`Source::compute`] (for a required
+/// quantity) or [`Source::try_compute`]. On any error no file of the set has been created or
+/// changed.
+pub fn export_requests(
     loaded: &LoadedMesh,
-    quantities: &[Quantity],
+    requests: &[Request],
     dir: &Path,
     opts: &ExportOptions,
 ) -> Result<Manifest> {
@@ -993,12 +1091,12 @@ pub fn export(
             ),
         ));
     }
-    let targets: Vec<(Quantity, String)> = quantities
+    let targets: Vec<(Request, String)> = requests
         .iter()
-        .map(|&q| {
-            let info = q.info();
+        .map(|&r| {
+            let info = r.quantity.info();
             (
-                q,
+                r,
                 format!("{}.{}", info.name, opts.format.extension(info.sparse)),
             )
         })
@@ -1030,11 +1128,15 @@ pub fn export(
     // Read an existing manifest before writing anything, so that a bad one stops the export.
     let manifest_path = dir.join(MANIFEST);
     let mut kept: Vec<ManifestEntry> = Vec::new();
+    let mut kept_skipped: Vec<SkippedEntry> = Vec::new();
     if manifest_path.exists() {
         let text =
             std::fs::read_to_string(&manifest_path).map_err(|e| Error::io(&manifest_path, e))?;
         match serde_json::from_str::<Manifest>(&text) {
-            Ok(m) => kept = m.files,
+            Ok(m) => {
+                kept = m.files;
+                kept_skipped = m.skipped;
+            }
             Err(e) if !opts.force => {
                 return Err(Error::arg(
                     "output",
@@ -1052,9 +1154,24 @@ pub fn export(
     let mesh_line = source.mesh_line();
     let mut staged = Staged { files: Vec::new() };
     let mut entries = Vec::new();
-    for (q, file) in &targets {
-        let info = q.info();
-        let payload = source.compute(*q)?;
+    let mut skipped = Vec::new();
+    for (request, file) in &targets {
+        let info = request.quantity.info();
+        let payload = match source.try_compute(request.quantity)? {
+            Ok(p) => p,
+            Err(undefined) if !request.required => {
+                skipped.push(SkippedEntry {
+                    file: file.clone(),
+                    operator: info.name.into(),
+                    format: opts.format,
+                    reason: undefined.to_string(),
+                    mesh: mesh_line.clone(),
+                    hodge_version: HODGE_VERSION.into(),
+                });
+                continue;
+            }
+            Err(undefined) => return Err(undefined.into()),
+        };
         let [r, c] = payload.shape();
         let mass_kind = info.uses_mass.then(|| opts.mass.name().to_string());
         let comments = vec![
@@ -1103,10 +1220,13 @@ pub fn export(
     }
     kept.retain(|e| !entries.iter().any(|n| n.file == e.file) && dir.join(&e.file).exists());
     kept.extend(entries);
+    kept_skipped.retain(|s| !targets.iter().any(|t| t.1 == s.file) && !dir.join(&s.file).exists());
+    kept_skipped.extend(skipped);
     let manifest = Manifest {
         hodge_version: HODGE_VERSION.into(),
         convention: CONVENTION.into(),
         files: kept,
+        skipped: kept_skipped,
     };
     let mut manifest_staged = Staged { files: Vec::new() };
     manifest_staged.stage(&manifest_path, |w| {

@@ -185,13 +185,48 @@ pub fn star2(measures: &Measures) -> Result<SparseMatrix> {
     Ok(diagonal(&star2_diagonal(measures)?))
 }
 
-/// Elementwise inverse of a diagonal, refusing zeros. `what` names the element kind for the
-/// error (`"vertex"`, `"edge"`, `"face"`); entries listed in `skip` (e.g. unreferenced
+/// An entry of a diagonal that has no inverse (zero or non-finite), found by
+/// [`try_invert_diagonal`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct NonInvertible {
+    /// The element kind the diagonal is indexed by (`"vertex"`, `"edge"`, `"face"`).
+    pub what: String,
+    /// The first such entry.
+    pub index: usize,
+    /// Its value.
+    pub value: f64,
+}
+
+impl std::fmt::Display for NonInvertible {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} {} has diagonal entry {}, which has no inverse",
+            self.what, self.index, self.value
+        )
+    }
+}
+
+impl From<NonInvertible> for Error {
+    fn from(e: NonInvertible) -> Error {
+        Error::Numerical {
+            operation: "inverse Hodge star".into(),
+            message: e.to_string(),
+        }
+    }
+}
+
+/// Elementwise inverse of a diagonal, or the first entry that has none. `what` names the
+/// element kind (`"vertex"`, `"edge"`, `"face"`); entries listed in `skip` (e.g. unreferenced
 /// vertices) map to 0, the pseudo-inverse.
 ///
 /// # Errors
-/// [`Error::Numerical`] naming the first zero (or non-finite) entry not in `skip`.
-pub fn invert_diagonal(d: &[f64], what: &str, skip: impl Fn(usize) -> bool) -> Result<Vec<f64>> {
+/// [`NonInvertible`] naming the first zero (or non-finite) entry not in `skip`.
+pub fn try_invert_diagonal(
+    d: &[f64],
+    what: &str,
+    skip: impl Fn(usize) -> bool,
+) -> std::result::Result<Vec<f64>, NonInvertible> {
     d.iter()
         .enumerate()
         .map(|(i, &x)| {
@@ -200,11 +235,21 @@ pub fn invert_diagonal(d: &[f64], what: &str, skip: impl Fn(usize) -> bool) -> R
             } else if x != 0.0 && x.is_finite() {
                 Ok(1.0 / x)
             } else {
-                Err(Error::Numerical {
-                    operation: "inverse Hodge star".into(),
-                    message: format!("{what} {i} has diagonal entry {x}, which has no inverse"),
+                Err(NonInvertible {
+                    what: what.into(),
+                    index: i,
+                    value: x,
                 })
             }
         })
         .collect()
+}
+
+/// Elementwise inverse of a diagonal, refusing zeros: [`try_invert_diagonal`] with hodge's
+/// error.
+///
+/// # Errors
+/// [`Error::Numerical`] naming the first zero (or non-finite) entry not in `skip`.
+pub fn invert_diagonal(d: &[f64], what: &str, skip: impl Fn(usize) -> bool) -> Result<Vec<f64>> {
+    Ok(try_invert_diagonal(d, what, skip)?)
 }

@@ -8,16 +8,19 @@ use std::path::PathBuf;
 /// Arguments of `hodge export`.
 #[derive(clap::Args)]
 #[command(after_help = "\
-OPS (comma-separated, or `all`):
+OPS (comma-separated, or `all` for every one defined on the mesh):
   L, M, M_galerkin, d0, d1, star0, star1, star2, star0_inv, star1_inv, star2_inv  (sparse)
   V, F, E, H, K, HN, normals, area, angle_defect                                 (dense)
 Files are DIR/<op>.mtx, .npz (sparse) / .npy (dense), or .petsc, and DIR/manifest.json lists
 them with their shape, sign convention, mass kind, mesh and hodge version. L is positive
-semidefinite (libigl's cotmatrix = -L); F and E hold 0-based indices in every format.")]
+semidefinite (libigl's cotmatrix = -L); F and E hold 0-based indices in every format.
+With `all`, an inverse star with a zero diagonal entry (star1_inv where a cotan weight is 0)
+is skipped with a note on stderr and listed under \"skipped\" in manifest.json; named
+explicitly it is an error.")]
 pub struct Args {
     /// Mesh file or built-in surface (see `hodge --help`).
     pub mesh: String,
-    /// Operators and fields to write, comma-separated, or `all`.
+    /// Operators and fields to write, comma-separated, or `all` (every one defined on the mesh).
     #[arg(long, default_value = "L,M")]
     pub ops: String,
     /// File format: mtx (Matrix Market), npz (SciPy/NumPy) or petsc (PETSc binary).
@@ -41,7 +44,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> hodge::Result<()> {
-    let quantities = Quantity::parse_list(&args.ops)?;
+    let requests = Quantity::parse_requests(&args.ops)?;
     let format: ExportFormat = args.format.parse()?;
     let mass: MassKind = args.mass.parse()?;
     let degenerate = match args.degenerate.as_str() {
@@ -63,11 +66,24 @@ pub fn run(args: Args) -> hodge::Result<()> {
         compress: args.compress,
         degenerate,
     };
-    let manifest = hodge::export::export(&loaded, &quantities, &args.output, &opts)?;
+    let manifest = hodge::export::export_requests(&loaded, &requests, &args.output, &opts)?;
+    let asked = |operator: &str, f: ExportFormat| {
+        f == format && requests.iter().any(|r| r.quantity.name() == operator)
+    };
+    for s in manifest
+        .skipped
+        .iter()
+        .filter(|s| asked(&s.operator, s.format))
+    {
+        eprintln!(
+            "hodge: note: skipped {} (not defined on this mesh): {}",
+            s.operator, s.reason
+        );
+    }
     for e in manifest
         .files
         .iter()
-        .filter(|e| quantities.iter().any(|q| q.name() == e.operator) && e.format == format)
+        .filter(|e| asked(&e.operator, e.format))
     {
         println!(
             "{:<40} {:>8} x {:<8} nnz {:<10} {}",
