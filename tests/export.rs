@@ -665,7 +665,14 @@ fn cli_export_all_notes_the_skip_and_explicit_star1_inv_fails() {
     let dir = tempfile::tempdir().unwrap();
     let run = |ops: &str, out: &Path| {
         std::process::Command::new(env!("CARGO_BIN_EXE_hodge"))
-            .args(["export", "torus:32x16", "--ops", ops, "-o", out.to_str().unwrap()])
+            .args([
+                "export",
+                "torus:32x16",
+                "--ops",
+                ops,
+                "-o",
+                out.to_str().unwrap(),
+            ])
             .output()
             .unwrap()
     };

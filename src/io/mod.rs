@@ -176,7 +176,7 @@ pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>> {
 pub(crate) fn check_utf8(path: &Path, data: &[u8]) -> Result<()> {
     if let Err(e) = std::str::from_utf8(data) {
         let at = e.valid_up_to();
-        let line = 1 + data[..at].iter().filter(|&&b| b == b'\n').count();
+        let line = line_of(data, at);
         return Err(Error::parse(
             path,
             Location::Line(line),
@@ -184,4 +184,42 @@ pub(crate) fn check_utf8(path: &Path, data: &[u8]) -> Result<()> {
         ));
     }
     Ok(())
+}
+
+/// 1-based line number of byte offset `at` in `data` (the line after the last one for an offset
+/// past the end).
+pub(crate) fn line_of(data: &[u8], at: usize) -> usize {
+    1 + data[..at.min(data.len())]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+}
+
+/// The message for a file with nothing in it but white space.
+pub(crate) const EMPTY_FILE: &str = "the file is empty (no faces)";
+
+/// [`Error::InvalidMesh`] for a file `name` without faces, `message` saying how.
+pub(crate) fn no_faces(name: &str, message: &str) -> Error {
+    Error::invalid(Location::None, message).with_source(name)
+}
+
+/// The end of every file reader: refuse a file without faces (with `none`, e.g. "the file has
+/// no faces"), validate the mesh ([`TriMesh::new`]) and name `name` as its source.
+pub(crate) fn file_mesh(
+    name: String,
+    positions: Vec<glam::DVec3>,
+    triangles: Vec<[u32; 3]>,
+    polygons_split: usize,
+    none: &str,
+) -> Result<LoadedMesh> {
+    if triangles.is_empty() {
+        return Err(no_faces(&name, none));
+    }
+    let mesh = TriMesh::new(positions, triangles).map_err(|e| e.with_source(&name))?;
+    Ok(LoadedMesh {
+        mesh,
+        polygons_split,
+        source: name,
+        builtin: None,
+    })
 }

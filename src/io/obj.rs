@@ -114,7 +114,7 @@ pub fn parse_obj_with(
     // Resolve relative indices, check ranges and triangulate, chunk by chunk.
     let work = |(ci, c): (usize, &Chunk)| -> Result<(Vec<[u32; 3]>, usize)> {
         let bad = |fi: usize, msg: String| {
-            let line = line_of(data, c.face_line[fi] as usize);
+            let line = super::line_of(data, c.face_line[fi] as usize);
             Error::InvalidMesh {
                 source_name: Some(name.clone()),
                 location: Location::Line(line),
@@ -188,11 +188,11 @@ pub fn parse_obj_with(
     drop(chunks);
     if triangles.is_empty() {
         let what = if data.iter().all(|b| b.is_ascii_whitespace()) {
-            "the file is empty (no faces)"
+            super::EMPTY_FILE
         } else {
             "the file has no faces"
         };
-        return Err(Error::invalid(Location::None, what).with_source(&name));
+        return Err(super::no_faces(&name, what));
     }
     // The invariants of `TriMesh::new` hold by construction: every index was range-checked
     // above, every coordinate when it was parsed, and there is a face. (Checking them again
@@ -254,7 +254,7 @@ struct ChunkError {
 impl ChunkError {
     /// The error in file terms; `before` are the chunks before this one (for numbering).
     fn into_error(self, path: &Path, data: &[u8], before: &[Chunk]) -> Error {
-        let line = Location::Line(line_of(data, self.at));
+        let line = Location::Line(super::line_of(data, self.at));
         let name = path.display().to_string();
         match self.kind {
             ErrorKind::Parse(m) => {
@@ -309,14 +309,6 @@ fn utf8_error(data: &[u8], from: usize) -> ChunkError {
             data[at]
         )),
     }
-}
-
-/// 1-based line number of byte `at`.
-fn line_of(data: &[u8], at: usize) -> usize {
-    1 + data[..at.min(data.len())]
-        .iter()
-        .filter(|&&b| b == b'\n')
-        .count()
 }
 
 /// Split `data` into chunks at line ends that do not continue (`\` before the newline).
@@ -718,11 +710,11 @@ pub fn read_obj_tobj(path: &Path) -> Result<LoadedMesh> {
             }
         }
     }
-    let mesh = TriMesh::new(positions, triangles).map_err(|e| e.with_source(&name))?;
-    Ok(LoadedMesh {
-        mesh,
+    super::file_mesh(
+        name,
+        positions,
+        triangles,
         polygons_split,
-        source: name,
-        builtin: None,
-    })
+        "the file has no faces",
+    )
 }

@@ -8,7 +8,6 @@
 
 use super::LoadedMesh;
 use crate::error::{Error, Location, Result};
-use crate::mesh::TriMesh;
 use glam::DVec3;
 use std::path::Path;
 
@@ -46,9 +45,7 @@ pub fn parse_off(path: &Path, data: &[u8]) -> Result<LoadedMesh> {
     });
 
     let Some((hline, header)) = lines.next() else {
-        return Err(
-            Error::invalid(Location::None, "the file is empty (no faces)").with_source(&name),
-        );
+        return Err(super::no_faces(&name, super::EMPTY_FILE));
     };
     let mut words = header.split_ascii_whitespace();
     let keyword = words.next().unwrap_or("");
@@ -199,14 +196,11 @@ pub fn parse_off(path: &Path, data: &[u8]) -> Result<LoadedMesh> {
             format!("more data after the {nv} vertices and {nf} faces the header declares"),
         ));
     }
-    if triangles.is_empty() {
-        return Err(Error::invalid(Location::None, "the file has no faces").with_source(&name));
-    }
-    let mesh = TriMesh::new(positions, triangles).map_err(|e| e.with_source(&name))?;
-    Ok(LoadedMesh {
-        mesh,
+    super::file_mesh(
+        name,
+        positions,
+        triangles,
         polygons_split,
-        source: name,
-        builtin: None,
-    })
+        "the file has no faces",
+    )
 }

@@ -140,9 +140,7 @@ pub fn read_ply(path: &Path) -> Result<LoadedMesh> {
 pub fn parse_ply(path: &Path, data: &[u8]) -> Result<LoadedMesh> {
     let name = path.display().to_string();
     if data.iter().all(|b| b.is_ascii_whitespace()) {
-        return Err(
-            Error::invalid(Location::None, "the file is empty (no faces)").with_source(&name),
-        );
+        return Err(super::no_faces(&name, super::EMPTY_FILE));
     }
     if !data.starts_with(b"ply") {
         return Err(Error::parse(
@@ -285,7 +283,7 @@ pub fn parse_ply(path: &Path, data: &[u8]) -> Result<LoadedMesh> {
     if !binary && !rest.iter().all(|b| b.is_ascii_whitespace()) {
         return Err(Error::parse(
             path,
-            Location::Line(1 + data[..pos].iter().filter(|&&b| b == b'\n').count()),
+            Location::Line(super::line_of(data, pos)),
             "more data after the elements the header declares (do its counts match the data?)",
         ));
     }
@@ -343,16 +341,13 @@ pub fn parse_ply(path: &Path, data: &[u8]) -> Result<LoadedMesh> {
             }
         }
     }
-    if triangles.is_empty() {
-        return Err(Error::invalid(Location::None, "the file has no faces").with_source(&name));
-    }
-    let mesh = TriMesh::new(positions, triangles).map_err(|e| e.with_source(&name))?;
-    Ok(LoadedMesh {
-        mesh,
+    super::file_mesh(
+        name,
+        positions,
+        triangles,
         polygons_split,
-        source: name,
-        builtin: None,
-    })
+        "the file has no faces",
+    )
 }
 
 /// ply-rs-bw's messages span several lines and repeat the line number: make them one line.

@@ -7,7 +7,6 @@
 
 use super::LoadedMesh;
 use crate::error::{Error, Location, Result};
-use crate::mesh::TriMesh;
 use glam::DVec3;
 use std::collections::HashMap;
 use std::io::Cursor;
@@ -35,9 +34,7 @@ pub fn read_stl(path: &Path) -> Result<LoadedMesh> {
 pub fn parse_stl(path: &Path, mut data: Vec<u8>) -> Result<LoadedMesh> {
     let name = path.display().to_string();
     if data.iter().all(|b| b.is_ascii_whitespace()) {
-        return Err(
-            Error::invalid(Location::None, "the file is empty (no faces)").with_source(&name),
-        );
+        return Err(super::no_faces(&name, super::EMPTY_FILE));
     }
     let declared = (data.len() >= 84)
         .then(|| u32::from_le_bytes([data[80], data[81], data[82], data[83]]) as u64);
@@ -108,14 +105,5 @@ pub fn parse_stl(path: &Path, mut data: Vec<u8>) -> Result<LoadedMesh> {
         }
         triangles.push(tri);
     }
-    if triangles.is_empty() {
-        return Err(Error::invalid(Location::None, "the file has no facets").with_source(&name));
-    }
-    let mesh = TriMesh::new(positions, triangles).map_err(|e| e.with_source(&name))?;
-    Ok(LoadedMesh {
-        mesh,
-        polygons_split: 0,
-        source: name,
-        builtin: None,
-    })
+    super::file_mesh(name, positions, triangles, 0, "the file has no facets")
 }
