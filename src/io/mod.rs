@@ -60,11 +60,7 @@ impl Format {
     /// # Errors
     /// [`Error::UnknownFormat`] for any other extension.
     pub fn from_path(path: &Path) -> Result<Format> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .unwrap_or("")
-            .to_ascii_lowercase();
+        let ext = extension_lowercase(path);
         match ext.as_str() {
             "obj" => Ok(Format::Obj),
             "off" => Ok(Format::Off),
@@ -76,6 +72,15 @@ impl Format {
             }),
         }
     }
+}
+
+/// `path`'s extension in lower case, empty when it has none (or it is not UTF-8): what
+/// hodge's commands choose a file format by.
+pub fn extension_lowercase(path: &Path) -> String {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase()
 }
 
 /// Load a built-in surface (`torus`, `icosphere:4`, ...) or a mesh file.

@@ -94,11 +94,7 @@ enum OutputFormat {
 
 impl OutputFormat {
     fn of(path: &Path) -> hodge::Result<OutputFormat> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .unwrap_or("")
-            .to_ascii_lowercase();
+        let ext = hodge::io::extension_lowercase(path);
         match ext.as_str() {
             "csv" => Ok(OutputFormat::Csv),
             "ply" => Ok(OutputFormat::Ply),
