@@ -3,9 +3,10 @@
 //! bit-identical, and faer → other → faer gives back the same matrix.
 
 #[cfg(any(feature = "nalgebra", feature = "sprs"))]
-use super::{CscParts, csc_checked};
+use super::CscParts;
 #[cfg(any(feature = "nalgebra", feature = "sprs"))]
 use crate::operators::SparseMatrix;
+use crate::operators::csc_from_parts;
 
 /// Convert to nalgebra-sparse's [`CscMatrix`](nalgebra_sparse::CscMatrix) (same shape, same
 /// entries; rows sorted within each column).
@@ -26,7 +27,7 @@ pub fn to_nalgebra_csc(m: &SparseMatrix) -> nalgebra_sparse::CscMatrix<f64> {
 #[cfg(feature = "nalgebra")]
 pub fn from_nalgebra_csc(m: &nalgebra_sparse::CscMatrix<f64>) -> SparseMatrix {
     let (ptr, idx, val) = m.csc_data();
-    csc_checked(
+    csc_from_parts(
         m.nrows(),
         m.ncols(),
         ptr.to_vec(),
@@ -63,7 +64,7 @@ pub fn from_sprs(m: &sprs::CsMat<f64>) -> SparseMatrix {
     let raw = raw.raw_storage();
     let (lo, hi) = (raw[0], raw[raw.len() - 1]);
     let ptr: Vec<usize> = raw.iter().map(|&p| p - lo).collect();
-    csc_checked(
+    csc_from_parts(
         m.rows(),
         m.cols(),
         ptr,

@@ -68,19 +68,6 @@ matrices are weak (integrated); M^-1 L is pointwise. Edges are oriented from the
 higher vertex index; d0 has -1 at the tail and +1 at the head; d1 follows each face's \
 orientation. Indices in F and E are 0-based.";
 
-/// Build a column-compressed matrix from arrays known to be valid (rows sorted and unique in
-/// each column). Panics otherwise: callers validate first.
-pub(crate) fn csc_checked(
-    nrows: usize,
-    ncols: usize,
-    col_ptr: Vec<usize>,
-    row_idx: Vec<usize>,
-    values: Vec<f64>,
-) -> SparseMatrix {
-    let sym = faer::sparse::SymbolicSparseColMat::new_checked(nrows, ncols, col_ptr, None, row_idx);
-    faer::sparse::SparseColMat::new(sym, values)
-}
-
 /// The compact column-compressed arrays of a matrix, rows sorted within each column: borrowed
 /// when the faer matrix already is so (hodge's always are), copied otherwise.
 pub(crate) struct CscParts<'a> {

@@ -624,7 +624,7 @@ pub fn read_npz(path: &Path) -> Result<SparseMatrix> {
         }
     }
     // The CSR arrays of A are the CSC arrays of Aᵀ (inner × outer in both cases).
-    let m = super::csc_checked(inner, outer, ptr, idx, data);
+    let m = crate::operators::csc_from_parts(inner, outer, ptr, idx, data);
     Ok(if format == "csc" {
         m
     } else {

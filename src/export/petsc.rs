@@ -286,7 +286,7 @@ pub fn read_petsc(path: &Path) -> Result<PetscObject> {
                 col_idx.extend(row.iter().map(|&c| c as usize));
             }
             // CSR of A = CSC of Aᵀ.
-            let at = super::csc_checked(n, m, row_ptr, col_idx, vals);
+            let at = crate::operators::csc_from_parts(n, m, row_ptr, col_idx, vals);
             PetscObject::Mat(
                 at.into_transpose()
                     .to_col_major()

@@ -28,7 +28,8 @@ use rayon::prelude::*;
 /// The sparse matrix type of hodge: faer's column-compressed matrix with `usize` indices.
 pub type SparseMatrix = SparseColMat<usize, f64>;
 
-/// Build a CSC matrix from per-column sorted `(row, value)` lists given as flat arrays.
+/// Build a CSC matrix from per-column sorted `(row, value)` lists given as flat arrays (rows
+/// sorted and unique in each column). Panics otherwise: callers build or validate them first.
 pub(crate) fn csc_from_parts(
     nrows: usize,
     ncols: usize,
