@@ -36,15 +36,12 @@ fn check_mass(topo: &Topology, mass: &[f64]) -> Result<Vec<usize>> {
     Ok(pinned)
 }
 
-fn check_weights(topo: &Topology, w: &[f64]) -> Result<()> {
-    if w.len() != topo.n_edges() {
+/// Check edge weights: one per edge (`n_edges`), finite.
+fn check_weights(n_edges: usize, w: &[f64]) -> Result<()> {
+    if w.len() != n_edges {
         return Err(Error::arg(
             "edge_weights",
-            format!(
-                "has length {}, the mesh has {} edges",
-                w.len(),
-                topo.n_edges()
-            ),
+            format!("has length {}, the mesh has {n_edges} edges", w.len()),
         ));
     }
     if let Some(e) = w.iter().position(|x| !x.is_finite()) {
@@ -129,21 +126,8 @@ impl ScreenedPoisson {
         t: f64,
         options: CholeskyOptions,
     ) -> Result<ScreenedPoisson> {
-        check_t(t)?;
-        check_weights(topo, edge_weights)?;
-        let pinned = check_mass(topo, mass)?;
-        let pattern = LaplacianPattern::new(topo);
-        let diag = pinned_diag(mass, &pinned);
-        let matrix = pattern.assemble_shifted(&diag, t, edge_weights);
-        let chol = SpdCholesky::new(&matrix, options)?;
-        Ok(ScreenedPoisson {
-            pattern,
-            matrix,
-            chol,
-            mass: mass.to_vec(),
-            diag,
-            pinned,
-            t,
+        Self::build(topo, edge_weights, mass, t, |m| {
+            SpdCholesky::new(m, options)
         })
     }
 
@@ -160,13 +144,26 @@ impl ScreenedPoisson {
         mass: &[f64],
         t: f64,
     ) -> Result<ScreenedPoisson> {
+        Self::build(topo, edge_weights, mass, t, |m| {
+            SpdCholesky::with_symbolic(symbolic, m)
+        })
+    }
+
+    /// Check the inputs, assemble $M + tL$ and factor it with `factor`.
+    fn build(
+        topo: &Topology,
+        edge_weights: &[f64],
+        mass: &[f64],
+        t: f64,
+        factor: impl FnOnce(&SparseMatrix) -> Result<SpdCholesky>,
+    ) -> Result<ScreenedPoisson> {
         check_t(t)?;
-        check_weights(topo, edge_weights)?;
+        check_weights(topo.n_edges(), edge_weights)?;
         let pinned = check_mass(topo, mass)?;
         let pattern = LaplacianPattern::new(topo);
         let diag = pinned_diag(mass, &pinned);
         let matrix = pattern.assemble_shifted(&diag, t, edge_weights);
-        let chol = SpdCholesky::with_symbolic(symbolic, &matrix)?;
+        let chol = factor(&matrix)?;
         Ok(ScreenedPoisson {
             pattern,
             matrix,
@@ -185,22 +182,7 @@ impl ScreenedPoisson {
     /// As [`ScreenedPoisson::new`]. The set of unreferenced vertices must stay the same.
     pub fn update(&mut self, edge_weights: &[f64], mass: &[f64], t: f64) -> Result<()> {
         check_t(t)?;
-        if edge_weights.len() != self.pattern_edges() {
-            return Err(Error::arg(
-                "edge_weights",
-                format!(
-                    "has length {}, expected {}",
-                    edge_weights.len(),
-                    self.pattern_edges()
-                ),
-            ));
-        }
-        if let Some(e) = edge_weights.iter().position(|x| !x.is_finite()) {
-            return Err(Error::Numerical {
-                operation: "Laplacian assembly".into(),
-                message: format!("edge {e} has a non-finite weight {}", edge_weights[e]),
-            });
-        }
+        check_weights(self.pattern_edges(), edge_weights)?;
         if mass.len() != self.mass.len() {
             return Err(Error::arg("mass", "length changed"));
         }
@@ -337,7 +319,7 @@ impl Poisson {
         mass: &[f64],
         options: CholeskyOptions,
     ) -> Result<Poisson> {
-        check_weights(topo, edge_weights)?;
+        check_weights(topo.n_edges(), edge_weights)?;
         let unreferenced = check_mass(topo, mass)?;
         let n = topo.n_vertices();
         let nc = topo.n_components();
