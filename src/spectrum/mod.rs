@@ -218,6 +218,38 @@ fn orthonormalise(
 /// vectors are kept with the last block (a Krylov–Schur style restart) and it grows again.
 /// Converged when every wanted Ritz pair has $\lVert T\psi - \theta\psi\rVert \le$
 /// `tolerance` × the largest $\theta$.
+/// One block step of the recurrence on the basis `q` (its last `b` columns the current block):
+/// T applied to the last block, orthonormalised against the basis (locally against the last
+/// two blocks, or everything from the kept Ritz vectors on when the last block is the first
+/// after a restart at `restart_at`). The coefficients $Q^\top T Q_{last}$ fill H's last block
+/// column and row (symmetric). Returns the new block and its R factor.
+fn block_step(
+    op: &ShiftInvert<'_>,
+    q: MatRef<'_, f64>,
+    b: usize,
+    restart_at: usize,
+    h: &mut Mat<f64>,
+    mask: &[f64],
+    rng: &mut Xorshift,
+) -> (Mat<f64>, Mat<f64>) {
+    let cur = q.ncols();
+    let mut tw = Mat::<f64>::zeros(q.nrows(), b);
+    op.apply(tw.as_mut(), q.get(.., cur - b..cur));
+    let local = if cur - b == restart_at {
+        0
+    } else {
+        cur - 2 * b
+    };
+    let (hc, r) = orthonormalise(q, local, &mut tw, mask, rng);
+    for j in 0..b {
+        for i in 0..cur {
+            h[(i, cur - b + j)] = hc[(i, j)];
+            h[(cur - b + j, i)] = hc[(i, j)];
+        }
+    }
+    (tw, r)
+}
+
 fn block_lanczos(
     op: &ShiftInvert<'_>,
     k: usize,
@@ -251,21 +283,7 @@ fn block_lanczos(
     loop {
         // Expand until the basis is full.
         while cur < max_dim {
-            let mut tw = Mat::<f64>::zeros(n, b);
-            op.apply(tw.as_mut(), q.get(.., cur - b..cur));
-            let local = if cur - b == restart_at {
-                0
-            } else {
-                cur - 2 * b
-            };
-            let (hc, r) = orthonormalise(q.get(.., ..cur), local, &mut tw, &mask, &mut rng);
-            // H[:cur, last block] = Qᵀ T Q_last (symmetrised below).
-            for j in 0..b {
-                for i in 0..cur {
-                    h[(i, cur - b + j)] = hc[(i, j)];
-                    h[(cur - b + j, i)] = hc[(i, j)];
-                }
-            }
+            let (tw, r) = block_step(op, q.get(.., ..cur), b, restart_at, &mut h, &mask, &mut rng);
             if cur + b > max_dim {
                 break;
             }
@@ -280,20 +298,7 @@ fn block_lanczos(
         }
         // The last block's T-image: residual block F = T Q_last − Q H[:, last] (its norm gives
         // the Ritz residuals).
-        let mut tw = Mat::<f64>::zeros(n, b);
-        op.apply(tw.as_mut(), q.get(.., cur - b..cur));
-        let local = if cur - b == restart_at {
-            0
-        } else {
-            cur - 2 * b
-        };
-        let (hc, r) = orthonormalise(q.get(.., ..cur), local, &mut tw, &mask, &mut rng);
-        for j in 0..b {
-            for i in 0..cur {
-                h[(i, cur - b + j)] = hc[(i, j)];
-                h[(cur - b + j, i)] = hc[(i, j)];
-            }
-        }
+        let (tw, r) = block_step(op, q.get(.., ..cur), b, restart_at, &mut h, &mask, &mut rng);
         let hm = h.get(..cur, ..cur).to_owned();
         let evd = hm
             .self_adjoint_eigen(Side::Lower)
