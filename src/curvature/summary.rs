@@ -138,28 +138,10 @@ pub struct CurvatureSummary {
     pub mean_curvature: Option<Stats>,
     /// Statistics of the pointwise Gaussian curvature K.
     pub gaussian_curvature: Option<Stats>,
-    /// See [`super::Diagnostics::negative_cotan_weights`].
-    pub negative_cotan_weights: usize,
-    /// See [`super::Diagnostics::obtuse_triangles`].
-    pub obtuse_triangles: usize,
-    /// See [`super::Diagnostics::negative_circumcentric_areas`].
-    pub negative_circumcentric_areas: usize,
-    /// See [`super::Diagnostics::non_delaunay_edges`].
-    pub non_delaunay_edges: usize,
-    /// See [`super::Diagnostics::unreferenced_vertices`].
-    pub unreferenced_vertices: usize,
-    /// See [`super::Diagnostics::zero_mass_vertices`].
-    pub zero_mass_vertices: usize,
-    /// See [`super::Diagnostics::boundary_vertices`].
-    pub boundary_vertices: usize,
-    /// See [`super::Diagnostics::vertices_h2_below_k`].
-    pub vertices_h2_below_k: usize,
-    /// See [`super::Diagnostics::inward_components_flipped`].
-    pub inward_components_flipped: usize,
-    /// See [`super::Diagnostics::degenerate_policy`].
-    pub degenerate_policy: String,
-    /// See [`super::Diagnostics::degenerate_faces`].
-    pub degenerate_faces: usize,
+    /// The mesh-quality counts of [`super::Diagnostics`], as top-level JSON keys
+    /// (`negative_cotan_weights`, `degenerate_policy`, ...).
+    #[serde(flatten)]
+    pub diagnostics: super::Diagnostics,
     /// For a built-in surface with analytic curvature, the errors against it; else `null`.
     pub analytic_error: Option<AnalyticError>,
 }
@@ -179,7 +161,6 @@ impl CurvatureSummary {
             .filter(|&i| c.is_interior(i))
             .collect();
         let pick = |v: &[f64]| Stats::of(interior.iter().map(|&i| v[i]).collect());
-        let d = &c.diagnostics;
         CurvatureSummary {
             source: source.to_string(),
             mass: c.mass_kind.name().to_string(),
@@ -195,17 +176,7 @@ impl CurvatureSummary {
             interior_vertices: interior.len(),
             mean_curvature: pick(&c.mean_curvature),
             gaussian_curvature: pick(&c.gaussian_curvature),
-            negative_cotan_weights: d.negative_cotan_weights,
-            obtuse_triangles: d.obtuse_triangles,
-            negative_circumcentric_areas: d.negative_circumcentric_areas,
-            non_delaunay_edges: d.non_delaunay_edges,
-            unreferenced_vertices: d.unreferenced_vertices,
-            zero_mass_vertices: d.zero_mass_vertices,
-            boundary_vertices: d.boundary_vertices,
-            vertices_h2_below_k: d.vertices_h2_below_k,
-            inward_components_flipped: d.inward_components_flipped,
-            degenerate_policy: d.degenerate_policy.clone(),
-            degenerate_faces: d.degenerate_faces,
+            diagnostics: c.diagnostics.clone(),
             analytic_error: builtin.and_then(|b| analytic_error(mesh, c, b)),
         }
     }

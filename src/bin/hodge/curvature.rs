@@ -212,10 +212,10 @@ fn print_human(s: &CurvatureSummary, topo: &Topology, builtin: bool, output: Opt
         "  total angle defect Σ D          {:.12}   (2πχ = {:.12})",
         s.total_angle_defect, two_pi_chi
     );
-    if s.boundary_vertices > 0 {
+    if s.diagnostics.boundary_vertices > 0 {
         println!(
             "  boundary geodesic curvature     {:.12}   over {} boundary vertices",
-            s.total_geodesic_curvature, s.boundary_vertices
+            s.total_geodesic_curvature, s.diagnostics.boundary_vertices
         );
     }
     println!(
@@ -245,45 +245,51 @@ fn print_human(s: &CurvatureSummary, topo: &Topology, builtin: bool, output: Opt
     let rows: [(String, String); 9] = [
         (
             "negative cotan weights".into(),
-            format!("{} of {} edges", s.negative_cotan_weights, s.edges),
+            format!(
+                "{} of {} edges",
+                s.diagnostics.negative_cotan_weights, s.edges
+            ),
         ),
         (
             "non-Delaunay edges (α+β > π)".into(),
             format!(
                 "{} of {} interior edges",
-                s.non_delaunay_edges, interior_edges
+                s.diagnostics.non_delaunay_edges, interior_edges
             ),
         ),
         (
             "obtuse triangles".into(),
-            format!("{} of {}", s.obtuse_triangles, s.faces),
+            format!("{} of {}", s.diagnostics.obtuse_triangles, s.faces),
         ),
         (
             "negative circumcentric areas".into(),
-            format!("{} vertices", s.negative_circumcentric_areas),
+            format!("{} vertices", s.diagnostics.negative_circumcentric_areas),
         ),
         (
             "vertices with H² < K".into(),
             format!(
                 "{} (principal curvatures set to H there)",
-                s.vertices_h2_below_k
+                s.diagnostics.vertices_h2_below_k
             ),
         ),
         (
             "unreferenced vertices".into(),
-            format!("{} (excluded)", s.unreferenced_vertices),
+            format!("{} (excluded)", s.diagnostics.unreferenced_vertices),
         ),
         (
             "zero-mass vertices".into(),
-            format!("{} (excluded)", s.zero_mass_vertices),
+            format!("{} (excluded)", s.diagnostics.zero_mass_vertices),
         ),
         (
             "degenerate faces".into(),
-            format!("{} (policy: {})", s.degenerate_faces, s.degenerate_policy),
+            format!(
+                "{} (policy: {})",
+                s.diagnostics.degenerate_faces, s.diagnostics.degenerate_policy
+            ),
         ),
         (
             "inward components flipped".into(),
-            format!("{}", s.inward_components_flipped),
+            format!("{}", s.diagnostics.inward_components_flipped),
         ),
     ];
     for (name, value) in rows {
