@@ -1,14 +1,9 @@
 //! `hodge curvature` end to end: JSON keys, CSV and PLY output, exit status 2 on bad input.
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
 
-fn hodge(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hodge"))
-        .args(args)
-        .output()
-        .expect("hodge runs")
-}
+use common::hodge;
+use std::path::Path;
 
 fn json(args: &[&str]) -> serde_json::Value {
     let out = hodge(args);

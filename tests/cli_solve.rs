@@ -1,19 +1,21 @@
 //! The `hodge solve`, `hodge smooth` and `hodge spectrum` commands.
 mod common;
 
+use common::hodge;
 use hodge::export::{DenseArray, read_npy, save_npy};
 use std::path::Path;
 use std::process::Command;
 
-fn hodge(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_hodge"))
-        .args(args)
-        .output()
-        .expect("run hodge")
-}
-
 fn p(path: &Path) -> &str {
     path.to_str().unwrap()
+}
+
+/// `hodge solve MESH ARGS... -o OUT`.
+fn solve(mesh: &str, args: &[&str], out: &Path) -> std::process::Output {
+    let mut all = vec!["solve", mesh];
+    all.extend_from_slice(args);
+    all.extend(["-o", p(out)]);
+    hodge(&all)
 }
 
 #[test]
@@ -25,16 +27,7 @@ fn solve_1d_npy_matches_the_library() {
     let rhs = dir.path().join("f.npy");
     save_npy(&rhs, &DenseArray::vector(f.clone())).unwrap();
     let out = dir.path().join("u.npy");
-    let o = hodge(&[
-        "solve",
-        "icosphere:3",
-        "--t",
-        "0.25",
-        "--rhs",
-        p(&rhs),
-        "-o",
-        p(&out),
-    ]);
+    let o = solve("icosphere:3", &["--t", "0.25", "--rhs", p(&rhs)], &out);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let u = read_npy(&out).unwrap();
     assert_eq!(u.npy_shape(), vec![n]);
@@ -70,16 +63,7 @@ fn solve_2d_rhs_rhs_fn_and_poisson() {
     )
     .unwrap();
     let out = dir.path().join("u2.npy");
-    let o = hodge(&[
-        "solve",
-        "icosphere:2",
-        "--t",
-        "1e-2",
-        "--rhs",
-        p(&rhs),
-        "-o",
-        p(&out),
-    ]);
+    let o = solve("icosphere:2", &["--t", "1e-2", "--rhs", p(&rhs)], &out);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let u2 = read_npy(&out).unwrap();
     assert_eq!(u2.npy_shape(), vec![n, 2]);
@@ -115,16 +99,7 @@ fn solve_2d_rhs_rhs_fn_and_poisson() {
     let mut solved = Vec::new();
     for (rhs, name) in [(&rhs32, "u32.npy"), (&rhs64, "u64.npy")] {
         let out = dir.path().join(name);
-        let o = hodge(&[
-            "solve",
-            "icosphere:2",
-            "--t",
-            "1e-2",
-            "--rhs",
-            p(rhs),
-            "-o",
-            p(&out),
-        ]);
+        let o = solve("icosphere:2", &["--t", "1e-2", "--rhs", p(rhs)], &out);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         solved.push(read_npy(&out).unwrap());
     }
@@ -132,31 +107,13 @@ fn solve_2d_rhs_rhs_fn_and_poisson() {
     assert_eq!(solved[0].npy_shape(), vec![n, 2]);
     // --rhs-fn z: 1-D; x,y,z: V×3, its z column equal to the 1-D result.
     let oz = dir.path().join("uz.npy");
-    let o = hodge(&[
-        "solve",
-        "icosphere:2",
-        "--t",
-        "0.1",
-        "--rhs-fn",
-        "z",
-        "-o",
-        p(&oz),
-    ]);
+    let o = solve("icosphere:2", &["--t", "0.1", "--rhs-fn", "z"], &oz);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let uz = read_npy(&oz).unwrap();
     assert_eq!(uz.npy_shape(), vec![n]);
     let uz = uz.to_mat().unwrap();
     let o3 = dir.path().join("u3.npy");
-    let o = hodge(&[
-        "solve",
-        "icosphere:2",
-        "--t",
-        "0.1",
-        "--rhs-fn",
-        "x,y,z",
-        "-o",
-        p(&o3),
-    ]);
+    let o = solve("icosphere:2", &["--t", "0.1", "--rhs-fn", "x,y,z"], &o3);
     assert!(o.status.success());
     let u3 = read_npy(&o3).unwrap();
     assert_eq!(u3.npy_shape(), vec![n, 3]);
@@ -166,15 +123,7 @@ fn solve_2d_rhs_rhs_fn_and_poisson() {
     }
     // Poisson: −Δu = z → u ≈ z/2, zero mean.
     let op = dir.path().join("up.npy");
-    let o = hodge(&[
-        "solve",
-        "icosphere:4",
-        "--poisson",
-        "--rhs-fn",
-        "z",
-        "-o",
-        p(&op),
-    ]);
+    let o = solve("icosphere:4", &["--poisson", "--rhs-fn", "z"], &op);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let up = read_npy(&op).unwrap().to_mat().unwrap();
     let mesh = hodge::io::load("icosphere:4").unwrap().mesh;
@@ -203,105 +152,32 @@ fn solve_errors_exit_2_with_a_message() {
     )
     .unwrap();
     let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["--t", "0.1", "--rhs", p(&bad)], "5 rows"),
         (
-            vec![
-                "solve",
-                "icosphere:2",
-                "--t",
-                "0.1",
-                "--rhs",
-                p(&bad),
-                "-o",
-                p(&out),
-            ],
-            "5 rows",
-        ),
-        (
-            vec![
-                "solve",
-                "icosphere:2",
-                "--t",
-                "0.1",
-                "--rhs",
-                p(&ints),
-                "-o",
-                p(&out),
-            ],
+            vec!["--t", "0.1", "--rhs", p(&ints)],
             "\"<i8\" is not supported",
         ),
+        (vec!["--t", "0", "--rhs-fn", "z"], "positive"),
+        (vec!["--t", "-1", "--rhs-fn", "z"], "positive"),
+        (vec!["--t", "0.1", "--rhs-fn", "w"], "unknown function"),
         (
-            vec![
-                "solve",
-                "icosphere:2",
-                "--t",
-                "0",
-                "--rhs-fn",
-                "z",
-                "-o",
-                p(&out),
-            ],
-            "positive",
-        ),
-        (
-            vec![
-                "solve",
-                "icosphere:2",
-                "--t",
-                "-1",
-                "--rhs-fn",
-                "z",
-                "-o",
-                p(&out),
-            ],
-            "positive",
-        ),
-        (
-            vec![
-                "solve",
-                "icosphere:2",
-                "--t",
-                "0.1",
-                "--rhs-fn",
-                "w",
-                "-o",
-                p(&out),
-            ],
-            "unknown function",
-        ),
-        (
-            vec![
-                "solve",
-                "icosphere:2",
-                "--t",
-                "0.1",
-                "--rhs",
-                "/nonexistent/f.npy",
-                "-o",
-                p(&out),
-            ],
+            vec!["--t", "0.1", "--rhs", "/nonexistent/f.npy"],
             "nonexistent",
         ),
     ];
     for (args, msg) in cases {
-        let o = hodge(&args);
+        let o = solve("icosphere:2", &args, &out);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
         assert!(err.contains(msg), "{args:?}: {err}");
     }
     assert!(!out.exists(), "no output after failures");
     // Circumcentric masses are positive on the icosphere (no obtuse triangles): accepted.
-    let o = hodge(&[
-        "solve",
+    let o = solve(
         "icosphere:2",
-        "--t",
-        "0.1",
-        "--rhs-fn",
-        "z",
-        "--mass",
-        "circumcentric",
-        "-o",
-        p(&out),
-    ]);
+        &["--t", "0.1", "--rhs-fn", "z", "--mass", "circumcentric"],
+        &out,
+    );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
@@ -433,12 +309,8 @@ fn smooth_stopping_at_degenerate_triangles_keeps_what_it_has() {
     assert_eq!(m, f3);
     assert!(!dir.path().join("c_00004.obj").exists());
     // No temporary files left behind.
-    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
-        .unwrap()
-        .filter_map(|e| e.ok())
-        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
-        .collect();
-    assert!(leftovers.is_empty());
+    let leftovers = common::temporary_files(dir.path());
+    assert!(leftovers.is_empty(), "{leftovers:?}");
 }
 
 #[test]
@@ -525,10 +397,6 @@ fn smooth_ctrl_c_keeps_frames_and_writes_whole_files() {
     // The final mesh is the last completed step, whole.
     let m = hodge::io::load(p(&out)).unwrap().mesh;
     assert_eq!(m.n_vertices(), 2562);
-    assert!(
-        std::fs::read_dir(dir.path())
-            .unwrap()
-            .filter_map(|e| e.ok())
-            .all(|e| !e.file_name().to_string_lossy().ends_with(".tmp"))
-    );
+    let leftovers = common::temporary_files(dir.path());
+    assert!(leftovers.is_empty(), "{leftovers:?}");
 }

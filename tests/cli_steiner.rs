@@ -1,26 +1,22 @@
 //! `hodge steiner` on the command line: JSON keys, CSV output, exit codes.
 mod common;
 
-use std::process::Command;
+use common::hodge;
 
-fn hodge() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_hodge"))
-}
+/// The cube with a fixed seed: run twice, it must give the same bytes.
+const CUBE_JSON: [&str; 7] = [
+    "steiner",
+    "cube",
+    "--json",
+    "--samples",
+    "60000",
+    "--seed",
+    "4",
+];
 
 #[test]
 fn json_has_the_documented_keys_and_values() {
-    let out = hodge()
-        .args([
-            "steiner",
-            "cube",
-            "--json",
-            "--samples",
-            "60000",
-            "--seed",
-            "4",
-        ])
-        .output()
-        .unwrap();
+    let out = hodge(&CUBE_JSON);
     assert!(
         out.status.success(),
         "{}",
@@ -71,18 +67,7 @@ fn json_has_the_documented_keys_and_values() {
     assert_eq!(v["convex"], true);
     assert_eq!(v["nonconvex_edges"].as_f64(), Some(0.0));
     // Same seed, same bytes.
-    let again = hodge()
-        .args([
-            "steiner",
-            "cube",
-            "--json",
-            "--samples",
-            "60000",
-            "--seed",
-            "4",
-        ])
-        .output()
-        .unwrap();
+    let again = hodge(&CUBE_JSON);
     assert_eq!(out.stdout, again.stdout);
 }
 
@@ -90,19 +75,16 @@ fn json_has_the_documented_keys_and_values() {
 fn eps_list_and_csv_output() {
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("table.csv");
-    let out = hodge()
-        .args([
-            "steiner",
-            "torus:32x16",
-            "--eps",
-            "0.1,0.5,2",
-            "--samples",
-            "40000",
-            "-o",
-        ])
-        .arg(&csv)
-        .output()
-        .unwrap();
+    let out = hodge(&[
+        "steiner",
+        "torus:32x16",
+        "--eps",
+        "0.1,0.5,2",
+        "--samples",
+        "40000",
+        "-o",
+        csv.to_str().unwrap(),
+    ]);
     assert!(
         out.status.success(),
         "{}",
@@ -125,20 +107,14 @@ fn eps_list_and_csv_output() {
 
 #[test]
 fn open_mesh_and_bad_arguments_exit_2() {
-    let out = hodge().args(["steiner", "grid"]).output().unwrap();
+    let out = hodge(&["steiner", "grid"]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("closed, oriented, manifold"), "{err}");
-    let out = hodge()
-        .args(["steiner", "cube", "--eps", "0.1,-2"])
-        .output()
-        .unwrap();
+    let out = hodge(&["steiner", "cube", "--eps", "0.1,-2"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("eps"));
-    let out = hodge()
-        .args(["steiner", "cube", "--samples", "5"])
-        .output()
-        .unwrap();
+    let out = hodge(&["steiner", "cube", "--samples", "5"]);
     assert_eq!(out.status.code(), Some(2));
 }
 
@@ -152,12 +128,7 @@ fn spot_human_output() {
         eprintln!("SKIPPED spot_human_output: no {}", spot.display());
         return;
     }
-    let out = hodge()
-        .arg("steiner")
-        .arg(&spot)
-        .args(["--samples", "200000"])
-        .output()
-        .unwrap();
+    let out = hodge(&["steiner", spot.to_str().unwrap(), "--samples", "200000"]);
     assert!(
         out.status.success(),
         "{}",

@@ -389,10 +389,8 @@ fn existing_files_need_force_and_are_untouched_without_it() {
     export::export(&loaded, &[Quantity::M, Quantity::L], dir.path(), &forced).unwrap();
     assert_eq!(export::read_npz(&l).unwrap().nrows(), 42);
     // No temporary files remain.
-    for f in std::fs::read_dir(dir.path()).unwrap() {
-        let n = f.unwrap().file_name().to_string_lossy().into_owned();
-        assert!(!n.ends_with(".tmp"), "{n}");
-    }
+    let left = common::temporary_files(dir.path());
+    assert!(left.is_empty(), "{left:?}");
 }
 
 #[test]
@@ -664,17 +662,14 @@ fn all_skips_an_inverse_star_that_does_not_exist_and_records_it() {
 fn cli_export_all_notes_the_skip_and_explicit_star1_inv_fails() {
     let dir = tempfile::tempdir().unwrap();
     let run = |ops: &str, out: &Path| {
-        std::process::Command::new(env!("CARGO_BIN_EXE_hodge"))
-            .args([
-                "export",
-                "torus:32x16",
-                "--ops",
-                ops,
-                "-o",
-                out.to_str().unwrap(),
-            ])
-            .output()
-            .unwrap()
+        common::hodge(&[
+            "export",
+            "torus:32x16",
+            "--ops",
+            ops,
+            "-o",
+            out.to_str().unwrap(),
+        ])
     };
     let (_, topo, me) = ops_of("torus:32x16");
     let w = operators::cotan_weights(&topo, &me);

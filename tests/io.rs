@@ -1129,11 +1129,7 @@ fn round_trips_are_exact() {
             assert_eq!(back.mesh, m, "{ext}: written and read back");
             assert_eq!(back.polygons_split, 0);
             // No temporary file left behind by the atomic writer.
-            let left: Vec<_> = std::fs::read_dir(dir.path())
-                .unwrap()
-                .map(|e| e.unwrap().file_name())
-                .filter(|n| n.to_string_lossy().ends_with(".tmp"))
-                .collect();
+            let left = common::temporary_files(dir.path());
             assert!(left.is_empty(), "{left:?}");
         }
     }

@@ -1,7 +1,25 @@
 //! Shared helpers for the integration tests.
 #![allow(dead_code)]
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// Run the `hodge` binary with `args` and wait for it.
+pub fn hodge(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hodge"))
+        .args(args)
+        .output()
+        .expect("run hodge")
+}
+
+/// The temporary files (`*.tmp`, as the atomic writers name them) left in `dir`.
+pub fn temporary_files(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect()
+}
 
 /// The folder of real test meshes: `$HODGE_MESHES`, else `../shared/meshes` beside the crate.
 ///
