@@ -203,13 +203,16 @@ pub(crate) fn line_of(data: &[u8], at: usize) -> usize {
 /// The message for a file with nothing in it but white space.
 pub(crate) const EMPTY_FILE: &str = "the file is empty (no faces)";
 
+/// The message for a file with content but no face.
+pub(crate) const NO_FACES: &str = "the file has no faces";
+
 /// [`Error::InvalidMesh`] for a file `name` without faces, `message` saying how.
 pub(crate) fn no_faces(name: &str, message: &str) -> Error {
     Error::invalid(Location::None, message).with_source(name)
 }
 
-/// The end of every file reader: refuse a file without faces (with `none`, e.g. "the file has
-/// no faces"), validate the mesh ([`TriMesh::new`]) and name `name` as its source.
+/// The end of every file reader: refuse a file without faces (with `none`, e.g. [`NO_FACES`]),
+/// validate the mesh ([`TriMesh::new`]) and name `name` as its source.
 pub(crate) fn file_mesh(
     name: String,
     positions: Vec<glam::DVec3>,

@@ -190,7 +190,7 @@ pub fn parse_obj_with(
         let what = if data.iter().all(|b| b.is_ascii_whitespace()) {
             super::EMPTY_FILE
         } else {
-            "the file has no faces"
+            super::NO_FACES
         };
         return Err(super::no_faces(&name, what));
     }
@@ -710,11 +710,5 @@ pub fn read_obj_tobj(path: &Path) -> Result<LoadedMesh> {
             }
         }
     }
-    super::file_mesh(
-        name,
-        positions,
-        triangles,
-        polygons_split,
-        "the file has no faces",
-    )
+    super::file_mesh(name, positions, triangles, polygons_split, super::NO_FACES)
 }

@@ -196,11 +196,5 @@ pub fn parse_off(path: &Path, data: &[u8]) -> Result<LoadedMesh> {
             format!("more data after the {nv} vertices and {nf} faces the header declares"),
         ));
     }
-    super::file_mesh(
-        name,
-        positions,
-        triangles,
-        polygons_split,
-        "the file has no faces",
-    )
+    super::file_mesh(name, positions, triangles, polygons_split, super::NO_FACES)
 }

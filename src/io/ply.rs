@@ -341,13 +341,7 @@ pub fn parse_ply(path: &Path, data: &[u8]) -> Result<LoadedMesh> {
             }
         }
     }
-    super::file_mesh(
-        name,
-        positions,
-        triangles,
-        polygons_split,
-        "the file has no faces",
-    )
+    super::file_mesh(name, positions, triangles, polygons_split, super::NO_FACES)
 }
 
 /// ply-rs-bw's messages span several lines and repeat the line number: make them one line.
