@@ -980,26 +980,7 @@ impl Staged {
     where
         F: FnOnce(&mut std::io::BufWriter<&mut std::fs::File>) -> Result<()>,
     {
-        use std::io::Write;
-        let dir = path.parent().unwrap_or(Path::new("."));
-        let name = path.file_name().unwrap_or_default().to_string_lossy();
-        let prefix = format!(".{name}.");
-        let mut builder = tempfile::Builder::new();
-        builder.prefix(&prefix).suffix(".tmp");
-        // Temporary files are created private (0600); an exported file should get the usual
-        // permissions (0666 less the umask), as if created directly.
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt;
-            builder.permissions(std::fs::Permissions::from_mode(0o666));
-        }
-        let mut tmp = builder.tempfile_in(dir).map_err(|e| Error::io(path, e))?;
-        {
-            let mut w = std::io::BufWriter::with_capacity(1 << 20, tmp.as_file_mut());
-            write(&mut w)?;
-            w.flush().map_err(|e| Error::io(path, e))?;
-        }
-        tmp.as_file().sync_all().map_err(|e| Error::io(path, e))?;
+        let tmp = crate::io::atomic::write_temporary(path, write)?;
         self.files.push((tmp, path.to_path_buf()));
         Ok(())
     }
