@@ -747,23 +747,19 @@ impl<'a> Source<'a> {
             Quantity::D1 => sparse(operators::d1(topo)),
             Quantity::Star1 => sparse(operators::star1(topo, me)),
             Quantity::Star2 => sparse(operators::star2(me)?),
-            Quantity::Star0Inv => {
-                let d = operators::mass_diagonal(mesh, me, self.mass);
-                match operators::try_invert_diagonal(&d, "vertex", |i| !topo.is_referenced(i)) {
-                    Ok(inv) => sparse(operators::diagonal(&inv)),
-                    Err(e) => return Ok(Err(e)),
-                }
-            }
-            Quantity::Star1Inv => {
-                let w = operators::cotan_weights(topo, me);
-                match operators::try_invert_diagonal(&w, "edge", |_| false) {
-                    Ok(inv) => sparse(operators::diagonal(&inv)),
-                    Err(e) => return Ok(Err(e)),
-                }
-            }
-            Quantity::Star2Inv => {
-                let s2 = operators::star2_diagonal(me)?;
-                match operators::try_invert_diagonal(&s2, "face", |_| false) {
+            Quantity::Star0Inv | Quantity::Star1Inv | Quantity::Star2Inv => {
+                // The diagonal to invert, its element kind, and the elements whose entry is
+                // the pseudo-inverse's 0 (unreferenced vertices).
+                let (d, what, free): (Vec<f64>, &str, &dyn Fn(usize) -> bool) = match q {
+                    Quantity::Star0Inv => (
+                        operators::mass_diagonal(mesh, me, self.mass),
+                        "vertex",
+                        &|i| !topo.is_referenced(i),
+                    ),
+                    Quantity::Star1Inv => (operators::cotan_weights(topo, me), "edge", &|_| false),
+                    _ => (operators::star2_diagonal(me)?, "face", &|_| false),
+                };
+                match operators::try_invert_diagonal(&d, what, free) {
                     Ok(inv) => sparse(operators::diagonal(&inv)),
                     Err(e) => return Ok(Err(e)),
                 }
