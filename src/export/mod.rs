@@ -21,6 +21,11 @@
 //! Writing is atomic for the whole set: each file goes to a temporary name in the output
 //! folder and all are renamed only once every one is complete, so an error part-way leaves no
 //! half-written file and destroys no old one. See [`export`].
+//!
+//! `--ops all` means every quantity defined on the mesh: an inverse star whose diagonal has a
+//! zero entry (⋆1⁻¹ where a cotan weight is exactly 0, as on `torus`) is skipped and listed in
+//! the manifest's `skipped`; asked for by name it is an error naming the element. See
+//! [`export_requests`].
 
 pub mod interop;
 pub mod mtx;
@@ -34,7 +39,9 @@ pub use interop::{from_sprs, to_sprs};
 #[cfg(feature = "sprs")]
 pub use mtx::read_mtx;
 pub use mtx::{read_mtx_array, write_mtx_array, write_mtx_sparse};
-pub use npy::{read_npy, read_npz, write_npy, write_npz};
+pub use npy::{
+    read_npy, read_npy_real, read_npz, save_npy, save_npz, write_npy, write_npz, write_npz_arrays,
+};
 pub use petsc::{
     PetscObject, read_petsc, write_petsc_array, write_petsc_mat, write_petsc_mat_symmetric,
     write_petsc_vec,
@@ -60,19 +67,6 @@ L_ii = sum_j w_ij (one cotangent on a boundary edge); libigl's cotmatrix = -L. L
 matrices are weak (integrated); M^-1 L is pointwise. Edges are oriented from the lower to the \
 higher vertex index; d0 has -1 at the tail and +1 at the head; d1 follows each face's \
 orientation. Indices in F and E are 0-based.";
-
-/// Build a column-compressed matrix from arrays known to be valid (rows sorted and unique in
-/// each column). Panics otherwise: callers validate first.
-pub(crate) fn csc_checked(
-    nrows: usize,
-    ncols: usize,
-    col_ptr: Vec<usize>,
-    row_idx: Vec<usize>,
-    values: Vec<f64>,
-) -> SparseMatrix {
-    let sym = faer::sparse::SymbolicSparseColMat::new_checked(nrows, ncols, col_ptr, None, row_idx);
-    faer::sparse::SparseColMat::new(sym, values)
-}
 
 /// The compact column-compressed arrays of a matrix, rows sorted within each column: borrowed
 /// when the faer matrix already is so (hodge's always are), copied otherwise.
@@ -185,7 +179,34 @@ impl DenseArray {
         }
     }
 
-    pub(crate) fn npy_shape(&self) -> Vec<usize> {
+    /// A real `n × k` array from a matrix; with `vector` and `k = 1` it is written with npy
+    /// shape `(n,)`.
+    pub fn from_mat(m: faer::MatRef<'_, f64>, vector: bool) -> DenseArray {
+        let (rows, cols) = (m.nrows(), m.ncols());
+        let mut data = Vec::with_capacity(rows * cols);
+        for i in 0..rows {
+            data.extend((0..cols).map(|j| m[(i, j)]));
+        }
+        DenseArray {
+            rows,
+            cols,
+            vector: vector && cols == 1,
+            data: DenseData::Real(data),
+        }
+    }
+
+    /// The array as a `rows × cols` matrix; `None` for integer data.
+    pub fn to_mat(&self) -> Option<faer::Mat<f64>> {
+        match &self.data {
+            DenseData::Real(v) => Some(faer::Mat::from_fn(self.rows, self.cols, |i, j| {
+                v[i * self.cols + j]
+            })),
+            DenseData::Index(_) => None,
+        }
+    }
+
+    /// The shape as `.npy` records it: `[rows]` for a vector, else `[rows, cols]`.
+    pub fn npy_shape(&self) -> Vec<usize> {
         if self.vector && self.cols == 1 {
             vec![self.rows]
         } else {
@@ -261,9 +282,10 @@ pub enum Quantity {
     Star1,
     /// ⋆2 (F×F diagonal, 1/A_f).
     Star2,
-    /// ⋆0⁻¹ (0 at unreferenced vertices).
+    /// ⋆0⁻¹ (0 at unreferenced vertices; not defined if a referenced vertex has zero mass).
     Star0Inv,
-    /// ⋆1⁻¹ (an error if a cotan weight is zero).
+    /// ⋆1⁻¹ (not defined if a cotan weight is zero: an error when asked for by name, skipped
+    /// by `all`).
     Star1Inv,
     /// ⋆2⁻¹ (diagonal A_f).
     Star2Inv,
@@ -311,7 +333,8 @@ pub struct QuantityInfo {
 }
 
 impl Quantity {
-    /// Every quantity, in the order `--ops all` writes them.
+    /// Every quantity, in the order `--ops all` writes them (those defined on the mesh; see
+    /// [`Request`]).
     pub const ALL: [Quantity; 20] = [
         Quantity::L,
         Quantity::M,
@@ -565,16 +588,34 @@ impl Quantity {
     /// # Errors
     /// [`Error::InvalidArgument`] naming an unknown operator and listing the known ones.
     pub fn parse_list(list: &str) -> Result<Vec<Quantity>> {
-        let mut out: Vec<Quantity> = Vec::new();
+        Ok(Quantity::parse_requests(list)?
+            .into_iter()
+            .map(|r| r.quantity)
+            .collect())
+    }
+
+    /// Parse a comma-separated list of names, or `all`, recording which quantities were named
+    /// (required) and which come only from `all` (written when defined on the mesh, skipped
+    /// otherwise; see [`export_requests`]). Repeats are written once; a name given both ways
+    /// is required.
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] naming an unknown operator and listing the known ones.
+    pub fn parse_requests(list: &str) -> Result<Vec<Request>> {
+        let mut out: Vec<Request> = Vec::new();
         for name in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-            let found: Vec<Quantity> = if name == "all" {
-                Quantity::ALL.to_vec()
+            let (found, required): (Vec<Quantity>, bool) = if name == "all" {
+                (Quantity::ALL.to_vec(), false)
             } else {
-                vec![name.parse()?]
+                (vec![name.parse()?], true)
             };
             for q in found {
-                if !out.contains(&q) {
-                    out.push(q);
+                match out.iter_mut().find(|r| r.quantity == q) {
+                    Some(r) => r.required |= required,
+                    None => out.push(Request {
+                        quantity: q,
+                        required,
+                    }),
                 }
             }
         }
@@ -583,6 +624,17 @@ impl Quantity {
         }
         Ok(out)
     }
+}
+
+/// One quantity asked of [`export_requests`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Request {
+    /// What to write.
+    pub quantity: Quantity,
+    /// Named explicitly: a quantity not defined on the mesh (an inverse star with a zero
+    /// diagonal entry) is an error. Otherwise (from `all`) it is skipped and listed in
+    /// [`Manifest::skipped`].
+    pub required: bool,
 }
 
 impl FromStr for Quantity {
@@ -671,11 +723,23 @@ impl<'a> Source<'a> {
     /// [`Error::InvalidMesh`] for ⋆2 on a face of zero area; the curvature's errors for the
     /// curvature fields.
     pub fn compute(&self, q: Quantity) -> Result<Payload> {
+        Ok(self.try_compute(q)??)
+    }
+
+    /// Compute one quantity, or say why it is not defined on this mesh: `Ok(Err(_))` for an
+    /// inverse star with no inverse, naming its first zero (or non-finite) diagonal entry.
+    ///
+    /// # Errors
+    /// As [`Source::compute`], except for the inverse stars' missing inverse.
+    pub fn try_compute(
+        &self,
+        q: Quantity,
+    ) -> Result<std::result::Result<Payload, operators::NonInvertible>> {
         let mesh = &self.loaded.mesh;
         let (topo, me) = (&self.topo, &self.measures);
         let dense = Payload::Dense;
         let sparse = Payload::Sparse;
-        Ok(match q {
+        Ok(Ok(match q {
             Quantity::L => sparse(self.pattern().assemble(&operators::cotan_weights(topo, me))),
             Quantity::M | Quantity::Star0 => sparse(operators::star0(mesh, me, self.mass)),
             Quantity::MGalerkin => sparse(operators::galerkin_mass(topo, me, self.pattern())),
@@ -683,26 +747,22 @@ impl<'a> Source<'a> {
             Quantity::D1 => sparse(operators::d1(topo)),
             Quantity::Star1 => sparse(operators::star1(topo, me)),
             Quantity::Star2 => sparse(operators::star2(me)?),
-            Quantity::Star0Inv => {
-                let d = operators::mass_diagonal(mesh, me, self.mass);
-                let inv = operators::invert_diagonal(&d, "vertex", |i| !topo.is_referenced(i))?;
-                sparse(operators::diagonal(&inv))
-            }
-            Quantity::Star1Inv => {
-                let w = operators::cotan_weights(topo, me);
-                sparse(operators::diagonal(&operators::invert_diagonal(
-                    &w,
-                    "edge",
-                    |_| false,
-                )?))
-            }
-            Quantity::Star2Inv => {
-                let s2 = operators::star2_diagonal(me)?;
-                sparse(operators::diagonal(&operators::invert_diagonal(
-                    &s2,
-                    "face",
-                    |_| false,
-                )?))
+            Quantity::Star0Inv | Quantity::Star1Inv | Quantity::Star2Inv => {
+                // The diagonal to invert, its element kind, and the elements whose entry is
+                // the pseudo-inverse's 0 (unreferenced vertices).
+                let (d, what, free): (Vec<f64>, &str, &dyn Fn(usize) -> bool) = match q {
+                    Quantity::Star0Inv => (
+                        operators::mass_diagonal(mesh, me, self.mass),
+                        "vertex",
+                        &|i| !topo.is_referenced(i),
+                    ),
+                    Quantity::Star1Inv => (operators::cotan_weights(topo, me), "edge", &|_| false),
+                    _ => (operators::star2_diagonal(me)?, "face", &|_| false),
+                };
+                match operators::try_invert_diagonal(&d, what, free) {
+                    Ok(inv) => sparse(operators::diagonal(&inv)),
+                    Err(e) => return Ok(Err(e)),
+                }
             }
             Quantity::V => dense(DenseArray::from_rows(
                 &mesh
@@ -739,7 +799,7 @@ impl<'a> Source<'a> {
                     .map(|p| p.to_array())
                     .collect::<Vec<_>>(),
             )),
-        })
+        }))
     }
 
     /// A one-line description of the mesh for file headers: source and counts.
@@ -816,6 +876,23 @@ pub struct ManifestEntry {
     pub hodge_version: String,
 }
 
+/// A quantity that `all` asked for but that is not defined on the mesh, so no file was written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SkippedEntry {
+    /// The file name it would have had.
+    pub file: String,
+    /// The quantity's name (`star1_inv`, ...).
+    pub operator: String,
+    /// `mtx`, `npz` or `petsc`.
+    pub format: ExportFormat,
+    /// Why: the first diagonal entry with no inverse (`edge 12 has diagonal entry 0, ...`).
+    pub reason: String,
+    /// The source mesh with its counts.
+    pub mesh: String,
+    /// hodge's version that skipped it.
+    pub hodge_version: String,
+}
+
 /// `manifest.json`: every file hodge has written into the folder.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Manifest {
@@ -825,6 +902,10 @@ pub struct Manifest {
     pub convention: String,
     /// One entry per file.
     pub files: Vec<ManifestEntry>,
+    /// Quantities requested through `all` that are not defined on the mesh and were not
+    /// written (absent in manifests of older hodge versions).
+    #[serde(default)]
+    pub skipped: Vec<SkippedEntry>,
 }
 
 /// The manifest's file name.
@@ -895,26 +976,7 @@ impl Staged {
     where
         F: FnOnce(&mut std::io::BufWriter<&mut std::fs::File>) -> Result<()>,
     {
-        use std::io::Write;
-        let dir = path.parent().unwrap_or(Path::new("."));
-        let name = path.file_name().unwrap_or_default().to_string_lossy();
-        let prefix = format!(".{name}.");
-        let mut builder = tempfile::Builder::new();
-        builder.prefix(&prefix).suffix(".tmp");
-        // Temporary files are created private (0600); an exported file should get the usual
-        // permissions (0666 less the umask), as if created directly.
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt;
-            builder.permissions(std::fs::Permissions::from_mode(0o666));
-        }
-        let mut tmp = builder.tempfile_in(dir).map_err(|e| Error::io(path, e))?;
-        {
-            let mut w = std::io::BufWriter::with_capacity(1 << 20, tmp.as_file_mut());
-            write(&mut w)?;
-            w.flush().map_err(|e| Error::io(path, e))?;
-        }
-        tmp.as_file().sync_all().map_err(|e| Error::io(path, e))?;
+        let tmp = crate::io::atomic::write_temporary(path, write)?;
         self.files.push((tmp, path.to_path_buf()));
         Ok(())
     }
@@ -935,7 +997,29 @@ impl Staged {
 }
 
 /// Export `quantities` of `loaded` into the folder `dir` (created if absent), plus or updating
-/// `manifest.json`.
+/// `manifest.json`; every quantity is required ([`export_requests`] with
+/// [`Request::required`] set).
+///
+/// # Errors
+/// As [`export_requests`].
+pub fn export(
+    loaded: &LoadedMesh,
+    quantities: &[Quantity],
+    dir: &Path,
+    opts: &ExportOptions,
+) -> Result<Manifest> {
+    let requests: Vec<Request> = quantities
+        .iter()
+        .map(|&quantity| Request {
+            quantity,
+            required: true,
+        })
+        .collect();
+    export_requests(loaded, &requests, dir, opts)
+}
+
+/// Export the requested quantities of `loaded` into the folder `dir` (created if absent), plus
+/// or updating `manifest.json`.
 ///
 /// Files are named `<name>.<ext>` (`L.npz`, `V.npy`, `d0.mtx`, `M.petsc`). Before anything is
 /// computed, existing files of those names are an error unless `opts.force`. Every file is
@@ -944,14 +1028,21 @@ impl Staged {
 /// entries for other files that still exist (so that exports in several formats into one
 /// folder are all listed).
 ///
+/// A request that is not [`Request::required`] (from `all`) and not defined on this mesh (an
+/// inverse star with a zero diagonal entry, see [`Source::try_compute`]) writes no file and is
+/// listed in [`Manifest::skipped`] with the first such entry; a required one is an error.
+/// Skips recorded by earlier exports stay listed unless this export asks for that file again
+/// or the file now exists.
+///
 /// # Errors
 /// [`Error::Io`] naming an existing file (without `force`) or a file that cannot be written;
 /// [`Error::InvalidArgument`] for `compress` with a format other than npz, or an unreadable
-/// existing manifest (without `force`); and the errors of [`Source::compute`]. On any error no
-/// file of the set has been created or changed.
-pub fn export(
+/// existing manifest (without `force`); and the errors of [`Source::compute`] (for a required
+/// quantity) or [`Source::try_compute`]. On any error no file of the set has been created or
+/// changed.
+pub fn export_requests(
     loaded: &LoadedMesh,
-    quantities: &[Quantity],
+    requests: &[Request],
     dir: &Path,
     opts: &ExportOptions,
 ) -> Result<Manifest> {
@@ -964,12 +1055,12 @@ pub fn export(
             ),
         ));
     }
-    let targets: Vec<(Quantity, String)> = quantities
+    let targets: Vec<(Request, String)> = requests
         .iter()
-        .map(|&q| {
-            let info = q.info();
+        .map(|&r| {
+            let info = r.quantity.info();
             (
-                q,
+                r,
                 format!("{}.{}", info.name, opts.format.extension(info.sparse)),
             )
         })
@@ -1001,11 +1092,15 @@ pub fn export(
     // Read an existing manifest before writing anything, so that a bad one stops the export.
     let manifest_path = dir.join(MANIFEST);
     let mut kept: Vec<ManifestEntry> = Vec::new();
+    let mut kept_skipped: Vec<SkippedEntry> = Vec::new();
     if manifest_path.exists() {
         let text =
             std::fs::read_to_string(&manifest_path).map_err(|e| Error::io(&manifest_path, e))?;
         match serde_json::from_str::<Manifest>(&text) {
-            Ok(m) => kept = m.files,
+            Ok(m) => {
+                kept = m.files;
+                kept_skipped = m.skipped;
+            }
             Err(e) if !opts.force => {
                 return Err(Error::arg(
                     "output",
@@ -1023,9 +1118,24 @@ pub fn export(
     let mesh_line = source.mesh_line();
     let mut staged = Staged { files: Vec::new() };
     let mut entries = Vec::new();
-    for (q, file) in &targets {
-        let info = q.info();
-        let payload = source.compute(*q)?;
+    let mut skipped = Vec::new();
+    for (request, file) in &targets {
+        let info = request.quantity.info();
+        let payload = match source.try_compute(request.quantity)? {
+            Ok(p) => p,
+            Err(undefined) if !request.required => {
+                skipped.push(SkippedEntry {
+                    file: file.clone(),
+                    operator: info.name.into(),
+                    format: opts.format,
+                    reason: undefined.to_string(),
+                    mesh: mesh_line.clone(),
+                    hodge_version: HODGE_VERSION.into(),
+                });
+                continue;
+            }
+            Err(undefined) => return Err(undefined.into()),
+        };
         let [r, c] = payload.shape();
         let mass_kind = info.uses_mass.then(|| opts.mass.name().to_string());
         let comments = vec![
@@ -1074,10 +1184,13 @@ pub fn export(
     }
     kept.retain(|e| !entries.iter().any(|n| n.file == e.file) && dir.join(&e.file).exists());
     kept.extend(entries);
+    kept_skipped.retain(|s| !targets.iter().any(|t| t.1 == s.file) && !dir.join(&s.file).exists());
+    kept_skipped.extend(skipped);
     let manifest = Manifest {
         hodge_version: HODGE_VERSION.into(),
         convention: CONVENTION.into(),
         files: kept,
+        skipped: kept_skipped,
     };
     let mut manifest_staged = Staged { files: Vec::new() };
     manifest_staged.stage(&manifest_path, |w| {
