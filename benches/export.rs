@@ -50,8 +50,11 @@ fn mtx(p: &Path, m: &SparseMatrix) -> hodge::Result<()> {
     write_atomic(p, |w| write_mtx_sparse(w, m, true, &["bench".into()], p))
 }
 
-const FORMATS: [(&str, &str, Writer); 3] =
-    [("npz", "npz", npz), ("petsc", "petsc", petsc), ("mtx", "mtx", mtx)];
+const FORMATS: [(&str, &str, Writer); 3] = [
+    ("npz", "npz", npz),
+    ("petsc", "petsc", petsc),
+    ("mtx", "mtx", mtx),
+];
 
 fn write_both(out: &Path, ext: &str, f: Writer, l: &SparseMatrix, m: &SparseMatrix) {
     f(&out.join(format!("L.{ext}")), l).unwrap();
@@ -117,8 +120,12 @@ fn main() {
                 s.elapsed().as_secs_f64()
             })
             .collect();
-        let bytes = std::fs::metadata(out.join(format!("L.{ext}"))).unwrap().len()
-            + std::fs::metadata(out.join(format!("M.{ext}"))).unwrap().len();
+        let bytes = std::fs::metadata(out.join(format!("L.{ext}")))
+            .unwrap()
+            .len()
+            + std::fs::metadata(out.join(format!("M.{ext}")))
+                .unwrap()
+                .len();
         ours.push((name, median(t), bytes));
     }
     let Some(py) = python() else {
@@ -148,7 +155,9 @@ fn main() {
             .expect("timing line")
     };
     let (sp, sp_sync) = (get("scipy_save_npz_s"), get("scipy_save_npz_fsync_s"));
-    println!("\nwriting L and M ({nnz} stored entries), median wall time; ratio = SciPy / hodge (> 1: hodge faster)");
+    println!(
+        "\nwriting L and M ({nnz} stored entries), median wall time; ratio = SciPy / hodge (> 1: hodge faster)"
+    );
     println!(
         "{:<28} {:>9} {:>10} {:>14} {:>20}",
         "writer", "seconds", "MB", "vs save_npz", "vs save_npz+fsync"

@@ -294,19 +294,21 @@ impl Curvature {
         // the angle sums and the area-weighted normals: the kernels of mass_diagonal,
         // angle_sums and vertex_normals, in one scatter (same sums, same order).
         let fused = scatter_corners(nv, &mesh.triangles, |f| {
-            let m = operators::mass_shares(mesh, measures, kind, f);
+            // The corners, edge vectors and lengths once, for all the kernels below.
+            let e = triangle::edge_vectors(&mesh.corners(f));
+            let l2 = e.map(|v| v.length_squared());
+            let m = operators::mass_shares_with(measures, kind, f, || l2);
             let c = if kind == MassKind::Circumcentric {
                 m
             } else {
-                operators::mass_shares(mesh, measures, MassKind::Circumcentric, f)
+                operators::mass_shares_with(measures, MassKind::Circumcentric, f, || l2)
             };
-            let p = mesh.corners(f);
+            let av = triangle::area_vector_from_edges(&e, &l2);
             let a = if measures.is_active(f) {
-                triangle::corner_angles(&p)
+                triangle::corner_angles_from(av.length(), triangle::corner_dots_from_edges(&e))
             } else {
                 [0.0; 3]
             };
-            let av = triangle::area_vector(&p);
             [0, 1, 2].map(|k| CornerSums {
                 mass: m[k],
                 circumcentric: c[k],

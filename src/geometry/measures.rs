@@ -67,10 +67,12 @@ impl Measures {
                 let mut bad = Vec::new();
                 for i in 0..da.len() {
                     let f = c * CHUNK + i;
-                    let p = mesh.corners(f);
-                    let a2 = triangle::double_area(&p);
-                    let dots = triangle::corner_dots(&p);
-                    if triangle::is_degenerate(&p) {
+                    // Edge vectors and lengths once, for the three kernels that use them.
+                    let e = triangle::edge_vectors(&mesh.corners(f));
+                    let l2 = e.map(|v| v.length_squared());
+                    let a2 = triangle::area_vector_from_edges(&e, &l2).length();
+                    let dots = triangle::corner_dots_from_edges(&e);
+                    if triangle::is_degenerate_from(a2, l2) {
                         bad.push(f as u32);
                         match policy {
                             DegeneratePolicy::Error | DegeneratePolicy::Drop => {

@@ -24,7 +24,14 @@ pub fn edge_lengths_squared(p: &[DVec3; 3]) -> [f64; 3] {
 #[inline]
 pub fn area_vector(p: &[DVec3; 3]) -> DVec3 {
     let e = edge_vectors(p);
-    let l = e.map(|v| v.length_squared());
+    area_vector_from_edges(&e, &e.map(|v| v.length_squared()))
+}
+
+/// [`area_vector`] from the triangle's [`edge_vectors`] `e` and their squared lengths `l2` (for
+/// callers that already have them; the same formula and the same result).
+#[inline]
+pub fn area_vector_from_edges(e: &[DVec3; 3], l2: &[f64; 3]) -> DVec3 {
+    let l = l2;
     // The longest edge is opposite corner `k`; the two edges meeting at corner k are the
     // shortest pair. e_{k+1} × e_{k+2} ... oriented so the result is (p1−p0)×(p2−p0).
     let k = if l[0] >= l[1] && l[0] >= l[2] {
@@ -64,7 +71,12 @@ pub fn unit_normal(p: &[DVec3; 3]) -> DVec3 {
 /// $d_k = (p_{k+1}-p_k)\cdot(p_{k+2}-p_k)$.
 #[inline]
 pub fn corner_dots(p: &[DVec3; 3]) -> [f64; 3] {
-    let e = edge_vectors(p);
+    corner_dots_from_edges(&edge_vectors(p))
+}
+
+/// [`corner_dots`] from the triangle's [`edge_vectors`] (same formula, same result).
+#[inline]
+pub fn corner_dots_from_edges(e: &[DVec3; 3]) -> [f64; 3] {
     // At corner k the outgoing edges are e_{k+2} and −e_{k+1}.
     [0, 1, 2].map(|k| -e[(k + 2) % 3].dot(e[(k + 1) % 3]))
 }
@@ -81,8 +93,14 @@ pub fn cotangents(p: &[DVec3; 3]) -> [f64; 3] {
 /// Corner angles $\theta_k = \operatorname{atan2}(2A, d_k)$, accurate near 0 and π (unlike acos).
 #[inline]
 pub fn corner_angles(p: &[DVec3; 3]) -> [f64; 3] {
-    let a2 = double_area(p);
-    corner_dots(p).map(|d| a2.atan2(d))
+    corner_angles_from(double_area(p), corner_dots(p))
+}
+
+/// [`corner_angles`] from the triangle's double area $2A$ and its [`corner_dots`] (same formula,
+/// same result).
+#[inline]
+pub fn corner_angles_from(double_area: f64, dots: [f64; 3]) -> [f64; 3] {
+    dots.map(|d| double_area.atan2(d))
 }
 
 /// Relative threshold below which a triangle counts as degenerate: $2A \le \tau\,\ell_{\max}^2$.
@@ -92,9 +110,14 @@ pub const DEGENERATE_TOLERANCE: f64 = 1e-14;
 /// repeated corner. Such triangles make cotangents infinite.
 #[inline]
 pub fn is_degenerate(p: &[DVec3; 3]) -> bool {
-    let l = edge_lengths_squared(p);
+    is_degenerate_from(double_area(p), edge_lengths_squared(p))
+}
+
+/// [`is_degenerate`] from the triangle's double area $2A$ and its [`edge_lengths_squared`]
+/// (same test, same result).
+#[inline]
+pub fn is_degenerate_from(a2: f64, l: [f64; 3]) -> bool {
     let lmax = l[0].max(l[1]).max(l[2]);
-    let a2 = double_area(p);
     // NaN (from a non-finite input) counts as degenerate.
     a2.is_nan() || lmax.is_nan() || a2 <= DEGENERATE_TOLERANCE * lmax
 }

@@ -94,6 +94,20 @@ pub(crate) fn mass_shares(
     kind: MassKind,
     f: usize,
 ) -> [f64; 3] {
+    mass_shares_with(measures, kind, f, || {
+        triangle::edge_lengths_squared(&mesh.corners(f))
+    })
+}
+
+/// [`mass_shares`] with the face's squared edge lengths supplied by `l2` (called at most once,
+/// only by the kinds that need them), for callers that already have them.
+#[inline]
+pub(crate) fn mass_shares_with(
+    measures: &Measures,
+    kind: MassKind,
+    f: usize,
+    l2: impl FnOnce() -> [f64; 3],
+) -> [f64; 3] {
     let area = 0.5 * measures.double_areas[f];
     match kind {
         MassKind::Barycentric => [area / 3.0; 3],
@@ -105,7 +119,7 @@ pub(crate) fn mass_shares(
                 // would give arbitrary (even negative) shares of a zero area. Split the area.
                 [area / 3.0; 3]
             } else {
-                let l2 = triangle::edge_lengths_squared(&mesh.corners(f));
+                let l2 = l2();
                 let cot = measures.cotangents[f];
                 if kind == MassKind::Mixed {
                     triangle::mixed_shares(cot, l2, area)

@@ -16,7 +16,7 @@ mod laplacian;
 mod mass;
 
 pub use laplacian::{LaplacianPattern, laplacian};
-pub(crate) use mass::mass_shares;
+pub(crate) use mass::mass_shares_with;
 pub use mass::{MassKind, galerkin_mass, mass_diagonal};
 
 use crate::error::{Error, Location, Result};

@@ -15,7 +15,14 @@
 mod union_find;
 
 use crate::mesh::TriMesh;
+use rayon::prelude::*;
 use union_find::UnionFind;
+
+/// A raw pointer shared by the threads of a parallel fill in which every slot is written by
+/// exactly one thread.
+struct SyncPtr<T>(*mut T);
+// SAFETY: used only for disjoint writes (see the call sites).
+unsafe impl<T> Sync for SyncPtr<T> {}
 
 /// The combinatorics of a [`TriMesh`]: edges, incidences, boundary, components and problems.
 #[derive(Debug, Clone)]
@@ -181,36 +188,85 @@ impl Topology {
         }
         drop(fill);
 
-        // Sort each (small) bucket by (higher vertex, half-edge), then group into edges.
-        let mut edges: Vec<[u32; 2]> = Vec::with_capacity(3 * nf / 2 + 16);
-        let mut edge_offsets: Vec<u32> = Vec::with_capacity(3 * nf / 2 + 17);
-        let mut edge_corners: Vec<u32> = Vec::with_capacity(3 * nf);
-        let mut face_edges = vec![[0u32; 3]; nf];
-        for v in 0..nv {
-            let b = &mut bucket[start[v] as usize..start[v + 1] as usize];
-            if b.len() > 1 {
-                b.sort_unstable();
-            }
-            let mut i = 0;
-            while i < b.len() {
-                let hi = b[i].0;
-                let e = edges.len() as u32;
-                edges.push([v as u32, hi]);
-                edge_offsets.push(edge_corners.len() as u32);
-                while i < b.len() && b[i].0 == hi {
-                    let h = b[i].1;
-                    edge_corners.push(h);
-                    face_edges[(h / 3) as usize][(h % 3) as usize] = e;
-                    i += 1;
-                }
-            }
+        // Sort each (small) bucket by (higher vertex, half-edge), then group into edges. Done in
+        // parallel over blocks of vertices: a first pass sorts and counts the edges of each
+        // block, a second writes them at their block's offset, so the edge numbering is the
+        // sequential one whatever the number of threads.
+        const VBLOCK: usize = 1 << 13;
+        let mut blocks: Vec<(usize, &mut [(u32, u32)])> = Vec::with_capacity(nv / VBLOCK + 1);
+        let mut rest: &mut [(u32, u32)] = &mut bucket;
+        for v0 in (0..nv).step_by(VBLOCK) {
+            let v1 = (v0 + VBLOCK).min(nv);
+            let (b, r) = rest.split_at_mut((start[v1] - start[v0]) as usize);
+            blocks.push((v0, b));
+            rest = r;
         }
-        edge_offsets.push(edge_corners.len() as u32);
+        let block_edges: Vec<usize> = blocks
+            .par_iter_mut()
+            .map(|(v0, b)| {
+                let v1 = (*v0 + VBLOCK).min(nv);
+                let base = start[*v0] as usize;
+                let mut n = 0;
+                for v in *v0..v1 {
+                    let bv = &mut b[start[v] as usize - base..start[v + 1] as usize - base];
+                    if bv.len() > 1 {
+                        bv.sort_unstable();
+                    }
+                    n += bv.chunk_by(|x, y| x.0 == y.0).count();
+                }
+                n
+            })
+            .collect();
+        let n_edges: usize = block_edges.iter().sum();
+        let mut edges: Vec<[u32; 2]> = vec![[0, 0]; n_edges];
+        let mut edge_offsets: Vec<u32> = vec![0; n_edges + 1];
+        let mut face_edges = vec![[0u32; 3]; nf];
+        {
+            let mut jobs = Vec::with_capacity(blocks.len());
+            let (mut er, mut or): (&mut [[u32; 2]], &mut [u32]) = (&mut edges, &mut edge_offsets);
+            let mut e0 = 0usize;
+            for ((v0, b), &n) in blocks.iter().zip(&block_edges) {
+                let (eb, e_rest) = er.split_at_mut(n);
+                let (ob, o_rest) = or.split_at_mut(n);
+                jobs.push((*v0, &**b, e0, eb, ob));
+                er = e_rest;
+                or = o_rest;
+                e0 += n;
+            }
+            or[0] = 3 * nf as u32;
+            let fe = SyncPtr(face_edges.as_mut_ptr());
+            jobs.into_par_iter().for_each(|(v0, b, e0, eb, ob)| {
+                let fe = &fe;
+                let v1 = (v0 + VBLOCK).min(nv);
+                let base = start[v0] as usize;
+                let mut e = 0;
+                for v in v0..v1 {
+                    let lo = start[v] as usize - base;
+                    let bv = &b[lo..start[v + 1] as usize - base];
+                    let mut at = 0;
+                    for group in bv.chunk_by(|x, y| x.0 == y.0) {
+                        eb[e] = [v as u32, group[0].0];
+                        ob[e] = (base + lo + at) as u32;
+                        for &(_, h) in group {
+                            // SAFETY: every half-edge occurs exactly once in the buckets, so
+                            // each face_edges slot is written by one thread only, and no one
+                            // reads face_edges before this parallel loop ends.
+                            unsafe {
+                                (*fe.0.add((h / 3) as usize))[(h % 3) as usize] = (e0 + e) as u32;
+                            }
+                        }
+                        at += group.len();
+                        e += 1;
+                    }
+                }
+            });
+        }
+        let edge_corners: Vec<u32> = bucket.par_iter().map(|&(_, h)| h).collect();
         drop(bucket);
         drop(start);
 
         let face_edge_signs: Vec<[i8; 3]> = tris
-            .iter()
+            .par_iter()
             .map(|t| {
                 [0, 1, 2].map(|k| {
                     let (a, b) = half_edge_ends(t, k);
@@ -257,63 +313,48 @@ impl Topology {
             .collect();
 
         // Edge problems, and fans: corners of one vertex joined across each shared edge.
-        let mut corners = UnionFind::new(3 * tris.len());
-        let corner_of = |h: u32, v: u32| -> usize {
-            let f = (h / 3) as usize;
-            let t = &tris[f];
-            let k = t.iter().position(|&x| x == v).unwrap_or(0);
-            3 * f + k
-        };
-        for e in 0..self.edges.len() {
-            let hs = self.edge_half_edges(e);
-            if hs.len() >= 3 {
-                problems.non_manifold_edges.push(e as u32);
-            }
-            if hs.len() == 2 {
-                let s0 = self.face_edge_signs[(hs[0] / 3) as usize][(hs[0] % 3) as usize];
-                let s1 = self.face_edge_signs[(hs[1] / 3) as usize][(hs[1] % 3) as usize];
-                if s0 == s1 {
-                    problems.inconsistent_edges.push(e as u32);
-                }
-            }
-            let [a, b] = self.edges[e];
-            for &h in &hs[1..] {
-                corners.union(corner_of(hs[0], a), corner_of(h, a));
-                corners.union(corner_of(hs[0], b), corner_of(h, b));
-            }
-        }
-        let mut vertex_fans = vec![0u32; nv];
-        for (f, t) in tris.iter().enumerate() {
-            for (k, &v) in t.iter().enumerate() {
-                let c = 3 * f + k;
-                // A face with a repeated index has two corners at one vertex; count the first.
-                if corners.find(c) == c && t.iter().position(|&x| x == v) == Some(k) {
-                    vertex_fans[v as usize] += 1;
-                }
-            }
-        }
+        let ne = self.edges.len();
+        problems.non_manifold_edges = (0..ne as u32)
+            .into_par_iter()
+            .filter(|&e| self.edge_face_count(e as usize) >= 3)
+            .collect();
+        problems.inconsistent_edges = (0..ne as u32)
+            .into_par_iter()
+            .filter(|&e| {
+                let hs = self.edge_half_edges(e as usize);
+                hs.len() == 2 && self.half_edge_sign(hs[0]) == self.half_edge_sign(hs[1])
+            })
+            .collect();
+        let vertex_fans =
+            if problems.non_manifold_edges.is_empty() && problems.repeated_index_faces.is_empty() {
+                self.fans_by_walking(tris)
+            } else {
+                self.fans_by_union_find(tris)
+            };
         problems.non_manifold_vertices = (0..nv as u32)
             .filter(|&v| vertex_fans[v as usize] > 1)
             .collect();
 
         // Duplicate faces share all three edges; look among the faces of edge 0.
-        for (f, t) in tris.iter().enumerate() {
-            let mut key = *t;
-            key.sort_unstable();
-            let e = self.face_edges[f][0] as usize;
-            let dup = self.edge_half_edges(e).iter().any(|&h| {
-                let g = (h / 3) as usize;
-                if g >= f {
-                    return false;
-                }
-                let mut kg = tris[g];
-                kg.sort_unstable();
-                kg == key
-            });
-            if dup {
-                problems.duplicate_faces.push(f as u32);
-            }
-        }
+        problems.duplicate_faces = (0..tris.len() as u32)
+            .into_par_iter()
+            .with_min_len(4096)
+            .filter(|&f| {
+                let f = f as usize;
+                let mut key = tris[f];
+                key.sort_unstable();
+                let e = self.face_edges[f][0] as usize;
+                self.edge_half_edges(e).iter().any(|&h| {
+                    let g = (h / 3) as usize;
+                    if g >= f {
+                        return false;
+                    }
+                    let mut kg = tris[g];
+                    kg.sort_unstable();
+                    kg == key
+                })
+            })
+            .collect();
 
         // Components over vertices.
         let mut uf = UnionFind::new(nv);
@@ -342,6 +383,92 @@ impl Topology {
         self.n_components = n_components;
         self.problems = problems;
         self.boundary_loops = self.trace_boundary_loops(tris);
+    }
+
+    #[inline]
+    fn half_edge_sign(&self, h: u32) -> i8 {
+        self.face_edge_signs[(h / 3) as usize][(h % 3) as usize]
+    }
+
+    /// Fans per vertex on any soup: union-find over the 3F corners, joining the corners of one
+    /// vertex across every shared edge.
+    fn fans_by_union_find(&self, tris: &[[u32; 3]]) -> Vec<u32> {
+        let mut corners = UnionFind::new(3 * tris.len());
+        let corner_of = |h: u32, v: u32| -> usize {
+            let f = (h / 3) as usize;
+            let t = &tris[f];
+            let k = t.iter().position(|&x| x == v).unwrap_or(0);
+            3 * f + k
+        };
+        for e in 0..self.edges.len() {
+            let hs = self.edge_half_edges(e);
+            let [a, b] = self.edges[e];
+            for &h in &hs[1..] {
+                corners.union(corner_of(hs[0], a), corner_of(h, a));
+                corners.union(corner_of(hs[0], b), corner_of(h, b));
+            }
+        }
+        let mut vertex_fans = vec![0u32; self.n_vertices];
+        for (f, t) in tris.iter().enumerate() {
+            for (k, &v) in t.iter().enumerate() {
+                let c = 3 * f + k;
+                // A face with a repeated index has two corners at one vertex; count the first.
+                if corners.find(c) == c && t.iter().position(|&x| x == v) == Some(k) {
+                    vertex_fans[v as usize] += 1;
+                }
+            }
+        }
+        vertex_fans
+    }
+
+    /// Fans per vertex when every edge has at most two faces and no face repeats an index (the
+    /// common case): each corner's fan is then a path or a cycle of corners, walked in both
+    /// directions across the edges at the vertex. Same result as
+    /// [`fans_by_union_find`](Self::fans_by_union_find), with one flag per corner instead of
+    /// the union-find's two words per corner and its scattered finds.
+    fn fans_by_walking(&self, tris: &[[u32; 3]]) -> Vec<u32> {
+        let mut vertex_fans = vec![0u32; self.n_vertices];
+        let mut seen = vec![false; 3 * tris.len()];
+        for f in 0..tris.len() {
+            for k in 0..3 {
+                if seen[3 * f + k] {
+                    continue;
+                }
+                seen[3 * f + k] = true;
+                let v = tris[f][k];
+                vertex_fans[v as usize] += 1;
+                // The two edges at corner k are those opposite corners k+1 and k+2.
+                for side in [1, 2] {
+                    let (mut g, mut c) = (f, (k + side) % 3); // cross the edge opposite c of g
+                    loop {
+                        let e = self.face_edges[g][c] as usize;
+                        let hs = self.edge_half_edges(e);
+                        if hs.len() != 2 {
+                            break;
+                        }
+                        let me = (3 * g + c) as u32;
+                        let h = if hs[0] == me { hs[1] } else { hs[0] };
+                        let (g2, c2) = ((h / 3) as usize, (h % 3) as usize);
+                        let t = &tris[g2];
+                        let kv = if t[0] == v {
+                            0
+                        } else if t[1] == v {
+                            1
+                        } else {
+                            2
+                        };
+                        if seen[3 * g2 + kv] {
+                            break; // the fan closed into a cycle
+                        }
+                        seen[3 * g2 + kv] = true;
+                        // Leave g2 through its other edge at v: opposite neither kv nor c2.
+                        g = g2;
+                        c = 3 - kv - c2;
+                    }
+                }
+            }
+        }
+        vertex_fans
     }
 
     /// Walk boundary half-edges (in their face's direction where possible) into vertex cycles.
@@ -619,5 +746,59 @@ impl Topology {
             n_faces += active(f) as i64;
         }
         (theta, n_vertices - n_edges + n_faces)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::builtin::Builtin;
+    use glam::DVec3;
+
+    /// The walk (fast path) and the union-find count the same fans wherever the walk applies.
+    #[test]
+    fn fan_walk_matches_union_find() {
+        let mut meshes: Vec<TriMesh> = [
+            "icosphere:2",
+            "torus:12x7",
+            "cylinder:9x4",
+            "grid:5",
+            "cube",
+            "tetrahedron",
+        ]
+        .iter()
+        .map(|s| Builtin::parse(s).unwrap().unwrap().mesh())
+        .collect();
+        // Two tetrahedra sharing vertex 0 (two closed fans there), and two triangles touching
+        // at one vertex (two open fans), with an unreferenced vertex.
+        let tet = Builtin::parse("tetrahedron").unwrap().unwrap().mesh();
+        let mut pos = tet.positions.clone();
+        pos.extend(tet.positions[1..].iter().map(|p| *p + DVec3::X * 5.0));
+        let mut tris = tet.triangles.clone();
+        tris.extend(
+            tet.triangles
+                .iter()
+                .map(|t| t.map(|v| if v == 0 { 0 } else { v + 3 })),
+        );
+        meshes.push(TriMesh::new(pos, tris).unwrap());
+        let pos = (0..6)
+            .map(|i| DVec3::new(i as f64, (i * i) as f64, 0.0))
+            .collect();
+        meshes.push(TriMesh::new(pos, vec![[0, 1, 2], [0, 3, 4]]).unwrap());
+        for (i, m) in meshes.iter().enumerate() {
+            let t = Topology::new(m);
+            assert!(t.problems.non_manifold_edges.is_empty());
+            assert_eq!(
+                t.fans_by_walking(&m.triangles),
+                t.fans_by_union_find(&m.triangles),
+                "mesh {i}"
+            );
+        }
+        let bowtie = Topology::new(&meshes[6]);
+        assert_eq!(bowtie.vertex_fans()[0], 2);
+        assert_eq!(bowtie.problems().non_manifold_vertices, vec![0]);
+        let touching = Topology::new(&meshes[7]);
+        assert_eq!(touching.vertex_fans()[0], 2);
+        assert_eq!(touching.problems().unreferenced_vertices, vec![5]);
     }
 }

@@ -1,0 +1,117 @@
+//! Side-by-side anchors against the Python peers (`../shared/anchors/bench_anchors.py`): the
+//! same mesh files (`spot_s2.obj`, `spot_s3.obj`, `spot_s4.obj` made by
+//! `../shared/anchors/make_meshes.py`) read from the folder in `$HODGE_ANCHOR_MESHES`, timed on
+//! an explicit one-thread rayon pool (the peers are single-threaded).
+//!
+//! Criterion group `anchors_<file stem>`, function ids (read by `benches/compare_anchors.py`
+//! from `target/criterion/anchors_<mesh>/<id>/new/estimates.json`):
+//! - `load`: `hodge::io::load` of the file;
+//! - `load_topology`: load + `Topology::new`;
+//! - `cotan_L_from_VF`: Topology + Measures (cotangents) + L;
+//! - `cotan_L_topology_given`: Measures + L (the Laplacian pattern is rebuilt: it is not
+//!   counted as part of the topology here);
+//! - `mass_barycentric`, `mass_mixed`: Measures + `mass_diagonal`;
+//! - `angle_defect`: Measures + angle defects, topology given;
+//! - `meancurv_pipeline`: Topology + Measures + `Curvature::compute` (mixed mass) from the
+//!   loaded mesh.
+//!
+//! (Room is left for the solver's `mcf_*` and `eigs20` ids: add them to the group of each mesh.)
+//! Skips, saying so, when `$HODGE_ANCHOR_MESHES` is unset or holds none of the files.
+
+use criterion::Criterion;
+use hodge::curvature::{Curvature, angle_defects};
+use hodge::geometry::{DegeneratePolicy, Measures};
+use hodge::operators::{self, MassKind};
+use hodge::topology::Topology;
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::time::Duration;
+
+const MESHES: [&str; 3] = ["spot_s2", "spot_s3", "spot_s4"];
+
+fn measures(mesh: &hodge::mesh::TriMesh) -> Measures {
+    Measures::new(mesh, DegeneratePolicy::Error).expect("no degenerate faces")
+}
+
+fn main() {
+    let Some(dir) = std::env::var_os("HODGE_ANCHOR_MESHES").map(PathBuf::from) else {
+        eprintln!("SKIPPED anchors bench: set HODGE_ANCHOR_MESHES to the folder of spot_s*.obj");
+        return;
+    };
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("one-thread pool");
+    let mut c = Criterion::default()
+        .sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(3))
+        .configure_from_args();
+    let mut found = 0;
+    for stem in MESHES {
+        let path = dir.join(format!("{stem}.obj"));
+        if !path.is_file() {
+            eprintln!("SKIPPED anchors_{stem}: no {}", path.display());
+            continue;
+        }
+        found += 1;
+        let spec = path.to_str().expect("UTF-8 path").to_owned();
+        let mesh = hodge::io::load(&spec).expect("anchor mesh loads").mesh;
+        let topo = Topology::new(&mesh);
+        let mut g = c.benchmark_group(format!("anchors_{stem}"));
+        g.bench_function("load", |b| {
+            b.iter(|| one.install(|| black_box(hodge::io::load(&spec).unwrap())))
+        });
+        g.bench_function("load_topology", |b| {
+            b.iter(|| {
+                one.install(|| {
+                    let m = hodge::io::load(&spec).unwrap().mesh;
+                    black_box(Topology::new(&m))
+                })
+            })
+        });
+        g.bench_function("cotan_L_from_VF", |b| {
+            b.iter(|| {
+                one.install(|| {
+                    let t = Topology::new(&mesh);
+                    black_box(operators::laplacian(&t, &measures(&mesh)))
+                })
+            })
+        });
+        g.bench_function("cotan_L_topology_given", |b| {
+            b.iter(|| one.install(|| black_box(operators::laplacian(&topo, &measures(&mesh)))))
+        });
+        for (id, kind) in [
+            ("mass_barycentric", MassKind::Barycentric),
+            ("mass_mixed", MassKind::Mixed),
+        ] {
+            g.bench_function(id, |b| {
+                b.iter(|| {
+                    one.install(|| {
+                        black_box(operators::mass_diagonal(&mesh, &measures(&mesh), kind))
+                    })
+                })
+            });
+        }
+        g.bench_function("angle_defect", |b| {
+            b.iter(|| one.install(|| black_box(angle_defects(&mesh, &topo, &measures(&mesh)))))
+        });
+        g.bench_function("meancurv_pipeline", |b| {
+            b.iter(|| {
+                one.install(|| {
+                    let t = Topology::new(&mesh);
+                    let m = measures(&mesh);
+                    black_box(Curvature::compute(&mesh, &t, &m, MassKind::Mixed).unwrap())
+                })
+            })
+        });
+        g.finish();
+    }
+    if found == 0 {
+        eprintln!(
+            "SKIPPED anchors bench: none of {MESHES:?} in {}",
+            dir.display()
+        );
+    }
+    c.final_summary();
+}

@@ -1,0 +1,91 @@
+//! Profiling driver (not a benchmark): `perf_phases <mesh> <threads> <phase> <reps>` runs one
+//! phase of the curvature job `reps` times on an explicit rayon pool and prints the minimum and
+//! median wall time. Phases: `none` (load only, for subtracting instruction counts), `topology`,
+//! `measures`, `laplacian` (Measures + L, topology given), `pattern`, `mass`, `defect`, `job`.
+use hodge::curvature::Curvature;
+use hodge::geometry::{DegeneratePolicy, Measures};
+use hodge::operators::{self, LaplacianPattern, MassKind};
+use hodge::topology::Topology;
+use std::hint::black_box;
+use std::time::Instant;
+
+/// Total on-CPU time of all threads of this process (ns), from /proc/self/task/*/schedstat:
+/// unlike wall time it does not count time spent waiting for a core on a shared machine.
+fn cpu_ns() -> u64 {
+    std::fs::read_dir("/proc/self/task")
+        .map(|d| {
+            d.filter_map(|t| {
+                let s = std::fs::read_to_string(t.ok()?.path().join("schedstat")).ok()?;
+                s.split_whitespace().next()?.parse::<u64>().ok()
+            })
+            .sum()
+        })
+        .unwrap_or(0)
+}
+
+fn main() {
+    let a: Vec<String> = std::env::args().collect();
+    let mesh = hodge::io::load(&a[1]).expect("mesh").mesh;
+    let threads: usize = a[2].parse().unwrap();
+    let phase = a[3].as_str();
+    let reps: usize = a[4].parse().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    let topo = Topology::new(&mesh);
+    let meas = Measures::new(&mesh, DegeneratePolicy::Error).unwrap();
+    let mut times = Vec::new();
+    let cpu0 = cpu_ns();
+    pool.install(|| {
+        for _ in 0..reps {
+            let t = Instant::now();
+            match phase {
+                "none" => {}
+                "topology" => {
+                    black_box(Topology::new(&mesh));
+                }
+                "measures" => {
+                    black_box(Measures::new(&mesh, DegeneratePolicy::Error).unwrap());
+                }
+                "laplacian" => {
+                    let m = Measures::new(&mesh, DegeneratePolicy::Error).unwrap();
+                    black_box(operators::laplacian(&topo, &m));
+                }
+                "pattern" => {
+                    black_box(LaplacianPattern::new(&topo));
+                }
+                "weights" => {
+                    black_box(operators::cotan_weights(&topo, &meas));
+                }
+                "mass" => {
+                    let m = Measures::new(&mesh, DegeneratePolicy::Error).unwrap();
+                    black_box(operators::mass_diagonal(&mesh, &m, MassKind::Mixed));
+                }
+                "defect" => {
+                    let m = Measures::new(&mesh, DegeneratePolicy::Error).unwrap();
+                    black_box(hodge::curvature::angle_defects(&mesh, &topo, &m));
+                }
+                "curv" => {
+                    black_box(Curvature::compute(&mesh, &topo, &meas, MassKind::Mixed).unwrap());
+                }
+                "job" => {
+                    let t = Topology::new(&mesh);
+                    let m = Measures::new(&mesh, DegeneratePolicy::Error).unwrap();
+                    black_box(Curvature::compute(&mesh, &t, &m, MassKind::Mixed).unwrap());
+                }
+                p => panic!("unknown phase {p}"),
+            }
+            times.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+    });
+    let cpu = (cpu_ns() - cpu0) as f64 / 1e6 / reps as f64;
+    times.sort_by(f64::total_cmp);
+    println!(
+        "{phase} {threads}thr F={} min {:.1} ms median {:.1} ms cpu/rep {:.1} ms",
+        mesh.n_faces(),
+        times[0],
+        times[times.len() / 2],
+        cpu
+    );
+}
