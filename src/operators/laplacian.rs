@@ -1,12 +1,10 @@
 //! The cotan Laplacian, assembled directly into compressed columns on a pattern built once from
 //! the topology (no triplet sort, no sparse matrix product).
 
-use super::{SparseMatrix, cotan_weights, csc_from_parts};
+use super::{SparseMatrix, cotan_weights, csc_from_valid_pattern};
 use crate::geometry::Measures;
 use crate::topology::Topology;
 use rayon::prelude::*;
-
-const DIAG: u32 = u32::MAX;
 
 /// The sparsity pattern of the vertex–vertex operators (L, the Galerkin mass, M + tL): the
 /// diagonal plus one entry per edge in each of its two columns, rows sorted in every column.
@@ -14,13 +12,38 @@ const DIAG: u32 = u32::MAX;
 /// Built once per topology; [`LaplacianPattern::assemble`] and [`LaplacianPattern::refill`] then
 /// fill values in one parallel pass over the columns, so a flow that moves the vertices reuses
 /// the pattern (and the symbolic Cholesky built on it).
+///
+/// Column `j` holds the edges `(a, j)` with `a < j` (increasing `a`), the diagonal, then the
+/// edges `(j, b)` (increasing `b`). Because edges are sorted by (tail, head), the upper part is
+/// a contiguous range of edge ids, so only the lower part's edge ids are stored.
 #[derive(Debug, Clone)]
 pub struct LaplacianPattern {
     n: usize,
     col_ptr: Vec<usize>,
     row_idx: Vec<usize>,
-    /// For each stored entry, the edge it belongs to, or `DIAG` for the diagonal.
-    entry_edge: Vec<u32>,
+    /// CSR offsets of each column's lower part in `lower_edge` (length n + 1).
+    lower_ptr: Vec<u32>,
+    /// Edge ids of the lower parts, column by column, in row order.
+    lower_edge: Vec<u32>,
+    /// First edge id of each column's upper part (its length follows from `col_ptr`).
+    upper_start: Vec<u32>,
+}
+
+/// Columns per parallel block of the pattern build and the fill.
+const BLOCK: usize = 2048;
+
+/// Split `data` into consecutive mutable pieces of the given lengths.
+fn split_lengths<'a, T>(
+    mut data: &'a mut [T],
+    lens: impl Iterator<Item = usize>,
+) -> Vec<&'a mut [T]> {
+    let mut out = Vec::new();
+    for n in lens {
+        let (a, b) = data.split_at_mut(n);
+        out.push(a);
+        data = b;
+    }
+    out
 }
 
 impl LaplacianPattern {
@@ -29,50 +52,88 @@ impl LaplacianPattern {
     pub fn new(topo: &Topology) -> LaplacianPattern {
         let n = topo.n_vertices();
         let edges = &topo.edges;
-        // Column j holds: edges (a, j) with a < j (grouped by head), then j, then edges (j, b).
-        let mut below = vec![0usize; n + 1]; // count of edges whose head is j
-        let mut above = vec![0usize; n + 1]; // count of edges whose tail is j
-        for &[a, b] in edges {
+        // Per column: edges whose head is j (lower part) and whose tail is j (upper part).
+        let mut below = vec![0u32; n + 1];
+        let mut upper_start = vec![0u32; n];
+        let mut above = vec![0u32; n];
+        for (e, &[a, b]) in edges.iter().enumerate() {
             if a != b {
                 below[b as usize] += 1;
+                if above[a as usize] == 0 {
+                    upper_start[a as usize] = e as u32;
+                }
                 above[a as usize] += 1;
             }
         }
         let mut col_ptr = vec![0usize; n + 1];
+        let mut lower_ptr = vec![0u32; n + 1];
         for j in 0..n {
-            col_ptr[j + 1] = col_ptr[j] + below[j] + 1 + above[j];
+            col_ptr[j + 1] = col_ptr[j] + (below[j] + 1 + above[j]) as usize;
+            lower_ptr[j + 1] = lower_ptr[j] + below[j];
         }
-        let nnz = col_ptr[n];
-        let mut row_idx = vec![0usize; nnz];
-        let mut entry_edge = vec![DIAG; nnz];
-        // Fill cursors: the lower part starts at col_ptr[j]; the diagonal and upper part follow.
-        let mut lower_fill: Vec<usize> = col_ptr[..n].to_vec();
-        let mut upper_fill: Vec<usize> = (0..n).map(|j| col_ptr[j] + below[j] + 1).collect();
-        for j in 0..n {
-            let d = col_ptr[j] + below[j];
-            row_idx[d] = j;
-        }
-        // Edges are sorted by (tail, head): visiting them in order writes each column's lower
-        // part in increasing tail order and its upper part in increasing head order.
-        for (e, &[a, b]) in edges.iter().enumerate() {
-            if a == b {
-                continue;
-            }
-            let (a, b) = (a as usize, b as usize);
-            let p = lower_fill[b];
-            row_idx[p] = a;
-            entry_edge[p] = e as u32;
-            lower_fill[b] += 1;
-            let q = upper_fill[a];
-            row_idx[q] = b;
-            entry_edge[q] = e as u32;
-            upper_fill[a] += 1;
-        }
+        drop(below);
+        drop(above);
+        let mut row_idx = vec![0usize; col_ptr[n]];
+        let mut lower_edge = vec![0u32; lower_ptr[n] as usize];
+        // Parallel over one block of columns per thread. Each block writes its diagonal and
+        // upper parts from its contiguous edge ranges, and its lower parts by one scan of the
+        // edges in order (keeping those whose head falls in the block), so rows stay sorted.
+        let block = n.div_ceil(rayon::current_num_threads().max(1)).max(1);
+        let starts: Vec<usize> = (0..n).step_by(block).collect();
+        let rows = split_lengths(
+            &mut row_idx,
+            starts
+                .iter()
+                .map(|&j0| col_ptr[(j0 + block).min(n)] - col_ptr[j0]),
+        );
+        let lows = split_lengths(
+            &mut lower_edge,
+            starts
+                .iter()
+                .map(|&j0| (lower_ptr[(j0 + block).min(n)] - lower_ptr[j0]) as usize),
+        );
+        let (col_ptr_r, lower_ptr_r, upper_start_r) = (&col_ptr, &lower_ptr, &upper_start);
+        starts
+            .into_par_iter()
+            .zip(rows)
+            .zip(lows)
+            .for_each(|((j0, rows), lows)| {
+                let j1 = (j0 + block).min(n);
+                let (c0, l0) = (col_ptr_r[j0], lower_ptr_r[j0]);
+                let mut cursor: Vec<u32> = (j0..j1).map(|j| lower_ptr_r[j] - l0).collect();
+                for j in j0..j1 {
+                    let nl = (lower_ptr_r[j + 1] - lower_ptr_r[j]) as usize;
+                    let col = &mut rows[col_ptr_r[j] - c0..col_ptr_r[j + 1] - c0];
+                    col[nl] = j;
+                    let us = upper_start_r[j] as usize;
+                    for (i, r) in col[nl + 1..].iter_mut().enumerate() {
+                        *r = edges[us + i][1] as usize;
+                    }
+                }
+                if lows.is_empty() {
+                    return;
+                }
+                // Edges with head in [j0, j1) have tail < j1.
+                let end = edges.partition_point(|&[a, _]| (a as usize) < j1);
+                for (e, &[a, b]) in edges[..end].iter().enumerate() {
+                    let bj = b as usize;
+                    if a == b || bj < j0 || bj >= j1 {
+                        continue;
+                    }
+                    let c = &mut cursor[bj - j0];
+                    lows[*c as usize] = e as u32;
+                    let pos = col_ptr_r[bj] - c0 + (*c - (lower_ptr_r[bj] - l0)) as usize;
+                    rows[pos] = a as usize;
+                    *c += 1;
+                }
+            });
         LaplacianPattern {
             n,
             col_ptr,
             row_idx,
-            entry_edge,
+            lower_ptr,
+            lower_edge,
+            upper_start,
         }
     }
 
@@ -103,34 +164,35 @@ impl LaplacianPattern {
         let col_ptr = &self.col_ptr;
         // Split values into blocks of whole columns so blocks fill in parallel without overlap
         // (a few hundred slices rather than one per column).
-        const BLOCK: usize = 2048;
-        let mut blocks: Vec<(usize, &mut [f64])> = Vec::with_capacity(self.n / BLOCK + 1);
-        let mut rest = values;
-        for j0 in (0..self.n).step_by(BLOCK) {
-            let j1 = (j0 + BLOCK).min(self.n);
-            let (c, r) = rest.split_at_mut(col_ptr[j1] - col_ptr[j0]);
-            blocks.push((j0, c));
-            rest = r;
-        }
-        blocks.into_par_iter().for_each(|(j0, vals)| {
+        let starts: Vec<usize> = (0..self.n).step_by(BLOCK).collect();
+        let blocks = split_lengths(
+            values,
+            starts
+                .iter()
+                .map(|&j0| col_ptr[(j0 + BLOCK).min(self.n)] - col_ptr[j0]),
+        );
+        starts.into_par_iter().zip(blocks).for_each(|(j0, vals)| {
             let j1 = (j0 + BLOCK).min(self.n);
             let offset = col_ptr[j0];
             for j in j0..j1 {
-                let (start, end) = (col_ptr[j] - offset, col_ptr[j + 1] - offset);
-                let col = &mut vals[start..end];
-                let edges = &self.entry_edge[col_ptr[j]..col_ptr[j + 1]];
+                let col = &mut vals[col_ptr[j] - offset..col_ptr[j + 1] - offset];
+                let lower =
+                    &self.lower_edge[self.lower_ptr[j] as usize..self.lower_ptr[j + 1] as usize];
+                let nl = lower.len();
+                // Summed in row order (lower part, then upper part), as stored.
                 let mut diag_sum = 0.0;
-                let mut diag_at = 0;
-                for (i, (v, &e)) in col.iter_mut().zip(edges).enumerate() {
-                    if e == DIAG {
-                        diag_at = i;
-                    } else {
-                        let w = off[e as usize];
-                        *v = -scale * w;
-                        diag_sum += w;
-                    }
+                for (v, &e) in col[..nl].iter_mut().zip(lower) {
+                    let w = off[e as usize];
+                    *v = -scale * w;
+                    diag_sum += w;
                 }
-                col[diag_at] = scale * diag_sum + diag_extra.map_or(0.0, |d| d[j]);
+                let us = self.upper_start[j] as usize;
+                let nu = col.len() - nl - 1;
+                for (v, &w) in col[nl + 1..].iter_mut().zip(&off[us..us + nu]) {
+                    *v = -scale * w;
+                    diag_sum += w;
+                }
+                col[nl] = scale * diag_sum + diag_extra.map_or(0.0, |d| d[j]);
             }
         });
     }
@@ -140,13 +202,7 @@ impl LaplacianPattern {
     pub fn assemble(&self, edge_weights: &[f64]) -> SparseMatrix {
         let mut values = vec![0.0; self.nnz()];
         self.fill(edge_weights, 1.0, None, &mut values);
-        csc_from_parts(
-            self.n,
-            self.n,
-            self.col_ptr.clone(),
-            self.row_idx.clone(),
-            values,
-        )
+        csc_from_valid_pattern(self.n, self.col_ptr.clone(), self.row_idx.clone(), values)
     }
 
     /// As [`assemble`](Self::assemble), consuming the pattern: its index arrays move into the
@@ -160,7 +216,7 @@ impl LaplacianPattern {
             row_idx,
             ..
         } = self;
-        csc_from_parts(n, n, col_ptr, row_idx, values)
+        csc_from_valid_pattern(n, col_ptr, row_idx, values)
     }
 
     /// Refill the values of a matrix previously returned by [`assemble`](Self::assemble) (same
@@ -180,13 +236,7 @@ impl LaplacianPattern {
     pub fn assemble_shifted(&self, diag: &[f64], t: f64, edge_weights: &[f64]) -> SparseMatrix {
         let mut values = vec![0.0; self.nnz()];
         self.fill(edge_weights, t, Some(diag), &mut values);
-        csc_from_parts(
-            self.n,
-            self.n,
-            self.col_ptr.clone(),
-            self.row_idx.clone(),
-            values,
-        )
+        csc_from_valid_pattern(self.n, self.col_ptr.clone(), self.row_idx.clone(), values)
     }
 
     /// Refill a matrix returned by [`assemble_shifted`](Self::assemble_shifted) with new values.

@@ -40,6 +40,28 @@ pub(crate) fn csc_from_parts(
     SparseColMat::new(sym, values)
 }
 
+/// As [`csc_from_parts`] without faer's O(nnz) validation, for [`LaplacianPattern`] whose
+/// structure is valid by construction (column pointers non-decreasing, rows strictly increasing
+/// and in range in each column). Checked in debug builds.
+pub(crate) fn csc_from_valid_pattern(
+    n: usize,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    values: Vec<f64>,
+) -> SparseMatrix {
+    debug_assert!(col_ptr.len() == n + 1 && col_ptr[n] == row_idx.len());
+    debug_assert!((0..n).all(|j| {
+        let r = &row_idx[col_ptr[j]..col_ptr[j + 1]];
+        r.windows(2).all(|w| w[0] < w[1]) && r.last().is_none_or(|&i| i < n)
+    }));
+    assert_eq!(values.len(), row_idx.len());
+    // SAFETY: the pattern builder writes, for every column, its rows in strictly increasing
+    // order, all below n, with col_ptr a prefix sum ending at row_idx.len() (see
+    // LaplacianPattern::new); the debug assertions above check exactly this.
+    let sym = unsafe { SymbolicSparseColMat::new_unchecked(n, n, col_ptr, None, row_idx) };
+    SparseColMat::new(sym, values)
+}
+
 /// $y = A\,x$ for a **symmetric** sparse matrix `a` (n×n) applied to n points at once (the three
 /// coordinate columns of `x`), e.g. $Lx$ for the positions $x$.
 ///
