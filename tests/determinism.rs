@@ -64,3 +64,20 @@ fn topology_laplacian_and_curvature_are_thread_count_independent() {
         }
     }
 }
+
+/// The curvature job applies L without storing it; its Lx must be bit for bit the product with
+/// the assembled matrix.
+#[test]
+fn job_area_gradient_is_the_assembled_laplacian_times_positions() {
+    for spec in ["torus:96x64", "cylinder:80x60", "icosphere:3"] {
+        let mesh = Builtin::parse(spec).unwrap().unwrap().mesh();
+        let topo = Topology::new(&mesh);
+        let m = Measures::new(&mesh, DegeneratePolicy::Error).unwrap();
+        let c = Curvature::compute(&mesh, &topo, &m, MassKind::Mixed).unwrap();
+        let lx = operators::symmetric_mul_points(&operators::laplacian(&topo, &m), &mesh.positions);
+        let bits = |v: &[glam::DVec3]| -> Vec<[u64; 3]> {
+            v.iter().map(|p| p.to_array().map(f64::to_bits)).collect()
+        };
+        assert_eq!(bits(&c.area_gradient), bits(&lx), "{spec}");
+    }
+}

@@ -38,7 +38,7 @@ use crate::error::Result;
 use crate::geometry::scatter::scatter_corners;
 use crate::geometry::{Measures, triangle};
 use crate::mesh::TriMesh;
-use crate::operators::{self, LaplacianPattern, MassKind};
+use crate::operators::{self, MassKind};
 use crate::topology::Topology;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -273,17 +273,19 @@ impl Curvature {
             )
         };
 
-        // L on its pattern, and Lx (the area gradient).
+        // The cotan weights (L), and Lx (the area gradient).
         let weights = operators::cotan_weights(topo, measures);
         let negative_cotan_weights = weights.par_iter().filter(|&&w| w < 0.0).count();
         let non_delaunay_edges = (0..topo.n_edges())
             .into_par_iter()
             .filter(|&e| weights[e] < 0.0 && topo.edge_face_count(e) == 2)
             .count();
-        let l = LaplacianPattern::new(topo).into_matrix(&weights);
+        // L applied from its edge weights and the vertex–edge incidence, without storing the
+        // matrix: bit-identical to `symmetric_mul_points(&laplacian(..), x)` (same products, same
+        // order) at a fraction of the memory (no usize row indices, no values).
+        let area_gradient =
+            operators::VertexEdges::new(topo).mul_points(&topo.edges, &weights, &mesh.positions);
         drop(weights);
-        let area_gradient = operators::symmetric_mul_points(&l, &mesh.positions);
-        drop(l);
 
         // Before the per-vertex outputs exist: its per-face normals are the largest transient
         // buffer after L.

@@ -21,22 +21,27 @@ pub struct LaplacianPattern {
     n: usize,
     col_ptr: Vec<usize>,
     row_idx: Vec<usize>,
-    /// CSR offsets of each column's lower part in `lower_edge` (length n + 1).
-    lower_ptr: Vec<u32>,
-    /// Edge ids of the lower parts, column by column, in row order.
-    lower_edge: Vec<u32>,
-    /// First edge id of each column's upper part (its length follows from `col_ptr`).
-    upper_start: Vec<u32>,
+    inc: VertexEdges,
 }
 
-/// Columns per parallel block of the pattern build and the fill.
+/// The edges at each vertex `j` in the order of column `j` of the pattern: the lower part (edges
+/// `(a, j)`, increasing `a`) by edge id, the upper part (edges `(j, b)`) as a contiguous range of
+/// edge ids. Edges with equal ends are left out. Enough to apply L without storing it.
+#[derive(Debug, Clone)]
+pub(crate) struct VertexEdges {
+    /// CSR offsets of each vertex's lower part in `lower_edge` (length n + 1).
+    lower_ptr: Vec<u32>,
+    /// Edge ids of the lower parts, vertex by vertex, in increasing tail order.
+    lower_edge: Vec<u32>,
+    /// First edge id and number of edges of each vertex's upper part.
+    upper: Vec<[u32; 2]>,
+}
+
+/// Columns per parallel block of the fill.
 const BLOCK: usize = 2048;
 
 /// Split `data` into consecutive mutable pieces of the given lengths.
-fn split_lengths<'a, T>(
-    mut data: &'a mut [T],
-    lens: impl Iterator<Item = usize>,
-) -> Vec<&'a mut [T]> {
+fn split_lengths<T>(mut data: &mut [T], lens: impl Iterator<Item = usize>) -> Vec<&mut [T]> {
     let mut out = Vec::new();
     for n in lens {
         let (a, b) = data.split_at_mut(n);
@@ -46,94 +51,153 @@ fn split_lengths<'a, T>(
     out
 }
 
-impl LaplacianPattern {
-    /// Build the pattern from the edges of `topo` (edges with equal ends are skipped: their d0
-    /// row is zero).
-    pub fn new(topo: &Topology) -> LaplacianPattern {
+impl VertexEdges {
+    pub(crate) fn new(topo: &Topology) -> VertexEdges {
         let n = topo.n_vertices();
         let edges = &topo.edges;
-        // Per column: edges whose head is j (lower part) and whose tail is j (upper part).
-        let mut below = vec![0u32; n + 1];
-        let mut upper_start = vec![0u32; n];
-        let mut above = vec![0u32; n];
+        let mut below = vec![0u32; n];
+        let mut upper = vec![[0u32; 2]; n];
         for (e, &[a, b]) in edges.iter().enumerate() {
             if a != b {
                 below[b as usize] += 1;
-                if above[a as usize] == 0 {
-                    upper_start[a as usize] = e as u32;
+                let u = &mut upper[a as usize];
+                if u[1] == 0 {
+                    u[0] = e as u32;
                 }
-                above[a as usize] += 1;
+                u[1] += 1;
             }
         }
-        let mut col_ptr = vec![0usize; n + 1];
         let mut lower_ptr = vec![0u32; n + 1];
         for j in 0..n {
-            col_ptr[j + 1] = col_ptr[j] + (below[j] + 1 + above[j]) as usize;
             lower_ptr[j + 1] = lower_ptr[j] + below[j];
         }
         drop(below);
-        drop(above);
-        let mut row_idx = vec![0usize; col_ptr[n]];
         let mut lower_edge = vec![0u32; lower_ptr[n] as usize];
-        // Parallel over one block of columns per thread. Each block writes its diagonal and
-        // upper parts from its contiguous edge ranges, and its lower parts by one scan of the
-        // edges in order (keeping those whose head falls in the block), so rows stay sorted.
+        // One block of vertices per thread; each scans the edges in order and keeps those whose
+        // head falls in its block, so every lower part is in increasing tail order.
         let block = n.div_ceil(rayon::current_num_threads().max(1)).max(1);
         let starts: Vec<usize> = (0..n).step_by(block).collect();
-        let rows = split_lengths(
-            &mut row_idx,
-            starts
-                .iter()
-                .map(|&j0| col_ptr[(j0 + block).min(n)] - col_ptr[j0]),
-        );
         let lows = split_lengths(
             &mut lower_edge,
             starts
                 .iter()
                 .map(|&j0| (lower_ptr[(j0 + block).min(n)] - lower_ptr[j0]) as usize),
         );
-        let (col_ptr_r, lower_ptr_r, upper_start_r) = (&col_ptr, &lower_ptr, &upper_start);
-        starts
+        let lp = &lower_ptr;
+        starts.into_par_iter().zip(lows).for_each(|(j0, lows)| {
+            let j1 = (j0 + block).min(n);
+            if lows.is_empty() {
+                return;
+            }
+            let l0 = lp[j0];
+            let mut cursor: Vec<u32> = (j0..j1).map(|j| lp[j] - l0).collect();
+            // Edges with head in [j0, j1) have tail < j1.
+            let end = edges.partition_point(|&[a, _]| (a as usize) < j1);
+            for (e, &[a, b]) in edges[..end].iter().enumerate() {
+                let bj = b as usize;
+                if a == b || bj < j0 || bj >= j1 {
+                    continue;
+                }
+                let c = &mut cursor[bj - j0];
+                lows[*c as usize] = e as u32;
+                *c += 1;
+            }
+        });
+        VertexEdges {
+            lower_ptr,
+            lower_edge,
+            upper,
+        }
+    }
+
+    #[inline]
+    fn lower(&self, j: usize) -> &[u32] {
+        &self.lower_edge[self.lower_ptr[j] as usize..self.lower_ptr[j + 1] as usize]
+    }
+
+    #[inline]
+    fn upper(&self, j: usize) -> std::ops::Range<usize> {
+        let [s, n] = self.upper[j];
+        s as usize..(s + n) as usize
+    }
+
+    /// $L x$ for L with edge weights `w` (off-diagonal $-w_e$, diagonal $\sum_{e\ni j} w_e$),
+    /// applied to points, without storing L: the same products in the same order as
+    /// [`super::symmetric_mul_points`] on the assembled matrix, so the result is bit-identical
+    /// (and does not depend on the number of threads).
+    pub(crate) fn mul_points(
+        &self,
+        edges: &[[u32; 2]],
+        w: &[f64],
+        x: &[glam::DVec3],
+    ) -> Vec<glam::DVec3> {
+        (0..x.len())
             .into_par_iter()
-            .zip(rows)
-            .zip(lows)
-            .for_each(|((j0, rows), lows)| {
-                let j1 = (j0 + block).min(n);
-                let (c0, l0) = (col_ptr_r[j0], lower_ptr_r[j0]);
-                let mut cursor: Vec<u32> = (j0..j1).map(|j| lower_ptr_r[j] - l0).collect();
-                for j in j0..j1 {
-                    let nl = (lower_ptr_r[j + 1] - lower_ptr_r[j]) as usize;
-                    let col = &mut rows[col_ptr_r[j] - c0..col_ptr_r[j + 1] - c0];
-                    col[nl] = j;
-                    let us = upper_start_r[j] as usize;
-                    for (i, r) in col[nl + 1..].iter_mut().enumerate() {
-                        *r = edges[us + i][1] as usize;
-                    }
+            .with_min_len(4096)
+            .map(|j| {
+                let (lower, upper) = (self.lower(j), self.upper(j));
+                let mut d = 0.0;
+                for &e in lower {
+                    d += w[e as usize];
                 }
-                if lows.is_empty() {
-                    return;
+                for &we in &w[upper.clone()] {
+                    d += we;
                 }
-                // Edges with head in [j0, j1) have tail < j1.
-                let end = edges.partition_point(|&[a, _]| (a as usize) < j1);
-                for (e, &[a, b]) in edges[..end].iter().enumerate() {
-                    let bj = b as usize;
-                    if a == b || bj < j0 || bj >= j1 {
-                        continue;
-                    }
-                    let c = &mut cursor[bj - j0];
-                    lows[*c as usize] = e as u32;
-                    let pos = col_ptr_r[bj] - c0 + (*c - (lower_ptr_r[bj] - l0)) as usize;
-                    rows[pos] = a as usize;
-                    *c += 1;
+                // As the assembled entries: -1·w off the diagonal, 1·Σw + 0 on it.
+                let d = d + 0.0;
+                let mut acc = glam::DVec3::ZERO;
+                for &e in lower {
+                    acc += -w[e as usize] * x[edges[e as usize][0] as usize];
                 }
-            });
+                acc += d * x[j];
+                for e in upper {
+                    acc += -w[e] * x[edges[e][1] as usize];
+                }
+                acc
+            })
+            .collect()
+    }
+}
+
+impl LaplacianPattern {
+    /// Build the pattern from the edges of `topo` (edges with equal ends are skipped: their d0
+    /// row is zero).
+    pub fn new(topo: &Topology) -> LaplacianPattern {
+        let n = topo.n_vertices();
+        let edges = &topo.edges;
+        let inc = VertexEdges::new(topo);
+        let mut col_ptr = vec![0usize; n + 1];
+        for j in 0..n {
+            col_ptr[j + 1] = col_ptr[j] + inc.lower(j).len() + 1 + inc.upper[j][1] as usize;
+        }
+        let mut row_idx = vec![0usize; col_ptr[n]];
+        let starts: Vec<usize> = (0..n).step_by(BLOCK).collect();
+        let rows = split_lengths(
+            &mut row_idx,
+            starts
+                .iter()
+                .map(|&j0| col_ptr[(j0 + BLOCK).min(n)] - col_ptr[j0]),
+        );
+        let (cp, incr) = (&col_ptr, &inc);
+        starts.into_par_iter().zip(rows).for_each(|(j0, rows)| {
+            let c0 = cp[j0];
+            for j in j0..(j0 + BLOCK).min(n) {
+                let col = &mut rows[cp[j] - c0..cp[j + 1] - c0];
+                let lower = incr.lower(j);
+                for (r, &e) in col.iter_mut().zip(lower) {
+                    *r = edges[e as usize][0] as usize;
+                }
+                col[lower.len()] = j;
+                for (r, e) in col[lower.len() + 1..].iter_mut().zip(incr.upper(j)) {
+                    *r = edges[e][1] as usize;
+                }
+            }
+        });
         LaplacianPattern {
             n,
             col_ptr,
             row_idx,
-            lower_ptr,
-            lower_edge,
-            upper_start,
+            inc,
         }
     }
 
@@ -176,8 +240,7 @@ impl LaplacianPattern {
             let offset = col_ptr[j0];
             for j in j0..j1 {
                 let col = &mut vals[col_ptr[j] - offset..col_ptr[j + 1] - offset];
-                let lower =
-                    &self.lower_edge[self.lower_ptr[j] as usize..self.lower_ptr[j + 1] as usize];
+                let lower = self.inc.lower(j);
                 let nl = lower.len();
                 // Summed in row order (lower part, then upper part), as stored.
                 let mut diag_sum = 0.0;
@@ -186,9 +249,7 @@ impl LaplacianPattern {
                     *v = -scale * w;
                     diag_sum += w;
                 }
-                let us = self.upper_start[j] as usize;
-                let nu = col.len() - nl - 1;
-                for (v, &w) in col[nl + 1..].iter_mut().zip(&off[us..us + nu]) {
+                for (v, &w) in col[nl + 1..].iter_mut().zip(&off[self.inc.upper(j)]) {
                     *v = -scale * w;
                     diag_sum += w;
                 }

@@ -15,6 +15,7 @@
 mod laplacian;
 mod mass;
 
+pub(crate) use laplacian::VertexEdges;
 pub use laplacian::{LaplacianPattern, laplacian};
 pub(crate) use mass::mass_shares_with;
 pub use mass::{MassKind, galerkin_mass, mass_diagonal};
