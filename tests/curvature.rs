@@ -40,13 +40,18 @@ fn order(coarse: f64, fine: f64) -> f64 {
 
 /// Every field finite, every excluded vertex zero.
 fn assert_finite(name: &str, c: &Curvature) {
+    let (hn, agn, geo) = (
+        c.mean_curvature_normal(),
+        c.area_gradient_normals(),
+        c.integrated_geodesic_curvature(),
+    );
     for i in 0..c.mass.len() {
         let vals = [
             c.mass[i],
             c.mean_curvature[i],
             c.gaussian_curvature[i],
             c.angle_defect[i],
-            c.integrated_geodesic_curvature[i],
+            geo[i],
             c.principal_curvatures[i][0],
             c.principal_curvatures[i][1],
         ];
@@ -54,19 +59,10 @@ fn assert_finite(name: &str, c: &Curvature) {
             vals.iter().all(|v| v.is_finite()),
             "{name}: vertex {i}: {vals:?}"
         );
-        for v in [
-            c.mean_curvature_normal[i],
-            c.area_gradient[i],
-            c.normals[i],
-            c.area_gradient_normals[i],
-        ] {
+        for v in [hn[i], c.area_gradient[i], c.normals[i], agn[i]] {
             assert!(v.is_finite(), "{name}: vertex {i}: {v:?}");
         }
     }
-    assert!(
-        c.edge_mean_curvature.iter().all(|v| v.is_finite()),
-        "{name}: hinge"
-    );
     assert!(c.total_mean_curvature.is_finite() && c.gauss_bonnet.residual.is_finite());
 }
 
@@ -169,13 +165,11 @@ fn sphere_has_positive_mean_curvature_and_outward_normals() {
             MassKind::Circumcentric,
         ] {
             let c = curvature(&mesh, kind);
+            let agn = c.area_gradient_normals();
             for (i, p) in mesh.positions.iter().enumerate() {
                 assert!(c.mean_curvature[i] > 0.0, "level {level} {kind}: H[{i}]");
                 assert!(c.normals[i].dot(*p) > 0.99, "normal {i} not outward");
-                assert!(
-                    c.area_gradient_normals[i].dot(*p) > 0.99,
-                    "area-gradient normal {i}"
-                );
+                assert!(agn[i].dot(*p) > 0.99, "area-gradient normal {i}");
                 assert!(c.area_gradient[i].dot(*p) > 0.0, "Lx points outward");
                 let [k1, k2] = c.principal_curvatures[i];
                 assert!(k1 >= k2 && k2 > 0.0, "principal curvatures {k1} {k2}");
@@ -208,12 +202,13 @@ fn cylinder_has_h_one_half_and_k_zero_inside() {
     let b = Builtin::Cylinder { n: 48, m: 12 };
     let mesh = b.mesh();
     let c = curvature(&mesh, MassKind::Mixed);
+    let geo = c.integrated_geodesic_curvature();
     let mut interior = 0;
     for i in 0..mesh.n_vertices() {
         if c.boundary[i] {
             assert_eq!((c.mean_curvature[i], c.gaussian_curvature[i]), (0.0, 0.0));
             // Straight boundary circles meet flat strips: π − Σθ = π − 2·(π/2) = 0.
-            assert!(c.integrated_geodesic_curvature[i].abs() < 1e-12);
+            assert!(geo[i].abs() < 1e-12);
             continue;
         }
         interior += 1;
@@ -227,7 +222,7 @@ fn cylinder_has_h_one_half_and_k_zero_inside() {
             "K[{i}] = {}",
             c.gaussian_curvature[i]
         );
-        assert_eq!(c.integrated_geodesic_curvature[i], 0.0);
+        assert_eq!(geo[i], 0.0);
     }
     assert_eq!(interior, 48 * 11);
     assert_eq!(c.diagnostics.boundary_vertices, 2 * 48);
@@ -244,9 +239,10 @@ fn cylinder_has_h_one_half_and_k_zero_inside() {
 fn grid_is_flat_inside_and_its_boundary_turns_once() {
     let mesh = Builtin::Grid { n: 8 }.mesh();
     let c = curvature(&mesh, MassKind::Mixed);
+    let hn = c.mean_curvature_normal();
     for i in 0..mesh.n_vertices() {
         assert!(c.mean_curvature[i].abs() < 1e-12 && c.gaussian_curvature[i].abs() < 1e-12);
-        assert!(c.mean_curvature_normal[i].z.abs() < 1e-12);
+        assert!(hn[i].z.abs() < 1e-12);
     }
     assert!(c.gauss_bonnet.total_angle_defect.abs() < 1e-12);
     assert!((c.gauss_bonnet.total_geodesic_curvature - 2.0 * PI).abs() < 1e-12);
@@ -374,23 +370,26 @@ fn curvature_is_invariant_under_rigid_motion_and_relabelling() {
 fn regular_tetrahedron_by_hand() {
     let mesh = Builtin::Tetrahedron.mesh();
     let c = curvature(&mesh, MassKind::Mixed);
+    let (hn, agn) = (c.mean_curvature_normal(), c.area_gradient_normals());
     let s3 = 3f64.sqrt();
     for (i, p) in mesh.positions.iter().enumerate() {
         // Lx_i = (1/√3)(4 x_i − Σ x) = (4/√3) x_i, A_i = 2√3: HN = x_i/3, |x_i| = √3.
-        assert!((c.mean_curvature_normal[i] - *p / 3.0).length() < 1e-14);
+        assert!((hn[i] - *p / 3.0).length() < 1e-14);
         assert!((c.mean_curvature[i] - 1.0 / s3).abs() < 1e-14);
         // Three angles of π/3: D = π, K = π/(2√3).
         assert!((c.angle_defect[i] - PI).abs() < 1e-14);
         assert!((c.gaussian_curvature[i] - PI / (2.0 * s3)).abs() < 1e-14);
         // H² = 1/3 < K ≈ 0.907: the principal curvatures are both H.
         assert_eq!(c.principal_curvatures[i], [c.mean_curvature[i]; 2]);
-        assert!((c.area_gradient_normals[i] - *p / s3).length() < 1e-14);
+        assert!((agn[i] - *p / s3).length() < 1e-14);
         assert!((c.normals[i] - *p / s3).length() < 1e-14);
     }
     assert_eq!(c.diagnostics.vertices_h2_below_k, 4);
     // Six edges of length 2√2 turning by ψ = π − arccos(1/3).
     let psi = PI - (1.0f64 / 3.0).acos();
-    for &h in &c.edge_mean_curvature {
+    let hinge = hodge::curvature::hinge_mean_curvature(&mesh, &Topology::new(&mesh));
+    assert_eq!(hinge.len(), 6);
+    for &h in &hinge {
         assert!((h - psi * 2f64.sqrt()).abs() < 1e-14);
     }
     assert!((c.total_mean_curvature - 6.0 * 2f64.sqrt() * psi).abs() < 1e-13);
@@ -410,12 +409,13 @@ fn unreferenced_vertices_are_excluded() {
         curvature(&mesh, MassKind::Mixed),
     );
     assert_eq!(b.diagnostics.unreferenced_vertices, 2);
+    let hn = b.mean_curvature_normal();
     for i in base.n_vertices()..mesh.n_vertices() {
         assert!(!b.referenced[i]);
         assert_eq!(b.mass[i], 0.0);
         assert_eq!((b.mean_curvature[i], b.gaussian_curvature[i]), (0.0, 0.0));
         assert_eq!(b.principal_curvatures[i], [0.0; 2]);
-        assert_eq!(b.mean_curvature_normal[i], DVec3::ZERO);
+        assert_eq!(hn[i], DVec3::ZERO);
     }
     assert_eq!(
         &b.mean_curvature[..base.n_vertices()],

@@ -175,17 +175,12 @@ pub struct Curvature {
     pub mass: Vec<f64>,
     /// Integrated area gradient $(Lx)_i = \nabla_{x_i}\mathrm{Area}$ (points outward on a sphere).
     pub area_gradient: Vec<DVec3>,
-    /// Pointwise mean-curvature normal $H_iN_i = \tfrac12 (M^{-1}Lx)_i$ (at boundary vertices the
-    /// raw value, which includes the boundary curve's curvature).
-    pub mean_curvature_normal: Vec<DVec3>,
     /// Signed pointwise mean curvature $H_i = \pm\lvert H_iN_i\rvert$, the sign of $H_iN_i\cdot n_i$
     /// (positive on a sphere); 0 at boundary vertices.
     pub mean_curvature: Vec<f64>,
     /// Integrated angle defect $D_i = \Theta_i - \sum\theta$ ([`angle_defects`]); at boundary
     /// vertices this is the integrated geodesic curvature $\pi - \sum\theta$.
     pub angle_defect: Vec<f64>,
-    /// Integrated geodesic curvature $\pi - \sum\theta$ at boundary vertices, 0 elsewhere.
-    pub integrated_geodesic_curvature: Vec<f64>,
     /// Pointwise Gaussian curvature $K_i = D_i/A_i$ at interior vertices; 0 at boundary vertices
     /// (see `integrated_geodesic_curvature`).
     pub gaussian_curvature: Vec<f64>,
@@ -194,12 +189,8 @@ pub struct Curvature {
     pub principal_curvatures: Vec<[f64; 2]>,
     /// Outward unit vertex normals, area weighted (the reference for the sign of H).
     pub normals: Vec<DVec3>,
-    /// Unit area-gradient vertex normals ([`area_gradient_normals`]).
-    pub area_gradient_normals: Vec<DVec3>,
-    /// Integrated hinge mean curvature $\psi_e\lvert e\rvert/2$ per edge
-    /// ([`hinge_mean_curvature`]).
-    pub edge_mean_curvature: Vec<f64>,
-    /// Total mean curvature $\sum_e \psi_e\lvert e\rvert/2 \approx \int H\,dA$.
+    /// Total mean curvature $\sum_e \psi_e\lvert e\rvert/2 \approx \int H\,dA$ (the per-edge
+    /// values are [`hinge_mean_curvature`]).
     pub total_mean_curvature: f64,
     /// Total area $\sum_f A_f$ of the faces taking part.
     pub total_area: f64,
@@ -218,6 +209,54 @@ impl Curvature {
     #[inline]
     pub fn is_interior(&self, i: usize) -> bool {
         self.referenced[i] && self.mass[i] != 0.0 && !self.boundary[i]
+    }
+
+    /// Whether vertex `i` has a mass to divide by: referenced, non-zero and finite mass.
+    #[inline]
+    fn is_valid(&self, i: usize) -> bool {
+        self.referenced[i] && self.mass[i] != 0.0 && self.mass[i].is_finite()
+    }
+
+    /// Pointwise mean-curvature normal $H_iN_i = \tfrac12 (M^{-1}Lx)_i$ (at boundary vertices the
+    /// raw value, which includes the boundary curve's curvature); zero at excluded vertices.
+    /// Computed on demand from `area_gradient` and `mass` (not stored: it is one division).
+    pub fn mean_curvature_normal(&self) -> Vec<DVec3> {
+        (0..self.mass.len())
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|i| {
+                if self.is_valid(i) {
+                    0.5 * self.area_gradient[i] / self.mass[i]
+                } else {
+                    DVec3::ZERO
+                }
+            })
+            .collect()
+    }
+
+    /// Integrated geodesic curvature $\pi - \sum\theta$ at (referenced) boundary vertices, 0
+    /// elsewhere: `angle_defect` restricted to the boundary, computed on demand.
+    pub fn integrated_geodesic_curvature(&self) -> Vec<f64> {
+        (0..self.mass.len())
+            .map(|i| {
+                if self.referenced[i] && self.boundary[i] {
+                    self.angle_defect[i]
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    }
+
+    /// Unit area-gradient vertex normals ([`area_gradient_normals`] of `area_gradient`, with
+    /// `normals` as the reference), computed on demand.
+    pub fn area_gradient_normals(&self) -> Vec<DVec3> {
+        area_gradient_normals(
+            &self.area_gradient,
+            &self.normals,
+            &self.boundary,
+            &self.mass,
+        )
     }
 
     /// Compute every field for `mesh` with the given mass kind.
@@ -289,8 +328,7 @@ impl Curvature {
 
         // Before the per-vertex outputs exist: its per-face normals are the largest transient
         // buffer after L.
-        let edge_mean_curvature = hinge_mean_curvature(mesh, topo);
-        let total_mean_curvature = edge_mean_curvature.par_iter().sum();
+        let total_mean_curvature: f64 = hinge_mean_curvature(mesh, topo).par_iter().sum();
 
         // One pass over the faces for the chosen mass, the circumcentric areas (diagnostics),
         // the angle sums and the area-weighted normals: the kernels of mass_diagonal,
@@ -344,26 +382,22 @@ impl Curvature {
         let valid = |i: usize| referenced[i] && mass[i] != 0.0 && mass[i].is_finite();
         let interior = |i: usize| valid(i) && !boundary[i];
 
-        // Pointwise values, one parallel pass over the vertices, written in place.
-        let mut mean_curvature_normal = vec![DVec3::ZERO; nv];
+        // Pointwise values, one parallel pass over the vertices, written in place. (HN itself is
+        // computed here but not stored: Curvature::mean_curvature_normal recomputes it.)
         let mut mean_curvature = vec![0.0; nv];
         let mut gaussian_curvature = vec![0.0; nv];
         let mut principal_curvatures = vec![[0.0; 2]; nv];
-        let vertices_h2_below_k = mean_curvature_normal
+        let vertices_h2_below_k = mean_curvature
             .par_iter_mut()
-            .zip(mean_curvature.par_iter_mut())
             .zip(gaussian_curvature.par_iter_mut())
             .zip(principal_curvatures.par_iter_mut())
             .enumerate()
             .with_min_len(4096)
-            .map(|(i, (((hn, h), k), kk))| {
-                if !valid(i) {
+            .map(|(i, ((h, k), kk))| {
+                if !valid(i) || boundary[i] {
                     return 0;
                 }
-                *hn = 0.5 * area_gradient[i] / mass[i];
-                if boundary[i] {
-                    return 0;
-                }
+                let hn = 0.5 * area_gradient[i] / mass[i];
                 let len = hn.length();
                 *h = if hn.dot(normals[i]) < 0.0 { -len } else { len };
                 *k = angle_defect[i] / mass[i];
@@ -374,18 +408,6 @@ impl Curvature {
             })
             .sum();
 
-        let area_gradient_normals =
-            area_gradient_normals(&area_gradient, &normals, &boundary, &mass);
-
-        let integrated_geodesic_curvature: Vec<f64> = (0..nv)
-            .map(|i| {
-                if referenced[i] && boundary[i] {
-                    angle_defect[i]
-                } else {
-                    0.0
-                }
-            })
-            .collect();
         // The flat angle sums Θ are exact multiples of fl(π)/2, but the true angles of a face
         // sum to π, not fl(π): summed over F faces that is a bias of F·(π − fl(π)) ≈ F·1.2e-16,
         // far above rounding on large meshes. Compensate with π = fl(π) + PI_LO and sum
@@ -439,15 +461,11 @@ impl Curvature {
             total_area: measures.total_area(),
             mass,
             area_gradient,
-            mean_curvature_normal,
             mean_curvature,
             angle_defect,
-            integrated_geodesic_curvature,
             gaussian_curvature,
             principal_curvatures,
             normals,
-            area_gradient_normals,
-            edge_mean_curvature,
             total_mean_curvature,
             boundary,
             referenced,

@@ -723,7 +723,7 @@ impl<'a> Source<'a> {
             Quantity::HN => dense(DenseArray::from_rows(
                 &self
                     .curvature()?
-                    .mean_curvature_normal
+                    .mean_curvature_normal()
                     .iter()
                     .map(|p| p.to_array())
                     .collect::<Vec<_>>(),
