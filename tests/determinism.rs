@@ -81,3 +81,28 @@ fn job_area_gradient_is_the_assembled_laplacian_times_positions() {
         assert_eq!(bits(&c.area_gradient), bits(&lx), "{spec}");
     }
 }
+
+/// Totals (areas, volume, total mean curvature) are summed in a fixed order.
+#[test]
+fn totals_are_thread_count_independent() {
+    let mesh = Builtin::parse("torus:200x100").unwrap().unwrap().mesh();
+    let totals = || {
+        let topo = Topology::new(&mesh);
+        let m = Measures::new(&mesh, DegeneratePolicy::Error).unwrap();
+        let c = Curvature::compute(&mesh, &topo, &m, MassKind::Mixed).unwrap();
+        [
+            hodge::geometry::total_area(&mesh),
+            hodge::geometry::enclosed_volume(&mesh),
+            m.total_area(),
+            c.total_area,
+            c.total_mean_curvature,
+        ]
+        .map(f64::to_bits)
+    };
+    let one = on_threads(1, totals);
+    for t in [2, 3, 4] {
+        for _ in 0..3 {
+            assert_eq!(on_threads(t, totals), one, "{t} threads");
+        }
+    }
+}

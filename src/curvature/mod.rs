@@ -328,7 +328,9 @@ impl Curvature {
 
         // Before the per-vertex outputs exist: its per-face normals are the largest transient
         // buffer after L.
-        let total_mean_curvature: f64 = hinge_mean_curvature(mesh, topo).par_iter().sum();
+        let hinge = hinge_mean_curvature(mesh, topo);
+        let total_mean_curvature = crate::geometry::scatter::sum_blocked(hinge.len(), |e| hinge[e]);
+        drop(hinge);
 
         // One pass over the faces for the chosen mass, the circumcentric areas (diagnostics),
         // the angle sums and the area-weighted normals: the kernels of mass_diagonal,

@@ -122,7 +122,7 @@ impl Measures {
 
     /// Total area $\sum_f A_f$.
     pub fn total_area(&self) -> f64 {
-        0.5 * self.double_areas.par_iter().sum::<f64>()
+        0.5 * super::scatter::sum_blocked(self.double_areas.len(), |f| self.double_areas[f])
     }
 }
 
@@ -134,12 +134,10 @@ pub fn face_areas(mesh: &TriMesh) -> Vec<f64> {
         .collect()
 }
 
-/// Total surface area $\sum_f A_f$.
+/// Total surface area $\sum_f A_f$ (summed in a fixed order: the same bits on any number of
+/// threads).
 pub fn total_area(mesh: &TriMesh) -> f64 {
-    (0..mesh.n_faces())
-        .into_par_iter()
-        .map(|f| triangle::area(&mesh.corners(f)))
-        .sum()
+    super::scatter::sum_blocked(mesh.n_faces(), |f| triangle::area(&mesh.corners(f)))
 }
 
 /// Signed enclosed volume by the divergence theorem, $\tfrac16\sum_f p_0\cdot(p_1\times p_2)$.
@@ -147,14 +145,10 @@ pub fn total_area(mesh: &TriMesh) -> f64 {
 /// Positive for a closed mesh with outward orientation; meaningful only for a closed mesh
 /// (on an open one it depends on the origin).
 pub fn enclosed_volume(mesh: &TriMesh) -> f64 {
-    (0..mesh.n_faces())
-        .into_par_iter()
-        .map(|f| {
-            let [a, b, c] = mesh.corners(f);
-            a.dot(b.cross(c))
-        })
-        .sum::<f64>()
-        / 6.0
+    super::scatter::sum_blocked(mesh.n_faces(), |f| {
+        let [a, b, c] = mesh.corners(f);
+        a.dot(b.cross(c))
+    }) / 6.0
 }
 
 /// Signed dihedral angle of each edge, the interior angle between its two faces: π on a flat

@@ -59,3 +59,22 @@ where
     }
     out
 }
+
+/// Faces (or other elements) per block of [`sum_blocked`].
+const SUM_BLOCK: usize = 1 << 12;
+
+/// $\sum_{i<n} \mathrm{value}(i)$ in parallel with a fixed summation order: blocks of a fixed
+/// size are summed left to right, then the block sums left to right. Rayon's `sum` splits where
+/// work stealing happens to split, so its rounding changes from run to run and with the number
+/// of threads; this does not.
+pub(crate) fn sum_blocked(n: usize, value: impl Fn(usize) -> f64 + Sync) -> f64 {
+    let blocks: Vec<f64> = (0..n.div_ceil(SUM_BLOCK))
+        .into_par_iter()
+        .map(|b| {
+            (b * SUM_BLOCK..((b + 1) * SUM_BLOCK).min(n))
+                .map(&value)
+                .sum()
+        })
+        .collect();
+    blocks.iter().sum()
+}
