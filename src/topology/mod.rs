@@ -18,12 +18,6 @@ use crate::mesh::TriMesh;
 use rayon::prelude::*;
 use union_find::UnionFind;
 
-/// A raw pointer shared by the threads of a parallel fill in which every slot is written by
-/// exactly one thread.
-struct SyncPtr<T>(*mut T);
-// SAFETY: used only for disjoint writes (see the call sites).
-unsafe impl<T> Sync for SyncPtr<T> {}
-
 /// The combinatorics of a [`TriMesh`]: edges, incidences, boundary, components and problems.
 #[derive(Debug, Clone)]
 pub struct Topology {
@@ -188,80 +182,31 @@ impl Topology {
         }
         drop(fill);
 
-        // Sort each (small) bucket by (higher vertex, half-edge), then group into edges. Done in
-        // parallel over blocks of vertices: a first pass sorts and counts the edges of each
-        // block, a second writes them at their block's offset, so the edge numbering is the
-        // sequential one whatever the number of threads.
-        const VBLOCK: usize = 1 << 13;
-        let mut blocks: Vec<(usize, &mut [(u32, u32)])> = Vec::with_capacity(nv / VBLOCK + 1);
-        let mut rest: &mut [(u32, u32)] = &mut bucket;
-        for v0 in (0..nv).step_by(VBLOCK) {
-            let v1 = (v0 + VBLOCK).min(nv);
-            let (b, r) = rest.split_at_mut((start[v1] - start[v0]) as usize);
-            blocks.push((v0, b));
-            rest = r;
-        }
-        let block_edges: Vec<usize> = blocks
-            .par_iter_mut()
-            .map(|(v0, b)| {
-                let v1 = (*v0 + VBLOCK).min(nv);
-                let base = start[*v0] as usize;
-                let mut n = 0;
-                for v in *v0..v1 {
-                    let bv = &mut b[start[v] as usize - base..start[v + 1] as usize - base];
-                    if bv.len() > 1 {
-                        bv.sort_unstable();
-                    }
-                    n += bv.chunk_by(|x, y| x.0 == y.0).count();
-                }
-                n
-            })
-            .collect();
-        let n_edges: usize = block_edges.iter().sum();
-        let mut edges: Vec<[u32; 2]> = vec![[0, 0]; n_edges];
-        let mut edge_offsets: Vec<u32> = vec![0; n_edges + 1];
+        // Sort each (small) bucket by (higher vertex, half-edge), then group into edges.
+        let mut edges: Vec<[u32; 2]> = Vec::with_capacity(3 * nf / 2 + 16);
+        let mut edge_offsets: Vec<u32> = Vec::with_capacity(3 * nf / 2 + 17);
+        let mut edge_corners: Vec<u32> = Vec::with_capacity(3 * nf);
         let mut face_edges = vec![[0u32; 3]; nf];
-        {
-            let mut jobs = Vec::with_capacity(blocks.len());
-            let (mut er, mut or): (&mut [[u32; 2]], &mut [u32]) = (&mut edges, &mut edge_offsets);
-            let mut e0 = 0usize;
-            for ((v0, b), &n) in blocks.iter().zip(&block_edges) {
-                let (eb, e_rest) = er.split_at_mut(n);
-                let (ob, o_rest) = or.split_at_mut(n);
-                jobs.push((*v0, &**b, e0, eb, ob));
-                er = e_rest;
-                or = o_rest;
-                e0 += n;
+        for v in 0..nv {
+            let b = &mut bucket[start[v] as usize..start[v + 1] as usize];
+            if b.len() > 1 {
+                b.sort_unstable();
             }
-            or[0] = 3 * nf as u32;
-            let fe = SyncPtr(face_edges.as_mut_ptr());
-            jobs.into_par_iter().for_each(|(v0, b, e0, eb, ob)| {
-                let fe = &fe;
-                let v1 = (v0 + VBLOCK).min(nv);
-                let base = start[v0] as usize;
-                let mut e = 0;
-                for v in v0..v1 {
-                    let lo = start[v] as usize - base;
-                    let bv = &b[lo..start[v + 1] as usize - base];
-                    let mut at = 0;
-                    for group in bv.chunk_by(|x, y| x.0 == y.0) {
-                        eb[e] = [v as u32, group[0].0];
-                        ob[e] = (base + lo + at) as u32;
-                        for &(_, h) in group {
-                            // SAFETY: every half-edge occurs exactly once in the buckets, so
-                            // each face_edges slot is written by one thread only, and no one
-                            // reads face_edges before this parallel loop ends.
-                            unsafe {
-                                (*fe.0.add((h / 3) as usize))[(h % 3) as usize] = (e0 + e) as u32;
-                            }
-                        }
-                        at += group.len();
-                        e += 1;
-                    }
+            let mut i = 0;
+            while i < b.len() {
+                let hi = b[i].0;
+                let e = edges.len() as u32;
+                edges.push([v as u32, hi]);
+                edge_offsets.push(edge_corners.len() as u32);
+                while i < b.len() && b[i].0 == hi {
+                    let h = b[i].1;
+                    edge_corners.push(h);
+                    face_edges[(h / 3) as usize][(h % 3) as usize] = e;
+                    i += 1;
                 }
-            });
+            }
         }
-        let edge_corners: Vec<u32> = bucket.par_iter().map(|&(_, h)| h).collect();
+        edge_offsets.push(edge_corners.len() as u32);
         drop(bucket);
         drop(start);
 
@@ -313,18 +258,14 @@ impl Topology {
             .collect();
 
         // Edge problems, and fans: corners of one vertex joined across each shared edge.
-        let ne = self.edges.len();
-        problems.non_manifold_edges = (0..ne as u32)
-            .into_par_iter()
-            .filter(|&e| self.edge_face_count(e as usize) >= 3)
-            .collect();
-        problems.inconsistent_edges = (0..ne as u32)
-            .into_par_iter()
-            .filter(|&e| {
-                let hs = self.edge_half_edges(e as usize);
-                hs.len() == 2 && self.half_edge_sign(hs[0]) == self.half_edge_sign(hs[1])
-            })
-            .collect();
+        for e in 0..self.edges.len() {
+            let hs = self.edge_half_edges(e);
+            if hs.len() >= 3 {
+                problems.non_manifold_edges.push(e as u32);
+            } else if hs.len() == 2 && self.half_edge_sign(hs[0]) == self.half_edge_sign(hs[1]) {
+                problems.inconsistent_edges.push(e as u32);
+            }
+        }
         let vertex_fans =
             if problems.non_manifold_edges.is_empty() && problems.repeated_index_faces.is_empty() {
                 self.fans_by_walking(tris)
