@@ -15,6 +15,7 @@
 mod union_find;
 
 use crate::mesh::TriMesh;
+use rayon::prelude::*;
 use union_find::UnionFind;
 
 /// The combinatorics of a [`TriMesh`]: edges, incidences, boundary, components and problems.
@@ -89,17 +90,6 @@ impl Component {
         (self.boundary_edges == 0 && self.manifold && self.oriented && chi % 2 == 0)
             .then(|| (2 - chi) / 2)
     }
-}
-
-/// Root of `x` in a small local union-find (path halving).
-#[inline]
-fn root(parent: &mut [u32], mut x: u32) -> u32 {
-    while parent[x as usize] != x {
-        let p = parent[parent[x as usize] as usize];
-        parent[x as usize] = p;
-        x = p;
-    }
-    x
 }
 
 #[inline]
@@ -181,13 +171,12 @@ impl Topology {
             start[v + 1] += start[v];
         }
         let mut fill = start.clone();
-        // Keys `higher vertex << 32 | half-edge`: one u64 comparison sorts by both.
-        let mut bucket: Vec<u64> = vec![0; 3 * nf];
+        let mut bucket: Vec<(u32, u32)> = vec![(0, 0); 3 * nf]; // (higher vertex, half-edge)
         for (f, t) in tris.iter().enumerate() {
             for k in 0..3 {
                 let (a, b) = half_edge_ends(t, k);
                 let slot = &mut fill[a.min(b) as usize];
-                bucket[*slot as usize] = (a.max(b) as u64) << 32 | (3 * f + k) as u64;
+                bucket[*slot as usize] = (a.max(b), (3 * f + k) as u32);
                 *slot += 1;
             }
         }
@@ -205,12 +194,12 @@ impl Topology {
             }
             let mut i = 0;
             while i < b.len() {
-                let hi = (b[i] >> 32) as u32;
+                let hi = b[i].0;
                 let e = edges.len() as u32;
                 edges.push([v as u32, hi]);
                 edge_offsets.push(edge_corners.len() as u32);
-                while i < b.len() && (b[i] >> 32) as u32 == hi {
-                    let h = b[i] as u32;
+                while i < b.len() && b[i].0 == hi {
+                    let h = b[i].1;
                     edge_corners.push(h);
                     face_edges[(h / 3) as usize][(h % 3) as usize] = e;
                     i += 1;
@@ -218,10 +207,11 @@ impl Topology {
             }
         }
         edge_offsets.push(edge_corners.len() as u32);
+        drop(bucket);
         drop(start);
 
         let face_edge_signs: Vec<[i8; 3]> = tris
-            .iter()
+            .par_iter()
             .map(|t| {
                 [0, 1, 2].map(|k| {
                     let (a, b) = half_edge_ends(t, k);
@@ -244,12 +234,11 @@ impl Topology {
             boundary_loops: Vec::new(),
             problems: Problems::default(),
         };
-        // The bucket's memory is reused for the fan count (same size: one u64 per corner).
-        topo.analyse(mesh, bucket);
+        topo.analyse(mesh);
         topo
     }
 
-    fn analyse(&mut self, mesh: &TriMesh, scratch: Vec<u64>) {
+    fn analyse(&mut self, mesh: &TriMesh) {
         let nv = self.n_vertices;
         let tris = &mesh.triangles;
         let mut problems = Problems::default();
@@ -268,43 +257,45 @@ impl Topology {
             .filter(|&v| vertex_face_count[v as usize] == 0)
             .collect();
 
-        // Edge problems.
+        // Edge problems, and fans: corners of one vertex joined across each shared edge.
         for e in 0..self.edges.len() {
             let hs = self.edge_half_edges(e);
             if hs.len() >= 3 {
                 problems.non_manifold_edges.push(e as u32);
-            }
-            if hs.len() == 2 {
-                let s0 = self.face_edge_signs[(hs[0] / 3) as usize][(hs[0] % 3) as usize];
-                let s1 = self.face_edge_signs[(hs[1] / 3) as usize][(hs[1] % 3) as usize];
-                if s0 == s1 {
-                    problems.inconsistent_edges.push(e as u32);
-                }
+            } else if hs.len() == 2 && self.half_edge_sign(hs[0]) == self.half_edge_sign(hs[1]) {
+                problems.inconsistent_edges.push(e as u32);
             }
         }
-        let vertex_fans = self.count_fans(tris, scratch);
+        let vertex_fans =
+            if problems.non_manifold_edges.is_empty() && problems.repeated_index_faces.is_empty() {
+                self.fans_by_walking(tris)
+            } else {
+                self.fans_by_union_find(tris)
+            };
         problems.non_manifold_vertices = (0..nv as u32)
             .filter(|&v| vertex_fans[v as usize] > 1)
             .collect();
 
         // Duplicate faces share all three edges; look among the faces of edge 0.
-        for (f, t) in tris.iter().enumerate() {
-            let mut key = *t;
-            key.sort_unstable();
-            let e = self.face_edges[f][0] as usize;
-            let dup = self.edge_half_edges(e).iter().any(|&h| {
-                let g = (h / 3) as usize;
-                if g >= f {
-                    return false;
-                }
-                let mut kg = tris[g];
-                kg.sort_unstable();
-                kg == key
-            });
-            if dup {
-                problems.duplicate_faces.push(f as u32);
-            }
-        }
+        problems.duplicate_faces = (0..tris.len() as u32)
+            .into_par_iter()
+            .with_min_len(4096)
+            .filter(|&f| {
+                let f = f as usize;
+                let mut key = tris[f];
+                key.sort_unstable();
+                let e = self.face_edges[f][0] as usize;
+                self.edge_half_edges(e).iter().any(|&h| {
+                    let g = (h / 3) as usize;
+                    if g >= f {
+                        return false;
+                    }
+                    let mut kg = tris[g];
+                    kg.sort_unstable();
+                    kg == key
+                })
+            })
+            .collect();
 
         // Components over vertices.
         let mut uf = UnionFind::new(nv);
@@ -335,81 +326,90 @@ impl Topology {
         self.boundary_loops = self.trace_boundary_loops(tris);
     }
 
-    /// Number of fans at each vertex: the faces around the vertex, joined whenever two of them
-    /// share an edge through the vertex (all faces of a non-manifold edge are joined), fall
-    /// into this many groups. 0 at an unreferenced vertex.
-    ///
-    /// Each corner's two edges are scattered once, in face order, into per-vertex lists; then
-    /// each vertex is handled on its own (in parallel) with a tiny local union-find over its
-    /// corners. (A face with a repeated index has two corners at the vertex, joined through
-    /// their common degenerate edge, so it counts once.) This replaces a global union-find over
-    /// the 3F corners, whose random accesses dominated the time on large meshes.
-    fn count_fans(&self, tris: &[[u32; 3]], scratch: Vec<u64>) -> Vec<u32> {
-        use rayon::prelude::*;
-        let nv = self.n_vertices;
-        let mut off = vec![0u32; nv + 1];
-        for t in tris {
-            for &v in t {
-                off[v as usize + 1] += 1;
-            }
-        }
-        for v in 0..nv {
-            off[v + 1] += off[v];
-        }
-        let mut fill = off.clone();
-        // The two edges at each corner (`e0 | e1 << 32`), grouped by the corner's vertex.
-        let mut corner_edges = scratch;
-        corner_edges.resize(3 * tris.len(), 0);
-        for (f, t) in tris.iter().enumerate() {
-            let fe = &self.face_edges[f];
-            for (k, &v) in t.iter().enumerate() {
-                let slot = &mut fill[v as usize];
-                corner_edges[*slot as usize] =
-                    fe[(k + 1) % 3] as u64 | (fe[(k + 2) % 3] as u64) << 32;
-                *slot += 1;
-            }
-        }
-        drop(fill);
+    #[inline]
+    fn half_edge_sign(&self, h: u32) -> i8 {
+        self.face_edge_signs[(h / 3) as usize][(h % 3) as usize]
+    }
 
-        let mut fans = vec![0u32; nv];
-        const BLOCK: usize = 1 << 14;
-        fans.par_chunks_mut(BLOCK)
-            .enumerate()
-            .for_each(|(blk, out)| {
-                let mut pairs: Vec<u64> = Vec::new(); // edge << 32 | local corner
-                let mut parent: Vec<u32> = Vec::new();
-                for (i, slot) in out.iter_mut().enumerate() {
-                    let v = blk * BLOCK + i;
-                    let cs = &corner_edges[off[v] as usize..off[v + 1] as usize];
-                    if cs.len() <= 1 {
-                        *slot = cs.len() as u32;
-                        continue;
-                    }
-                    pairs.clear();
-                    for (c, e) in cs.iter().enumerate() {
-                        pairs.push((e & 0xffff_ffff) << 32 | c as u64);
-                        pairs.push((e >> 32) << 32 | c as u64);
-                    }
-                    pairs.sort_unstable();
-                    parent.clear();
-                    parent.extend(0..cs.len() as u32);
-                    let mut groups = cs.len() as u32;
-                    for w in pairs.windows(2) {
-                        if w[0] >> 32 == w[1] >> 32 {
-                            let (ra, rb) = (
-                                root(&mut parent, w[0] as u32),
-                                root(&mut parent, w[1] as u32),
-                            );
-                            if ra != rb {
-                                parent[ra.max(rb) as usize] = ra.min(rb);
-                                groups -= 1;
-                            }
-                        }
-                    }
-                    *slot = groups;
+    /// Fans per vertex on any soup: union-find over the 3F corners, joining the corners of one
+    /// vertex across every shared edge.
+    fn fans_by_union_find(&self, tris: &[[u32; 3]]) -> Vec<u32> {
+        let mut corners = UnionFind::new(3 * tris.len());
+        let corner_of = |h: u32, v: u32| -> usize {
+            let f = (h / 3) as usize;
+            let t = &tris[f];
+            let k = t.iter().position(|&x| x == v).unwrap_or(0);
+            3 * f + k
+        };
+        for e in 0..self.edges.len() {
+            let hs = self.edge_half_edges(e);
+            let [a, b] = self.edges[e];
+            for &h in &hs[1..] {
+                corners.union(corner_of(hs[0], a), corner_of(h, a));
+                corners.union(corner_of(hs[0], b), corner_of(h, b));
+            }
+        }
+        let mut vertex_fans = vec![0u32; self.n_vertices];
+        for (f, t) in tris.iter().enumerate() {
+            for (k, &v) in t.iter().enumerate() {
+                let c = 3 * f + k;
+                // A face with a repeated index has two corners at one vertex; count the first.
+                if corners.find(c) == c && t.iter().position(|&x| x == v) == Some(k) {
+                    vertex_fans[v as usize] += 1;
                 }
-            });
-        fans
+            }
+        }
+        vertex_fans
+    }
+
+    /// Fans per vertex when every edge has at most two faces and no face repeats an index (the
+    /// common case): each corner's fan is then a path or a cycle of corners, walked in both
+    /// directions across the edges at the vertex. Same result as
+    /// [`fans_by_union_find`](Self::fans_by_union_find), with one flag per corner instead of
+    /// the union-find's two words per corner and its scattered finds.
+    fn fans_by_walking(&self, tris: &[[u32; 3]]) -> Vec<u32> {
+        let mut vertex_fans = vec![0u32; self.n_vertices];
+        let mut seen = vec![false; 3 * tris.len()];
+        for f in 0..tris.len() {
+            for k in 0..3 {
+                if seen[3 * f + k] {
+                    continue;
+                }
+                seen[3 * f + k] = true;
+                let v = tris[f][k];
+                vertex_fans[v as usize] += 1;
+                // The two edges at corner k are those opposite corners k+1 and k+2.
+                for side in [1, 2] {
+                    let (mut g, mut c) = (f, (k + side) % 3); // cross the edge opposite c of g
+                    loop {
+                        let e = self.face_edges[g][c] as usize;
+                        let hs = self.edge_half_edges(e);
+                        if hs.len() != 2 {
+                            break;
+                        }
+                        let me = (3 * g + c) as u32;
+                        let h = if hs[0] == me { hs[1] } else { hs[0] };
+                        let (g2, c2) = ((h / 3) as usize, (h % 3) as usize);
+                        let t = &tris[g2];
+                        let kv = if t[0] == v {
+                            0
+                        } else if t[1] == v {
+                            1
+                        } else {
+                            2
+                        };
+                        if seen[3 * g2 + kv] {
+                            break; // the fan closed into a cycle
+                        }
+                        seen[3 * g2 + kv] = true;
+                        // Leave g2 through its other edge at v: opposite neither kv nor c2.
+                        g = g2;
+                        c = 3 - kv - c2;
+                    }
+                }
+            }
+        }
+        vertex_fans
     }
 
     /// Walk boundary half-edges (in their face's direction where possible) into vertex cycles.
@@ -687,5 +687,59 @@ impl Topology {
             n_faces += active(f) as i64;
         }
         (theta, n_vertices - n_edges + n_faces)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::builtin::Builtin;
+    use glam::DVec3;
+
+    /// The walk (fast path) and the union-find count the same fans wherever the walk applies.
+    #[test]
+    fn fan_walk_matches_union_find() {
+        let mut meshes: Vec<TriMesh> = [
+            "icosphere:2",
+            "torus:12x7",
+            "cylinder:9x4",
+            "grid:5",
+            "cube",
+            "tetrahedron",
+        ]
+        .iter()
+        .map(|s| Builtin::parse(s).unwrap().unwrap().mesh())
+        .collect();
+        // Two tetrahedra sharing vertex 0 (two closed fans there), and two triangles touching
+        // at one vertex (two open fans), with an unreferenced vertex.
+        let tet = Builtin::parse("tetrahedron").unwrap().unwrap().mesh();
+        let mut pos = tet.positions.clone();
+        pos.extend(tet.positions[1..].iter().map(|p| *p + DVec3::X * 5.0));
+        let mut tris = tet.triangles.clone();
+        tris.extend(
+            tet.triangles
+                .iter()
+                .map(|t| t.map(|v| if v == 0 { 0 } else { v + 3 })),
+        );
+        meshes.push(TriMesh::new(pos, tris).unwrap());
+        let pos = (0..6)
+            .map(|i| DVec3::new(i as f64, (i * i) as f64, 0.0))
+            .collect();
+        meshes.push(TriMesh::new(pos, vec![[0, 1, 2], [0, 3, 4]]).unwrap());
+        for (i, m) in meshes.iter().enumerate() {
+            let t = Topology::new(m);
+            assert!(t.problems.non_manifold_edges.is_empty());
+            assert_eq!(
+                t.fans_by_walking(&m.triangles),
+                t.fans_by_union_find(&m.triangles),
+                "mesh {i}"
+            );
+        }
+        let bowtie = Topology::new(&meshes[6]);
+        assert_eq!(bowtie.vertex_fans()[0], 2);
+        assert_eq!(bowtie.problems().non_manifold_vertices, vec![0]);
+        let touching = Topology::new(&meshes[7]);
+        assert_eq!(touching.vertex_fans()[0], 2);
+        assert_eq!(touching.problems().unreferenced_vertices, vec![5]);
     }
 }
