@@ -1,6 +1,8 @@
 //! Accuracy of the curvature against the analytic curvature of the built-in surfaces (the
 //! claims of the issue), Gauss–Bonnet on every mesh, invariances, degenerate and unreferenced
 //! input, hand-computed values and diagnostics.
+// The tests walk several per-vertex arrays side by side: an index loop reads clearest.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 mod fixtures;
