@@ -8,6 +8,8 @@
 //! Before timing each size, the extra peak heap memory of one whole job is printed (measured
 //! with a counting global allocator). Skips, saying so, when the shared meshes are absent.
 
+mod common;
+
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use hodge::curvature::Curvature;
 use hodge::geometry::{DegeneratePolicy, Measures};
@@ -17,7 +19,6 @@ use hodge::operators::{self, MassKind};
 use hodge::topology::Topology;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::hint::black_box;
-use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Duration;
 
@@ -55,21 +56,6 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-fn spot() -> Option<TriMesh> {
-    let dir = std::env::var_os("HODGE_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/meshes"));
-    let path = dir.join("spot.obj");
-    if !path.is_file() {
-        eprintln!(
-            "SKIPPED curvature benchmarks: no {} (set HODGE_MESHES)",
-            path.display()
-        );
-        return None;
-    }
-    Some(hodge::io::read_mesh(&path).expect("spot.obj loads").mesh)
-}
-
 fn whole_job(mesh: &TriMesh) -> Curvature {
     let topo = Topology::new(mesh);
     let measures = Measures::new(mesh, DegeneratePolicy::Error).expect("no degenerate faces");
@@ -77,7 +63,9 @@ fn whole_job(mesh: &TriMesh) -> Curvature {
 }
 
 fn bench(c: &mut Criterion) {
-    let Some(mut mesh) = spot() else { return };
+    let Some(mut mesh) = common::spot("curvature benchmarks") else {
+        return;
+    };
     let pools: Vec<(usize, rayon::ThreadPool)> = [1, 2]
         .into_iter()
         .map(|t| {

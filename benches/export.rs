@@ -8,6 +8,8 @@
 //! (benches/export_scipy.py, with the Python of $HODGE_PYTHON, else the conformance venv in
 //! target/, else python3), and the ratios printed. Skipped when the shared meshes are absent.
 
+mod common;
+
 use criterion::{Criterion, Throughput};
 use hodge::export::{write_mtx_sparse, write_npz, write_petsc_mat_symmetric};
 use hodge::geometry::{DegeneratePolicy, Measures};
@@ -19,9 +21,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 fn meshes_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("HODGE_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/meshes"));
+    let dir = common::shared_meshes_dir();
     dir.join("spot.obj").is_file().then_some(dir)
 }
 

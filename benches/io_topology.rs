@@ -24,6 +24,8 @@
 //! libigl `read_triangle_mesh`'s 2441 ms (the reference points). The written OBJ is
 //! 69 MB (shortest round-trip coordinates).
 
+mod common;
+
 use criterion::{BenchmarkId, Criterion};
 use hodge::io::obj;
 use hodge::mesh::subdivide::midpoint_subdivide;
@@ -33,9 +35,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 fn meshes_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("HODGE_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/meshes"));
+    let dir = common::shared_meshes_dir();
     dir.join("spot.obj").is_file().then_some(dir)
 }
 

@@ -2,31 +2,21 @@
 //! 375k and 1.5M triangles (symbolic analysis, numeric factorisation, solve), and k = 20
 //! eigenpairs at 375k. One thread, to compare with the single-threaded CHOLMOD numbers of
 //! issue 6. Skips when the shared meshes are absent.
+
+mod common;
 use criterion::{Criterion, criterion_group, criterion_main};
 use hodge::geometry::{DegeneratePolicy, Measures};
-use hodge::mesh::TriMesh;
 use hodge::mesh::subdivide::midpoint_subdivide;
 use hodge::operators::{LaplacianPattern, MassKind, cotan_weights, mass_diagonal};
 use hodge::solve::{CholeskyOptions, SpdCholesky, SymbolicAnalysis};
 use hodge::spectrum::{SpectrumOptions, eigenpairs};
 use hodge::topology::Topology;
-use std::path::PathBuf;
 use std::time::Duration;
 
-fn spot() -> Option<TriMesh> {
-    let dir = std::env::var_os("HODGE_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/meshes"));
-    let path = dir.join("spot.obj");
-    if !path.exists() {
-        eprintln!("SKIPPED benches/solve: no {}", path.display());
-        return None;
-    }
-    Some(hodge::io::load(path.to_str()?).ok()?.mesh)
-}
-
 fn bench(c: &mut Criterion) {
-    let Some(mut mesh) = spot() else { return };
+    let Some(mut mesh) = common::spot("benches/solve") else {
+        return;
+    };
     // Dense kernels (the Lanczos orthogonalisation) on one thread too.
     faer::set_global_parallelism(faer::Par::Seq);
     let opts = CholeskyOptions {

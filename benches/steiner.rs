@@ -4,15 +4,14 @@
 //! budget, which must reach a relative error of 1e-3 on every V(ε) in under 10 s on 2 cores;
 //! falls back to a built-in torus of similar size when the shared meshes are absent.
 
+mod common;
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use hodge::steiner::{DEFAULT_SAMPLES, default_eps, measure::measure_parallel_volumes, prepare};
 use std::hint::black_box;
-use std::path::PathBuf;
 
 fn mesh() -> (String, hodge::mesh::TriMesh) {
-    let dir = std::env::var_os("HODGE_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/meshes"));
+    let dir = common::shared_meshes_dir();
     let spot = dir.join("spot.obj");
     if spot.is_file() {
         let m = hodge::io::read_mesh(&spot).expect("spot.obj loads").mesh;
