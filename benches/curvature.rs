@@ -10,6 +10,8 @@
 
 mod common;
 
+use common::counting_alloc::{Counting, peak_since, reset_peak};
+
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use hodge::curvature::Curvature;
 use hodge::geometry::{DegeneratePolicy, Measures};
@@ -17,41 +19,8 @@ use hodge::mesh::TriMesh;
 use hodge::mesh::subdivide::midpoint_subdivide;
 use hodge::operators::{self, MassKind};
 use hodge::topology::Topology;
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::hint::black_box;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Duration;
-
-struct Counting;
-static CURRENT: AtomicUsize = AtomicUsize::new(0);
-static PEAK: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc(l) };
-        if !p.is_null() {
-            let now = CURRENT.fetch_add(l.size(), Ordering::Relaxed) + l.size();
-            PEAK.fetch_max(now, Ordering::Relaxed);
-        }
-        p
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) };
-        CURRENT.fetch_sub(l.size(), Ordering::Relaxed);
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, new: usize) -> *mut u8 {
-        let q = unsafe { System.realloc(p, l, new) };
-        if !q.is_null() {
-            if new > l.size() {
-                let now = CURRENT.fetch_add(new - l.size(), Ordering::Relaxed) + new - l.size();
-                PEAK.fetch_max(now, Ordering::Relaxed);
-            } else {
-                CURRENT.fetch_sub(l.size() - new, Ordering::Relaxed);
-            }
-        }
-        q
-    }
-}
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
@@ -89,10 +58,9 @@ fn bench(c: &mut Criterion) {
         let topo = Topology::new(&mesh);
         for (t, pool) in &pools {
             pool.install(|| {
-                let before = CURRENT.load(Ordering::Relaxed);
-                PEAK.store(before, Ordering::Relaxed);
+                let before = reset_peak();
                 let curv = whole_job(&mesh);
-                let peak = PEAK.load(Ordering::Relaxed) - before;
+                let peak = peak_since(before);
                 drop(curv);
                 eprintln!(
                     "{nf} triangles, {t} thread(s): whole job extra peak heap {:.1} MB",

@@ -6,38 +6,12 @@ use hodge::curvature::Curvature;
 use hodge::geometry::{DegeneratePolicy, Measures};
 use hodge::operators::{self, LaplacianPattern, MassKind};
 use hodge::topology::Topology;
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::hint::black_box;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
-/// Counts live heap bytes and their peak, to report a phase's extra peak memory.
-struct Counting;
-static CURRENT: AtomicUsize = AtomicUsize::new(0);
-static PEAK: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc(l) };
-        if !p.is_null() {
-            let now = CURRENT.fetch_add(l.size(), Ordering::Relaxed) + l.size();
-            PEAK.fetch_max(now, Ordering::Relaxed);
-        }
-        p
-    }
-    unsafe fn alloc_zeroed(&self, l: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc_zeroed(l) };
-        if !p.is_null() {
-            let now = CURRENT.fetch_add(l.size(), Ordering::Relaxed) + l.size();
-            PEAK.fetch_max(now, Ordering::Relaxed);
-        }
-        p
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) };
-        CURRENT.fetch_sub(l.size(), Ordering::Relaxed);
-    }
-}
+#[path = "../benches/common/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::{Counting, peak_since, reset_peak};
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
@@ -69,8 +43,7 @@ fn main() {
     let topo = Topology::new(&mesh);
     let meas = Measures::new(&mesh, DegeneratePolicy::Error).unwrap();
     let mut times = Vec::new();
-    let base = CURRENT.load(Ordering::Relaxed);
-    PEAK.store(base, Ordering::Relaxed);
+    let base = reset_peak();
     let cpu0 = cpu_ns();
     pool.install(|| {
         for _ in 0..reps {
@@ -115,7 +88,7 @@ fn main() {
         }
     });
     let cpu = (cpu_ns() - cpu0) as f64 / 1e6 / reps as f64;
-    let peak = (PEAK.load(Ordering::Relaxed) - base) as f64 / 1e6;
+    let peak = peak_since(base) as f64 / 1e6;
     times.sort_by(f64::total_cmp);
     println!(
         "{phase} {threads}thr F={} min {:.1} ms median {:.1} ms cpu/rep {:.1} ms extra peak heap {:.1} MB",

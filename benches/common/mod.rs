@@ -26,3 +26,4 @@ pub fn spot(bench: &str) -> Option<hodge::mesh::TriMesh> {
     let path = spot_path(bench)?;
     Some(hodge::io::read_mesh(&path).expect("spot.obj loads").mesh)
 }
+pub mod counting_alloc;
