@@ -1,6 +1,7 @@
 //! Profiling driver (not a benchmark): `perf_phases <mesh> <threads> <phase> <reps>` runs one
 //! phase of the curvature job `reps` times on an explicit rayon pool and prints the minimum and
-//! median wall time. Phases: `none` (load only, for subtracting instruction counts), `topology`,
+//! median wall time. Phases: `none` (load only, for subtracting instruction counts), `load`,
+//! `load_topology`, `topology`,
 //! `measures`, `laplacian` (Measures + L, topology given), `pattern`, `mass`, `defect`, `job`.
 use hodge::curvature::Curvature;
 use hodge::geometry::{DegeneratePolicy, Measures};
@@ -50,6 +51,12 @@ fn main() {
             let t = Instant::now();
             match phase {
                 "none" => {}
+                "load" => {
+                    black_box(hodge::io::load(&a[1]).unwrap());
+                }
+                "load_topology" => {
+                    black_box(Topology::new(&hodge::io::load(&a[1]).unwrap().mesh));
+                }
                 "topology" => {
                     black_box(Topology::new(&mesh));
                 }

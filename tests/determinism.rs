@@ -106,3 +106,46 @@ fn totals_are_thread_count_independent() {
         }
     }
 }
+
+/// Every part of the topology (edges, incidences, fans, components, problems, boundary loops)
+/// is the same on any number of threads, also on soups with every kind of problem: the
+/// construction splits the vertices into one block per thread.
+#[test]
+fn whole_topology_is_thread_count_independent() {
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(7);
+    let nv = 9000u32;
+    let positions = (0..nv)
+        .map(|i| glam::DVec3::new(i as f64, (i % 7) as f64, (i % 13) as f64))
+        .collect();
+    // Local random faces (so that edges repeat: non-manifold, inconsistent, duplicate faces),
+    // with some repeated indices.
+    let mut tris: Vec<[u32; 3]> = (0..30000)
+        .map(|_| {
+            let a = rng.random_range(0..nv - 8);
+            [a, a + rng.random_range(0..8), a + rng.random_range(1..8)]
+        })
+        .collect();
+    tris.extend_from_within(..100);
+    let soup = TriMesh::new(positions, tris).unwrap();
+    let clean: Vec<[u32; 3]> = soup
+        .triangles
+        .iter()
+        .copied()
+        .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
+        .collect();
+    let soup_clean = TriMesh::new(soup.positions.clone(), clean).unwrap();
+    let meshes = [
+        soup,
+        soup_clean,
+        Builtin::parse("cylinder:80x60").unwrap().unwrap().mesh(),
+        Builtin::parse("grid:70").unwrap().unwrap().mesh(),
+    ];
+    for (i, mesh) in meshes.iter().enumerate() {
+        let one = on_threads(1, || format!("{:?}", Topology::new(mesh)));
+        for t in [2, 3] {
+            let other = on_threads(t, || format!("{:?}", Topology::new(mesh)));
+            assert!(other == one, "mesh {i} differs on {t} threads");
+        }
+    }
+}

@@ -9,13 +9,15 @@
 //! - `face_edge_signs[f][k]` is +1 when the face traverses its edge `k` (from corner `k+1` to
 //!   corner `k+2`) from tail to head, −1 otherwise. These are the entries of d1.
 //!
-//! Construction is a counting sort of the 3F half-edges by their lower vertex followed by tiny
-//! per-vertex sorts, O(F) with no per-edge allocation.
+//! Construction is a counting sort of the 3F corners by their vertex followed by tiny
+//! per-vertex sorts of the half-edges to higher vertices, O(F) with no per-edge allocation,
+//! in parallel blocks of vertices with a result that does not depend on the thread count.
 
 mod union_find;
 
 use crate::mesh::TriMesh;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 use union_find::UnionFind;
 
 /// The combinatorics of a [`TriMesh`]: edges, incidences, boundary, components and problems.
@@ -152,63 +154,313 @@ fn splice_touching_cycles(cycles: Vec<Vec<u32>>, nv: usize) -> Vec<Vec<u32>> {
     out
 }
 
+/// Number of fans at a vertex from its corners `[a, b, _]` (the two other vertices of each
+/// face at the vertex): the connected components of its corners, two corners being joined when
+/// they share a neighbour (that is, an edge at the vertex). Exactly the fans
+/// [`Topology::fans_by_union_find`] counts, for faces without a repeated index.
+fn link_components(cs: &[[u32; 3]], scratch: &mut Vec<(u32, u32)>, uf: &mut Vec<u32>) -> u32 {
+    fn find(p: &mut [u32], mut x: usize) -> usize {
+        while p[x] as usize != x {
+            p[x] = p[p[x] as usize];
+            x = p[x] as usize;
+        }
+        x
+    }
+    let n = cs.len();
+    if n <= 1 {
+        return n as u32;
+    }
+    uf.clear();
+    uf.extend(0..n as u32);
+    let mut unions = 0;
+    let mut join = |uf: &mut Vec<u32>, i: usize, j: usize| {
+        let (ri, rj) = (find(uf, i), find(uf, j));
+        if ri != rj {
+            uf[ri.max(rj)] = ri.min(rj) as u32;
+            unions += 1;
+        }
+    };
+    if n <= 24 {
+        // A handful of corners (the usual case): compare every pair, no sort.
+        for i in 0..n {
+            let [ai, bi, _] = cs[i];
+            for (j, &[aj, bj, _]) in cs.iter().enumerate().skip(i + 1) {
+                if (ai == aj) | (ai == bj) | (bi == aj) | (bi == bj) {
+                    join(uf, i, j);
+                }
+            }
+        }
+    } else {
+        scratch.clear();
+        for (i, &[a, b, _]) in cs.iter().enumerate() {
+            scratch.push((a, i as u32));
+            scratch.push((b, i as u32));
+        }
+        scratch.sort_unstable();
+        for w in scratch.windows(2) {
+            if w[0].0 == w[1].0 {
+                join(uf, w[0].1 as usize, w[1].1 as usize);
+            }
+        }
+    }
+    (n - unions) as u32
+}
+
+/// The corners of all faces grouped by vertex (a stable counting sort): `start` (length V + 1)
+/// and, for vertex `v`, `bucket[start[v]..start[v + 1]]` = `[t[k+1], t[k+2], 3f + k]` for every
+/// corner `k` of face `f` with `t[k] = v`, in face order.
+///
+/// Parallel without changing the result: each thread owns a contiguous range of vertices, scans
+/// all faces and places only the corners of its range.
+fn corners_by_vertex(nv: usize, tris: &[[u32; 3]]) -> (Vec<u32>, Vec<[u32; 3]>) {
+    let parts = rayon::current_num_threads().max(1);
+    let range = nv.div_ceil(parts).max(1);
+    let mut count = vec![0u32; nv];
+    count.par_chunks_mut(range).enumerate().for_each(|(p, c)| {
+        let lo = (p * range) as u32;
+        let n = c.len() as u32;
+        for t in tris {
+            for &v in t {
+                let i = v.wrapping_sub(lo);
+                if i < n {
+                    c[i as usize] += 1;
+                }
+            }
+        }
+    });
+    let mut start = Vec::with_capacity(nv + 1);
+    start.push(0u32);
+    let mut acc = 0u32;
+    for c in count {
+        acc += c;
+        start.push(acc);
+    }
+    let mut bucket = vec![[0u32; 3]; 3 * tris.len()];
+    // Split the bucket at the corner offsets of the ranges.
+    let mut pieces = Vec::with_capacity(parts);
+    let mut rest: &mut [[u32; 3]] = &mut bucket;
+    for p in 0..nv.div_ceil(range) {
+        let (lo, hi) = (p * range, ((p + 1) * range).min(nv));
+        let (a, b) = rest.split_at_mut((start[hi] - start[lo]) as usize);
+        pieces.push((lo, hi, a));
+        rest = b;
+    }
+    let st = &start;
+    pieces.into_par_iter().for_each(|(lo, hi, piece)| {
+        let base = st[lo];
+        let mut fill: Vec<u32> = st[lo..hi].iter().map(|&s| s - base).collect();
+        let (lo32, n) = (lo as u32, (hi - lo) as u32);
+        for (f, t) in tris.iter().enumerate() {
+            for k in 0..3 {
+                let i = t[k].wrapping_sub(lo32);
+                if i < n {
+                    let slot = &mut fill[i as usize];
+                    piece[*slot as usize] = [t[(k + 1) % 3], t[(k + 2) % 3], (3 * f + k) as u32];
+                    *slot += 1;
+                }
+            }
+        }
+    });
+    (start, bucket)
+}
+
+/// The atomics' values as plain integers, without a copy.
+fn into_plain(v: Vec<[AtomicU32; 3]>) -> Vec<[u32; 3]> {
+    let mut v = std::mem::ManuallyDrop::new(v);
+    let (ptr, len, cap) = (v.as_mut_ptr(), v.len(), v.capacity());
+    // SAFETY: `AtomicU32` has the same size, alignment and bit validity as `u32` (documented
+    // guarantee), so `[AtomicU32; 3]` and `[u32; 3]` have the same layout; the allocation is
+    // handed over whole (same pointer, length and capacity) and the original is not dropped.
+    unsafe { Vec::from_raw_parts(ptr.cast::<[u32; 3]>(), len, cap) }
+}
+
+/// The edges of one block of vertices, with ids local to the block.
+struct VertexBlock {
+    edges: Vec<[u32; 2]>,
+    /// Start of each edge's half-edges in `corners`.
+    offsets: Vec<u32>,
+    corners: Vec<u32>,
+    inconsistent_edges: Vec<u32>,
+    non_manifold_edges: Vec<u32>,
+}
+
+impl VertexBlock {
+    fn with_capacity(edges: usize, corners: usize) -> VertexBlock {
+        VertexBlock {
+            edges: Vec::with_capacity(edges),
+            offsets: Vec::with_capacity(edges),
+            corners: Vec::with_capacity(corners),
+            inconsistent_edges: Vec::new(),
+            non_manifold_edges: Vec::new(),
+        }
+    }
+
+    /// Add the edges from `v` to higher vertices, read off the corners `cs` of `v`, and store
+    /// their (block-local) ids in `face_edges`.
+    fn push_vertex(
+        &mut self,
+        v: u32,
+        cs: &[[u32; 3]],
+        local: &mut Vec<(u64, bool)>,
+        face_edges: &[[AtomicU32; 3]],
+    ) {
+        // At corner k (vertex v) the half-edge opposite k+2 runs v → a = t[k+1], the one
+        // opposite k+1 runs b = t[k+2] → v. Keep those whose other end is higher; a half-edge
+        // with equal ends (a repeated index) once, from the corner at its tail.
+        local.clear();
+        for &[a, b, c] in cs {
+            let (f, k) = (c / 3, c % 3);
+            if a >= v {
+                local.push(((a as u64) << 32 | (3 * f + (k + 2) % 3) as u64, true));
+            }
+            if b > v {
+                local.push(((b as u64) << 32 | (3 * f + (k + 1) % 3) as u64, false));
+            }
+        }
+        if local.len() > 1 {
+            local.sort_unstable_by_key(|&(key, _)| key);
+        }
+        let mut i = 0;
+        while i < local.len() {
+            let hi = (local[i].0 >> 32) as u32;
+            let e = self.edges.len() as u32;
+            self.edges.push([v, hi]);
+            self.offsets.push(self.corners.len() as u32);
+            let first = i;
+            while i < local.len() && (local[i].0 >> 32) as u32 == hi {
+                let h = local[i].0 as u32;
+                self.corners.push(h);
+                face_edges[(h / 3) as usize][(h % 3) as usize].store(e, Relaxed);
+                i += 1;
+            }
+            // The flag is whether the face runs the edge tail → head: two faces that agree
+            // traverse it the same way.
+            match i - first {
+                1 => {}
+                2 if local[first].1 == local[first + 1].1 => self.inconsistent_edges.push(e),
+                2 => {}
+                _ => self.non_manifold_edges.push(e),
+            }
+        }
+    }
+}
+
 impl Topology {
     /// Build the topology of `mesh` (indices must be in range, as [`TriMesh::new`] checks).
+    ///
+    /// One counting sort of the 3F corners by their vertex; then, vertex by vertex (in
+    /// parallel blocks), the half-edges whose lower end is the vertex (read off its corners)
+    /// are sorted (a handful) and grouped into edges, and the vertex's fans are counted from
+    /// the same corners, so that each vertex's data is touched while it is in cache. The
+    /// result does not depend on the number of threads.
     pub fn new(mesh: &TriMesh) -> Topology {
         let nv = mesh.n_vertices();
         let nf = mesh.n_faces();
         let tris = &mesh.triangles;
+        let mut problems = Problems {
+            repeated_index_faces: (0..nf as u32)
+                .into_par_iter()
+                .with_min_len(4096)
+                .filter(|&f| {
+                    let t = tris[f as usize];
+                    t[0] == t[1] || t[1] == t[2] || t[0] == t[2]
+                })
+                .collect(),
+            ..Default::default()
+        };
+        let local_fans = problems.repeated_index_faces.is_empty();
+        let (start, bucket) = corners_by_vertex(nv, tris);
+        let vertex_face_count: Vec<u32> = start.windows(2).map(|w| w[1] - w[0]).collect();
 
-        // Counting sort of half-edges by their lower vertex.
-        let mut start = vec![0u32; nv + 1];
-        for t in tris {
-            for k in 0..3 {
-                let (a, b) = half_edge_ends(t, k);
-                start[a.min(b) as usize + 1] += 1;
-            }
-        }
-        for v in 0..nv {
-            start[v + 1] += start[v];
-        }
-        let mut fill = start.clone();
-        let mut bucket: Vec<(u32, u32)> = vec![(0, 0); 3 * nf]; // (higher vertex, half-edge)
-        for (f, t) in tris.iter().enumerate() {
-            for k in 0..3 {
-                let (a, b) = half_edge_ends(t, k);
-                let slot = &mut fill[a.min(b) as usize];
-                bucket[*slot as usize] = (a.max(b), (3 * f + k) as u32);
-                *slot += 1;
-            }
-        }
-        drop(fill);
-
-        // Sort each (small) bucket by (higher vertex, half-edge), then group into edges.
-        let mut edges: Vec<[u32; 2]> = Vec::with_capacity(3 * nf / 2 + 16);
-        let mut edge_offsets: Vec<u32> = Vec::with_capacity(3 * nf / 2 + 17);
-        let mut edge_corners: Vec<u32> = Vec::with_capacity(3 * nf);
-        let mut face_edges = vec![[0u32; 3]; nf];
-        for v in 0..nv {
-            let b = &mut bucket[start[v] as usize..start[v + 1] as usize];
-            if b.len() > 1 {
-                b.sort_unstable();
-            }
-            let mut i = 0;
-            while i < b.len() {
-                let hi = b[i].0;
-                let e = edges.len() as u32;
-                edges.push([v as u32, hi]);
-                edge_offsets.push(edge_corners.len() as u32);
-                while i < b.len() && b[i].0 == hi {
-                    let h = b[i].1;
-                    edge_corners.push(h);
-                    face_edges[(h / 3) as usize][(h % 3) as usize] = e;
-                    i += 1;
+        // Vertex by vertex, one block of vertices per thread: the vertex's edges to higher
+        // vertices (ids local to the block), their half-edges and problems, and its fans. Each
+        // half-edge is written by the block of its lower vertex only, so the relaxed atomic
+        // stores into `face_edges` never collide.
+        let parts = rayon::current_num_threads().max(1);
+        let range = nv.div_ceil(parts).max(1);
+        let face_edges: Vec<[AtomicU32; 3]> = (0..nf).map(|_| Default::default()).collect();
+        let mut vertex_fans = vec![0u32; nv];
+        let blocks: Vec<VertexBlock> = vertex_fans
+            .par_chunks_mut(range)
+            .enumerate()
+            .map(|(bi, fans)| {
+                let v0 = bi * range;
+                let c0 = start[v0] as usize;
+                let c1 = start[v0 + fans.len()] as usize;
+                // The first block's vectors become the result: room for everything.
+                let (ce, cc) = if bi == 0 {
+                    (3 * nf / 2 + 16, 3 * nf)
+                } else {
+                    ((c1 - c0) / 2 + 16, c1 - c0)
+                };
+                let mut out = VertexBlock::with_capacity(ce, cc);
+                let mut local: Vec<(u64, bool)> = Vec::with_capacity(64);
+                let (mut scratch, mut link_uf) = (Vec::new(), Vec::new());
+                for (i, fan) in fans.iter_mut().enumerate() {
+                    let v = v0 + i;
+                    let cs = &bucket[start[v] as usize..start[v + 1] as usize];
+                    if local_fans {
+                        *fan = link_components(cs, &mut scratch, &mut link_uf);
+                    }
+                    out.push_vertex(v as u32, cs, &mut local, &face_edges);
                 }
-            }
-        }
-        edge_offsets.push(edge_corners.len() as u32);
+                out
+            })
+            .collect();
         drop(bucket);
         drop(start);
+
+        // Concatenate the blocks: global edge ids are block offsets plus local ids.
+        let mut blocks = blocks.into_iter();
+        let first = blocks
+            .next()
+            .unwrap_or_else(|| VertexBlock::with_capacity(0, 0));
+        let VertexBlock {
+            mut edges,
+            offsets: mut edge_offsets,
+            corners: mut edge_corners,
+            inconsistent_edges,
+            non_manifold_edges,
+        } = first;
+        problems.inconsistent_edges = inconsistent_edges;
+        problems.non_manifold_edges = non_manifold_edges;
+        let mut edge_base = vec![0u32];
+        for b in blocks {
+            let (e0, k0) = (edges.len() as u32, edge_corners.len() as u32);
+            edge_base.push(e0);
+            edges.extend_from_slice(&b.edges);
+            edge_offsets.extend(b.offsets.iter().map(|&o| o + k0));
+            edge_corners.extend_from_slice(&b.corners);
+            let shift = |l: Vec<u32>| l.into_iter().map(move |e| e + e0);
+            problems
+                .inconsistent_edges
+                .extend(shift(b.inconsistent_edges));
+            problems
+                .non_manifold_edges
+                .extend(shift(b.non_manifold_edges));
+        }
+        edge_offsets.push(edge_corners.len() as u32);
+        let mut face_edges = into_plain(face_edges);
+        if edge_base.len() > 1 {
+            face_edges
+                .par_iter_mut()
+                .zip(tris.par_iter())
+                .with_min_len(4096)
+                .for_each(|(fe, t)| {
+                    for k in 0..3 {
+                        let lower = t[(k + 1) % 3].min(t[(k + 2) % 3]) as usize;
+                        fe[k] += edge_base[lower / range];
+                    }
+                });
+        }
+
+        // Components: union the two ends of every edge.
+        let mut components = UnionFind::new(nv);
+        for &[a, b] in &edges {
+            if a != b {
+                components.union(a as usize, b as usize);
+            }
+        }
 
         let face_edge_signs: Vec<[i8; 3]> = tris
             .par_iter()
@@ -227,53 +479,32 @@ impl Topology {
             face_edge_signs,
             edge_offsets,
             edge_corners,
-            vertex_face_count: Vec::new(),
-            vertex_fans: Vec::new(),
+            vertex_face_count,
+            vertex_fans,
             vertex_component: Vec::new(),
             n_components: 0,
             boundary_loops: Vec::new(),
-            problems: Problems::default(),
+            problems,
         };
-        topo.analyse(mesh);
+        if !local_fans {
+            topo.vertex_fans = topo.fans_by_union_find(tris);
+        }
+        topo.analyse(mesh, components);
         topo
     }
 
-    fn analyse(&mut self, mesh: &TriMesh) {
+    /// The problems and structures that follow from the edges: non-manifold vertices,
+    /// duplicate faces, components (from the union-find over edges), boundary loops.
+    fn analyse(&mut self, mesh: &TriMesh, mut uf: UnionFind) {
         let nv = self.n_vertices;
         let tris = &mesh.triangles;
-        let mut problems = Problems::default();
-
-        // Vertex use, repeated indices.
-        let mut vertex_face_count = vec![0u32; nv];
-        for (f, t) in tris.iter().enumerate() {
-            for &v in t {
-                vertex_face_count[v as usize] += 1;
-            }
-            if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
-                problems.repeated_index_faces.push(f as u32);
-            }
-        }
+        let mut problems = std::mem::take(&mut self.problems);
+        let vertex_face_count = &self.vertex_face_count;
         problems.unreferenced_vertices = (0..nv as u32)
             .filter(|&v| vertex_face_count[v as usize] == 0)
             .collect();
-
-        // Edge problems, and fans: corners of one vertex joined across each shared edge.
-        for e in 0..self.edges.len() {
-            let hs = self.edge_half_edges(e);
-            if hs.len() >= 3 {
-                problems.non_manifold_edges.push(e as u32);
-            } else if hs.len() == 2 && self.half_edge_sign(hs[0]) == self.half_edge_sign(hs[1]) {
-                problems.inconsistent_edges.push(e as u32);
-            }
-        }
-        let vertex_fans =
-            if problems.non_manifold_edges.is_empty() && problems.repeated_index_faces.is_empty() {
-                self.fans_by_walking(tris)
-            } else {
-                self.fans_by_union_find(tris)
-            };
         problems.non_manifold_vertices = (0..nv as u32)
-            .filter(|&v| vertex_fans[v as usize] > 1)
+            .filter(|&v| self.vertex_fans[v as usize] > 1)
             .collect();
 
         // Duplicate faces share all three edges; look among the faces of edge 0.
@@ -297,12 +528,7 @@ impl Topology {
             })
             .collect();
 
-        // Components over vertices.
-        let mut uf = UnionFind::new(nv);
-        for t in tris {
-            uf.union(t[0] as usize, t[1] as usize);
-            uf.union(t[0] as usize, t[2] as usize);
-        }
+        // Components over vertices, numbered in order of their first vertex.
         let mut vertex_component = vec![u32::MAX; nv];
         let mut root_id = vec![u32::MAX; nv];
         let mut n_components = 0usize;
@@ -318,17 +544,10 @@ impl Topology {
             vertex_component[v] = root_id[r];
         }
 
-        self.vertex_face_count = vertex_face_count;
-        self.vertex_fans = vertex_fans;
         self.vertex_component = vertex_component;
         self.n_components = n_components;
         self.problems = problems;
         self.boundary_loops = self.trace_boundary_loops(tris);
-    }
-
-    #[inline]
-    fn half_edge_sign(&self, h: u32) -> i8 {
-        self.face_edge_signs[(h / 3) as usize][(h % 3) as usize]
     }
 
     /// Fans per vertex on any soup: union-find over the 3F corners, joining the corners of one
@@ -356,56 +575,6 @@ impl Topology {
                 // A face with a repeated index has two corners at one vertex; count the first.
                 if corners.find(c) == c && t.iter().position(|&x| x == v) == Some(k) {
                     vertex_fans[v as usize] += 1;
-                }
-            }
-        }
-        vertex_fans
-    }
-
-    /// Fans per vertex when every edge has at most two faces and no face repeats an index (the
-    /// common case): each corner's fan is then a path or a cycle of corners, walked in both
-    /// directions across the edges at the vertex. Same result as
-    /// [`fans_by_union_find`](Self::fans_by_union_find), with one flag per corner instead of
-    /// the union-find's two words per corner and its scattered finds.
-    fn fans_by_walking(&self, tris: &[[u32; 3]]) -> Vec<u32> {
-        let mut vertex_fans = vec![0u32; self.n_vertices];
-        let mut seen = vec![false; 3 * tris.len()];
-        for f in 0..tris.len() {
-            for k in 0..3 {
-                if seen[3 * f + k] {
-                    continue;
-                }
-                seen[3 * f + k] = true;
-                let v = tris[f][k];
-                vertex_fans[v as usize] += 1;
-                // The two edges at corner k are those opposite corners k+1 and k+2.
-                for side in [1, 2] {
-                    let (mut g, mut c) = (f, (k + side) % 3); // cross the edge opposite c of g
-                    loop {
-                        let e = self.face_edges[g][c] as usize;
-                        let hs = self.edge_half_edges(e);
-                        if hs.len() != 2 {
-                            break;
-                        }
-                        let me = (3 * g + c) as u32;
-                        let h = if hs[0] == me { hs[1] } else { hs[0] };
-                        let (g2, c2) = ((h / 3) as usize, (h % 3) as usize);
-                        let t = &tris[g2];
-                        let kv = if t[0] == v {
-                            0
-                        } else if t[1] == v {
-                            1
-                        } else {
-                            2
-                        };
-                        if seen[3 * g2 + kv] {
-                            break; // the fan closed into a cycle
-                        }
-                        seen[3 * g2 + kv] = true;
-                        // Leave g2 through its other edge at v: opposite neither kv nor c2.
-                        g = g2;
-                        c = 3 - kv - c2;
-                    }
                 }
             }
         }
@@ -696,9 +865,10 @@ mod tests {
     use crate::mesh::builtin::Builtin;
     use glam::DVec3;
 
-    /// The walk (fast path) and the union-find count the same fans wherever the walk applies.
+    /// The per-vertex count (fast path) and the union-find count the same fans wherever the
+    /// fast path applies (no repeated index), non-manifold edges included.
     #[test]
-    fn fan_walk_matches_union_find() {
+    fn local_fans_match_union_find() {
         let mut meshes: Vec<TriMesh> = [
             "icosphere:2",
             "torus:12x7",
@@ -726,11 +896,32 @@ mod tests {
             .map(|i| DVec3::new(i as f64, (i * i) as f64, 0.0))
             .collect();
         meshes.push(TriMesh::new(pos, vec![[0, 1, 2], [0, 3, 4]]).unwrap());
+        // Three faces on edge (0, 1) (non-manifold edge) and a free-standing face.
+        let pos = (0..8)
+            .map(|i| DVec3::new(i as f64, (i % 3) as f64, (i * i % 5) as f64))
+            .collect();
+        let tris = vec![[0, 1, 2], [1, 0, 3], [0, 1, 4], [5, 6, 7]];
+        meshes.push(TriMesh::new(pos, tris).unwrap());
+        // Two closed fans of 30 faces each around vertex 0 (more corners than the pairwise
+        // path handles: the sorted path), one open fan of 3 faces around vertex 61.
+        let mut pos = vec![DVec3::ZERO];
+        let mut tris = Vec::new();
+        for ring in 0..2u32 {
+            for i in 0..30u32 {
+                let a = 2.0 * std::f64::consts::PI * i as f64 / 30.0;
+                let z = if ring == 0 { 1.0 } else { -1.0 };
+                pos.push(DVec3::new(a.cos(), a.sin(), z));
+                tris.push([0, 1 + 30 * ring + i, 1 + 30 * ring + (i + 1) % 30]);
+            }
+        }
+        pos.extend((0..5).map(|i| DVec3::new(3.0 + i as f64, (i * i) as f64, 1.0)));
+        tris.extend([[61, 62, 63], [61, 63, 64], [61, 64, 65]]);
+        meshes.push(TriMesh::new(pos, tris).unwrap());
         for (i, m) in meshes.iter().enumerate() {
             let t = Topology::new(m);
-            assert!(t.problems.non_manifold_edges.is_empty());
+            assert!(t.problems.repeated_index_faces.is_empty());
             assert_eq!(
-                t.fans_by_walking(&m.triangles),
+                t.vertex_fans(),
                 t.fans_by_union_find(&m.triangles),
                 "mesh {i}"
             );
@@ -741,5 +932,14 @@ mod tests {
         let touching = Topology::new(&meshes[7]);
         assert_eq!(touching.vertex_fans()[0], 2);
         assert_eq!(touching.problems().unreferenced_vertices, vec![5]);
+        let fin = Topology::new(&meshes[8]);
+        assert_eq!(fin.problems().non_manifold_edges.len(), 1);
+        assert_eq!(fin.vertex_fans()[..5], [1, 1, 1, 1, 1]);
+        assert_eq!(fin.n_components(), 2);
+        let cones = Topology::new(&meshes[9]);
+        assert_eq!(cones.vertex_fans()[0], 2);
+        assert_eq!(cones.vertex_fans()[61], 1);
+        assert_eq!(cones.problems().non_manifold_vertices, vec![0]);
+        assert_eq!(cones.n_components(), 2);
     }
 }
