@@ -2,7 +2,8 @@
 //! phase of the curvature job `reps` times on an explicit rayon pool and prints the minimum and
 //! median wall time. Phases: `none` (load only, for subtracting instruction counts), `load`,
 //! `load_topology`, `topology`,
-//! `measures`, `laplacian` (Measures + L, topology given), `pattern`, `mass`, `defect`, `job`.
+//! `measures`, `laplacian` (Measures + L, topology given), `pattern`, `weights`, `fill` (values
+//! on a given pattern), `hinge`, `mass`, `defect`, `job`.
 use hodge::curvature::Curvature;
 use hodge::geometry::{DegeneratePolicy, Measures};
 use hodge::operators::{self, LaplacianPattern, MassKind};
@@ -43,6 +44,8 @@ fn main() {
         .unwrap();
     let topo = Topology::new(&mesh);
     let meas = Measures::new(&mesh, DegeneratePolicy::Error).unwrap();
+    let pattern = LaplacianPattern::new(&topo);
+    let weights = operators::cotan_weights(&topo, &meas);
     let mut times = Vec::new();
     let base = reset_peak();
     let cpu0 = cpu_ns();
@@ -69,6 +72,12 @@ fn main() {
                 }
                 "pattern" => {
                     black_box(LaplacianPattern::new(&topo));
+                }
+                "hinge" => {
+                    black_box(hodge::curvature::hinge_mean_curvature(&mesh, &topo));
+                }
+                "fill" => {
+                    black_box(pattern.assemble(&weights));
                 }
                 "weights" => {
                     black_box(operators::cotan_weights(&topo, &meas));

@@ -411,6 +411,14 @@ fn fans_match_brute_force_on_random_soups() {
         }
         non_manifold_seen += t.problems().non_manifold_vertices.len();
         check_conventions(&m, &t);
+        // The fast flat angle sums (all faces) are the general ones, bit for bit.
+        let bits = |v: Vec<f64>| v.into_iter().map(f64::to_bits).collect::<Vec<_>>();
+        assert_eq!(
+            bits(t.flat_angle_sums()),
+            bits(t.flat_angle_sums_of_faces(|_| true).0),
+            "{:?}",
+            m.triangles
+        );
     }
     assert!(
         non_manifold_seen > 50,

@@ -303,7 +303,11 @@ impl Curvature {
             let (boundary, referenced) = active_boundary_and_use(topo, &active);
             (theta, chi, boundary, referenced)
         } else {
-            let referenced = (0..nv).map(|v| topo.is_referenced(v)).collect();
+            let referenced = (0..nv)
+                .into_par_iter()
+                .with_min_len(4096)
+                .map(|v| topo.is_referenced(v))
+                .collect();
             (
                 topo.flat_angle_sums(),
                 topo.euler_characteristic(),
@@ -375,8 +379,15 @@ impl Curvature {
             });
         }
 
-        let angle_defect: Vec<f64> = theta.iter().zip(&fused).map(|(t, s)| t - s.angle).collect();
+        let angle_defect: Vec<f64> = theta
+            .par_iter()
+            .zip(&fused)
+            .with_min_len(4096)
+            .map(|(t, s)| t - s.angle)
+            .collect();
         let negative_circumcentric_areas = (0..nv)
+            .into_par_iter()
+            .with_min_len(4096)
             .filter(|&i| referenced[i] && fused[i].circumcentric < 0.0)
             .count();
         drop(fused);
@@ -450,9 +461,15 @@ impl Curvature {
             obtuse_triangles,
             negative_circumcentric_areas,
             non_delaunay_edges,
-            unreferenced_vertices: referenced.iter().filter(|&&r| !r).count(),
-            zero_mass_vertices: (0..nv).filter(|&i| referenced[i] && !valid(i)).count(),
-            boundary_vertices: (0..nv).filter(|&i| referenced[i] && boundary[i]).count(),
+            unreferenced_vertices: referenced.par_iter().filter(|&&r| !r).count(),
+            zero_mass_vertices: (0..nv)
+                .into_par_iter()
+                .filter(|&i| referenced[i] && !valid(i))
+                .count(),
+            boundary_vertices: (0..nv)
+                .into_par_iter()
+                .filter(|&i| referenced[i] && boundary[i])
+                .count(),
             vertices_h2_below_k,
             inward_components_flipped,
         };

@@ -501,9 +501,13 @@ impl Topology {
         let mut problems = std::mem::take(&mut self.problems);
         let vertex_face_count = &self.vertex_face_count;
         problems.unreferenced_vertices = (0..nv as u32)
+            .into_par_iter()
+            .with_min_len(4096)
             .filter(|&v| vertex_face_count[v as usize] == 0)
             .collect();
         problems.non_manifold_vertices = (0..nv as u32)
+            .into_par_iter()
+            .with_min_len(4096)
             .filter(|&v| self.vertex_fans[v as usize] > 1)
             .collect();
 
@@ -681,6 +685,8 @@ impl Topology {
     /// Indices of the boundary edges (one incident face).
     pub fn boundary_edges(&self) -> Vec<u32> {
         (0..self.n_edges() as u32)
+            .into_par_iter()
+            .with_min_len(4096)
             .filter(|&e| self.is_boundary_edge(e as usize))
             .collect()
     }
@@ -688,11 +694,10 @@ impl Topology {
     /// Per vertex: whether it lies on a boundary edge.
     pub fn boundary_vertices(&self) -> Vec<bool> {
         let mut b = vec![false; self.n_vertices];
-        for (e, &[u, v]) in self.edges.iter().enumerate() {
-            if self.is_boundary_edge(e) {
-                b[u as usize] = true;
-                b[v as usize] = true;
-            }
+        for e in self.boundary_edges() {
+            let [u, v] = self.edges[e as usize];
+            b[u as usize] = true;
+            b[v as usize] = true;
         }
         b
     }
@@ -779,7 +784,10 @@ impl Topology {
 
     /// Whether no edge is a boundary edge.
     pub fn is_closed(&self) -> bool {
-        (0..self.n_edges()).all(|e| !self.is_boundary_edge(e))
+        (0..self.n_edges())
+            .into_par_iter()
+            .with_min_len(4096)
+            .all(|e| !self.is_boundary_edge(e))
     }
 
     /// Whether there are no non-manifold edges or vertices.
@@ -815,7 +823,30 @@ impl Topology {
     /// exactly on every triangle soup (because $2E - 3F = \sum_e (2 - n_e)$). It is 0 at an
     /// unreferenced vertex.
     pub fn flat_angle_sums(&self) -> Vec<f64> {
-        self.flat_angle_sums_of_faces(|_| true).0
+        use std::f64::consts::PI;
+        // 2π wherever every edge has two faces; the few other edges are then applied in edge
+        // order, exactly as flat_angle_sums_of_faces does (subtracting zero changes nothing).
+        let mut theta: Vec<f64> = (0..self.n_vertices)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|v| if self.is_referenced(v) { 0.0 } else { f64::NAN })
+            .collect();
+        let odd: Vec<u32> = (0..self.n_edges() as u32)
+            .into_par_iter()
+            .with_min_len(4096)
+            .filter(|&e| self.edge_face_count(e as usize) != 2)
+            .collect();
+        for e in odd {
+            let [a, b] = self.edges[e as usize];
+            let d = 0.5 * PI * (2.0 - self.edge_face_count(e as usize) as f64);
+            theta[a as usize] -= d;
+            theta[b as usize] -= d;
+        }
+        theta
+            .par_iter_mut()
+            .with_min_len(4096)
+            .for_each(|t| *t = if t.is_nan() { 0.0 } else { *t + 2.0 * PI });
+        theta
     }
 
     /// [`flat_angle_sums`](Self::flat_angle_sums) and the Euler characteristic of the sub-soup
