@@ -13,7 +13,10 @@
 //! - `mass_barycentric`, `mass_mixed`: Measures + `mass_diagonal`;
 //! - `angle_defect`: Measures + angle defects, topology given;
 //! - `meancurv_pipeline`: Topology + Measures + `Curvature::compute` (mixed mass) from the
-//!   loaded mesh.
+//!   loaded mesh;
+//! - `load_2t`, `load_topology_2t`, `cotan_L_topology_given_2t`, `meancurv_pipeline_2t`: the
+//!   same on an explicit two-thread pool (the issues' parallel targets: the parallel read path
+//!   of issue 2 and the 2-thread speed-up of issue 3).
 //!
 //! (Room is left for the solver's `mcf_*` and `eigs20` ids: add them to the group of each mesh.)
 //! Skips, saying so, when `$HODGE_ANCHOR_MESHES` is unset or holds none of the files.
@@ -42,6 +45,10 @@ fn main() {
         .num_threads(1)
         .build()
         .expect("one-thread pool");
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .expect("two-thread pool");
     let mut c = Criterion::default()
         .sample_size(10)
         .warm_up_time(Duration::from_secs(1))
@@ -59,17 +66,31 @@ fn main() {
         let mesh = hodge::io::load(&spec).expect("anchor mesh loads").mesh;
         let topo = Topology::new(&mesh);
         let mut g = c.benchmark_group(format!("anchors_{stem}"));
-        g.bench_function("load", |b| {
-            b.iter(|| one.install(|| black_box(hodge::io::load(&spec).unwrap())))
-        });
-        g.bench_function("load_topology", |b| {
-            b.iter(|| {
-                one.install(|| {
-                    let m = hodge::io::load(&spec).unwrap().mesh;
-                    black_box(Topology::new(&m))
+        for (suffix, pool) in [("", &one), ("_2t", &two)] {
+            g.bench_function(format!("load{suffix}"), |b| {
+                b.iter(|| pool.install(|| black_box(hodge::io::load(&spec).unwrap())))
+            });
+            g.bench_function(format!("load_topology{suffix}"), |b| {
+                b.iter(|| {
+                    pool.install(|| {
+                        let m = hodge::io::load(&spec).unwrap().mesh;
+                        black_box(Topology::new(&m))
+                    })
                 })
-            })
-        });
+            });
+            g.bench_function(format!("cotan_L_topology_given{suffix}"), |b| {
+                b.iter(|| pool.install(|| black_box(operators::laplacian(&topo, &measures(&mesh)))))
+            });
+            g.bench_function(format!("meancurv_pipeline{suffix}"), |b| {
+                b.iter(|| {
+                    pool.install(|| {
+                        let t = Topology::new(&mesh);
+                        let m = measures(&mesh);
+                        black_box(Curvature::compute(&mesh, &t, &m, MassKind::Mixed).unwrap())
+                    })
+                })
+            });
+        }
         g.bench_function("cotan_L_from_VF", |b| {
             b.iter(|| {
                 one.install(|| {
@@ -77,9 +98,6 @@ fn main() {
                     black_box(operators::laplacian(&t, &measures(&mesh)))
                 })
             })
-        });
-        g.bench_function("cotan_L_topology_given", |b| {
-            b.iter(|| one.install(|| black_box(operators::laplacian(&topo, &measures(&mesh)))))
         });
         for (id, kind) in [
             ("mass_barycentric", MassKind::Barycentric),
@@ -95,15 +113,6 @@ fn main() {
         }
         g.bench_function("angle_defect", |b| {
             b.iter(|| one.install(|| black_box(angle_defects(&mesh, &topo, &measures(&mesh)))))
-        });
-        g.bench_function("meancurv_pipeline", |b| {
-            b.iter(|| {
-                one.install(|| {
-                    let t = Topology::new(&mesh);
-                    let m = measures(&mesh);
-                    black_box(Curvature::compute(&mesh, &t, &m, MassKind::Mixed).unwrap())
-                })
-            })
         });
         g.finish();
     }

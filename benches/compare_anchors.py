@@ -12,6 +12,7 @@ PAIRS = [
     ("load", "load", "read OBJ", "igl.read_triangle_mesh", "read OBJ (parallel parser)"),
     ("load", "load", "read OBJ", "gpytoolbox.read_mesh", "read OBJ"),
     ("load_topology", "load", "read OBJ", "gpytoolbox.read_mesh", "read OBJ + topology"),
+    ("load_topology_2t", "load", "read OBJ", "gpytoolbox.read_mesh", "read OBJ + topology, 2 threads"),
     ("cotan_L_from_VF", "laplacian", "cotan L", "igl.cotmatrix", "topology + cotangents + L"),
     ("cotan_L_topology_given", "laplacian", "cotan L", "igl.cotmatrix", "cotangents + L"),
     ("cotan_L_from_VF", "laplacian", "cotan L", "gpytoolbox.cotangent_laplacian", "topology + cotangents + L"),
@@ -20,6 +21,8 @@ PAIRS = [
     ("angle_defect", "gauss", "angle defect", "igl.gaussian_curvature", "angles + defects (topology given)"),
     ("meancurv_pipeline", "meancurv", "cotmatrix + voronoi M + M^-1 L V", "igl+scipy",
      "topology + L + mixed M + HN, H, K, k1, k2, normals"),
+    ("meancurv_pipeline_2t", "meancurv", "cotmatrix + voronoi M + M^-1 L V", "igl+scipy",
+     "the same, 2 threads"),
     ("mcf_symbolic", "mcf", "analyze (symbolic)", "CHOLMOD (amd)", "faer symbolic Cholesky"),
     ("mcf_numeric", "mcf", "numeric factor", "CHOLMOD (amd)", "faer numeric Cholesky"),
     ("mcf_numeric", "mcf", "numeric factor", "CHOLMOD (metis)", "faer numeric Cholesky"),
@@ -55,6 +58,21 @@ def main():
                    ("!" if (r.get("other_processes_cpu_frac") or 0) >= 0.15 else "")
             print(f"| {mesh} ({nf} F) | {what} | {ms:.1f} | {lib} {op}{mark} | "
                   f"{r['median_ms']:.1f} | {ms / r['median_ms']:.3f} |")
+    # hodge against itself: the speed-up from one thread to two.
+    print()
+    print("| mesh | operation | 1 thread (ms) | 2 threads (ms) | speed-up |")
+    print("|---|---|---:|---:|---:|")
+    for mesh in meshes:
+        nf = res["meshes"][mesh]["info"].get("nF")
+        for op in ["load", "load_topology", "cotan_L_topology_given", "meancurv_pipeline"]:
+            t = []
+            for id in [op, op + "_2t"]:
+                est = os.path.join(crit, f"anchors_{mesh}", id, "new", "estimates.json")
+                if os.path.exists(est):
+                    with open(est) as fh:
+                        t.append(json.load(fh)["median"]["point_estimate"] / 1e6)
+            if len(t) == 2:
+                print(f"| {mesh} ({nf} F) | {op} | {t[0]:.1f} | {t[1]:.1f} | {t[0] / t[1]:.2f}× |")
 
 
 if __name__ == "__main__":
