@@ -13,6 +13,7 @@ use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
     factorize_symbolic_cholesky,
 };
+use faer::perm::PermRef;
 use faer::{Conj, MatMut, Par, Side};
 use std::sync::Arc;
 
@@ -25,6 +26,9 @@ pub enum Ordering {
     Amd,
     /// The vertex order as given (for comparison; much more fill on most meshes).
     Identity,
+    /// Nested dissection by breadth-first level structures, computed by hodge from the
+    /// pattern ([`super::nested_dissection`]).
+    NestedDissection,
 }
 
 /// Simplicial (column by column) or supernodal (dense blocks) numeric factorisation.
@@ -123,9 +127,24 @@ impl SymbolicAnalysis {
             supernodal_flop_ratio_threshold: threshold,
             ..Default::default()
         };
-        let ord = match options.ordering {
-            Ordering::Amd => SymmetricOrdering::Amd,
-            Ordering::Identity => SymmetricOrdering::Identity,
+        let nd = match options.ordering {
+            Ordering::NestedDissection => {
+                let fwd = super::ordering::nested_dissection(matrix.symbolic());
+                let mut inv = vec![0usize; fwd.len()];
+                for (k, &i) in fwd.iter().enumerate() {
+                    inv[i] = k;
+                }
+                Some((fwd, inv))
+            }
+            _ => None,
+        };
+        let ord = match (options.ordering, &nd) {
+            (Ordering::Amd, _) => SymmetricOrdering::Amd,
+            (Ordering::Identity, _) => SymmetricOrdering::Identity,
+            (Ordering::NestedDissection, Some((fwd, inv))) => {
+                SymmetricOrdering::Custom(PermRef::new_checked(fwd, inv, fwd.len()))
+            }
+            (Ordering::NestedDissection, None) => unreachable!(),
         };
         let inner = factorize_symbolic_cholesky(matrix.symbolic(), Side::Lower, ord, params)
             .map_err(|e| Error::Numerical {

@@ -40,7 +40,9 @@
 //! ```
 
 mod cholesky;
+mod ordering;
 mod poisson;
 
 pub use cholesky::{CholeskyOptions, FactorKind, Ordering, SpdCholesky, SymbolicAnalysis};
+pub use ordering::nested_dissection;
 pub use poisson::{Poisson, ScreenedPoisson};

@@ -1,0 +1,177 @@
+//! Timing driver (not a benchmark): `order_phases <mesh> [reps]` splits faer's symbolic
+//! Cholesky analysis of the MCF matrix M + τL (τ = 1e-3 × area) into the AMD ordering and the
+//! rest (permutation, elimination tree, column counts, supernodes: timed by handing faer the
+//! AMD permutation as a custom ordering), and compares with hodge's nested dissection
+//! ([`hodge::solve::Ordering::NestedDissection`]): ordering time, symbolic time, factor size,
+//! numeric factorisation and a 3-column solve. One thread throughout; prints the minimum over
+//! `reps` runs (default 3).
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::perm::PermRef;
+use faer::sparse::linalg::amd;
+use faer::sparse::linalg::cholesky::{
+    CholeskySymbolicParams, SymmetricOrdering, factorize_symbolic_cholesky,
+};
+use faer::Side;
+use hodge::geometry::{DegeneratePolicy, Measures};
+use hodge::operators::{LaplacianPattern, MassKind, cotan_weights, mass_diagonal};
+use hodge::solve::{CholeskyOptions, Ordering, SpdCholesky, SymbolicAnalysis};
+use hodge::topology::Topology;
+use std::hint::black_box;
+use std::time::Instant;
+
+fn min_time<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
+    let mut best = f64::INFINITY;
+    let mut out = None;
+    for _ in 0..reps {
+        let t = Instant::now();
+        let r = black_box(f());
+        best = best.min(t.elapsed().as_secs_f64() * 1e3);
+        out = Some(r);
+    }
+    (best, out.unwrap())
+}
+
+/// Multiply-adds of the factorisation: the sum over columns of (column count)^2.
+fn flops(sym: &faer::sparse::linalg::cholesky::SymbolicCholesky<usize>) -> f64 {
+    use faer::sparse::linalg::cholesky::SymbolicCholeskyRaw;
+    match sym.raw() {
+        SymbolicCholeskyRaw::Supernodal(s) => (0..s.n_supernodes())
+            .map(|k| {
+                let w = s.supernode_end()[k] - s.supernode_begin()[k];
+                let m = w + s.supernode(k).pattern().len();
+                (0..w).map(|i| ((m - i) as f64).powi(2)).sum::<f64>()
+            })
+            .sum(),
+        SymbolicCholeskyRaw::Simplicial(s) => {
+            let cp = s.col_ptr();
+            (0..s.nrows()).map(|j| ((cp[j + 1] - cp[j]) as f64).powi(2)).sum()
+        }
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let path = args.get(1).expect("usage: order_phases <mesh> [reps]");
+    let reps: usize = args.get(2).map_or(3, |s| s.parse().unwrap());
+    let _ = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build_global();
+    faer::set_global_parallelism(faer::Par::Seq);
+
+    let mesh = hodge::io::load(path).expect("mesh").mesh;
+    let topo = Topology::new(&mesh);
+    let meas = Measures::new(&mesh, DegeneratePolicy::Error).unwrap();
+    let w = cotan_weights(&topo, &meas);
+    let m = mass_diagonal(&mesh, &meas, MassKind::Mixed);
+    let tau = 1e-3 * meas.total_area();
+    let a = LaplacianPattern::new(&topo).assemble_shifted(&m, tau, &w);
+    let n = a.nrows();
+    let nnz = a.symbolic().row_idx().len();
+    println!("{path}: n = {n}, nnz = {nnz}, faces = {}", mesh.n_faces());
+
+    if args.get(3).is_some_and(|s| s == "nd") {
+        // Only the nested-dissection ordering (for profiling it).
+        let (t_nd, _) = min_time(reps, || hodge::solve::nested_dissection(a.symbolic()));
+        println!("nested dissection order {t_nd:.1} ms");
+        return;
+    }
+    if args.get(3).is_some_and(|s| s == "q") {
+        // Only the quality of the nested-dissection ordering: factor size and flops.
+        let (t_nd, nd) = min_time(reps, || hodge::solve::nested_dissection(a.symbolic()));
+        let mut inv = vec![0usize; n];
+        for (k, &i) in nd.iter().enumerate() {
+            inv[i] = k;
+        }
+        let p = PermRef::new_checked(&nd, &inv, n);
+        let sym = factorize_symbolic_cholesky(
+            a.symbolic(),
+            Side::Lower,
+            SymmetricOrdering::Custom(p),
+            CholeskySymbolicParams::default(),
+        )
+        .unwrap();
+        println!(
+            "ND order {t_nd:.1} ms, factor_len {}, flops {:.3e}",
+            sym.len_val(),
+            flops(&sym)
+        );
+        return;
+    }
+    // AMD ordering alone, as faer's factorize_symbolic_cholesky calls it.
+    let (t_amd, (fwd, inv)) = min_time(reps, || {
+        let mut fwd = vec![0usize; n];
+        let mut inv = vec![0usize; n];
+        let mut buf = MemBuffer::new(amd::order_maybe_unsorted_scratch::<usize>(n, nnz));
+        amd::order_maybe_unsorted(
+            &mut fwd,
+            &mut inv,
+            a.symbolic(),
+            amd::Control::default(),
+            MemStack::new(&mut buf),
+        )
+        .unwrap();
+        (fwd, inv)
+    });
+    let params = CholeskySymbolicParams::default();
+    let (t_sym_amd, _) = min_time(reps, || {
+        factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, params)
+            .unwrap()
+    });
+    let (t_rest_amd, sym_amd) = min_time(reps, || {
+        let p = PermRef::new_checked(&fwd, &inv, n);
+        factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Custom(p), params)
+            .unwrap()
+    });
+    println!(
+        "faer symbolic (AMD) {t_sym_amd:.1} ms = AMD order {t_amd:.1} ms + rest {t_rest_amd:.1} ms (rest timed with Custom(AMD perm))"
+    );
+
+    let (t_nd, nd) = min_time(reps, || hodge::solve::nested_dissection(a.symbolic()));
+    let mut nd_inv = vec![0usize; n];
+    for (k, &i) in nd.iter().enumerate() {
+        nd_inv[i] = k;
+    }
+    let (t_rest_nd, sym_nd) = min_time(reps, || {
+        let p = PermRef::new_checked(&nd, &nd_inv, n);
+        factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Custom(p), params)
+            .unwrap()
+    });
+    println!("nested dissection order {t_nd:.1} ms + rest {t_rest_nd:.1} ms");
+    println!(
+        "factorisation flops (sum of squared column counts): AMD {:.3e}, ND {:.3e}",
+        flops(&sym_amd),
+        flops(&sym_nd)
+    );
+
+    let rhs = faer::Mat::from_fn(n, 3, |i, j| m[i] * mesh.positions[i][j]);
+    let mut results = Vec::new();
+    for ordering in [Ordering::Amd, Ordering::NestedDissection] {
+        let opts = CholeskyOptions {
+            ordering,
+            threads: 1,
+            ..Default::default()
+        };
+        let (t_sym, sym) = min_time(reps, || SymbolicAnalysis::new(&a, opts).unwrap());
+        let mut chol = SpdCholesky::with_symbolic(sym.clone(), &a).unwrap();
+        let (t_num, _) = min_time(reps, || chol.refactor(&a).unwrap());
+        let (t_solve, x) = min_time(reps, || {
+            let mut x = rhs.clone();
+            chol.solve_in_place(x.as_mut());
+            x
+        });
+        let (t_step, _) = min_time(reps, || {
+            let c = SpdCholesky::new(&a, opts).unwrap();
+            let mut x = rhs.clone();
+            c.solve_in_place(x.as_mut());
+            x
+        });
+        println!(
+            "{ordering:?}: symbolic {t_sym:.1} ms, numeric {t_num:.1} ms, solve {t_solve:.1} ms, step {t_step:.1} ms, factor_len {}, supernodal {}",
+            sym.factor_len(),
+            sym.is_supernodal()
+        );
+        results.push(x);
+    }
+    let diff = (&results[0] - &results[1]).norm_l2() / results[0].norm_l2();
+    println!("relative difference of the solutions: {diff:.2e}");
+}

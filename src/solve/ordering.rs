@@ -1,0 +1,432 @@
+//! A nested-dissection fill-reducing ordering computed from a symmetric sparsity pattern
+//! (George–Liu automatic nested dissection by breadth-first level structures).
+//!
+//! The graph $G$ has an edge $\{i, j\}$ for every stored entry of the strict lower triangle
+//! (the part the Cholesky factorisation reads). Each connected subgraph larger than a leaf is
+//! split by a breadth-first level structure rooted at a pseudo-peripheral vertex (found by
+//! repeated breadth-first search from a vertex of minimum degree in the last level): the level
+//! where the cumulative count passes half the subgraph is the separator, thinned to the vertices
+//! that have a neighbour in the next level (the others move to the first half, which they alone
+//! touch). The two halves are ordered recursively and the separator after them. A disconnected
+//! subgraph is split into its components first; a subgraph whose level structure is too shallow
+//! or too unbalanced to split (e.g. a near-clique or a star) is handed to faer's AMD, and leaves
+//! of at most [`LEAF`] vertices are ordered by exact minimum degree on 64-bit adjacency masks.
+//!
+//! Every level of the recursion touches each remaining vertex and edge a bounded number of
+//! times (two or three breadth-first searches, the thinning and the copy), so the cost is
+//! $O(|E| \log n)$ on graphs that split evenly, such as the vertex graphs of surface meshes.
+//! The working memory is a fixed set of arrays of length $n$ and $|E|$, allocated once.
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::SymbolicSparseColMatRef;
+use faer::sparse::linalg::amd;
+
+/// Subgraphs of at most this many vertices are leaves (ordered by minimum degree on bit masks).
+const LEAF: usize = 64;
+const AMD_LEAF: usize = 0;
+
+/// A vertex already placed in the ordering (in a separator or a leaf).
+const DONE: u32 = u32::MAX;
+
+/// The nested-dissection permutation of the symmetric pattern `pattern` (square; only the
+/// strict lower triangle is read, so a pattern with both triangles stored gives the same
+/// graph). Entry `k` of the result is the original index eliminated `k`-th (faer's forward
+/// permutation). Deterministic: the same pattern always gives the same permutation.
+///
+/// # Panics
+/// If `pattern` is not square or has $2^{32} - 1$ rows or more.
+pub fn nested_dissection(pattern: SymbolicSparseColMatRef<'_, usize>) -> Vec<usize> {
+    let n = pattern.nrows();
+    assert_eq!(n, pattern.ncols(), "nested dissection needs a square pattern");
+    assert!(
+        n < (u32::MAX / 4) as usize,
+        "nested dissection supports fewer than 2^30 vertices"
+    );
+    let graph = Graph::from_lower(pattern);
+    let mut nd = Dissection::new(&graph);
+    nd.run();
+    nd.verts.into_iter().map(|v| v as usize).collect()
+}
+
+/// Compressed adjacency lists of the undirected graph of a symmetric pattern.
+struct Graph {
+    xadj: Vec<usize>,
+    adj: Vec<u32>,
+}
+
+impl Graph {
+    fn from_lower(p: SymbolicSparseColMatRef<'_, usize>) -> Graph {
+        let n = p.nrows();
+        let mut xadj = vec![0usize; n + 1];
+        for j in 0..n {
+            for i in p.row_idx_of_col(j) {
+                if i > j {
+                    xadj[i + 1] += 1;
+                    xadj[j + 1] += 1;
+                }
+            }
+        }
+        for v in 0..n {
+            xadj[v + 1] += xadj[v];
+        }
+        let mut fill = xadj[..n].to_vec();
+        let mut adj = vec![0u32; xadj[n]];
+        for j in 0..n {
+            for i in p.row_idx_of_col(j) {
+                if i > j {
+                    adj[fill[j]] = i as u32;
+                    fill[j] += 1;
+                    adj[fill[i]] = j as u32;
+                    fill[i] += 1;
+                }
+            }
+        }
+        Graph { xadj, adj }
+    }
+
+    #[inline]
+    fn neighbours(&self, v: u32) -> &[u32] {
+        let v = v as usize;
+        &self.adj[self.xadj[v]..self.xadj[v + 1]]
+    }
+
+    #[inline]
+    fn degree(&self, v: u32) -> usize {
+        let v = v as usize;
+        self.xadj[v + 1] - self.xadj[v]
+    }
+}
+
+/// The state of the dissection. A subgraph is a range `lo..hi` of `verts` whose vertices all
+/// carry the same label (a fresh label for every subgraph and every search, [`DONE`] once
+/// placed); on return `verts` is the ordering.
+struct Dissection<'g> {
+    g: &'g Graph,
+    label: Vec<u32>,
+    verts: Vec<u32>,
+    queue: Vec<u32>,
+    level_start: Vec<usize>,
+    next_label: u32,
+    stack: Vec<(usize, usize, u32)>,
+    /// Position of a vertex within its leaf (valid only while the leaf is ordered).
+    local: Vec<u32>,
+}
+
+impl<'g> Dissection<'g> {
+    fn new(g: &'g Graph) -> Dissection<'g> {
+        let n = g.xadj.len() - 1;
+        Dissection {
+            g,
+            label: vec![0; n],
+            verts: (0..n as u32).collect(),
+            queue: vec![0; n],
+            level_start: Vec::new(),
+            next_label: 1,
+            stack: Vec::new(),
+            local: vec![0; n],
+        }
+    }
+
+    fn fresh(&mut self) -> u32 {
+        let l = self.next_label;
+        // At most a few labels per subgraph and fewer than 2n subgraphs: far below DONE.
+        self.next_label += 1;
+        l
+    }
+
+    fn run(&mut self) {
+        let n = self.verts.len();
+        if n > 0 {
+            self.stack.push((0, n, 0));
+        }
+        while let Some((lo, hi, lab)) = self.stack.pop() {
+            if hi - lo <= LEAF {
+                self.order_leaf(lo, hi, lab);
+            } else if hi - lo <= AMD_LEAF {
+                self.fallback_amd(lo, hi, lab);
+            } else {
+                self.dissect(lo, hi, lab);
+            }
+        }
+    }
+
+    /// Breadth-first search from `root` over the vertices labelled `from`, relabelling them
+    /// `to` and writing them to `queue[start..]` level by level; `level_start` gets the
+    /// boundaries (one more entry than levels). Returns the number of vertices reached.
+    fn bfs(&mut self, root: u32, from: u32, to: u32, start: usize) -> usize {
+        let (g, label, queue) = (self.g, &mut self.label, &mut self.queue);
+        self.level_start.clear();
+        self.level_start.push(start);
+        queue[start] = root;
+        label[root as usize] = to;
+        let mut head = start;
+        let mut tail = start + 1;
+        loop {
+            let end = tail;
+            self.level_start.push(end);
+            while head < end {
+                let v = queue[head];
+                head += 1;
+                for &u in g.neighbours(v) {
+                    if label[u as usize] == from {
+                        label[u as usize] = to;
+                        queue[tail] = u;
+                        tail += 1;
+                    }
+                }
+            }
+            if tail == end {
+                break;
+            }
+        }
+        tail - start
+    }
+
+    fn dissect(&mut self, lo: usize, hi: usize, lab: u32) {
+        let size = hi - lo;
+        let mut cur = self.fresh();
+        let reached = self.bfs(self.verts[lo], lab, cur, lo);
+        if reached < size {
+            self.split_components(lo, hi, lab, cur, reached);
+            return;
+        }
+        // Pseudo-peripheral root: restart from a minimum-degree vertex of the last level while
+        // the eccentricity grows (at most two restarts; the last structure is kept).
+        let mut depth = self.level_start.len() - 1;
+        for _ in 0..2 {
+            let last = self.level_start[depth - 1]..self.level_start[depth];
+            let x = self.queue[last]
+                .iter()
+                .copied()
+                .min_by_key(|&v| self.g.degree(v))
+                .expect("levels are non-empty");
+            let next = self.fresh();
+            self.bfs(x, cur, next, lo);
+            cur = next;
+            let d = self.level_start.len() - 1;
+            let grew = d > depth;
+            depth = d;
+            if !grew {
+                break;
+            }
+        }
+        if depth < 3 {
+            self.fallback_amd(lo, hi, cur);
+            return;
+        }
+        // Separator level k: the level L_k minimising |L_k| / (|A| |B|) (A the levels before,
+        // B those after) among those leaving at least a tenth of the subgraph on either side;
+        // failing that, where the cumulative count passes half. Kept off the two ends.
+        let ls = &self.level_start;
+        let ratio = |k: usize| {
+            let a = (ls[k] - lo) as f64;
+            let b = (hi - ls[k + 1]) as f64;
+            (ls[k + 1] - ls[k]) as f64 / (a * b)
+        };
+        let k = (1..depth - 1)
+            .filter(|&k| (ls[k] - lo).min(hi - ls[k + 1]) >= size / 10)
+            .min_by(|&k1, &k2| ratio(k1).total_cmp(&ratio(k2)))
+            .unwrap_or_else(|| {
+                (1..depth - 1)
+                    .find(|&k| ls[k + 1] - lo > size / 2)
+                    .unwrap_or(depth - 2)
+            });
+        let (sep_lo, sep_hi) = (ls[k], ls[k + 1]);
+        let (id_a, id_b) = (self.fresh(), self.fresh());
+        for &v in &self.queue[sep_hi..hi] {
+            self.label[v as usize] = id_b;
+        }
+        let mut n_sep = 0;
+        for h in sep_lo..sep_hi {
+            let v = self.queue[h];
+            let touches_b = self
+                .g
+                .neighbours(v)
+                .iter()
+                .any(|&u| self.label[u as usize] == id_b);
+            self.label[v as usize] = if touches_b {
+                n_sep += 1;
+                DONE
+            } else {
+                id_a
+            };
+        }
+        for &v in &self.queue[lo..sep_lo] {
+            self.label[v as usize] = id_a;
+        }
+        let n_b = hi - sep_hi;
+        let n_a = size - n_b - n_sep;
+        if n_sep > size / 2 || n_a.max(n_b) > size - size / 20 {
+            let l = self.fresh();
+            for &v in &self.queue[lo..hi] {
+                self.label[v as usize] = l;
+            }
+            self.fallback_amd(lo, hi, l);
+            return;
+        }
+        if size > 5000 && std::env::var_os("ND_DEBUG").is_some() {
+            eprintln!("size {size} depth {depth} k {k} level {} sep {n_sep} A {n_a} B {n_b}", sep_hi - sep_lo);
+        }
+        // verts[lo..hi] = A, B, separator.
+        let mut p = lo;
+        self.verts[p..p + (sep_lo - lo)].copy_from_slice(&self.queue[lo..sep_lo]);
+        p += sep_lo - lo;
+        for h in sep_lo..sep_hi {
+            let v = self.queue[h];
+            if self.label[v as usize] == id_a {
+                self.verts[p] = v;
+                p += 1;
+            }
+        }
+        self.verts[p..p + n_b].copy_from_slice(&self.queue[sep_hi..hi]);
+        p += n_b;
+        for h in sep_lo..sep_hi {
+            let v = self.queue[h];
+            if self.label[v as usize] == DONE {
+                self.verts[p] = v;
+                p += 1;
+            }
+        }
+        debug_assert_eq!(p, hi);
+        self.stack.push((lo + n_a, lo + n_a + n_b, id_b));
+        self.stack.push((lo, lo + n_a, id_a));
+    }
+
+    /// `verts[lo..hi]` (label `lab`) is disconnected; the first `reached` vertices of `queue`
+    /// from `lo` are one component, relabelled `first`. Finds the others and pushes each.
+    fn split_components(&mut self, lo: usize, hi: usize, lab: u32, first: u32, reached: usize) {
+        let mut comps = vec![(lo, lo + reached, first)];
+        let mut p = lo + reached;
+        for i in lo..hi {
+            let v = self.verts[i];
+            if self.label[v as usize] == lab {
+                let l = self.fresh();
+                let r = self.bfs(v, lab, l, p);
+                comps.push((p, p + r, l));
+                p += r;
+            }
+        }
+        debug_assert_eq!(p, hi);
+        self.verts[lo..hi].copy_from_slice(&self.queue[lo..hi]);
+        self.stack.extend(comps);
+    }
+
+    /// Exact minimum degree (ties to the earliest vertex) on the leaf `verts[lo..hi]`, with
+    /// the adjacency within the leaf as bit masks.
+    fn order_leaf(&mut self, lo: usize, hi: usize, lab: u32) {
+        let size = hi - lo;
+        debug_assert!(size <= 64);
+        let mut orig = [0u32; 64];
+        orig[..size].copy_from_slice(&self.verts[lo..hi]);
+        for (i, &v) in orig[..size].iter().enumerate() {
+            self.local[v as usize] = i as u32;
+        }
+        let mut adj = [0u64; 64];
+        for (i, &v) in orig[..size].iter().enumerate() {
+            let mut m = 0u64;
+            for &u in self.g.neighbours(v) {
+                if self.label[u as usize] == lab {
+                    m |= 1 << self.local[u as usize];
+                }
+            }
+            adj[i] = m & !(1 << i);
+        }
+        let mut remaining = if size == 64 {
+            u64::MAX
+        } else {
+            (1u64 << size) - 1
+        };
+        for step in 0..size {
+            let mut best = usize::MAX;
+            let mut best_deg = u32::MAX;
+            let mut r = remaining;
+            while r != 0 {
+                let i = r.trailing_zeros() as usize;
+                r &= r - 1;
+                let d = adj[i].count_ones();
+                if d < best_deg {
+                    best_deg = d;
+                    best = i;
+                }
+            }
+            let nb = adj[best];
+            remaining &= !(1 << best);
+            let mut r = nb;
+            while r != 0 {
+                let u = r.trailing_zeros() as usize;
+                r &= r - 1;
+                adj[u] = (adj[u] | nb) & !(1 << u) & !(1 << best);
+            }
+            self.verts[lo + step] = orig[best];
+            self.label[orig[best] as usize] = DONE;
+        }
+    }
+
+    /// faer's AMD on the subgraph `verts[lo..hi]` (label `lab`), for subgraphs that level
+    /// structures do not split well.
+    fn fallback_amd(&mut self, lo: usize, hi: usize, lab: u32) {
+        let size = hi - lo;
+        for (i, &v) in self.verts[lo..hi].iter().enumerate() {
+            self.local[v as usize] = i as u32;
+        }
+        // Column i lists the in-subgraph neighbours j of vertex i, pushed in increasing j, so
+        // each column comes out sorted; repeated entries are dropped.
+        let mut col_ptr = vec![0usize; size + 1];
+        for &v in &self.verts[lo..hi] {
+            for &u in self.g.neighbours(v) {
+                if self.label[u as usize] == lab && u != v {
+                    col_ptr[self.local[u as usize] as usize + 1] += 1;
+                }
+            }
+        }
+        for i in 0..size {
+            col_ptr[i + 1] += col_ptr[i];
+        }
+        let mut fill = col_ptr[..size].to_vec();
+        let mut col_len = vec![0usize; size];
+        let mut row_idx = vec![0usize; col_ptr[size]];
+        for (j, &v) in self.verts[lo..hi].iter().enumerate() {
+            for &u in self.g.neighbours(v) {
+                if self.label[u as usize] == lab && u != v {
+                    let i = self.local[u as usize] as usize;
+                    if fill[i] == col_ptr[i] || row_idx[fill[i] - 1] != j {
+                        row_idx[fill[i]] = j;
+                        fill[i] += 1;
+                        col_len[i] += 1;
+                    }
+                }
+            }
+        }
+        let mut w = 0;
+        for i in 0..size {
+            let s = col_ptr[i];
+            row_idx.copy_within(s..s + col_len[i], w);
+            col_ptr[i] = w;
+            w += col_len[i];
+        }
+        col_ptr[size] = w;
+        row_idx.truncate(w);
+        let pattern = SymbolicSparseColMatRef::new_checked(size, size, &col_ptr, None, &row_idx);
+        let mut perm = vec![0usize; size];
+        let mut perm_inv = vec![0usize; size];
+        let mut buf = MemBuffer::new(amd::order_scratch::<usize>(size, row_idx.len()));
+        let res = amd::order(
+            &mut perm,
+            &mut perm_inv,
+            pattern,
+            amd::Control::default(),
+            MemStack::new(&mut buf),
+        );
+        if res.is_err() {
+            // Index overflow cannot happen below 2^30 vertices; keep the order as given.
+            for (i, p) in perm.iter_mut().enumerate() {
+                *p = i;
+            }
+        }
+        let orig = self.verts[lo..hi].to_vec();
+        for (k, &p) in perm.iter().enumerate() {
+            self.verts[lo + k] = orig[p];
+            self.label[orig[p] as usize] = DONE;
+        }
+    }
+}
