@@ -3,8 +3,8 @@
 //! rest (permutation, elimination tree, column counts, supernodes: timed by handing faer the
 //! AMD permutation as a custom ordering), and compares with hodge's nested dissection
 //! ([`hodge::solve::Ordering::NestedDissection`]): ordering time, symbolic time, factor size,
-//! numeric factorisation and a 3-column solve. One thread throughout; prints the minimum over
-//! `reps` runs (default 3).
+//! numeric factorisation and a 3-column solve. One thread throughout; prints the minimum on-CPU
+//! time over `reps` runs (default 3).
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::perm::PermRef;
 use faer::sparse::linalg::amd;
@@ -17,15 +17,24 @@ use hodge::operators::{LaplacianPattern, MassKind, cotan_weights, mass_diagonal}
 use hodge::solve::{CholeskyOptions, Ordering, SpdCholesky, SymbolicAnalysis};
 use hodge::topology::Topology;
 use std::hint::black_box;
-use std::time::Instant;
 
+/// On-CPU time of this thread (ns) from /proc/thread-self/schedstat: unlike wall time it does
+/// not count waiting for a core on a shared machine.
+fn cpu_ns() -> u64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse().ok())
+        .unwrap_or(0)
+}
+
+/// The minimum over `reps` runs of the on-CPU time (ms), with the last result.
 fn min_time<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
     let mut best = f64::INFINITY;
     let mut out = None;
     for _ in 0..reps {
-        let t = Instant::now();
+        let c = cpu_ns();
         let r = black_box(f());
-        best = best.min(t.elapsed().as_secs_f64() * 1e3);
+        best = best.min((cpu_ns() - c) as f64 * 1e-6);
         out = Some(r);
     }
     (best, out.unwrap())

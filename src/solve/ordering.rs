@@ -119,7 +119,7 @@ impl<'g> Dissection<'g> {
             g,
             label: vec![0; n],
             verts: (0..n as u32).collect(),
-            queue: vec![0; n],
+            queue: vec![0; n + 1],
             level_start: Vec::new(),
             next_label: 1,
             stack: Vec::new(),
@@ -154,25 +154,30 @@ impl<'g> Dissection<'g> {
     /// `to` and writing them to `queue[start..]` level by level; `level_start` gets the
     /// boundaries (one more entry than levels). Returns the number of vertices reached.
     fn bfs(&mut self, root: u32, from: u32, to: u32, start: usize) -> usize {
-        let (g, label, queue) = (self.g, &mut self.label, &mut self.queue);
-        self.level_start.clear();
-        self.level_start.push(start);
+        let (xadj, adj) = (self.g.xadj.as_slice(), self.g.adj.as_slice());
+        let label = self.label.as_mut_slice();
+        let queue = self.queue.as_mut_slice();
+        let level_start = &mut self.level_start;
+        level_start.clear();
+        level_start.push(start);
         queue[start] = root;
         label[root as usize] = to;
         let mut head = start;
         let mut tail = start + 1;
         loop {
             let end = tail;
-            self.level_start.push(end);
+            level_start.push(end);
             while head < end {
-                let v = queue[head];
+                let v = queue[head] as usize;
                 head += 1;
-                for &u in g.neighbours(v) {
-                    if label[u as usize] == from {
-                        label[u as usize] = to;
-                        queue[tail] = u;
-                        tail += 1;
-                    }
+                for &u in &adj[xadj[v]..xadj[v + 1]] {
+                    // Branch-free: about one neighbour in six is new, unpredictably. `queue`
+                    // has one slot of slack for the write past the last vertex.
+                    let l = label[u as usize];
+                    let new = l == from;
+                    label[u as usize] = if new { to } else { l };
+                    queue[tail] = u;
+                    tail += usize::from(new);
                 }
             }
             if tail == end {
@@ -312,7 +317,9 @@ impl<'g> Dissection<'g> {
     }
 
     /// Exact minimum degree (ties to the earliest vertex) on the leaf `verts[lo..hi]`, with
-    /// the adjacency within the leaf as bit masks.
+    /// the adjacency within the leaf as bit masks, then postordered by the leaf's elimination
+    /// forest so that each subtree is contiguous (as AMD's output is): faer's supernodes are
+    /// runs of consecutive columns, and an interleaved order breaks them up.
     fn order_leaf(&mut self, lo: usize, hi: usize, lab: u32) {
         let size = hi - lo;
         debug_assert!(size <= 64);
@@ -322,6 +329,7 @@ impl<'g> Dissection<'g> {
             self.local[v as usize] = i as u32;
         }
         let mut adj = [0u64; 64];
+        let mut deg = [0u32; 64];
         for (i, &v) in orig[..size].iter().enumerate() {
             let mut m = 0u64;
             for &u in self.g.neighbours(v) {
@@ -330,22 +338,26 @@ impl<'g> Dissection<'g> {
                 }
             }
             adj[i] = m & !(1 << i);
+            deg[i] = adj[i].count_ones();
         }
         let mut remaining = if size == 64 {
             u64::MAX
         } else {
             (1u64 << size) - 1
         };
+        // elim[step] = local vertex, step_of[local] = step, nbs[step] = its neighbours then.
+        let mut elim = [0u8; 64];
+        let mut step_of = [0u8; 64];
+        let mut nbs = [0u64; 64];
         for step in 0..size {
-            let mut best = usize::MAX;
+            let mut best = 0;
             let mut best_deg = u32::MAX;
             let mut r = remaining;
             while r != 0 {
                 let i = r.trailing_zeros() as usize;
                 r &= r - 1;
-                let d = adj[i].count_ones();
-                if d < best_deg {
-                    best_deg = d;
+                if deg[i] < best_deg {
+                    best_deg = deg[i];
                     best = i;
                 }
             }
@@ -356,10 +368,55 @@ impl<'g> Dissection<'g> {
                 let u = r.trailing_zeros() as usize;
                 r &= r - 1;
                 adj[u] = (adj[u] | nb) & !(1 << u) & !(1 << best);
+                deg[u] = adj[u].count_ones();
             }
-            self.verts[lo + step] = orig[best];
-            self.label[orig[best] as usize] = DONE;
+            elim[step] = best as u8;
+            step_of[best] = step as u8;
+            nbs[step] = nb;
         }
+        // Elimination forest over steps: the parent of a step is the first later step among
+        // its neighbours. Children lists built backwards come out in increasing order.
+        const NONE: u8 = u8::MAX;
+        let mut first_child = [NONE; 64];
+        let mut next_sibling = [NONE; 64];
+        let mut roots = NONE;
+        for step in (0..size).rev() {
+            let mut parent = NONE;
+            let mut r = nbs[step];
+            while r != 0 {
+                let u = r.trailing_zeros() as usize;
+                r &= r - 1;
+                parent = parent.min(step_of[u]);
+            }
+            let head = if parent == NONE {
+                &mut roots
+            } else {
+                &mut first_child[parent as usize]
+            };
+            next_sibling[step] = *head;
+            *head = step as u8;
+        }
+        // Iterative postorder: descend to first children, emit, go to the sibling or parent.
+        let mut stack = [0u8; 64];
+        let mut depth = 0;
+        let mut out = lo;
+        let mut node = roots;
+        while node != NONE || depth > 0 {
+            if node != NONE {
+                stack[depth] = node;
+                depth += 1;
+                node = first_child[node as usize];
+            } else {
+                depth -= 1;
+                let done = stack[depth];
+                let v = orig[elim[done as usize] as usize];
+                self.verts[out] = v;
+                self.label[v as usize] = DONE;
+                out += 1;
+                node = next_sibling[done as usize];
+            }
+        }
+        debug_assert_eq!(out, hi);
     }
 
     /// faer's AMD on the subgraph `verts[lo..hi]` (label `lab`), for subgraphs that level
