@@ -23,7 +23,13 @@ use faer::sparse::linalg::amd;
 
 /// Subgraphs of at most this many vertices are leaves (ordered by minimum degree on bit masks).
 const LEAF: usize = 64;
-const AMD_LEAF: usize = 0;
+
+/// No suggested root for a subgraph's first search.
+const NO_HINT: u32 = u32::MAX;
+
+/// Subgraphs with a suggested root (a vertex next to the parent's separator, already near
+/// the rim) above this size get one George–Liu restart; smaller ones none.
+const RESTART_MIN: usize = 1000;
 
 /// A vertex already placed in the ordering (in a separator or a leaf).
 const DONE: u32 = u32::MAX;
@@ -107,7 +113,7 @@ struct Dissection<'g> {
     queue: Vec<u32>,
     level_start: Vec<usize>,
     next_label: u32,
-    stack: Vec<(usize, usize, u32)>,
+    stack: Vec<(usize, usize, u32, u32)>,
     /// Position of a vertex within its leaf (valid only while the leaf is ordered).
     local: Vec<u32>,
 }
@@ -137,15 +143,13 @@ impl<'g> Dissection<'g> {
     fn run(&mut self) {
         let n = self.verts.len();
         if n > 0 {
-            self.stack.push((0, n, 0));
+            self.stack.push((0, n, 0, NO_HINT));
         }
-        while let Some((lo, hi, lab)) = self.stack.pop() {
+        while let Some((lo, hi, lab, hint)) = self.stack.pop() {
             if hi - lo <= LEAF {
                 self.order_leaf(lo, hi, lab);
-            } else if hi - lo <= AMD_LEAF {
-                self.fallback_amd(lo, hi, lab);
             } else {
-                self.dissect(lo, hi, lab);
+                self.dissect(lo, hi, lab, hint);
             }
         }
     }
@@ -187,10 +191,11 @@ impl<'g> Dissection<'g> {
         tail - start
     }
 
-    fn dissect(&mut self, lo: usize, hi: usize, lab: u32) {
+    fn dissect(&mut self, lo: usize, hi: usize, lab: u32, hint: u32) {
         let size = hi - lo;
         let mut cur = self.fresh();
-        let reached = self.bfs(self.verts[lo], lab, cur, lo);
+        let root = if hint == NO_HINT { self.verts[lo] } else { hint };
+        let reached = self.bfs(root, lab, cur, lo);
         if reached < size {
             self.split_components(lo, hi, lab, cur, reached);
             return;
@@ -198,7 +203,12 @@ impl<'g> Dissection<'g> {
         // Pseudo-peripheral root: restart from a minimum-degree vertex of the last level while
         // the eccentricity grows (at most two restarts; the last structure is kept).
         let mut depth = self.level_start.len() - 1;
-        for _ in 0..2 {
+        let restarts = match hint {
+            NO_HINT => 2,
+            _ if size > RESTART_MIN => 1,
+            _ => 0,
+        };
+        for _ in 0..restarts {
             let last = self.level_start[depth - 1]..self.level_start[depth];
             let x = self.queue[last]
                 .iter()
@@ -269,9 +279,6 @@ impl<'g> Dissection<'g> {
             self.fallback_amd(lo, hi, l);
             return;
         }
-        if size > 5000 && std::env::var_os("ND_DEBUG").is_some() {
-            eprintln!("size {size} depth {depth} k {k} level {} sep {n_sep} A {n_a} B {n_b}", sep_hi - sep_lo);
-        }
         // verts[lo..hi] = A, B, separator.
         let mut p = lo;
         self.verts[p..p + (sep_lo - lo)].copy_from_slice(&self.queue[lo..sep_lo]);
@@ -293,21 +300,22 @@ impl<'g> Dissection<'g> {
             }
         }
         debug_assert_eq!(p, hi);
-        self.stack.push((lo + n_a, lo + n_a + n_b, id_b));
-        self.stack.push((lo, lo + n_a, id_a));
+        let (hint_a, hint_b) = (self.queue[sep_lo - 1], self.queue[sep_hi]);
+        self.stack.push((lo + n_a, lo + n_a + n_b, id_b, hint_b));
+        self.stack.push((lo, lo + n_a, id_a, hint_a));
     }
 
     /// `verts[lo..hi]` (label `lab`) is disconnected; the first `reached` vertices of `queue`
     /// from `lo` are one component, relabelled `first`. Finds the others and pushes each.
     fn split_components(&mut self, lo: usize, hi: usize, lab: u32, first: u32, reached: usize) {
-        let mut comps = vec![(lo, lo + reached, first)];
+        let mut comps = vec![(lo, lo + reached, first, NO_HINT)];
         let mut p = lo + reached;
         for i in lo..hi {
             let v = self.verts[i];
             if self.label[v as usize] == lab {
                 let l = self.fresh();
                 let r = self.bfs(v, lab, l, p);
-                comps.push((p, p + r, l));
+                comps.push((p, p + r, l, NO_HINT));
                 p += r;
             }
         }
