@@ -5,13 +5,13 @@
 //! ([`hodge::solve::Ordering::NestedDissection`]): ordering time, symbolic time, factor size,
 //! numeric factorisation and a 3-column solve. One thread throughout; prints the minimum on-CPU
 //! time over `reps` runs (default 3).
+use faer::Side;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::perm::PermRef;
 use faer::sparse::linalg::amd;
 use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, SymmetricOrdering, factorize_symbolic_cholesky,
 };
-use faer::Side;
 use hodge::geometry::{DegeneratePolicy, Measures};
 use hodge::operators::{LaplacianPattern, MassKind, cotan_weights, mass_diagonal};
 use hodge::solve::{CholeskyOptions, Ordering, SpdCholesky, SymbolicAnalysis};
@@ -53,7 +53,9 @@ fn flops(sym: &faer::sparse::linalg::cholesky::SymbolicCholesky<usize>) -> f64 {
             .sum(),
         SymbolicCholeskyRaw::Simplicial(s) => {
             let cp = s.col_ptr();
-            (0..s.nrows()).map(|j| ((cp[j + 1] - cp[j]) as f64).powi(2)).sum()
+            (0..s.nrows())
+                .map(|j| ((cp[j + 1] - cp[j]) as f64).powi(2))
+                .sum()
         }
     }
 }
@@ -128,8 +130,13 @@ fn main() {
     });
     let (t_rest_amd, sym_amd) = min_time(reps, || {
         let p = PermRef::new_checked(&fwd, &inv, n);
-        factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Custom(p), params)
-            .unwrap()
+        factorize_symbolic_cholesky(
+            a.symbolic(),
+            Side::Lower,
+            SymmetricOrdering::Custom(p),
+            params,
+        )
+        .unwrap()
     });
     println!(
         "faer symbolic (AMD) {t_sym_amd:.1} ms = AMD order {t_amd:.1} ms + rest {t_rest_amd:.1} ms (rest timed with Custom(AMD perm))"
@@ -142,8 +149,13 @@ fn main() {
     }
     let (t_rest_nd, sym_nd) = min_time(reps, || {
         let p = PermRef::new_checked(&nd, &nd_inv, n);
-        factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Custom(p), params)
-            .unwrap()
+        factorize_symbolic_cholesky(
+            a.symbolic(),
+            Side::Lower,
+            SymmetricOrdering::Custom(p),
+            params,
+        )
+        .unwrap()
     });
     println!("nested dissection order {t_nd:.1} ms + rest {t_rest_nd:.1} ms");
     println!(

@@ -319,6 +319,7 @@ fn non_positive_pivot_names_the_right_column() {
         for ordering in [
             hodge::solve::Ordering::Identity,
             hodge::solve::Ordering::Amd,
+            hodge::solve::Ordering::NestedDissection,
         ] {
             let opts = CholeskyOptions {
                 kind,

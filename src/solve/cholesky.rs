@@ -8,27 +8,40 @@ use crate::operators::SparseMatrix;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::linalg::solvers::LltError;
+use faer::perm::PermRef;
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
     factorize_symbolic_cholesky,
 };
-use faer::perm::PermRef;
 use faer::{Conj, MatMut, Par, Side};
 use std::sync::Arc;
 
 /// The fill-reducing ordering of the symbolic analysis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Ordering {
-    /// faer's approximate minimum degree (AMD). The default: on the meshes measured (spot
-    /// subdivided to 94k–1.5M triangles) it gives the least fill of the orderings faer offers.
+    /// Nested dissection by breadth-first level structures, computed by hodge from the pattern
+    /// alone ([`super::nested_dissection`]): recursive bisection by a level of a search from a
+    /// pseudo-peripheral vertex, separators last, leaves of at most 64 vertices by exact minimum
+    /// degree; $O(|E| \log n)$, deterministic. The default: on the MCF matrix $M + \tau L$
+    /// of spot subdivided, one thread, it beats [`Ordering::Amd`] on every phase (on-CPU ms,
+    /// `examples/order_phases.rs`):
+    ///
+    /// | mesh | ordering | symbolic | numeric | solve (3 rhs) | factor values |
+    /// |---|---|---|---|---|---|
+    /// | 375k triangles | AMD | 170 | 257 | 52 | 14.9M |
+    /// | | ND | 106 (ordering 56) | 192 | 48 | 13.1M |
+    /// | 1.5M triangles | AMD | 845 | 1468 | 224 | 72.0M |
+    /// | | ND | 526 (ordering 316) | 994 | 196 | 59.4M |
+    ///
+    /// The factorisation flops drop by 38% and 42%. On small meshes (below ~50k vertices) AMD
+    /// can need fewer flops, but both are then a few milliseconds.
     #[default]
+    NestedDissection,
+    /// faer's approximate minimum degree (AMD).
     Amd,
     /// The vertex order as given (for comparison; much more fill on most meshes).
     Identity,
-    /// Nested dissection by breadth-first level structures, computed by hodge from the
-    /// pattern ([`super::nested_dissection`]).
-    NestedDissection,
 }
 
 /// Simplicial (column by column) or supernodal (dense blocks) numeric factorisation.
@@ -71,7 +84,7 @@ pub struct CholeskyOptions {
 impl Default for CholeskyOptions {
     fn default() -> Self {
         CholeskyOptions {
-            ordering: Ordering::Amd,
+            ordering: Ordering::NestedDissection,
             kind: FactorKind::Auto,
             threads: 0,
             singular_tolerance: 1e-11,

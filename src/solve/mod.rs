@@ -1,6 +1,6 @@
 //! Sparse symmetric positive definite solvers on faer's sparse Cholesky.
 //!
-//! - [`SpdCholesky`]: $PAP^\top = LL^\top$ with a [`SymbolicAnalysis`] (AMD ordering, elimination
+//! - [`SpdCholesky`]: $PAP^\top = LL^\top$ with a [`SymbolicAnalysis`] (fill-reducing ordering, elimination
 //!   tree, supernodes) made once per sparsity pattern and a numeric factorisation refilled in
 //!   place per set of values; solves many right-hand sides at once (e.g. the three coordinate
 //!   columns of a flow step).
@@ -15,11 +15,19 @@
 //!
 //! ## Which factorisation faer picks
 //! faer chooses supernodal when the flop count per factor entry exceeds 40 (its
-//! `SupernodalThreshold::AUTO`). With AMD on cotan Laplacians, icosphere:2 (162 vertices) is
+//! `SupernodalThreshold::AUTO`). With the default ordering on cotan Laplacians, icosphere:2 (162 vertices) is
 //! factored simplicially, icosphere:5 (10,242 vertices) and spot subdivided to 375k and 1.5M
 //! triangles supernodally (`tests/solve.rs::faer_choice_of_factorisation`, `benches/solve.rs`;
-//! timings in BENCHMARKS.md). AMD is the only fill-reducing ordering faer 0.24 offers besides the
-//! identity (which fills far more); [`FactorKind`] forces either variant.
+//! timings in BENCHMARKS.md). [`FactorKind`] forces either variant.
+//!
+//! ## Orderings
+//! faer 0.24 offers AMD, the identity, or a permutation given to it. The default
+//! [`Ordering::NestedDissection`] is hodge's own ([`nested_dissection`], George–Liu nested
+//! dissection by breadth-first level structures on the pattern's graph): on spot subdivided to
+//! 375k and 1.5M triangles it makes the symbolic analysis about 1.6× faster than faer's AMD
+//! (the ordering itself costs about half of what AMD does) and, with 12–18% fewer factor
+//! values and about 40% fewer flops, the numeric factorisation 1.3–1.5× faster (table at
+//! [`Ordering::NestedDissection`]). [`Ordering::Amd`] remains available.
 //!
 //! ## Example
 //! ```
