@@ -34,8 +34,10 @@ pub enum Ordering {
     /// | 1.5M triangles | AMD | 845 | 1468 | 224 | 72.0M |
     /// | | ND | 526 (ordering 316) | 994 | 196 | 59.4M |
     ///
-    /// The factorisation flops drop by 38% and 42%. On small meshes (below ~50k vertices) AMD
-    /// can need fewer flops, but both are then a few milliseconds.
+    /// The factorisation flops drop by 38% and 42%. At 94k triangles (47k vertices) ND still
+    /// wins (symbolic 24 vs 36 ms, numeric 32 vs 44 ms) with 5% more factor values but 4% fewer
+    /// flops; below that the two are within a few milliseconds. Timings taken on a shared
+    /// 2-core machine, minimum of 2–3 runs.
     #[default]
     NestedDissection,
     /// faer's approximate minimum degree (AMD).
