@@ -8,6 +8,7 @@ use crate::operators::SparseMatrix;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::linalg::solvers::LltError;
+use faer::perm::PermRef;
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
@@ -19,9 +20,27 @@ use std::sync::Arc;
 /// The fill-reducing ordering of the symbolic analysis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Ordering {
-    /// faer's approximate minimum degree (AMD). The default: on the meshes measured (spot
-    /// subdivided to 94k–1.5M triangles) it gives the least fill of the orderings faer offers.
+    /// Nested dissection by breadth-first level structures, computed by hodge from the pattern
+    /// alone ([`super::nested_dissection`]): recursive bisection by a level of a search from a
+    /// pseudo-peripheral vertex, separators last, leaves of at most 64 vertices by exact minimum
+    /// degree; $O(|E| \log n)$, deterministic. The default: on the MCF matrix $M + \tau L$
+    /// of spot subdivided, one thread, it beats [`Ordering::Amd`] on every phase (on-CPU ms,
+    /// `examples/order_phases.rs`):
+    ///
+    /// | mesh | ordering | symbolic | numeric | solve (3 rhs) | factor values |
+    /// |---|---|---|---|---|---|
+    /// | 375k triangles | AMD | 170 | 257 | 52 | 14.9M |
+    /// | | ND | 106 (ordering 56) | 192 | 48 | 13.1M |
+    /// | 1.5M triangles | AMD | 845 | 1468 | 224 | 72.0M |
+    /// | | ND | 526 (ordering 316) | 994 | 196 | 59.4M |
+    ///
+    /// The factorisation flops drop by 38% and 42%. At 94k triangles (47k vertices) ND still
+    /// wins (symbolic 24 vs 36 ms, numeric 32 vs 44 ms) with 5% more factor values but 4% fewer
+    /// flops; below that the two are within a few milliseconds. Timings taken on a shared
+    /// 2-core machine, minimum of 2–3 runs.
     #[default]
+    NestedDissection,
+    /// faer's approximate minimum degree (AMD).
     Amd,
     /// The vertex order as given (for comparison; much more fill on most meshes).
     Identity,
@@ -67,7 +86,7 @@ pub struct CholeskyOptions {
 impl Default for CholeskyOptions {
     fn default() -> Self {
         CholeskyOptions {
-            ordering: Ordering::Amd,
+            ordering: Ordering::NestedDissection,
             kind: FactorKind::Auto,
             threads: 0,
             singular_tolerance: 1e-11,
@@ -123,9 +142,24 @@ impl SymbolicAnalysis {
             supernodal_flop_ratio_threshold: threshold,
             ..Default::default()
         };
-        let ord = match options.ordering {
-            Ordering::Amd => SymmetricOrdering::Amd,
-            Ordering::Identity => SymmetricOrdering::Identity,
+        let nd = match options.ordering {
+            Ordering::NestedDissection => {
+                let fwd = super::ordering::nested_dissection(matrix.symbolic());
+                let mut inv = vec![0usize; fwd.len()];
+                for (k, &i) in fwd.iter().enumerate() {
+                    inv[i] = k;
+                }
+                Some((fwd, inv))
+            }
+            _ => None,
+        };
+        let ord = match (options.ordering, &nd) {
+            (Ordering::Amd, _) => SymmetricOrdering::Amd,
+            (Ordering::Identity, _) => SymmetricOrdering::Identity,
+            (Ordering::NestedDissection, Some((fwd, inv))) => {
+                SymmetricOrdering::Custom(PermRef::new_checked(fwd, inv, fwd.len()))
+            }
+            (Ordering::NestedDissection, None) => unreachable!(),
         };
         let inner = factorize_symbolic_cholesky(matrix.symbolic(), Side::Lower, ord, params)
             .map_err(|e| Error::Numerical {
