@@ -3,6 +3,7 @@
 
 use super::{SparseMatrix, cotan_weights, csc_from_valid_pattern};
 use crate::geometry::Measures;
+use crate::slices::split_lengths;
 use crate::topology::Topology;
 use rayon::prelude::*;
 
@@ -39,17 +40,6 @@ pub(crate) struct VertexEdges {
 
 /// Columns per parallel block of the fill.
 const BLOCK: usize = 2048;
-
-/// Split `data` into consecutive mutable pieces of the given lengths.
-fn split_lengths<T>(mut data: &mut [T], lens: impl Iterator<Item = usize>) -> Vec<&mut [T]> {
-    let mut out = Vec::new();
-    for n in lens {
-        let (a, b) = data.split_at_mut(n);
-        out.push(a);
-        data = b;
-    }
-    out
-}
 
 impl VertexEdges {
     pub(crate) fn new(topo: &Topology) -> VertexEdges {

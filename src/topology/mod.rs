@@ -16,9 +16,10 @@
 mod union_find;
 
 use crate::mesh::TriMesh;
+use crate::slices::split_lengths;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
-use union_find::UnionFind;
+use union_find::{ConcurrentUnionFind, UnionFind};
 
 /// The combinatorics of a [`TriMesh`]: edges, incidences, boundary, components and problems.
 #[derive(Debug, Clone)]
@@ -264,6 +265,58 @@ fn corners_by_vertex(nv: usize, tris: &[[u32; 3]]) -> (Vec<u32>, Vec<[u32; 3]>) 
     (start, bucket)
 }
 
+/// The blocks' edges, edge offsets and half-edges joined in block order (each block copied into
+/// its own piece in parallel; a single block is moved), their problems appended to `problems`
+/// with global ids, and the first global edge id of each block.
+#[allow(clippy::type_complexity)]
+fn concatenate(
+    blocks: Vec<VertexBlock>,
+    problems: &mut Problems,
+) -> (Vec<[u32; 2]>, Vec<u32>, Vec<u32>, Vec<u32>) {
+    let mut base = Vec::with_capacity(blocks.len());
+    let (mut ne, mut nc) = (0usize, 0usize);
+    for b in &blocks {
+        base.push((ne, nc));
+        ne += b.edges.len();
+        nc += b.corners.len();
+    }
+    for (b, &(e0, _)) in blocks.iter().zip(&base) {
+        let shift = |l: &[u32]| l.iter().map(move |&e| e + e0 as u32).collect::<Vec<_>>();
+        problems
+            .inconsistent_edges
+            .extend(shift(&b.inconsistent_edges));
+        problems
+            .non_manifold_edges
+            .extend(shift(&b.non_manifold_edges));
+    }
+    let edge_base = base.iter().map(|&(e0, _)| e0 as u32).collect();
+    if blocks.len() == 1 {
+        let b = blocks.into_iter().next().expect("one block");
+        let mut offsets = b.offsets;
+        offsets.push(nc as u32);
+        return (b.edges, offsets, b.corners, edge_base);
+    }
+    let mut edges = vec![[0u32; 2]; ne];
+    let mut offsets = vec![0u32; ne + 1];
+    let mut corners = vec![0u32; nc];
+    offsets[ne] = nc as u32;
+    let pe = split_lengths(&mut edges, blocks.iter().map(|b| b.edges.len()));
+    let po = split_lengths(&mut offsets, blocks.iter().map(|b| b.edges.len()));
+    let pc = split_lengths(&mut corners, blocks.iter().map(|b| b.corners.len()));
+    blocks
+        .par_iter()
+        .zip(base.par_iter())
+        .zip(pe.into_par_iter().zip(po).zip(pc))
+        .for_each(|((b, &(_, k0)), ((e, o), c))| {
+            e.copy_from_slice(&b.edges);
+            for (o, &x) in o.iter_mut().zip(&b.offsets) {
+                *o = x + k0 as u32;
+            }
+            c.copy_from_slice(&b.corners);
+        });
+    (edges, offsets, corners, edge_base)
+}
+
 /// The atomics' values as plain integers, without a copy.
 fn into_plain(v: Vec<[AtomicU32; 3]>) -> Vec<[u32; 3]> {
     let mut v = std::mem::ManuallyDrop::new(v);
@@ -372,11 +425,13 @@ impl Topology {
         let (start, bucket) = corners_by_vertex(nv, tris);
         let vertex_face_count: Vec<u32> = start.windows(2).map(|w| w[1] - w[0]).collect();
 
-        // Vertex by vertex, one block of vertices per thread: the vertex's edges to higher
-        // vertices (ids local to the block), their half-edges and problems, and its fans. Each
-        // half-edge is written by the block of its lower vertex only, so the relaxed atomic
+        // Vertex by vertex, in blocks of vertices (several per thread, for balance: the number
+        // of edges to higher vertices is uneven along the vertex order): the vertex's edges to
+        // higher vertices (ids local to the block), their half-edges and problems, and its fans.
+        // Each half-edge is written by the block of its lower vertex only, so the relaxed atomic
         // stores into `face_edges` never collide.
-        let parts = rayon::current_num_threads().max(1);
+        let threads = rayon::current_num_threads().max(1);
+        let parts = if threads == 1 { 1 } else { 8 * threads };
         let range = nv.div_ceil(parts).max(1);
         let face_edges: Vec<[AtomicU32; 3]> = (0..nf).map(|_| Default::default()).collect();
         let mut vertex_fans = vec![0u32; nv];
@@ -387,8 +442,8 @@ impl Topology {
                 let v0 = bi * range;
                 let c0 = start[v0] as usize;
                 let c1 = start[v0 + fans.len()] as usize;
-                // The first block's vectors become the result: room for everything.
-                let (ce, cc) = if bi == 0 {
+                // A single block's vectors become the result: room for everything.
+                let (ce, cc) = if range >= nv {
                     (3 * nf / 2 + 16, 3 * nf)
                 } else {
                     ((c1 - c0) / 2 + 16, c1 - c0)
@@ -410,36 +465,9 @@ impl Topology {
         drop(bucket);
         drop(start);
 
-        // Concatenate the blocks: global edge ids are block offsets plus local ids.
-        let mut blocks = blocks.into_iter();
-        let first = blocks
-            .next()
-            .unwrap_or_else(|| VertexBlock::with_capacity(0, 0));
-        let VertexBlock {
-            mut edges,
-            offsets: mut edge_offsets,
-            corners: mut edge_corners,
-            inconsistent_edges,
-            non_manifold_edges,
-        } = first;
-        problems.inconsistent_edges = inconsistent_edges;
-        problems.non_manifold_edges = non_manifold_edges;
-        let mut edge_base = vec![0u32];
-        for b in blocks {
-            let (e0, k0) = (edges.len() as u32, edge_corners.len() as u32);
-            edge_base.push(e0);
-            edges.extend_from_slice(&b.edges);
-            edge_offsets.extend(b.offsets.iter().map(|&o| o + k0));
-            edge_corners.extend_from_slice(&b.corners);
-            let shift = |l: Vec<u32>| l.into_iter().map(move |e| e + e0);
-            problems
-                .inconsistent_edges
-                .extend(shift(b.inconsistent_edges));
-            problems
-                .non_manifold_edges
-                .extend(shift(b.non_manifold_edges));
-        }
-        edge_offsets.push(edge_corners.len() as u32);
+        // Concatenate the blocks (in parallel, each into its own piece of the result): global
+        // edge ids are block offsets plus local ids.
+        let (edges, edge_offsets, edge_corners, edge_base) = concatenate(blocks, &mut problems);
         let mut face_edges = into_plain(face_edges);
         if edge_base.len() > 1 {
             face_edges
@@ -454,13 +482,14 @@ impl Topology {
                 });
         }
 
-        // Components: union the two ends of every edge.
-        let mut components = UnionFind::new(nv);
-        for &[a, b] in &edges {
+        // Components: join the two ends of every edge, in parallel; each root is then its
+        // component's smallest vertex.
+        let components = ConcurrentUnionFind::new(nv);
+        edges.par_iter().with_min_len(4096).for_each(|&[a, b]| {
             if a != b {
-                components.union(a as usize, b as usize);
+                components.union(a, b);
             }
-        }
+        });
 
         let face_edge_signs: Vec<[i8; 3]> = tris
             .par_iter()
@@ -495,7 +524,7 @@ impl Topology {
 
     /// The problems and structures that follow from the edges: non-manifold vertices,
     /// duplicate faces, components (from the union-find over edges), boundary loops.
-    fn analyse(&mut self, mesh: &TriMesh, mut uf: UnionFind) {
+    fn analyse(&mut self, mesh: &TriMesh, uf: ConcurrentUnionFind) {
         let nv = self.n_vertices;
         let tris = &mesh.triangles;
         let mut problems = std::mem::take(&mut self.problems);
@@ -532,21 +561,32 @@ impl Topology {
             })
             .collect();
 
-        // Components over vertices, numbered in order of their first vertex.
-        let mut vertex_component = vec![u32::MAX; nv];
+        // Components over vertices, numbered in order of their first (= smallest) vertex, which
+        // is the root.
+        let roots: Vec<u32> = (0..nv as u32)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|v| uf.find(v))
+            .collect();
         let mut root_id = vec![u32::MAX; nv];
         let mut n_components = 0usize;
         for v in 0..nv {
-            if vertex_face_count[v] == 0 {
-                continue;
-            }
-            let r = uf.find(v);
-            if root_id[r] == u32::MAX {
-                root_id[r] = n_components as u32;
+            if vertex_face_count[v] != 0 && roots[v] == v as u32 {
+                root_id[v] = n_components as u32;
                 n_components += 1;
             }
-            vertex_component[v] = root_id[r];
         }
+        let vertex_component: Vec<u32> = (0..nv)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|v| {
+                if vertex_face_count[v] == 0 {
+                    u32::MAX
+                } else {
+                    root_id[roots[v] as usize]
+                }
+            })
+            .collect();
 
         self.vertex_component = vertex_component;
         self.n_components = n_components;
@@ -589,9 +629,11 @@ impl Topology {
     fn trace_boundary_loops(&self, tris: &[[u32; 3]]) -> Vec<Vec<u32>> {
         let nv = self.n_vertices;
         // Directed boundary half-edges (from, to, edge).
-        let bd: Vec<(u32, u32, u32)> = (0..self.edges.len())
-            .filter(|&e| self.edge_half_edges(e).len() == 1)
+        let bd: Vec<(u32, u32, u32)> = self
+            .boundary_edges()
+            .into_iter()
             .map(|e| {
+                let e = e as usize;
                 let h = self.edge_half_edges(e)[0];
                 let (a, b) = half_edge_ends(&tris[(h / 3) as usize], (h % 3) as usize);
                 (a, b, e as u32)
