@@ -1,5 +1,7 @@
 //! Small slice helpers shared by the parallel passes (crate-private).
 
+use rayon::prelude::*;
+
 /// Split `data` into consecutive mutable pieces of the given lengths (which must not sum to
 /// more than `data.len()`), so that parallel workers can each own one piece.
 pub(crate) fn split_lengths<T>(
@@ -13,4 +15,48 @@ pub(crate) fn split_lengths<T>(
         data = b;
     }
     out
+}
+
+/// The concatenation of `parts`, copied in parallel straight into the result (each element
+/// written once, no zero fill), in order.
+pub(crate) fn concat_parallel<T: Copy + Send + Sync>(parts: &[&[T]]) -> Vec<T> {
+    let mut starts = Vec::with_capacity(parts.len() + 1);
+    let mut n = 0usize;
+    for p in parts {
+        starts.push(n);
+        n += p.len();
+    }
+    starts.push(n);
+    let mut out = Vec::with_capacity(n);
+    // Each rayon job keeps the part it is in, so the binary search runs once per job and part.
+    (0..n)
+        .into_par_iter()
+        .with_min_len(1 << 14)
+        .map_init(
+            || 0usize,
+            |k, i| {
+                if !(starts[*k] <= i && i < starts[*k + 1]) {
+                    *k = starts.partition_point(|&s| s <= i) - 1;
+                }
+                parts[*k][i - starts[*k]]
+            },
+        )
+        .collect_into_vec(&mut out);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn concat_parallel_is_concat() {
+        let a: Vec<u32> = (0..50_000).collect();
+        let b: Vec<u32> = vec![];
+        let c: Vec<u32> = (7..40_007).collect();
+        let d: Vec<u32> = vec![3];
+        let parts = [&a[..], &b[..], &c[..], &d[..], &b[..]];
+        assert_eq!(concat_parallel(&parts), parts.concat());
+        assert!(concat_parallel::<u32>(&[]).is_empty());
+    }
 }

@@ -106,10 +106,9 @@ pub fn parse_obj_with(
         face_base += c.face_line.len();
     }
 
-    let mut positions = Vec::with_capacity(nv);
-    for c in &chunks {
-        positions.extend_from_slice(&c.positions);
-    }
+    let parts: Vec<&[DVec3]> = chunks.iter().map(|c| &c.positions[..]).collect();
+    let positions = crate::slices::concat_parallel(&parts);
+    drop(parts);
 
     // Resolve relative indices, check ranges and triangulate, chunk by chunk.
     let work = |(ci, c): (usize, &Chunk)| -> Result<(Vec<[u32; 3]>, usize)> {
@@ -178,14 +177,12 @@ pub fn parse_obj_with(
     for r in results {
         per_chunk.push(r?);
     }
-    let total: usize = per_chunk.iter().map(|r| r.0.len()).sum();
-    let mut triangles = Vec::with_capacity(total);
-    let mut polygons_split = 0;
-    for (t, s) in per_chunk {
-        triangles.extend_from_slice(&t);
-        polygons_split += s;
-    }
     drop(chunks);
+    let polygons_split = per_chunk.iter().map(|r| r.1).sum();
+    let parts: Vec<&[[u32; 3]]> = per_chunk.iter().map(|r| &r.0[..]).collect();
+    let triangles = crate::slices::concat_parallel(&parts);
+    drop(parts);
+    drop(per_chunk);
     if triangles.is_empty() {
         let what = if data.iter().all(|b| b.is_ascii_whitespace()) {
             super::EMPTY_FILE
