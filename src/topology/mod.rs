@@ -211,58 +211,72 @@ fn link_components(cs: &[[u32; 3]], scratch: &mut Vec<(u32, u32)>, uf: &mut Vec<
 /// and, for vertex `v`, `bucket[start[v]..start[v + 1]]` = `[t[k+1], t[k+2], 3f + k]` for every
 /// corner `k` of face `f` with `t[k] = v`, in face order.
 ///
-/// Parallel without changing the result: each thread owns a contiguous range of vertices, scans
-/// all faces and places only the corners of its range.
+/// Parallel without changing the result: each thread takes a contiguous range of faces, counts
+/// its corners per vertex, and places them after those of the earlier ranges (so every vertex
+/// still lists its corners in face order). The slots are disjoint, so the scattered relaxed
+/// atomic stores never collide.
 fn corners_by_vertex(nv: usize, tris: &[[u32; 3]]) -> (Vec<u32>, Vec<[u32; 3]>) {
     let parts = rayon::current_num_threads().max(1);
-    let range = nv.div_ceil(parts).max(1);
-    let mut count = vec![0u32; nv];
-    count.par_chunks_mut(range).enumerate().for_each(|(p, c)| {
-        let lo = (p * range) as u32;
-        let n = c.len() as u32;
-        for t in tris {
-            for &v in t {
-                let i = v.wrapping_sub(lo);
-                if i < n {
-                    c[i as usize] += 1;
+    let per = tris.len().div_ceil(parts).max(1);
+    let ranges: Vec<&[[u32; 3]]> = tris.chunks(per).collect();
+    let counts: Vec<Vec<u32>> = ranges
+        .par_iter()
+        .map(|r| {
+            let mut c = vec![0u32; nv];
+            for t in *r {
+                for &v in t {
+                    c[v as usize] += 1;
                 }
             }
-        }
-    });
+            c
+        })
+        .collect();
+    // start[v] = corners of all vertices before v; each range's first slot at v follows the
+    // earlier ranges' corners at v.
     let mut start = Vec::with_capacity(nv + 1);
-    start.push(0u32);
+    let mut fills: Vec<Vec<u32>> = vec![Vec::with_capacity(nv); counts.len()];
     let mut acc = 0u32;
-    for c in count {
-        acc += c;
+    for v in 0..nv {
         start.push(acc);
+        for (fill, c) in fills.iter_mut().zip(&counts) {
+            fill.push(acc);
+            acc += c[v];
+        }
     }
-    let mut bucket = vec![[0u32; 3]; 3 * tris.len()];
-    // Split the bucket at the corner offsets of the ranges.
-    let mut pieces = Vec::with_capacity(parts);
-    let mut rest: &mut [[u32; 3]] = &mut bucket;
-    for p in 0..nv.div_ceil(range) {
-        let (lo, hi) = (p * range, ((p + 1) * range).min(nv));
-        let (a, b) = rest.split_at_mut((start[hi] - start[lo]) as usize);
-        pieces.push((lo, hi, a));
-        rest = b;
-    }
-    let st = &start;
-    pieces.into_par_iter().for_each(|(lo, hi, piece)| {
-        let base = st[lo];
-        let mut fill: Vec<u32> = st[lo..hi].iter().map(|&s| s - base).collect();
-        let (lo32, n) = (lo as u32, (hi - lo) as u32);
+    start.push(acc);
+    drop(counts);
+    if parts == 1 {
+        // One range: plain stores.
+        let mut bucket = vec![[0u32; 3]; 3 * tris.len()];
+        let fill = &mut fills[0];
         for (f, t) in tris.iter().enumerate() {
             for k in 0..3 {
-                let i = t[k].wrapping_sub(lo32);
-                if i < n {
-                    let slot = &mut fill[i as usize];
-                    piece[*slot as usize] = [t[(k + 1) % 3], t[(k + 2) % 3], (3 * f + k) as u32];
+                let slot = &mut fill[t[k] as usize];
+                bucket[*slot as usize] = [t[(k + 1) % 3], t[(k + 2) % 3], (3 * f + k) as u32];
+                *slot += 1;
+            }
+        }
+        return (start, bucket);
+    }
+    let bucket: Vec<[AtomicU32; 3]> = (0..3 * tris.len()).map(|_| Default::default()).collect();
+    ranges
+        .into_par_iter()
+        .zip(fills)
+        .enumerate()
+        .for_each(|(p, (r, mut fill))| {
+            for (i, t) in r.iter().enumerate() {
+                let f = p * per + i;
+                for k in 0..3 {
+                    let slot = &mut fill[t[k] as usize];
+                    let b = &bucket[*slot as usize];
+                    b[0].store(t[(k + 1) % 3], Relaxed);
+                    b[1].store(t[(k + 2) % 3], Relaxed);
+                    b[2].store((3 * f + k) as u32, Relaxed);
                     *slot += 1;
                 }
             }
-        }
-    });
-    (start, bucket)
+        });
+    (start, into_plain(bucket))
 }
 
 /// The blocks' edges, edge offsets and half-edges joined in block order (each block copied into
