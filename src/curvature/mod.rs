@@ -81,7 +81,13 @@ pub fn angle_defects(mesh: &TriMesh, topo: &Topology, measures: &Measures) -> Ve
 /// Meaningful as a total, not locally (see the lecture notes: it is linear in ψ and assumes one
 /// principal direction along the edge).
 pub fn hinge_mean_curvature(mesh: &TriMesh, topo: &Topology) -> Vec<f64> {
-    crate::geometry::per_edge_turning(mesh, topo, |psi, edge| 0.5 * psi * edge.length())
+    crate::geometry::per_edge_turning(mesh, topo, hinge_kernel)
+}
+
+/// $\psi_e\lvert e\rvert/2$ from the turning angle and the edge vector.
+#[inline]
+fn hinge_kernel(psi: f64, edge: DVec3) -> f64 {
+    0.5 * psi * edge.length()
 }
 
 /// Unit area-gradient vertex normals: $\pm (Lx)_i/\lVert (Lx)_i\rVert$, the direction of the
@@ -331,10 +337,9 @@ impl Curvature {
         drop(weights);
 
         // Before the per-vertex outputs exist: its per-face normals are the largest transient
-        // buffer after L.
-        let hinge = hinge_mean_curvature(mesh, topo);
-        let total_mean_curvature = crate::geometry::scatter::sum_blocked(hinge.len(), |e| hinge[e]);
-        drop(hinge);
+        // buffer after L. Summed without storing the per-edge values (the same bits as summing
+        // hinge_mean_curvature).
+        let total_mean_curvature = crate::geometry::sum_edge_turning(mesh, topo, hinge_kernel);
 
         // One pass over the faces for the chosen mass, the circumcentric areas (diagnostics),
         // the angle sums and the area-weighted normals: the kernels of mass_diagonal,

@@ -182,36 +182,67 @@ pub(crate) fn per_edge_turning(
     topo: &Topology,
     f: impl Fn(f64, DVec3) -> f64 + Sync,
 ) -> Vec<f64> {
+    with_edge_turning(mesh, topo, |turning| {
+        (0..topo.n_edges())
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|e| {
+                let (psi, edge) = turning(e);
+                f(psi, edge)
+            })
+            .collect()
+    })
+}
+
+/// $\sum_e f(\psi_e, 	ext{edge vector})$ summed as [`super::scatter::sum_blocked`] sums (the same
+/// bits as summing the vector of [`per_edge_turning`]), without storing the per-edge values.
+pub(crate) fn sum_edge_turning(
+    mesh: &TriMesh,
+    topo: &Topology,
+    f: impl Fn(f64, DVec3) -> f64 + Sync,
+) -> f64 {
+    with_edge_turning(mesh, topo, |turning| {
+        super::scatter::sum_blocked(topo.n_edges(), |e| {
+            let (psi, edge) = turning(e);
+            f(psi, edge)
+        })
+    })
+}
+
+/// Hand `consume` the map e ↦ (ψ_e, edge vector) of [`per_edge_turning`], valid while the face
+/// normals it reads are alive.
+fn with_edge_turning<R>(
+    mesh: &TriMesh,
+    topo: &Topology,
+    consume: impl FnOnce(&(dyn Fn(usize) -> (f64, DVec3) + Sync)) -> R,
+) -> R {
     // Each face normal serves three edges: compute it once.
     let normals: Vec<DVec3> = (0..mesh.n_faces())
         .into_par_iter()
         .with_min_len(4096)
         .map(|f| triangle::unit_normal(&mesh.corners(f)))
         .collect();
-    (0..topo.n_edges())
-        .into_par_iter()
-        .with_min_len(4096)
-        .map(|e| {
-            let [a, b] = topo.edges[e];
-            let edge = mesh.positions[b as usize] - mesh.positions[a as usize];
-            let hs = topo.edge_half_edges(e);
-            if hs.len() != 2 {
-                return f(0.0, edge);
-            }
-            let (f1, k1) = ((hs[0] / 3) as usize, (hs[0] % 3) as usize);
-            let (f2, k2) = ((hs[1] / 3) as usize, (hs[1] % 3) as usize);
-            let s1 = topo.face_edge_signs[f1][k1];
-            if s1 == topo.face_edge_signs[f2][k2] {
-                return f(0.0, edge);
-            }
-            // Face 1 traverses the edge tail → head when its sign is +1.
-            let along = if s1 > 0 { edge } else { -edge };
-            f(
-                triangle::turning_angle(normals[f1], normals[f2], along),
-                edge,
-            )
-        })
-        .collect()
+    let turning = |e: usize| -> (f64, DVec3) {
+        let [a, b] = topo.edges[e];
+        let edge = mesh.positions[b as usize] - mesh.positions[a as usize];
+        let hs = topo.edge_half_edges(e);
+        if hs.len() != 2 {
+            return (0.0, edge);
+        }
+        let (f1, k1) = ((hs[0] / 3) as usize, (hs[0] % 3) as usize);
+        let (f2, k2) = ((hs[1] / 3) as usize, (hs[1] % 3) as usize);
+        let s1 = topo.face_edge_signs[f1][k1];
+        if s1 == topo.face_edge_signs[f2][k2] {
+            return (0.0, edge);
+        }
+        // Face 1 traverses the edge tail → head when its sign is +1.
+        let along = if s1 > 0 { edge } else { -edge };
+        (
+            triangle::turning_angle(normals[f1], normals[f2], along),
+            edge,
+        )
+    };
+    consume(&turning)
 }
 
 /// How face normals are averaged into vertex normals.
