@@ -194,7 +194,7 @@ pub(crate) fn per_edge_turning(
     })
 }
 
-/// $\sum_e f(\psi_e, 	ext{edge vector})$ summed as [`super::scatter::sum_blocked`] sums (the same
+/// $\sum_e f(\psi_e, \text{edge vector})$ summed as [`super::scatter::sum_blocked`] sums (the same
 /// bits as summing the vector of [`per_edge_turning`]), without storing the per-edge values.
 pub(crate) fn sum_edge_turning(
     mesh: &TriMesh,
