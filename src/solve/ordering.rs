@@ -19,6 +19,14 @@
 //! times (two or three breadth-first searches, the thinning and the copy), so the cost is
 //! $O(|E| \log n)$ on graphs that split evenly, such as the vertex graphs of surface meshes.
 //! The working memory is a fixed set of arrays of length $n$ and $|E|$, allocated once.
+//!
+//! Measured and not kept (750k vertices, one thread, on-CPU time; the ordering was 316–328
+//! ms): copying every part into its own compact 32-bit adjacency before recursing made the
+//! searches about 40% cheaper but the copy (one more pass over the edges per level) cost
+//! more, 464 ms in all (472 ms without restarts, which also raised the flops by 13%);
+//! renumbering the whole graph once in breadth-first order gave the same permutation and
+//! 346–352 ms. The searches are bound by the loads of `label[u]` and of `xadj[v]`, but the
+//! mesh numbering is already local enough that neither change pays for its extra pass.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::SymbolicSparseColMatRef;
