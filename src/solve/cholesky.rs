@@ -29,15 +29,15 @@ pub enum Ordering {
     ///
     /// | mesh | ordering | symbolic | numeric | solve (3 rhs) | factor values |
     /// |---|---|---|---|---|---|
-    /// | 375k triangles | AMD | 170 | 257 | 52 | 14.9M |
-    /// | | ND | 106 (ordering 56) | 192 | 48 | 13.1M |
-    /// | 1.5M triangles | AMD | 845 | 1468 | 224 | 72.0M |
-    /// | | ND | 526 (ordering 316) | 994 | 196 | 59.4M |
+    /// | 375k triangles | AMD | 160 | 248 | 52 | 14.9M |
+    /// | | ND | 100 (ordering 52) | 184 | 44 | 13.1M |
+    /// | 1.5M triangles | AMD | 756 | 1388 | 224 | 72.0M |
+    /// | | ND | 480 (ordering 268) | 976 | 192 | 59.4M |
     ///
     /// The factorisation flops drop by 38% and 42%. At 94k triangles (47k vertices) ND still
     /// wins (symbolic 24 vs 36 ms, numeric 32 vs 44 ms) with 5% more factor values but 4% fewer
     /// flops; below that the two are within a few milliseconds. Timings taken on a shared
-    /// 2-core machine, minimum of 2–3 runs.
+    /// 2-core machine, minimum of 3 runs (the 1.5M ordering varies 236–268 ms between runs).
     #[default]
     NestedDissection,
     /// faer's approximate minimum degree (AMD).

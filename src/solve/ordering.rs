@@ -20,13 +20,18 @@
 //! $O(|E| \log n)$ on graphs that split evenly, such as the vertex graphs of surface meshes.
 //! The working memory is a fixed set of arrays of length $n$ and $|E|$, allocated once.
 //!
-//! Measured and not kept (750k vertices, one thread, on-CPU time; the ordering was 316–328
-//! ms): copying every part into its own compact 32-bit adjacency before recursing made the
-//! searches about 40% cheaper but the copy (one more pass over the edges per level) cost
-//! more, 464 ms in all (472 ms without restarts, which also raised the flops by 13%);
-//! renumbering the whole graph once in breadth-first order gave the same permutation and
-//! 346–352 ms. The searches are bound by the loads of `label[u]` and of `xadj[v]`, but the
-//! mesh numbering is already local enough that neither change pays for its extra pass.
+//! The searches are bound by memory latency (loading the offsets and adjacency list of each
+//! dequeued vertex, then the labels of its neighbours): [`Dissection::bfs`] prefetches the
+//! adjacency list of the vertex [`AHEAD`] places on in the queue (and its offsets twice as
+//! far), which made the ordering 15–20% cheaper at 750k vertices (one thread, on-CPU time:
+//! 284 → 236–244 ms in alternating runs) with the same permutation. Measured and not kept
+//! (750k vertices, the ordering then 284–328 ms): prefetching the neighbours' labels too
+//! (332 ms, the extra pass over the list costs more); copying every part into its own compact
+//! 32-bit adjacency before recursing (searches about 40% cheaper, but the copy, one more pass
+//! over the edges per level, cost more: 464 ms; 472 ms without restarts, which also raised
+//! the flops by 13%; 348 ms when the copy is fused with the child's first search); and
+//! renumbering the whole graph once in breadth-first order (same permutation, 346–352 ms:
+//! the mesh numbering is already local).
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::SymbolicSparseColMatRef;
@@ -42,6 +47,27 @@ const NO_HINT: u32 = u32::MAX;
 /// the rim) above this size get one George–Liu restart; smaller ones none.
 const RESTART_MIN: usize = 1000;
 
+/// How many queue places ahead of the search the adjacency lists are prefetched (their
+/// offsets twice as far).
+const AHEAD: usize = 8;
+
+/// A hint to fetch the cache line of `x[0]` (no effect on other targets).
+#[inline(always)]
+fn prefetch<T>(x: &[T]) {
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = x;
+    #[cfg(target_arch = "x86_64")]
+    if let Some(r) = x.first() {
+        // SAFETY: a prefetch has no architectural effect, and SSE is part of x86_64.
+        #[allow(unused_unsafe)]
+        unsafe {
+            std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+                (r as *const T).cast(),
+            );
+        }
+    }
+}
+
 /// A vertex already placed in the ordering (in a separator or a leaf).
 const DONE: u32 = u32::MAX;
 
@@ -54,8 +80,8 @@ const DONE: u32 = u32::MAX;
 /// (separators ordered after the two halves), components split first, leaves of at most 64
 /// vertices by exact minimum degree, and faer's AMD for subgraphs without a usable level
 /// structure (near-cliques, stars). $O(|E| \log n)$ time on evenly splitting graphs such as
-/// mesh vertex graphs, a few arrays of length $n$ and $|E|$: 56 ms for 187k vertices, 316 ms
-/// for 750k (one thread), about half of faer's AMD.
+/// mesh vertex graphs, a few arrays of length $n$ and $|E|$: 52 ms for 187k vertices, 236–268
+/// ms for 750k (one thread, on-CPU), about half of faer's AMD.
 ///
 /// # Panics
 /// If `pattern` is not square or has $2^{32} - 1$ rows or more.
@@ -194,6 +220,14 @@ impl<'g> Dissection<'g> {
             let end = tail;
             level_start.push(end);
             while head < end {
+                // Look ahead in the queue: the adjacency list of a vertex a few places on (its
+                // offsets were fetched earlier still) is requested before it is needed.
+                if head + 2 * AHEAD < tail {
+                    prefetch(&xadj[queue[head + 2 * AHEAD] as usize..]);
+                }
+                if head + AHEAD < tail {
+                    prefetch(&adj[xadj[queue[head + AHEAD] as usize]..]);
+                }
                 let v = queue[head] as usize;
                 head += 1;
                 for &u in &adj[xadj[v]..xadj[v + 1]] {
