@@ -128,8 +128,9 @@ fn main() {
         factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, params)
             .unwrap()
     });
-    let (t_rest_amd, sym_amd) = min_time(reps, || {
-        let p = PermRef::new_checked(&fwd, &inv, n);
+    // faer's symbolic analysis after a given permutation (what remains once it is ordered).
+    let with_perm = |fwd: &[usize], inv: &[usize]| {
+        let p = PermRef::new_checked(fwd, inv, n);
         factorize_symbolic_cholesky(
             a.symbolic(),
             Side::Lower,
@@ -137,7 +138,8 @@ fn main() {
             params,
         )
         .unwrap()
-    });
+    };
+    let (t_rest_amd, sym_amd) = min_time(reps, || with_perm(&fwd, &inv));
     println!(
         "faer symbolic (AMD) {t_sym_amd:.1} ms = AMD order {t_amd:.1} ms + rest {t_rest_amd:.1} ms (rest timed with Custom(AMD perm))"
     );
@@ -147,16 +149,7 @@ fn main() {
     for (k, &i) in nd.iter().enumerate() {
         nd_inv[i] = k;
     }
-    let (t_rest_nd, sym_nd) = min_time(reps, || {
-        let p = PermRef::new_checked(&nd, &nd_inv, n);
-        factorize_symbolic_cholesky(
-            a.symbolic(),
-            Side::Lower,
-            SymmetricOrdering::Custom(p),
-            params,
-        )
-        .unwrap()
-    });
+    let (t_rest_nd, sym_nd) = min_time(reps, || with_perm(&nd, &nd_inv));
     println!("nested dissection order {t_nd:.1} ms + rest {t_rest_nd:.1} ms");
     println!(
         "factorisation flops (sum of squared column counts): AMD {:.3e}, ND {:.3e}",

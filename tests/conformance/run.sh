@@ -33,7 +33,9 @@ if [[ "${CONFORMANCE_NO_PETSC:-0}" == 1 ]]; then
 else
     # Debian's petsc4py looks for /usr/lib/petsc (made only by petsc-dev); point it at the
     # installed PETSc instead.
-    find_petsc_dir() { ls -d /usr/lib/petscdir/petsc*/x86_64-linux-gnu-real 2>/dev/null | sort -V | tail -1; }
+    # (`|| true`: with pipefail, ls finding nothing would otherwise end the script under set -e
+    # on a machine without PETSc, before the install below.)
+    find_petsc_dir() { { ls -d /usr/lib/petscdir/petsc*/x86_64-linux-gnu-real 2>/dev/null || true; } | sort -V | tail -1; }
     PETSC_DIR="${PETSC_DIR:-$(find_petsc_dir)}"
     if [[ -z "$PETSC_DIR" ]] || ! PETSC_DIR="$PETSC_DIR" /usr/bin/python3 -c 'import petsc4py; petsc4py.init(); from petsc4py import PETSc' 2>/dev/null; then
         echo "conformance: installing python3-petsc4py"
