@@ -159,28 +159,14 @@ fn splice_touching_cycles(cycles: Vec<Vec<u32>>, nv: usize) -> Vec<Vec<u32>> {
 /// face at the vertex): the connected components of its corners, two corners being joined when
 /// they share a neighbour (that is, an edge at the vertex). Exactly the fans
 /// [`Topology::fans_by_union_find`] counts, for faces without a repeated index.
-fn link_components(cs: &[[u32; 3]], scratch: &mut Vec<(u32, u32)>, uf: &mut Vec<u32>) -> u32 {
-    fn find(p: &mut [u32], mut x: usize) -> usize {
-        while p[x] as usize != x {
-            p[x] = p[p[x] as usize];
-            x = p[x] as usize;
-        }
-        x
-    }
+fn link_components(cs: &[[u32; 3]], scratch: &mut Vec<(u32, u32)>, uf: &mut UnionFind) -> u32 {
     let n = cs.len();
     if n <= 1 {
         return n as u32;
     }
-    uf.clear();
-    uf.extend(0..n as u32);
+    uf.reset(n);
     let mut unions = 0;
-    let mut join = |uf: &mut Vec<u32>, i: usize, j: usize| {
-        let (ri, rj) = (find(uf, i), find(uf, j));
-        if ri != rj {
-            uf[ri.max(rj)] = ri.min(rj) as u32;
-            unions += 1;
-        }
-    };
+    let mut join = |uf: &mut UnionFind, i: usize, j: usize| unions += uf.union(i, j) as u32;
     if n <= 24 {
         // A handful of corners (the usual case): compare every pair, no sort.
         for i in 0..n {
@@ -204,7 +190,7 @@ fn link_components(cs: &[[u32; 3]], scratch: &mut Vec<(u32, u32)>, uf: &mut Vec<
             }
         }
     }
-    (n - unions) as u32
+    n as u32 - unions
 }
 
 /// The corners of all faces grouped by vertex (a stable counting sort): `start` (length V + 1)
@@ -464,7 +450,7 @@ impl Topology {
                 };
                 let mut out = VertexBlock::with_capacity(ce, cc);
                 let mut local: Vec<(u64, bool)> = Vec::with_capacity(64);
-                let (mut scratch, mut link_uf) = (Vec::new(), Vec::new());
+                let (mut scratch, mut link_uf) = (Vec::new(), UnionFind::new(0));
                 for (i, fan) in fans.iter_mut().enumerate() {
                     let v = v0 + i;
                     let cs = &bucket[start[v] as usize..start[v + 1] as usize];

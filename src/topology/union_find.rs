@@ -25,16 +25,26 @@ impl UnionFind {
         x
     }
 
-    pub(crate) fn union(&mut self, a: usize, b: usize) {
+    /// Join the sets of `a` and `b`; whether they were apart.
+    pub(crate) fn union(&mut self, a: usize, b: usize) -> bool {
         let (mut ra, mut rb) = (self.find(a), self.find(b));
         if ra == rb {
-            return;
+            return false;
         }
         if self.size[ra] < self.size[rb] {
             std::mem::swap(&mut ra, &mut rb);
         }
         self.parent[rb] = ra as u32;
         self.size[ra] += self.size[rb];
+        true
+    }
+
+    /// Make it `n` singletons again, keeping the allocation (for many small uses).
+    pub(crate) fn reset(&mut self, n: usize) {
+        self.parent.clear();
+        self.parent.extend(0..n as u32);
+        self.size.clear();
+        self.size.resize(n, 1);
     }
 }
 
