@@ -108,7 +108,6 @@ pub fn parse_obj_with(
 
     let parts: Vec<&[DVec3]> = chunks.iter().map(|c| &c.positions[..]).collect();
     let positions = crate::slices::concat_parallel(&parts);
-    drop(parts);
 
     // Resolve relative indices, check ranges and triangulate, chunk by chunk.
     let work = |(ci, c): (usize, &Chunk)| -> Result<(Vec<[u32; 3]>, usize)> {
@@ -181,7 +180,6 @@ pub fn parse_obj_with(
     let polygons_split = per_chunk.iter().map(|r| r.1).sum();
     let parts: Vec<&[[u32; 3]]> = per_chunk.iter().map(|r| &r.0[..]).collect();
     let triangles = crate::slices::concat_parallel(&parts);
-    drop(parts);
     drop(per_chunk);
     if triangles.is_empty() {
         let what = if data.iter().all(|b| b.is_ascii_whitespace()) {

@@ -16,7 +16,7 @@
 mod union_find;
 
 use crate::mesh::TriMesh;
-use crate::slices::split_lengths;
+use crate::slices::{concat_parallel, split_lengths};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 use union_find::{ConcurrentUnionFind, UnionFind};
@@ -265,8 +265,8 @@ fn corners_by_vertex(nv: usize, tris: &[[u32; 3]]) -> (Vec<u32>, Vec<[u32; 3]>) 
     (start, into_plain(bucket))
 }
 
-/// The blocks' edges, edge offsets and half-edges joined in block order (each block copied into
-/// its own piece in parallel; a single block is moved), their problems appended to `problems`
+/// The blocks' edges, edge offsets and half-edges joined in block order (copied in parallel; a
+/// single block is moved), their problems appended to `problems`
 /// with global ids, and the first global edge id of each block.
 #[allow(clippy::type_complexity)]
 fn concatenate(
@@ -296,23 +296,20 @@ fn concatenate(
         offsets.push(nc as u32);
         return (b.edges, offsets, b.corners, edge_base);
     }
-    let mut edges = vec![[0u32; 2]; ne];
+    let edges = concat_parallel(&blocks.iter().map(|b| &b.edges[..]).collect::<Vec<_>>());
+    let corners = concat_parallel(&blocks.iter().map(|b| &b.corners[..]).collect::<Vec<_>>());
+    // The offsets also shift by the corners of the earlier blocks.
     let mut offsets = vec![0u32; ne + 1];
-    let mut corners = vec![0u32; nc];
     offsets[ne] = nc as u32;
-    let pe = split_lengths(&mut edges, blocks.iter().map(|b| b.edges.len()));
-    let po = split_lengths(&mut offsets, blocks.iter().map(|b| b.edges.len()));
-    let pc = split_lengths(&mut corners, blocks.iter().map(|b| b.corners.len()));
+    let pieces = split_lengths(&mut offsets, blocks.iter().map(|b| b.edges.len()));
     blocks
         .par_iter()
         .zip(base.par_iter())
-        .zip(pe.into_par_iter().zip(po).zip(pc))
-        .for_each(|((b, &(_, k0)), ((e, o), c))| {
-            e.copy_from_slice(&b.edges);
+        .zip(pieces)
+        .for_each(|((b, &(_, k0)), o)| {
             for (o, &x) in o.iter_mut().zip(&b.offsets) {
                 *o = x + k0 as u32;
             }
-            c.copy_from_slice(&b.corners);
         });
     (edges, offsets, corners, edge_base)
 }
