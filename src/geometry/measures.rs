@@ -275,3 +275,30 @@ pub fn vertex_normals(mesh: &TriMesh, weighting: VertexNormalWeighting) -> Vec<D
     });
     acc.into_par_iter().map(|v| v.normalize_or_zero()).collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::builtin::Builtin;
+
+    /// The streamed sum is bit for bit the sum of the stored per-edge values (the curvature job
+    /// relies on it for the total mean curvature), on any number of threads.
+    #[test]
+    fn sum_edge_turning_is_the_sum_of_per_edge_turning() {
+        for spec in ["torus:120x60", "cylinder:60x30", "icosphere:4"] {
+            let mesh = Builtin::parse(spec).unwrap().unwrap().mesh();
+            let topo = Topology::new(&mesh);
+            let f = |psi: f64, e: DVec3| 0.5 * psi * e.length();
+            let stored = per_edge_turning(&mesh, &topo, f);
+            let want = super::super::scatter::sum_blocked(stored.len(), |e| stored[e]);
+            for t in [1, 2, 3] {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(t)
+                    .build()
+                    .unwrap();
+                let got = pool.install(|| sum_edge_turning(&mesh, &topo, f));
+                assert_eq!(got.to_bits(), want.to_bits(), "{spec}, {t} threads");
+            }
+        }
+    }
+}
