@@ -4,7 +4,8 @@
 //! AMD permutation as a custom ordering), and compares with hodge's nested dissection
 //! ([`hodge::solve::Ordering::NestedDissection`]): ordering time, symbolic time, factor size,
 //! numeric factorisation and a 3-column solve. One thread throughout; prints the minimum on-CPU
-//! time over `reps` runs (default 3).
+//! time over `reps` runs (default 3). A third argument picks one part only: `nd` (the ordering),
+//! `q` (its factor size and flops), `split` (faer's own analysis after it, piece by piece).
 use faer::Side;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::perm::PermRef;
@@ -84,6 +85,104 @@ fn main() {
         // Only the nested-dissection ordering (for profiling it).
         let (t_nd, _) = min_time(reps, || hodge::solve::nested_dissection(a.symbolic()));
         println!("nested dissection order {t_nd:.1} ms");
+        return;
+    }
+    if args.get(3).is_some_and(|s| s == "split") {
+        // faer's own symbolic work after the nested-dissection ordering, piece by piece (what
+        // hodge's 32-bit analysis replaces, except the supernodal structure), and whole with
+        // 32- and 64-bit indices.
+        use faer::sparse::linalg::cholesky::{simplicial, supernodal};
+        use faer::sparse::utils::permute_self_adjoint_to_unsorted;
+        use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+        let nd = hodge::solve::nested_dissection(a.symbolic());
+        let mut inv = vec![0usize; n];
+        for (k, &i) in nd.iter().enumerate() {
+            inv[i] = k;
+        }
+        let p = PermRef::new_checked(&nd, &inv, n);
+        let mut cp = vec![0usize; n + 1];
+        let mut ri = vec![0usize; nnz];
+        let mut vals = vec![0.0f64; nnz];
+        let (t_perm, _) = min_time(reps, || {
+            let src: SparseColMatRef<'_, usize, f64> = a.as_ref();
+            permute_self_adjoint_to_unsorted(
+                &mut vals,
+                &mut cp,
+                &mut ri,
+                src,
+                p,
+                Side::Lower,
+                Side::Upper,
+                MemStack::new(&mut MemBuffer::new(
+                    faer::dyn_stack::StackReq::new::<usize>(n),
+                )),
+            );
+        });
+        let up = SymbolicSparseColMatRef::new_unsorted_checked(n, n, &cp, None, &ri[..cp[n]]);
+        let mut etree = vec![0isize; n];
+        let mut cc = vec![0usize; n];
+        let (t_pre, _) = min_time(reps, || {
+            let mut buf = MemBuffer::new(faer::dyn_stack::StackReq::new::<usize>(n));
+            simplicial::prefactorize_symbolic_cholesky(
+                &mut etree,
+                &mut cc,
+                up,
+                MemStack::new(&mut buf),
+            );
+        });
+        let (t_both, s) = min_time(reps, || {
+            let mut buf = MemBuffer::new(faer::dyn_stack::StackReq::new::<usize>(n));
+            let et = simplicial::prefactorize_symbolic_cholesky(
+                &mut etree,
+                &mut cc,
+                up,
+                MemStack::new(&mut buf),
+            );
+            let mut buf = MemBuffer::new(
+                supernodal::factorize_supernodal_symbolic_cholesky_scratch::<usize>(n),
+            );
+            supernodal::factorize_supernodal_symbolic_cholesky(
+                up,
+                et,
+                &cc,
+                MemStack::new(&mut buf),
+                Default::default(),
+            )
+            .unwrap()
+        });
+        let t_sup = t_both - t_pre;
+        {
+            let cp32: Vec<u32> = a.symbolic().col_ptr().iter().map(|&x| x as u32).collect();
+            let ri32: Vec<u32> = a.symbolic().row_idx().iter().map(|&x| x as u32).collect();
+            let a32 = SymbolicSparseColMatRef::new_checked(n, n, &cp32, None, &ri32);
+            let f32_: Vec<u32> = nd.iter().map(|&x| x as u32).collect();
+            let i32_: Vec<u32> = inv.iter().map(|&x| x as u32).collect();
+            let p32 = PermRef::new_checked(&f32_, &i32_, n);
+            let (t32, _) = min_time(reps, || {
+                factorize_symbolic_cholesky(
+                    a32,
+                    Side::Lower,
+                    SymmetricOrdering::Custom(p32),
+                    CholeskySymbolicParams::default(),
+                )
+                .unwrap()
+            });
+            let (t64, _) = min_time(reps, || {
+                factorize_symbolic_cholesky(
+                    a.symbolic(),
+                    Side::Lower,
+                    SymmetricOrdering::Custom(p),
+                    CholeskySymbolicParams::default(),
+                )
+                .unwrap()
+            });
+            println!("faer rest after ND: u32 {t32:.1} ms, usize {t64:.1} ms");
+        }
+        println!(
+            "after ND: permute {t_perm:.1} ms, etree+colcounts {t_pre:.1} ms, supernodal {t_sup:.1} ms, L nnz {}, supernodes {}",
+            cc.iter().sum::<usize>(),
+            s.n_supernodes()
+        );
         return;
     }
     if args.get(3).is_some_and(|s| s == "q") {

@@ -3,18 +3,20 @@
 //! supernodes: once per sparsity pattern) and a numeric factorisation (once per set of values,
 //! refilled in place, no reallocation).
 
+use super::symbolic::{self, NONE};
 use crate::error::{Error, Result};
 use crate::operators::SparseMatrix;
-use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::linalg::solvers::LltError;
 use faer::perm::PermRef;
-use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
-    factorize_symbolic_cholesky,
+    factorize_symbolic_cholesky, simplicial, supernodal,
 };
-use faer::{Conj, MatMut, Par, Side};
+use faer::sparse::linalg::{SupernodalThreshold, amd};
+use faer::sparse::{FaerError, SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
+use faer::{Conj, Index, Mat, MatMut, Par, Side};
 use std::sync::Arc;
 
 /// The fill-reducing ordering of the symbolic analysis.
@@ -29,15 +31,16 @@ pub enum Ordering {
     ///
     /// | mesh | ordering | symbolic | numeric | solve (3 rhs) | factor values |
     /// |---|---|---|---|---|---|
-    /// | 375k triangles | AMD | 160 | 248 | 52 | 14.9M |
-    /// | | ND | 100 (ordering 52) | 184 | 44 | 13.1M |
-    /// | 1.5M triangles | AMD | 756 | 1388 | 224 | 72.0M |
-    /// | | ND | 480 (ordering 268) | 976 | 192 | 59.4M |
+    /// | 375k triangles | AMD | 172 | 245 | 52 | 14.9M |
+    /// | | ND | 92 (ordering 52) | 176 | 44 | 13.1M |
+    /// | 1.5M triangles | AMD | 676 | 1372 | 220 | 72.0M |
+    /// | | ND | 412 (ordering 248) | 944 | 196 | 59.4M |
     ///
     /// The factorisation flops drop by 38% and 42%. At 94k triangles (47k vertices) ND still
-    /// wins (symbolic 24 vs 36 ms, numeric 32 vs 44 ms) with 5% more factor values but 4% fewer
+    /// wins (symbolic 20 vs 32 ms, numeric 32 vs 40 ms) with 5% more factor values but 4% fewer
     /// flops; below that the two are within a few milliseconds. Timings taken on a shared
-    /// 2-core machine, minimum of 3 runs (the 1.5M ordering varies 236–268 ms between runs).
+    /// 2-core machine, minimum of 3–5 runs (the 1.5M ordering varies 236–268 ms between runs),
+    /// with the 32-bit analysis of [`SymbolicAnalysis`] after the ordering.
     #[default]
     NestedDissection,
     /// faer's approximate minimum degree (AMD).
@@ -107,12 +110,206 @@ impl CholeskyOptions {
 /// The symbolic analysis of a symmetric sparsity pattern: the fill-reducing permutation and
 /// the structure of the factor. Cheap to clone (shared); reuse it for every matrix with the
 /// same pattern (e.g. every step of a flow).
+///
+/// After the ordering, the permuted triangle, the elimination tree and the column counts are
+/// hodge's, with 32-bit indices (`solve::symbolic`: the column counts in
+/// $O(\operatorname{nnz}(A)\,\alpha(n))$ instead of faer's $O(\operatorname{nnz}(L))$), and the
+/// supernodal or simplicial structure is faer's, built from them. Matrices or factors too
+/// large for 32-bit offsets (over $2^{31}$ entries) go through faer's own analysis with 64-bit
+/// indices instead; both give the same factor.
 #[derive(Debug, Clone)]
 pub struct SymbolicAnalysis {
-    inner: Arc<SymbolicCholesky<usize>>,
+    inner: Arc<Analysis>,
     col_ptr: Arc<Vec<usize>>,
     row_idx: Arc<Vec<usize>>,
     options: CholeskyOptions,
+}
+
+/// faer's symbolic factor of one kind or the other, with 32-bit indices.
+#[derive(Debug)]
+enum Factor32 {
+    Simplicial(simplicial::SymbolicSimplicialCholesky<u32>),
+    Supernodal(supernodal::SymbolicSupernodalCholesky<u32>),
+}
+
+#[derive(Debug)]
+enum Analysis {
+    /// 32-bit: the numeric factorisation gathers $PAP^\top$'s values into `pattern` (the
+    /// triangle faer's factorisation reads: lower for supernodal, upper for simplicial) from
+    /// the stored entries `src` of $A$.
+    Narrow {
+        factor: Factor32,
+        /// Position `k` of the factor is original index `fwd[k]`; `inv` is the inverse.
+        fwd: Vec<usize>,
+        inv: Vec<usize>,
+        pattern: SymbolicSparseColMat<u32>,
+        src: Vec<u32>,
+    },
+    /// faer's own analysis (it permutes $A$ at every numeric factorisation).
+    Wide(SymbolicCholesky<usize>),
+}
+
+/// The error of a failed symbolic step in faer.
+fn faer_error(e: FaerError) -> Error {
+    Error::Numerical {
+        operation: "symbolic Cholesky analysis".into(),
+        message: format!("{e:?}"),
+    }
+}
+
+/// A workspace of `req`, or an out-of-memory error for `operation`.
+fn workspace(req: StackReq, operation: &str) -> Result<MemBuffer> {
+    MemBuffer::try_new(req).map_err(|_| Error::Numerical {
+        operation: operation.into(),
+        message: "out of memory for the workspace".into(),
+    })
+}
+
+/// The fill-reducing permutation `(fwd, inv)` of the symmetric pattern `a`.
+fn order(
+    a: SymbolicSparseColMatRef<'_, usize>,
+    ordering: Ordering,
+) -> Result<(Vec<usize>, Vec<usize>)> {
+    let n = a.nrows();
+    let inverse = |fwd: &[usize]| {
+        let mut inv = vec![0usize; n];
+        for (k, &i) in fwd.iter().enumerate() {
+            inv[i] = k;
+        }
+        inv
+    };
+    Ok(match ordering {
+        Ordering::NestedDissection => {
+            let fwd = super::ordering::nested_dissection(a);
+            let inv = inverse(&fwd);
+            (fwd, inv)
+        }
+        Ordering::Amd => {
+            let (mut fwd, mut inv) = (vec![0usize; n], vec![0usize; n]);
+            let mut buf = workspace(
+                amd::order_maybe_unsorted_scratch::<usize>(n, a.compute_nnz()),
+                "AMD ordering",
+            )?;
+            amd::order_maybe_unsorted(
+                &mut fwd,
+                &mut inv,
+                a,
+                amd::Control::default(),
+                MemStack::new(&mut buf),
+            )
+            .map_err(faer_error)?;
+            (fwd, inv)
+        }
+        Ordering::Identity => ((0..n).collect(), (0..n).collect()),
+    })
+}
+
+/// The permutation `(fwd, inv)`.
+type Permutation = (Vec<usize>, Vec<usize>);
+
+/// The 32-bit analysis after the ordering, or the permutation back if the factor needs 64-bit
+/// offsets.
+fn analyse_narrow(
+    a: SymbolicSparseColMatRef<'_, usize>,
+    (fwd, inv): Permutation,
+    threshold: SupernodalThreshold,
+) -> Result<std::result::Result<Analysis, Permutation>> {
+    let n = a.nrows();
+    let inv32: Vec<u32> = inv.iter().map(|&i| i as u32).collect();
+    let lower = symbolic::permuted_lower(a, &inv32);
+    drop(inv32);
+    let upper = symbolic::transpose(&lower, false);
+    let parent = symbolic::elimination_tree(&upper.col_ptr, &upper.row_idx);
+    let post = symbolic::postorder(&parent);
+    let counts = symbolic::column_counts(&lower.col_ptr, &lower.row_idx, &parent, &post);
+    drop(post);
+
+    // faer's rule in `factorize_symbolic_cholesky` after a given permutation: supernodal when
+    // the flops per factor entry exceed 40 × the threshold.
+    let (l_nnz, flops) = counts.iter().fold((0.0f64, 0.0f64), |(l, f), &c| {
+        let c = f64::from(c);
+        (l + c, f + c + c * (c + 1.0) / 2.0)
+    });
+    let use_supernodal = flops / l_nnz > threshold.0 * 40.0;
+
+    debug_assert!(
+        parent
+            .iter()
+            .enumerate()
+            .all(|(j, &p)| p == NONE || (j < p as usize && (p as usize) < n))
+    );
+    let etree: Vec<i32> = parent
+        .iter()
+        .map(|&p| if p == NONE { -1 } else { p as i32 })
+        .collect();
+    drop(parent);
+    // SAFETY: `elimination_tree` only sets parent[i] = k for some i < k < n and leaves roots
+    // at NONE (-1 here), the invariant faer's symbolic routines rely on.
+    let etree = unsafe { simplicial::EliminationTreeRef::<u32>::from_inner(&etree) };
+    let upper_ref =
+        SymbolicSparseColMatRef::new_unsorted_checked(n, n, &upper.col_ptr, None, &upper.row_idx);
+    let built = if use_supernodal {
+        let mut buf = workspace(
+            supernodal::factorize_supernodal_symbolic_cholesky_scratch::<u32>(n),
+            "symbolic Cholesky analysis",
+        )?;
+        supernodal::factorize_supernodal_symbolic_cholesky(
+            upper_ref,
+            etree,
+            &counts,
+            MemStack::new(&mut buf),
+            Default::default(),
+        )
+        .map(Factor32::Supernodal)
+    } else {
+        let mut buf = workspace(
+            simplicial::factorize_simplicial_symbolic_cholesky_scratch::<u32>(n),
+            "symbolic Cholesky analysis",
+        )?;
+        simplicial::factorize_simplicial_symbolic_cholesky(
+            upper_ref,
+            etree,
+            &counts,
+            MemStack::new(&mut buf),
+        )
+        .map(Factor32::Simplicial)
+    };
+    let factor = match built {
+        Ok(f) => f,
+        Err(FaerError::IndexOverflow) => return Ok(Err((fwd, inv))),
+        Err(e) => return Err(faer_error(e)),
+    };
+    let triangle = match factor {
+        Factor32::Supernodal(_) => lower,
+        // The simplicial factorisation reads the upper triangle.
+        Factor32::Simplicial(_) => symbolic::transpose(&lower, true),
+    };
+    let pattern =
+        SymbolicSparseColMat::new_unsorted_checked(n, n, triangle.col_ptr, None, triangle.row_idx);
+    Ok(Ok(Analysis::Narrow {
+        factor,
+        fwd,
+        inv,
+        pattern,
+        src: triangle.src,
+    }))
+}
+
+/// faer's analysis with 64-bit indices after the ordering.
+fn analyse_wide(
+    a: SymbolicSparseColMatRef<'_, usize>,
+    fwd: &[usize],
+    inv: &[usize],
+    threshold: SupernodalThreshold,
+) -> Result<Analysis> {
+    let params = CholeskySymbolicParams {
+        supernodal_flop_ratio_threshold: threshold,
+        ..Default::default()
+    };
+    let perm = PermRef::new_checked(fwd, inv, fwd.len());
+    factorize_symbolic_cholesky(a, Side::Lower, SymmetricOrdering::Custom(perm), params)
+        .map(Analysis::Wide)
+        .map_err(faer_error)
 }
 
 impl SymbolicAnalysis {
@@ -123,6 +320,15 @@ impl SymbolicAnalysis {
     /// [`Error::InvalidArgument`] if the matrix is not square; [`Error::Numerical`] if faer runs
     /// out of memory or index range.
     pub fn new(matrix: &SparseMatrix, options: CholeskyOptions) -> Result<SymbolicAnalysis> {
+        SymbolicAnalysis::analyse(matrix, options, false)
+    }
+
+    /// [`SymbolicAnalysis::new`], through faer's 64-bit analysis if `wide` (for tests).
+    fn analyse(
+        matrix: &SparseMatrix,
+        options: CholeskyOptions,
+        wide: bool,
+    ) -> Result<SymbolicAnalysis> {
         if matrix.nrows() != matrix.ncols() {
             return Err(Error::arg(
                 "matrix",
@@ -133,60 +339,64 @@ impl SymbolicAnalysis {
                 ),
             ));
         }
+        let a = matrix.symbolic();
         let threshold = match options.kind {
             FactorKind::Auto => SupernodalThreshold::AUTO,
             FactorKind::Simplicial => SupernodalThreshold::FORCE_SIMPLICIAL,
             FactorKind::Supernodal => SupernodalThreshold::FORCE_SUPERNODAL,
         };
-        let params = CholeskySymbolicParams {
-            supernodal_flop_ratio_threshold: threshold,
-            ..Default::default()
-        };
-        let nd = match options.ordering {
-            Ordering::NestedDissection => {
-                let fwd = super::ordering::nested_dissection(matrix.symbolic());
-                let mut inv = vec![0usize; fwd.len()];
-                for (k, &i) in fwd.iter().enumerate() {
-                    inv[i] = k;
-                }
-                Some((fwd, inv))
+        let mut perm = order(a, options.ordering)?;
+        let narrow = !wide && symbolic::fits(a.nrows(), a.row_idx().len());
+        if narrow {
+            match analyse_narrow(a, perm, threshold)? {
+                Ok(an) => return Ok(SymbolicAnalysis::from_parts(a, an, options)),
+                // The factor needs 64-bit offsets.
+                Err(back) => perm = back,
             }
-            _ => None,
-        };
-        let ord = match (options.ordering, &nd) {
-            (Ordering::Amd, _) => SymmetricOrdering::Amd,
-            (Ordering::Identity, _) => SymmetricOrdering::Identity,
-            (Ordering::NestedDissection, Some((fwd, inv))) => {
-                SymmetricOrdering::Custom(PermRef::new_checked(fwd, inv, fwd.len()))
-            }
-            (Ordering::NestedDissection, None) => unreachable!(),
-        };
-        let inner = factorize_symbolic_cholesky(matrix.symbolic(), Side::Lower, ord, params)
-            .map_err(|e| Error::Numerical {
-                operation: "symbolic Cholesky analysis".into(),
-                message: format!("{e:?}"),
-            })?;
-        Ok(SymbolicAnalysis {
+        }
+        let inner = analyse_wide(a, &perm.0, &perm.1, threshold)?;
+        Ok(SymbolicAnalysis::from_parts(a, inner, options))
+    }
+
+    fn from_parts(
+        a: SymbolicSparseColMatRef<'_, usize>,
+        inner: Analysis,
+        options: CholeskyOptions,
+    ) -> SymbolicAnalysis {
+        SymbolicAnalysis {
             inner: Arc::new(inner),
-            col_ptr: Arc::new(matrix.symbolic().col_ptr().to_vec()),
-            row_idx: Arc::new(matrix.symbolic().row_idx().to_vec()),
+            col_ptr: Arc::new(a.col_ptr().to_vec()),
+            row_idx: Arc::new(a.row_idx().to_vec()),
             options,
-        })
+        }
     }
 
     /// Matrix dimension.
     pub fn dim(&self) -> usize {
-        self.inner.nrows()
+        self.col_ptr.len() - 1
     }
 
     /// Whether faer chose (or was told to use) the supernodal factorisation.
     pub fn is_supernodal(&self) -> bool {
-        matches!(self.inner.raw(), SymbolicCholeskyRaw::Supernodal(_))
+        match &*self.inner {
+            Analysis::Narrow { factor, .. } => matches!(factor, Factor32::Supernodal(_)),
+            Analysis::Wide(s) => matches!(s.raw(), SymbolicCholeskyRaw::Supernodal(_)),
+        }
     }
 
     /// Number of stored values of the factor (entries of L, or of its supernodal blocks).
     pub fn factor_len(&self) -> usize {
-        self.inner.len_val()
+        match &*self.inner {
+            Analysis::Narrow {
+                factor: Factor32::Simplicial(s),
+                ..
+            } => s.len_val(),
+            Analysis::Narrow {
+                factor: Factor32::Supernodal(s),
+                ..
+            } => s.len_val(),
+            Analysis::Wide(s) => s.len_val(),
+        }
     }
 
     /// The options the analysis was made with.
@@ -203,9 +413,9 @@ impl SymbolicAnalysis {
 
     /// The fill-reducing permutation: position `i` of the factor is original index `fwd[i]`.
     fn forward(&self, i: usize) -> usize {
-        match self.inner.perm() {
-            Some(p) => p.arrays().0[i],
-            None => i,
+        match &*self.inner {
+            Analysis::Narrow { fwd, .. } => fwd[i],
+            Analysis::Wide(s) => s.perm().map_or(i, |p| p.arrays().0[i]),
         }
     }
 }
@@ -219,6 +429,9 @@ impl SymbolicAnalysis {
 pub struct SpdCholesky {
     symbolic: SymbolicAnalysis,
     values: Vec<f64>,
+    /// The values of $PAP^\top$ on the 32-bit analysis' triangle, gathered per factorisation
+    /// (empty for the 64-bit one).
+    permuted: Vec<f64>,
     factor_stack: MemBuffer,
 }
 
@@ -228,6 +441,38 @@ impl std::fmt::Debug for SpdCholesky {
             .field("symbolic", &self.symbolic)
             .field("factor_len", &self.values.len())
             .finish_non_exhaustive()
+    }
+}
+
+/// Calls `visit(step, l_jj)` for every pivot of a simplicial factor.
+fn simplicial_pivots<I: Index>(
+    s: &simplicial::SymbolicSimplicialCholesky<I>,
+    values: &[f64],
+    visit: &mut impl FnMut(usize, f64),
+) {
+    let cp = s.col_ptr();
+    let ri = s.row_idx();
+    for j in 0..s.nrows() {
+        if let Some(p) = (cp[j].zx()..cp[j + 1].zx()).find(|&p| ri[p].zx() == j) {
+            visit(j, values[p]);
+        }
+    }
+}
+
+/// Calls `visit(step, l_jj)` for every pivot of a supernodal factor.
+fn supernodal_pivots<I: Index>(
+    s: &supernodal::SymbolicSupernodalCholesky<I>,
+    values: &[f64],
+    visit: &mut impl FnMut(usize, f64),
+) {
+    let f = supernodal::SupernodalLltRef::new(s, values);
+    for k in 0..s.n_supernodes() {
+        let node = f.supernode(k);
+        let start = node.start();
+        let v = node.val();
+        for i in 0..v.ncols() {
+            visit(start + i, v[(i, i)]);
+        }
     }
 }
 
@@ -248,15 +493,33 @@ impl SpdCholesky {
     /// [`CholeskyOptions::singular_tolerance`]); [`Error::Numerical`] on a non-finite entry.
     pub fn with_symbolic(symbolic: SymbolicAnalysis, matrix: &SparseMatrix) -> Result<SpdCholesky> {
         let par = symbolic.options.par();
-        let req = symbolic
-            .inner
-            .factorize_numeric_llt_scratch::<f64>(par, Default::default());
-        let factor_stack = MemBuffer::try_new(req).map_err(|_| Error::Numerical {
-            operation: "Cholesky factorisation".into(),
-            message: "out of memory for the workspace".into(),
-        })?;
+        let (req, permuted) = match &*symbolic.inner {
+            Analysis::Narrow { factor, src, .. } => (
+                match factor {
+                    Factor32::Simplicial(_) => {
+                        simplicial::factorize_simplicial_numeric_llt_scratch::<u32, f64>(
+                            symbolic.dim(),
+                        )
+                    }
+                    Factor32::Supernodal(s) => {
+                        supernodal::factorize_supernodal_numeric_llt_scratch::<u32, f64>(
+                            s,
+                            par,
+                            Default::default(),
+                        )
+                    }
+                },
+                src.len(),
+            ),
+            Analysis::Wide(s) => (
+                s.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+                0,
+            ),
+        };
+        let factor_stack = workspace(req, "Cholesky factorisation")?;
         let mut c = SpdCholesky {
             values: vec![0.0; symbolic.factor_len()],
+            permuted: vec![0.0; permuted],
             symbolic,
             factor_stack,
         };
@@ -287,18 +550,53 @@ impl SpdCholesky {
             });
         }
         let par = self.symbolic.options.par();
-        let sym = &self.symbolic.inner;
-        let res = sym.factorize_numeric_llt::<f64>(
-            &mut self.values,
-            matrix.as_ref(),
-            Side::Lower,
-            LltRegularization::default(),
-            par,
-            MemStack::new(&mut self.factor_stack),
-            Default::default(),
-        );
+        let stack = MemStack::new(&mut self.factor_stack);
+        let res = match &*self.symbolic.inner {
+            Analysis::Narrow {
+                factor,
+                pattern,
+                src,
+                ..
+            } => {
+                let val = matrix.val();
+                for (v, &q) in self.permuted.iter_mut().zip(src) {
+                    *v = val[q as usize];
+                }
+                let a = SparseColMatRef::new(pattern.as_ref(), &self.permuted);
+                match factor {
+                    Factor32::Simplicial(s) => simplicial::factorize_simplicial_numeric_llt(
+                        &mut self.values,
+                        a,
+                        LltRegularization::default(),
+                        s,
+                        stack,
+                    ),
+                    Factor32::Supernodal(s) => supernodal::factorize_supernodal_numeric_llt(
+                        &mut self.values,
+                        a,
+                        LltRegularization::default(),
+                        s,
+                        par,
+                        stack,
+                        Default::default(),
+                    ),
+                }
+                .map(|_| ())
+            }
+            Analysis::Wide(s) => s
+                .factorize_numeric_llt::<f64>(
+                    &mut self.values,
+                    matrix.as_ref(),
+                    Side::Lower,
+                    LltRegularization::default(),
+                    par,
+                    stack,
+                    Default::default(),
+                )
+                .map(|_| ()),
+        };
         match res {
-            Ok(_) => {}
+            Ok(()) => {}
             Err(LltError::NonPositivePivot { index }) => {
                 // faer 0.24 reports the simplicial failure 1-based (k + 1) and the supernodal
                 // one 0-based (supernode start + dense index).
@@ -341,30 +639,20 @@ impl SpdCholesky {
                 best = (r, j);
             }
         };
-        match self.symbolic.inner.raw() {
-            SymbolicCholeskyRaw::Simplicial(s) => {
-                let cp = s.col_ptr();
-                let ri = s.row_idx();
-                for j in 0..s.nrows() {
-                    if let Some(p) = (cp[j]..cp[j + 1]).find(|&p| ri[p] == j) {
-                        visit(j, self.values[p]);
-                    }
-                }
-            }
-            SymbolicCholeskyRaw::Supernodal(s) => {
-                let f = faer::sparse::linalg::cholesky::supernodal::SupernodalLltRef::new(
-                    s,
-                    &self.values,
-                );
-                for k in 0..s.n_supernodes() {
-                    let node = f.supernode(k);
-                    let start = node.start();
-                    let v = node.val();
-                    for i in 0..v.ncols() {
-                        visit(start + i, v[(i, i)]);
-                    }
-                }
-            }
+        let values = &self.values;
+        match &*self.symbolic.inner {
+            Analysis::Narrow {
+                factor: Factor32::Simplicial(s),
+                ..
+            } => simplicial_pivots(s, values, &mut visit),
+            Analysis::Narrow {
+                factor: Factor32::Supernodal(s),
+                ..
+            } => supernodal_pivots(s, values, &mut visit),
+            Analysis::Wide(s) => match s.raw() {
+                SymbolicCholeskyRaw::Simplicial(s) => simplicial_pivots(s, values, &mut visit),
+                SymbolicCholeskyRaw::Supernodal(s) => supernodal_pivots(s, values, &mut visit),
+            },
         }
         best
     }
@@ -385,17 +673,52 @@ impl SpdCholesky {
             "right-hand side has wrong length"
         );
         let par = self.symbolic.options.par();
-        let req = self
-            .symbolic
-            .inner
-            .solve_in_place_scratch::<f64>(rhs.ncols(), par);
-        let mut buf = MemBuffer::new(req);
-        LltRef::<usize, f64>::new(&self.symbolic.inner, &self.values).solve_in_place_with_conj(
-            Conj::No,
-            rhs,
-            par,
-            MemStack::new(&mut buf),
-        );
+        let (n, k) = (rhs.nrows(), rhs.ncols());
+        let mut rhs = rhs;
+        match &*self.symbolic.inner {
+            Analysis::Narrow {
+                factor, fwd, inv, ..
+            } => {
+                // Solve (P A Pᵀ)(P x) = P b on a permuted copy.
+                let mut x = Mat::from_fn(n, k, |i, j| rhs[(fwd[i], j)]);
+                match factor {
+                    Factor32::Simplicial(s) => {
+                        let mut buf = MemBuffer::new(s.solve_in_place_scratch::<f64>(k));
+                        simplicial::SimplicialLltRef::<u32, f64>::new(s, &self.values)
+                            .solve_in_place_with_conj(
+                                Conj::No,
+                                x.as_mut(),
+                                par,
+                                MemStack::new(&mut buf),
+                            );
+                    }
+                    Factor32::Supernodal(s) => {
+                        let mut buf = MemBuffer::new(s.solve_in_place_scratch::<f64>(k, par));
+                        supernodal::SupernodalLltRef::<u32, f64>::new(s, &self.values)
+                            .solve_in_place_with_conj(
+                                Conj::No,
+                                x.as_mut(),
+                                par,
+                                MemStack::new(&mut buf),
+                            );
+                    }
+                }
+                for j in 0..k {
+                    for i in 0..n {
+                        rhs[(i, j)] = x[(inv[i], j)];
+                    }
+                }
+            }
+            Analysis::Wide(s) => {
+                let mut buf = MemBuffer::new(s.solve_in_place_scratch::<f64>(k, par));
+                LltRef::<usize, f64>::new(s, &self.values).solve_in_place_with_conj(
+                    Conj::No,
+                    rhs,
+                    par,
+                    MemStack::new(&mut buf),
+                );
+            }
+        }
     }
 }
 
@@ -406,4 +729,67 @@ fn diag_entry(m: &SparseMatrix, j: usize) -> f64 {
     (cp[j]..cp[j + 1])
         .find(|&p| ri[p] == j)
         .map_or(0.0, |p| m.val()[p])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{DegeneratePolicy, Measures};
+    use crate::mesh::builtin::Builtin;
+    use crate::operators::{LaplacianPattern, MassKind, cotan_weights, mass_diagonal};
+    use crate::topology::Topology;
+
+    /// The 32-bit analysis (hodge's tree and counts) and faer's 64-bit one give the same factor
+    /// and the same solutions, for every ordering and both kinds of factorisation.
+    #[test]
+    fn narrow_and_wide_analyses_agree() {
+        for mesh in [
+            Builtin::Icosphere { level: 3 }.mesh(),
+            Builtin::Torus { n: 40, m: 20 }.mesh(),
+        ] {
+            let topo = Topology::new(&mesh);
+            let meas = Measures::new(&mesh, DegeneratePolicy::Error).unwrap();
+            let w = cotan_weights(&topo, &meas);
+            let m = mass_diagonal(&mesh, &meas, MassKind::Mixed);
+            let a = LaplacianPattern::new(&topo).assemble_shifted(&m, 0.05, &w);
+            let n = a.nrows();
+            let rhs = Mat::from_fn(n, 3, |i, j| {
+                mesh.positions[i][j] + 0.1 * i as f64 / n as f64
+            });
+            for ordering in [
+                Ordering::NestedDissection,
+                Ordering::Amd,
+                Ordering::Identity,
+            ] {
+                for kind in [
+                    FactorKind::Simplicial,
+                    FactorKind::Supernodal,
+                    FactorKind::Auto,
+                ] {
+                    let options = CholeskyOptions {
+                        ordering,
+                        kind,
+                        threads: 1,
+                        ..Default::default()
+                    };
+                    let mut x = Vec::new();
+                    for wide in [false, true] {
+                        let sym = SymbolicAnalysis::analyse(&a, options, wide).unwrap();
+                        assert_eq!(matches!(*sym.inner, Analysis::Wide(_)), wide);
+                        let chol = SpdCholesky::with_symbolic(sym.clone(), &a).unwrap();
+                        let mut b = rhs.clone();
+                        chol.solve_in_place(b.as_mut());
+                        x.push((sym.factor_len(), sym.is_supernodal(), b));
+                    }
+                    assert_eq!(x[0].0, x[1].0, "{ordering:?} {kind:?}: factor size");
+                    assert_eq!(x[0].1, x[1].1, "{ordering:?} {kind:?}: kind");
+                    let rel = (&x[0].2 - &x[1].2).norm_l2() / x[1].2.norm_l2();
+                    assert!(rel < 1e-12, "{ordering:?} {kind:?}: {rel:e}");
+                    // And the solution solves the system.
+                    let r = &a * &x[0].2 - &rhs;
+                    assert!(r.norm_l2() < 1e-10 * rhs.norm_l2(), "{ordering:?} {kind:?}");
+                }
+            }
+        }
+    }
 }

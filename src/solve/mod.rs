@@ -29,6 +29,17 @@
 //! values and about 40% fewer flops, the numeric factorisation 1.3–1.5× faster (table at
 //! [`Ordering::NestedDissection`]). [`Ordering::Amd`] remains available.
 //!
+//! ## After the ordering
+//! faer computes the column counts of the factor by walking every row subtree, in
+//! $O(\operatorname{nnz}(L))$; hodge computes the elimination tree and the column counts
+//! itself (Liu; Gilbert–Ng–Peyton, $O(\operatorname{nnz}(A)\,\alpha(n))$) with 32-bit
+//! indices and hands them to faer's supernodal (or simplicial) symbolic routine, and keeps
+//! the map from $A$'s entries to the permuted triangle so that each numeric factorisation
+//! gathers values instead of permuting $A$. At 1.5M triangles this cut the work after the
+//! ordering from 228 to about 165 ms (one thread); tests check the tree and the counts
+//! against faer's own and the 32-bit path against faer's 64-bit one, which remains the
+//! fallback for factors beyond $2^{31}$ entries.
+//!
 //! ## Example
 //! ```
 //! use hodge::{geometry::{Measures, DegeneratePolicy}, mesh::builtin::Builtin, operators, topology::Topology};
@@ -50,6 +61,7 @@
 mod cholesky;
 mod ordering;
 mod poisson;
+mod symbolic;
 
 pub use cholesky::{CholeskyOptions, FactorKind, Ordering, SpdCholesky, SymbolicAnalysis};
 pub use ordering::nested_dissection;
