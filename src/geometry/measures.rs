@@ -209,6 +209,9 @@ pub(crate) fn sum_edge_turning(
     })
 }
 
+/// How many edges ahead [`with_edge_turning`] prefetches.
+const AHEAD: usize = 16;
+
 /// Hand `consume` the map e ↦ (ψ_e, edge vector) of [`per_edge_turning`], valid while the face
 /// normals it reads are alive.
 fn with_edge_turning<R>(
@@ -222,7 +225,19 @@ fn with_edge_turning<R>(
         .with_min_len(4096)
         .map(|f| triangle::unit_normal(&mesh.corners(f)))
         .collect();
+    let n_edges = topo.n_edges();
     let turning = |e: usize| -> (f64, DVec3) {
+        // The gathers below miss the cache on large meshes: start fetching those of an edge
+        // AHEAD places on (callers walk edges in increasing order within a block).
+        let ahead = e + AHEAD;
+        if ahead < n_edges {
+            for &h in topo.edge_half_edges(ahead) {
+                let f = (h / 3) as usize;
+                crate::slices::prefetch(&normals[f..]);
+                crate::slices::prefetch(&topo.face_edge_signs[f..]);
+            }
+            crate::slices::prefetch(&mesh.positions[topo.edges[ahead][1] as usize..]);
+        }
         let [a, b] = topo.edges[e];
         let edge = mesh.positions[b as usize] - mesh.positions[a as usize];
         let hs = topo.edge_half_edges(e);

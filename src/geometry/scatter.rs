@@ -15,6 +15,9 @@ use std::ops::AddAssign;
 /// block's values stay in cache.
 const BLOCK: usize = 1 << 15;
 
+/// How many faces ahead the sequential scatter prefetches its accumulators.
+const AHEAD: usize = 16;
+
 /// $out_v = \sum_{(f,k):\,t_f[k] = v} \mathrm{value}(f)[k]$, summed in face order.
 ///
 /// `value(f)` returns the three corner values of face `f`; it is called once per face.
@@ -27,6 +30,12 @@ where
     let threads = rayon::current_num_threads().max(1);
     if threads == 1 || n_vertices < 4096 {
         for (f, t) in triangles.iter().enumerate() {
+            // The accumulators of a face AHEAD places on: they miss the cache on large meshes.
+            if let Some(u) = triangles.get(f + AHEAD) {
+                for &i in u {
+                    crate::slices::prefetch(&out[i as usize..]);
+                }
+            }
             let v = value(f);
             for k in 0..3 {
                 out[t[k] as usize] += v[k];

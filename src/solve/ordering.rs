@@ -33,6 +33,7 @@
 //! renumbering the whole graph once in breadth-first order (same permutation, 346–352 ms:
 //! the mesh numbering is already local).
 
+use crate::slices::prefetch;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::SymbolicSparseColMatRef;
 use faer::sparse::linalg::amd;
@@ -50,23 +51,6 @@ const RESTART_MIN: usize = 1000;
 /// How many queue places ahead of the search the adjacency lists are prefetched (their
 /// offsets twice as far).
 const AHEAD: usize = 8;
-
-/// A hint to fetch the cache line of `x[0]` (no effect on other targets).
-#[inline(always)]
-fn prefetch<T>(x: &[T]) {
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = x;
-    #[cfg(target_arch = "x86_64")]
-    if let Some(r) = x.first() {
-        // SAFETY: a prefetch has no architectural effect, and SSE is part of x86_64.
-        #[allow(unused_unsafe)]
-        unsafe {
-            std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
-                (r as *const T).cast(),
-            );
-        }
-    }
-}
 
 /// A vertex already placed in the ordering (in a separator or a leaf).
 const DONE: u32 = u32::MAX;
