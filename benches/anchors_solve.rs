@@ -4,12 +4,10 @@
 //! eigenpairs of Lφ = λMφ up to 400k triangles. Reads the same mesh files as the peers from
 //! `$HODGE_ANCHOR_MESHES`; single-threaded like them. Criterion groups are `anchors_<mesh>`,
 //! as in `benches/anchors.rs`, so that `benches/compare_anchors.py` finds both.
+mod common;
 use criterion::{Criterion, criterion_group, criterion_main};
-use hodge::geometry::{DegeneratePolicy, Measures};
-use hodge::operators::{LaplacianPattern, MassKind, cotan_weights, mass_diagonal};
 use hodge::solve::{CholeskyOptions, SpdCholesky, SymbolicAnalysis};
 use hodge::spectrum::{SpectrumOptions, eigenpairs};
-use hodge::topology::Topology;
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -45,14 +43,9 @@ fn bench(c: &mut Criterion) {
         let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
         let mesh = hodge::io::load(path.to_str().unwrap()).unwrap().mesh;
         {
-            let topo = Topology::new(&mesh);
-            let meas = Measures::new(&mesh, DegeneratePolicy::Error).unwrap();
-            let w = cotan_weights(&topo, &meas);
-            let m = mass_diagonal(&mesh, &meas, MassKind::Mixed);
-            let tau = 1e-3 * meas.total_area();
-            let pattern = LaplacianPattern::new(&topo);
-            let a = pattern.assemble_shifted(&m, tau, &w);
-            let rhs = faer::Mat::from_fn(mesh.n_vertices(), 3, |i, j| m[i] * mesh.positions[i][j]);
+            let common::McfSystem {
+                topo, w, m, a, rhs, ..
+            } = common::mcf_system(&mesh);
             let mut g = c.benchmark_group(format!("anchors_{stem}"));
             g.sample_size(10);
             g.warm_up_time(Duration::from_secs(1));

@@ -7,10 +7,9 @@ mod common;
 use criterion::{Criterion, criterion_group, criterion_main};
 use hodge::geometry::{DegeneratePolicy, Measures};
 use hodge::mesh::subdivide::midpoint_subdivide;
-use hodge::operators::{LaplacianPattern, MassKind, cotan_weights, mass_diagonal};
+use hodge::operators::{MassKind, cotan_weights, mass_diagonal};
 use hodge::solve::{CholeskyOptions, SpdCholesky, SymbolicAnalysis};
 use hodge::spectrum::{SpectrumOptions, eigenpairs};
-use hodge::topology::Topology;
 use std::time::Duration;
 
 fn bench(c: &mut Criterion) {
@@ -29,14 +28,16 @@ fn bench(c: &mut Criterion) {
             continue;
         }
         let nf = mesh.n_faces();
-        let topo = Topology::new(&mesh);
-        let meas = Measures::new(&mesh, DegeneratePolicy::Error).unwrap();
-        let w = cotan_weights(&topo, &meas);
-        let m = mass_diagonal(&mesh, &meas, MassKind::Mixed);
         // As the peers' script: t = 1e-3 × total area.
-        let tau = 1e-3 * meas.total_area();
-        let pattern = LaplacianPattern::new(&topo);
-        let a = pattern.assemble_shifted(&m, tau, &w);
+        let common::McfSystem {
+            topo,
+            w,
+            m,
+            tau,
+            pattern,
+            a,
+            rhs,
+        } = common::mcf_system(&mesh);
         let sym = SymbolicAnalysis::new(&a, opts).unwrap();
         eprintln!(
             "spot {nf} triangles: V = {}, nnz(A) = {}, supernodal = {}, factor values = {}",
@@ -45,7 +46,6 @@ fn bench(c: &mut Criterion) {
             sym.is_supernodal(),
             sym.factor_len()
         );
-        let rhs = faer::Mat::from_fn(mesh.n_vertices(), 3, |i, j| m[i] * mesh.positions[i][j]);
         let mut g = c.benchmark_group(format!("backward_euler_{nf}"));
         g.sample_size(10);
         g.warm_up_time(Duration::from_secs(1));
