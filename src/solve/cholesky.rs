@@ -792,4 +792,25 @@ mod tests {
             }
         }
     }
+
+    /// The smallest systems: 0×0 and 1×1, and a diagonal matrix (an elimination forest of
+    /// isolated roots), on the 32-bit path.
+    #[test]
+    fn tiny_and_diagonal_systems() {
+        use faer::sparse::{SparseColMat, Triplet};
+        for n in [0usize, 1, 5] {
+            let t: Vec<_> = (0..n).map(|i| Triplet::new(i, i, 2.0 + i as f64)).collect();
+            let a: SparseMatrix = SparseColMat::try_new_from_triplets(n, n, &t).unwrap();
+            let sym = SymbolicAnalysis::new(&a, CholeskyOptions::default()).unwrap();
+            assert!(matches!(*sym.inner, Analysis::Narrow { .. }));
+            let chol = SpdCholesky::with_symbolic(sym, &a).unwrap();
+            let mut x = Mat::from_fn(n, 2, |i, j| (i + j) as f64);
+            chol.solve_in_place(x.as_mut());
+            for i in 0..n {
+                for j in 0..2 {
+                    assert!((x[(i, j)] - (i + j) as f64 / (2.0 + i as f64)).abs() < 1e-15);
+                }
+            }
+        }
+    }
 }
