@@ -120,9 +120,62 @@ impl CholeskyOptions {
 #[derive(Debug, Clone)]
 pub struct SymbolicAnalysis {
     inner: Arc<Analysis>,
-    col_ptr: Arc<Vec<usize>>,
-    row_idx: Arc<Vec<usize>>,
+    /// The analysed pattern, to refuse a matrix with another one.
+    pattern: Arc<PatternCopy>,
     options: CholeskyOptions,
+}
+
+/// A copy of a compressed-column pattern, in 32 bits when its offsets fit (half the memory
+/// of the 64-bit copy: 24 instead of 48 MB for the MCF matrix of a 750k-vertex mesh).
+#[derive(Debug)]
+enum PatternCopy {
+    Narrow {
+        col_ptr: Vec<u32>,
+        row_idx: Vec<u32>,
+    },
+    Wide {
+        col_ptr: Vec<usize>,
+        row_idx: Vec<usize>,
+    },
+}
+
+impl PatternCopy {
+    fn new(a: SymbolicSparseColMatRef<'_, usize>) -> PatternCopy {
+        let (cp, ri) = (a.col_ptr(), a.row_idx());
+        if symbolic::fits(a.ncols(), cp[a.ncols()].max(ri.len())) {
+            PatternCopy::Narrow {
+                col_ptr: cp.iter().map(|&x| x as u32).collect(),
+                row_idx: ri.iter().map(|&x| x as u32).collect(),
+            }
+        } else {
+            PatternCopy::Wide {
+                col_ptr: cp.to_vec(),
+                row_idx: ri.to_vec(),
+            }
+        }
+    }
+
+    fn dim(&self) -> usize {
+        match self {
+            PatternCopy::Narrow { col_ptr, .. } => col_ptr.len() - 1,
+            PatternCopy::Wide { col_ptr, .. } => col_ptr.len() - 1,
+        }
+    }
+
+    /// Whether `a` has exactly this pattern (same offsets, same rows in the same order).
+    fn matches(&self, a: SymbolicSparseColMatRef<'_, usize>) -> bool {
+        fn same<T: Copy + Into<u64>>(x: &[usize], y: &[T]) -> bool {
+            x.len() == y.len() && x.iter().zip(y).all(|(&u, &v)| u as u64 == v.into())
+        }
+        match self {
+            PatternCopy::Narrow { col_ptr, row_idx } => {
+                same(a.col_ptr(), col_ptr) && same(a.row_idx(), row_idx)
+            }
+            PatternCopy::Wide { col_ptr, row_idx } => {
+                a.col_ptr() == col_ptr.as_slice() && a.row_idx() == row_idx.as_slice()
+            }
+        }
+    }
 }
 
 /// faer's symbolic factor of one kind or the other, with 32-bit indices.
@@ -365,15 +418,14 @@ impl SymbolicAnalysis {
     ) -> SymbolicAnalysis {
         SymbolicAnalysis {
             inner: Arc::new(inner),
-            col_ptr: Arc::new(a.col_ptr().to_vec()),
-            row_idx: Arc::new(a.row_idx().to_vec()),
+            pattern: Arc::new(PatternCopy::new(a)),
             options,
         }
     }
 
     /// Matrix dimension.
     pub fn dim(&self) -> usize {
-        self.col_ptr.len() - 1
+        self.pattern.dim()
     }
 
     /// Whether faer chose (or was told to use) the supernodal factorisation.
@@ -405,10 +457,7 @@ impl SymbolicAnalysis {
     }
 
     fn same_pattern(&self, m: &SparseMatrix) -> bool {
-        m.nrows() == self.dim()
-            && m.ncols() == self.dim()
-            && m.symbolic().col_ptr() == self.col_ptr.as_slice()
-            && m.symbolic().row_idx() == self.row_idx.as_slice()
+        m.nrows() == self.dim() && m.ncols() == self.dim() && self.pattern.matches(m.symbolic())
     }
 
     /// The fill-reducing permutation: position `i` of the factor is original index `fwd[i]`.
@@ -812,5 +861,36 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A matrix with another pattern, even of the same size and number of entries, is refused
+    /// (the factorisation gathers values by position, so it must not take it).
+    #[test]
+    fn another_pattern_is_refused() {
+        use faer::sparse::{SparseColMat, Triplet};
+        // A graph Laplacian plus 4 on the diagonal.
+        let graph = |n: usize, edges: &[(usize, usize)]| -> SparseMatrix {
+            let mut t: Vec<_> = (0..n).map(|i| Triplet::new(i, i, 4.0)).collect();
+            for &(i, j) in edges {
+                t.push(Triplet::new(i, j, -1.0));
+                t.push(Triplet::new(j, i, -1.0));
+            }
+            SparseColMat::try_new_from_triplets(n, n, &t).unwrap()
+        };
+        let path: Vec<_> = (1..20).map(|i| (i - 1, i)).collect();
+        let a = graph(20, &path);
+        let mut chol = SpdCholesky::new(&a, CholeskyOptions::default()).unwrap();
+        // Same size, same number of entries, one edge moved.
+        let mut moved = path.clone();
+        moved[18] = (0, 19);
+        let b = graph(20, &moved);
+        assert_eq!(b.val().len(), a.val().len());
+        for other in [b, graph(21, &path)] {
+            match chol.refactor(&other) {
+                Err(Error::InvalidArgument { .. }) => {}
+                r => panic!("accepted another pattern: {r:?}"),
+            }
+        }
+        chol.refactor(&a).unwrap();
     }
 }
