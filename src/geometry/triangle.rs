@@ -32,19 +32,17 @@ pub fn area_vector(p: &[DVec3; 3]) -> DVec3 {
 #[inline]
 pub fn area_vector_from_edges(e: &[DVec3; 3], l2: &[f64; 3]) -> DVec3 {
     let l = l2;
-    // The longest edge is opposite corner `k`; the two edges meeting at corner k are the
-    // shortest pair. e_{k+1} × e_{k+2} ... oriented so the result is (p1−p0)×(p2−p0).
-    let k = if l[0] >= l[1] && l[0] >= l[2] {
-        0
+    // The longest edge is opposite corner k; the two edges leaving corner k are the shortest
+    // pair, e_{k+2} = p_{k+1} − p_k and −e_{k+1} = p_{k+2} − p_k, and their cross product
+    // equals (p1−p0)×(p2−p0) for every k. They are picked by value: indexing e by a computed k
+    // sent the edges through the stack and made the whole face loop twice as slow.
+    let (a, b) = if l[0] >= l[1] && l[0] >= l[2] {
+        (e[2], -e[1])
     } else if l[1] >= l[2] {
-        1
+        (e[0], -e[2])
     } else {
-        2
+        (e[1], -e[0])
     };
-    // Edges leaving corner k: a = p_{k+1} − p_k = −e_{k+2}... use e_{k+2} = p_{k+1} − p_k and
-    // −e_{k+1} = p_{k+2} − p_k; their cross product equals (p1−p0)×(p2−p0) for every k.
-    let a = e[(k + 2) % 3];
-    let b = -e[(k + 1) % 3];
     a.cross(b)
 }
 
@@ -173,4 +171,55 @@ pub fn turning_angle(n1: DVec3, n2: DVec3, edge: DVec3) -> f64 {
         return std::f64::consts::PI;
     }
     sin.atan2(cos)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The edges are picked as `e[(k + 2) % 3]`, `−e[(k + 1) % 3]` with `k` the corner opposite
+    /// the longest edge (ties to the lower `k`), bit for bit.
+    #[test]
+    fn area_vector_uses_the_two_edges_at_the_corner_opposite_the_longest() {
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        let mut r = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut tris: Vec<[DVec3; 3]> = (0..2000)
+            .map(|_| [0, 1, 2].map(|_| DVec3::new(r(), r(), r())))
+            .collect();
+        // Ties between edge lengths: equilateral and isosceles triangles in every rotation.
+        let h = 3f64.sqrt() / 2.0;
+        let eq = [DVec3::ZERO, DVec3::X, DVec3::new(0.5, h, 0.0)];
+        let iso = [
+            DVec3::ZERO,
+            DVec3::new(2.0, 0.0, 0.0),
+            DVec3::new(1.0, 5.0, 0.0),
+        ];
+        for t in [eq, iso] {
+            for k in 0..3 {
+                tris.push([t[k], t[(k + 1) % 3], t[(k + 2) % 3]]);
+            }
+        }
+        for p in tris {
+            let e = edge_vectors(&p);
+            let l = e.map(|v| v.length_squared());
+            let k = if l[0] >= l[1] && l[0] >= l[2] {
+                0
+            } else if l[1] >= l[2] {
+                1
+            } else {
+                2
+            };
+            let want = e[(k + 2) % 3].cross(-e[(k + 1) % 3]);
+            let got = area_vector_from_edges(&e, &l);
+            assert_eq!(
+                got.to_array().map(f64::to_bits),
+                want.to_array().map(f64::to_bits)
+            );
+        }
+    }
 }
