@@ -31,6 +31,38 @@ impl DegeneratePolicy {
     }
 }
 
+/// One face's twice-area $2A$ and corner cotangents $\cot\theta_k = d_k / 2A$ after `policy`,
+/// and whether the face is degenerate ([`triangle::is_degenerate`]): the per-face step of
+/// [`Measures::new`], shared with every path that needs cotangents without the whole `Measures`
+/// (so all give the same bits).
+///
+/// A degenerate face gives `(0, [0; 3])` under [`DegeneratePolicy::Error`] and
+/// [`DegeneratePolicy::Drop`], and its cotangents clamped to `[-max, max]` (NaN → 0) under
+/// [`DegeneratePolicy::Clamp`]; never an infinity or a NaN.
+#[inline(always)]
+pub(crate) fn face_cotangents(p: &[DVec3; 3], policy: DegeneratePolicy) -> (f64, [f64; 3], bool) {
+    // Edge vectors and lengths once, for the three kernels that use them.
+    let e = triangle::edge_vectors(p);
+    let l2 = e.map(|v| v.length_squared());
+    let a2 = triangle::area_vector_from_edges(&e, &l2).length();
+    let dots = triangle::corner_dots_from_edges(&e);
+    if !triangle::is_degenerate_from(a2, l2) {
+        let inv = 1.0 / a2;
+        return (a2, dots.map(|d| d * inv), false);
+    }
+    match policy {
+        DegeneratePolicy::Error | DegeneratePolicy::Drop => (0.0, [0.0; 3], true),
+        DegeneratePolicy::Clamp(m) => (
+            a2,
+            dots.map(|d| {
+                let c = d / a2;
+                if c.is_nan() { 0.0 } else { c.clamp(-m, m) }
+            }),
+            true,
+        ),
+    }
+}
+
 /// The per-face quantities every operator is built from, for one set of positions.
 ///
 /// Rebuild it (it is cheap: one pass over the faces) whenever positions move. Nothing in it is
@@ -67,31 +99,12 @@ impl Measures {
                 let mut bad = Vec::new();
                 for i in 0..da.len() {
                     let f = c * CHUNK + i;
-                    // Edge vectors and lengths once, for the three kernels that use them.
-                    let e = triangle::edge_vectors(&mesh.corners(f));
-                    let l2 = e.map(|v| v.length_squared());
-                    let a2 = triangle::area_vector_from_edges(&e, &l2).length();
-                    let dots = triangle::corner_dots_from_edges(&e);
-                    if triangle::is_degenerate_from(a2, l2) {
+                    let (a2, cot, degenerate) = face_cotangents(&mesh.corners(f), policy);
+                    if degenerate {
                         bad.push(f as u32);
-                        match policy {
-                            DegeneratePolicy::Error | DegeneratePolicy::Drop => {
-                                da[i] = 0.0;
-                                ct[i] = [0.0; 3];
-                            }
-                            DegeneratePolicy::Clamp(m) => {
-                                da[i] = a2;
-                                ct[i] = dots.map(|d| {
-                                    let c = d / a2;
-                                    if c.is_nan() { 0.0 } else { c.clamp(-m, m) }
-                                });
-                            }
-                        }
-                    } else {
-                        da[i] = a2;
-                        let inv = 1.0 / a2;
-                        ct[i] = dots.map(|d| d * inv);
                     }
+                    da[i] = a2;
+                    ct[i] = cot;
                 }
                 if !bad.is_empty() {
                     degenerate.lock().unwrap().extend(bad);
