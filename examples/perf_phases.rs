@@ -2,8 +2,10 @@
 //! phase of the curvature job `reps` times on an explicit rayon pool and prints the minimum and
 //! median wall time. Phases: `none` (load only, for subtracting instruction counts), `load`,
 //! `load_topology`, `topology`,
-//! `measures`, `laplacian` (Measures + L, topology given), `pattern`, `weights`, `fill` (values
-//! on a given pattern), `hinge`, `mass`, `defect`, `job`.
+//! `measures`, `laplacian` (Measures + `operators::laplacian`, topology given),
+//! `cotan_laplacian` (`operators::cotan_laplacian`, the same matrix from positions, topology
+//! given), `check` (asserts that the two give the same matrix, bit for bit), `pattern`,
+//! `weights`, `fill` (values on a given pattern), `hinge`, `mass`, `defect`, `job`.
 use hodge::curvature::Curvature;
 use hodge::geometry::{DegeneratePolicy, Measures};
 use hodge::operators::{self, LaplacianPattern, MassKind};
@@ -70,6 +72,24 @@ fn main() {
                     let m = Measures::new(&mesh, DegeneratePolicy::Error).unwrap();
                     black_box(operators::laplacian(&topo, &m));
                 }
+                "cotan_laplacian" => {
+                    black_box(
+                        operators::cotan_laplacian(&mesh, &topo, DegeneratePolicy::Error).unwrap(),
+                    );
+                }
+                "check" => {
+                    let want = operators::laplacian(&topo, &meas);
+                    let got =
+                        operators::cotan_laplacian(&mesh, &topo, DegeneratePolicy::Error).unwrap();
+                    assert_eq!(want.col_ptr(), got.col_ptr());
+                    assert_eq!(want.row_idx(), got.row_idx());
+                    assert!(
+                        want.val()
+                            .iter()
+                            .zip(got.val())
+                            .all(|(a, b)| a.to_bits() == b.to_bits())
+                    );
+                }
                 "pattern" => {
                     black_box(LaplacianPattern::new(&topo));
                 }
@@ -107,7 +127,7 @@ fn main() {
     let peak = peak_since(base) as f64 / 1e6;
     times.sort_by(f64::total_cmp);
     println!(
-        "{phase} {threads}thr F={} min {:.1} ms median {:.1} ms cpu/rep {:.1} ms extra peak heap {:.1} MB",
+        "{phase} {threads}thr F={} min {:.2} ms median {:.2} ms cpu/rep {:.2} ms extra peak heap {:.1} MB",
         mesh.n_faces(),
         times[0],
         times[times.len() / 2],

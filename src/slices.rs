@@ -45,6 +45,24 @@ pub(crate) fn concat_parallel<T: Copy + Send + Sync>(parts: &[&[T]]) -> Vec<T> {
     out
 }
 
+/// A hint to fetch the cache line of `x[0]` into every cache level (no effect on other targets
+/// or for an empty slice).
+#[inline(always)]
+pub(crate) fn prefetch<T>(x: &[T]) {
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = x;
+    #[cfg(target_arch = "x86_64")]
+    if let Some(r) = x.first() {
+        // SAFETY: a prefetch has no architectural effect, and SSE is part of x86_64.
+        #[allow(unused_unsafe)]
+        unsafe {
+            std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+                (r as *const T).cast(),
+            );
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -412,3 +412,192 @@ fn pattern_refill_matches_fresh_assembly() {
         );
     }
 }
+
+fn on_threads<T: Send>(t: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(t)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
+/// `cotan_laplacian` is `laplacian` of `Measures::new` bit for bit (pattern and value bits), or
+/// the same degenerate-face error, on 1, 2 and 3 threads.
+fn assert_cotan_laplacian_is_laplacian(name: &str, mesh: &TriMesh, policy: DegeneratePolicy) {
+    let topo = Topology::new(mesh);
+    let want = Measures::new(mesh, policy).map(|m| operators::laplacian(&topo, &m));
+    for t in [1, 2, 3] {
+        let got = on_threads(t, || operators::cotan_laplacian(mesh, &topo, policy));
+        let what = format!("{name}, {policy:?}, {t} threads");
+        match (&want, got) {
+            (Ok(w), Ok(g)) => {
+                assert_eq!(w.col_ptr(), g.col_ptr(), "{what}: column pointers");
+                assert_eq!(w.row_idx(), g.row_idx(), "{what}: rows");
+                let bits =
+                    |m: &SparseMatrix| m.val().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert!(bits(w) == bits(&g), "{what}: values differ");
+                assert!(g.val().iter().all(|v| v.is_finite()), "{what}: non-finite");
+            }
+            (
+                Err(hodge::error::Error::DegenerateFaces { faces: a }),
+                Err(hodge::error::Error::DegenerateFaces { faces: b }),
+            ) => assert_eq!(a, &b, "{what}: degenerate faces"),
+            (w, g) => panic!(
+                "{what}: {:?} vs {:?}",
+                w.as_ref().map(|_| ()),
+                g.map(|_| ())
+            ),
+        }
+    }
+}
+
+/// A soup with every problem: non-manifold and inconsistent edges, duplicate faces, repeated
+/// indices (degenerate faces), collinear (degenerate) faces, boundary, unreferenced vertices.
+fn problem_soup(nf: usize) -> TriMesh {
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(11);
+    let nv = (nf / 3) as u32 + 16;
+    let positions = (0..nv)
+        .map(|_| DVec3::new(rng.random(), rng.random(), rng.random()))
+        .collect();
+    let mut tris: Vec<[u32; 3]> = (0..nf)
+        .map(|_| {
+            let a = rng.random_range(0..nv - 16);
+            [a, a + rng.random_range(0..8), a + rng.random_range(1..8)]
+        })
+        .collect();
+    tris.extend_from_within(..nf / 8);
+    let mut mesh = TriMesh::new(positions, tris).unwrap();
+    // A few faces made collinear: vertex c moved to the midpoint of a and b.
+    for f in [3, 17, nf / 2] {
+        let [a, b, c] = mesh.triangles[f];
+        if a != b && b != c && a != c {
+            mesh.positions[c as usize] =
+                0.5 * (mesh.positions[a as usize] + mesh.positions[b as usize]);
+        }
+    }
+    mesh
+}
+
+#[test]
+fn cotan_laplacian_is_laplacian_bit_for_bit() {
+    let mut meshes = fixtures::all("cotan_laplacian_is_laplacian_bit_for_bit");
+    // Large enough for several face blocks and per-thread column ranges; the grid has right
+    // angles (cotangents of −0.0) and a boundary, the cylinder two boundary loops.
+    for spec in ["torus:96x64", "icosphere:5", "cylinder:80x60", "grid:70"] {
+        meshes.push((
+            spec.into(),
+            hodge::mesh::builtin::Builtin::parse(spec)
+                .unwrap()
+                .unwrap()
+                .mesh(),
+        ));
+    }
+    for (name, mesh) in &meshes {
+        assert_cotan_laplacian_is_laplacian(name, mesh, DegeneratePolicy::Error);
+    }
+    for nf in [40, 30000] {
+        let soup = problem_soup(nf);
+        let topo = Topology::new(&soup);
+        assert!(!topo.problems().non_manifold_edges.is_empty());
+        for policy in [
+            DegeneratePolicy::Error,
+            DegeneratePolicy::Drop,
+            DegeneratePolicy::Clamp(DegeneratePolicy::DEFAULT_CLAMP),
+        ] {
+            assert_cotan_laplacian_is_laplacian(&format!("soup {nf}"), &soup, policy);
+        }
+        // Without the repeated indices and the non-manifold edges: the degree shortcut.
+        let mut seen = HashMap::new();
+        for t in &soup.triangles {
+            for k in 0..3 {
+                let (a, b) = (t[(k + 1) % 3], t[(k + 2) % 3]);
+                *seen.entry((a.min(b), a.max(b))).or_insert(0) += 1;
+            }
+        }
+        let manifold: Vec<[u32; 3]> = soup
+            .triangles
+            .iter()
+            .copied()
+            .filter(|t| {
+                t[0] != t[1]
+                    && t[1] != t[2]
+                    && t[0] != t[2]
+                    && (0..3).all(|k| {
+                        let (a, b) = (t[(k + 1) % 3], t[(k + 2) % 3]);
+                        seen[&(a.min(b), a.max(b))] <= 2
+                    })
+            })
+            .collect();
+        let clean = TriMesh::new(soup.positions.clone(), manifold).unwrap();
+        let topo = Topology::new(&clean);
+        assert!(topo.problems().non_manifold_edges.is_empty());
+        assert!(topo.problems().repeated_index_faces.is_empty());
+        assert!(!topo.boundary_loops().is_empty());
+        assert_cotan_laplacian_is_laplacian(
+            &format!("clean soup {nf}"),
+            &clean,
+            DegeneratePolicy::Drop,
+        );
+    }
+}
+
+/// The new path keeps the sign convention (L positive semidefinite, libigl's `cotmatrix` is −L)
+/// and refuses a degenerate face by default, naming it; dropped or clamped, nothing infinite.
+#[test]
+fn cotan_laplacian_sign_and_degenerate_faces() {
+    let mesh = single([DVec3::ZERO, DVec3::X, DVec3::Y]);
+    let topo = Topology::new(&mesh);
+    let l = operators::cotan_laplacian(&mesh, &topo, DegeneratePolicy::Error).unwrap();
+    assert_dense(
+        "right triangle L",
+        &dense(&l),
+        &[[1.0, -0.5, -0.5], [-0.5, 0.5, 0.0], [-0.5, 0.0, 0.5]],
+    );
+    let sphere = hodge::mesh::builtin::Builtin::parse("icosphere:3")
+        .unwrap()
+        .unwrap()
+        .mesh();
+    let topo = Topology::new(&sphere);
+    let l = operators::cotan_laplacian(&sphere, &topo, DegeneratePolicy::Error).unwrap();
+    for (&(i, j), &v) in &entries(&l) {
+        assert!(if i == j { v > 0.0 } else { v < 0.0 }, "L[{i},{j}] = {v}");
+    }
+    // Two faces; the second is collinear (zero area).
+    let flat = TriMesh::new(
+        vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::new(2.0, 0.0, 0.0)],
+        vec![[0, 1, 2], [0, 1, 3]],
+    )
+    .unwrap();
+    let topo = Topology::new(&flat);
+    match operators::cotan_laplacian(&flat, &topo, DegeneratePolicy::Error) {
+        Err(hodge::error::Error::DegenerateFaces { faces }) => assert_eq!(faces, vec![1]),
+        other => panic!(
+            "expected the degenerate face 1, got {:?}",
+            other.map(|_| ())
+        ),
+    }
+    let dropped = operators::cotan_laplacian(&flat, &topo, DegeneratePolicy::Drop).unwrap();
+    let alone = single([DVec3::ZERO, DVec3::X, DVec3::Y]);
+    let want = dense(
+        &operators::cotan_laplacian(&alone, &Topology::new(&alone), DegeneratePolicy::Error)
+            .unwrap(),
+    );
+    let got = dense(&dropped);
+    for i in 0..3 {
+        for j in 0..3 {
+            assert_eq!(got[i][j], want[i][j], "dropped face changed L[{i},{j}]");
+        }
+    }
+    assert!(
+        got[3].iter().all(|&v| v == 0.0),
+        "vertex 3 only has the dropped face"
+    );
+    let clamped = operators::cotan_laplacian(&flat, &topo, DegeneratePolicy::Clamp(1e5)).unwrap();
+    assert!(
+        clamped
+            .val()
+            .iter()
+            .all(|v| v.is_finite() && v.abs() <= 1e5 + 2.0)
+    );
+}

@@ -8,6 +8,7 @@
 //! | [`star1`] | E×E diagonal | cotan weights $w_e = \tfrac12\sum \cot$ of the angles opposite `e` |
 //! | [`star2`] | F×F diagonal | $1/A_f$ |
 //! | [`laplacian`] | V×V | $L = d_0^\top \star_1 d_0$: $L_{ij} = -w_{ij}$, $L_{ii} = \sum_j w_{ij}$ |
+//! | [`cotan_laplacian`] | V×V | the same L, bit for bit, straight from positions (one-off assembly) |
 //!
 //! L is positive semidefinite and *weak* (integrated): $(Lu)_i \approx -A_i\,\Delta u(v_i)$. The
 //! pointwise Laplace–Beltrami operator is $M^{-1}L$. libigl's `cotmatrix` returns $-L$.
@@ -16,7 +17,7 @@ mod laplacian;
 mod mass;
 
 pub(crate) use laplacian::VertexEdges;
-pub use laplacian::{LaplacianPattern, laplacian};
+pub use laplacian::{LaplacianPattern, cotan_laplacian, laplacian};
 pub(crate) use mass::mass_shares_with;
 pub use mass::{MassKind, galerkin_mass, mass_diagonal};
 
