@@ -7,9 +7,10 @@
 //! from `target/criterion/anchors_<mesh>/<id>/new/estimates.json`):
 //! - `load`: `hodge::io::load` of the file;
 //! - `load_topology`: load + `Topology::new`;
-//! - `cotan_L_from_VF`: Topology + Measures (cotangents) + L;
-//! - `cotan_L_topology_given`: Measures + L (the Laplacian pattern is rebuilt: it is not
-//!   counted as part of the topology here);
+//! - `cotan_L_from_VF`: Topology + L from positions (`operators::cotan_laplacian`);
+//! - `cotan_L_topology_given`: L from positions and the topology (`operators::cotan_laplacian`:
+//!   cotangents, pattern and values, nothing reused between iterations; the same matrix as
+//!   `operators::laplacian` of `Measures::new`, bit for bit);
 //! - `mass_barycentric`, `mass_mixed`: Measures + `mass_diagonal`;
 //! - `angle_defect`: Measures + angle defects, topology given;
 //! - `meancurv_pipeline`: Topology + Measures + `Curvature::compute` (mixed mass) from the
@@ -34,6 +35,10 @@ const MESHES: [&str; 3] = ["spot_s2", "spot_s3", "spot_s4"];
 
 fn measures(mesh: &hodge::mesh::TriMesh) -> Measures {
     Measures::new(mesh, DegeneratePolicy::Error).expect("no degenerate faces")
+}
+
+fn cotan_laplacian(mesh: &hodge::mesh::TriMesh, topo: &Topology) -> operators::SparseMatrix {
+    operators::cotan_laplacian(mesh, topo, DegeneratePolicy::Error).expect("no degenerate faces")
 }
 
 fn main() {
@@ -79,7 +84,7 @@ fn main() {
                 })
             });
             g.bench_function(format!("cotan_L_topology_given{suffix}"), |b| {
-                b.iter(|| pool.install(|| black_box(operators::laplacian(&topo, &measures(&mesh)))))
+                b.iter(|| pool.install(|| black_box(cotan_laplacian(&mesh, &topo))))
             });
             g.bench_function(format!("meancurv_pipeline{suffix}"), |b| {
                 b.iter(|| {
@@ -95,7 +100,7 @@ fn main() {
             b.iter(|| {
                 one.install(|| {
                     let t = Topology::new(&mesh);
-                    black_box(operators::laplacian(&t, &measures(&mesh)))
+                    black_box(cotan_laplacian(&mesh, &t))
                 })
             })
         });
