@@ -3,20 +3,13 @@
 //! that the parallel code paths (blocked scatter, per-thread pattern blocks, parallel edge
 //! grouping) really split the work.
 
+mod common;
 use hodge::curvature::Curvature;
 use hodge::geometry::{DegeneratePolicy, Measures};
 use hodge::mesh::TriMesh;
 use hodge::mesh::builtin::Builtin;
 use hodge::operators::{self, MassKind};
 use hodge::topology::Topology;
-
-fn on_threads<T: Send>(t: usize, f: impl FnOnce() -> T + Send) -> T {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(t)
-        .build()
-        .unwrap()
-        .install(f)
-}
 
 type Snapshot = (
     Vec<[u32; 2]>,
@@ -55,10 +48,10 @@ fn topology_laplacian_and_curvature_are_thread_count_independent() {
             mesh.n_vertices() > 4096,
             "{spec} too small to split the work"
         );
-        let one = on_threads(1, || snapshot(&mesh));
+        let one = common::on_threads(1, || snapshot(&mesh));
         for t in [2, 3] {
             assert!(
-                on_threads(t, || snapshot(&mesh)) == one,
+                common::on_threads(t, || snapshot(&mesh)) == one,
                 "{spec} differs on {t} threads"
             );
         }
@@ -99,10 +92,10 @@ fn totals_are_thread_count_independent() {
         ]
         .map(f64::to_bits)
     };
-    let one = on_threads(1, totals);
+    let one = common::on_threads(1, totals);
     for t in [2, 3, 4] {
         for _ in 0..3 {
-            assert_eq!(on_threads(t, totals), one, "{t} threads");
+            assert_eq!(common::on_threads(t, totals), one, "{t} threads");
         }
     }
 }
@@ -142,9 +135,9 @@ fn whole_topology_is_thread_count_independent() {
         Builtin::parse("grid:70").unwrap().unwrap().mesh(),
     ];
     for (i, mesh) in meshes.iter().enumerate() {
-        let one = on_threads(1, || format!("{:?}", Topology::new(mesh)));
+        let one = common::on_threads(1, || format!("{:?}", Topology::new(mesh)));
         for t in [2, 3] {
-            let other = on_threads(t, || format!("{:?}", Topology::new(mesh)));
+            let other = common::on_threads(t, || format!("{:?}", Topology::new(mesh)));
             assert!(other == one, "mesh {i} differs on {t} threads");
         }
     }

@@ -413,21 +413,13 @@ fn pattern_refill_matches_fresh_assembly() {
     }
 }
 
-fn on_threads<T: Send>(t: usize, f: impl FnOnce() -> T + Send) -> T {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(t)
-        .build()
-        .unwrap()
-        .install(f)
-}
-
 /// `cotan_laplacian` is `laplacian` of `Measures::new` bit for bit (pattern and value bits), or
 /// the same degenerate-face error, on 1, 2 and 3 threads.
 fn assert_cotan_laplacian_is_laplacian(name: &str, mesh: &TriMesh, policy: DegeneratePolicy) {
     let topo = Topology::new(mesh);
     let want = Measures::new(mesh, policy).map(|m| operators::laplacian(&topo, &m));
     for t in [1, 2, 3] {
-        let got = on_threads(t, || operators::cotan_laplacian(mesh, &topo, policy));
+        let got = common::on_threads(t, || operators::cotan_laplacian(mesh, &topo, policy));
         let what = format!("{name}, {policy:?}, {t} threads");
         match (&want, got) {
             (Ok(w), Ok(g)) => {

@@ -429,11 +429,9 @@ fn measurement_is_deterministic_for_a_seed_and_thread_count_independent() {
     let mesh = Builtin::Torus { n: 16, m: 8 }.mesh();
     let eps = vec![0.05, 0.5];
     let a = measure_parallel_volumes(&mesh, &eps, 40_000, 9, &()).unwrap();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap();
-    let b = pool.install(|| measure_parallel_volumes(&mesh, &eps, 40_000, 9, &()).unwrap());
+    let b = common::on_threads(1, || {
+        measure_parallel_volumes(&mesh, &eps, 40_000, 9, &()).unwrap()
+    });
     assert_eq!(a.volumes, b.volumes);
     assert_eq!(a.solid_volume, b.solid_volume);
     assert_eq!(a.covariance, b.covariance);

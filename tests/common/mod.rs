@@ -39,3 +39,12 @@ pub fn shared_meshes(test: &str) -> Option<PathBuf> {
         None
     }
 }
+
+/// `f` run on a fresh rayon pool of `t` threads (results must not depend on `t`).
+pub fn on_threads<T: Send>(t: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(t)
+        .build()
+        .unwrap()
+        .install(f)
+}
