@@ -10,7 +10,8 @@
 //! the formulation of Davis, *Direct Methods for Sparse Linear Systems*, SIAM 2006, §4.5), in
 //! $O(\operatorname{nnz}(A)\,\alpha(n))$; the elimination tree is Liu's algorithm with path
 //! compression. faer's supernodal and simplicial symbolic routines then take the tree and the
-//! counts; `tests/solve.rs` checks both against faer's own computation.
+//! counts; the tests below check both against faer's own computation, and
+//! `cholesky::tests` the whole 32-bit analysis against faer's 64-bit one.
 //!
 //! The permutation also records, for each entry of the permuted triangle the numeric
 //! factorisation reads, which stored entry of $A$ it comes from, so that each numeric
