@@ -142,7 +142,8 @@ enum PatternCopy {
 impl PatternCopy {
     fn new(a: SymbolicSparseColMatRef<'_, usize>) -> PatternCopy {
         let (cp, ri) = (a.col_ptr(), a.row_idx());
-        if symbolic::fits(a.ncols(), cp[a.ncols()].max(ri.len())) {
+        // The same test as the choice of the 32-bit analysis (row_idx holds at least cp[n]).
+        if symbolic::fits(a.ncols(), ri.len()) {
             PatternCopy::Narrow {
                 col_ptr: cp.iter().map(|&x| x as u32).collect(),
                 row_idx: ri.iter().map(|&x| x as u32).collect(),
@@ -334,7 +335,9 @@ fn analyse_narrow(
     };
     let triangle = match factor {
         Factor32::Supernodal(_) => lower,
-        // The simplicial factorisation reads the upper triangle.
+        // The simplicial factorisation reads the upper triangle, with the value map: a second
+        // transpose, so that the first (for the tree) skips the map the supernodal path drops;
+        // simplicial is chosen for small matrices, where the extra pass is cheap.
         Factor32::Simplicial(_) => symbolic::transpose(&lower, true),
     };
     let pattern =
