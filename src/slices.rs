@@ -27,7 +27,7 @@ pub(crate) fn concat_parallel<T: Copy + Send + Sync>(parts: &[&[T]]) -> Vec<T> {
         n += p.len();
     }
     starts.push(n);
-    let mut out = Vec::with_capacity(n);
+    let mut out = prefaulted_with_capacity(n);
     // Each rayon job keeps the part it is in, so the binary search runs once per job and part.
     (0..n)
         .into_par_iter()
@@ -64,6 +64,67 @@ pub(crate) fn prefetch<T>(x: &[T]) {
     }
 }
 
+/// Prefaulting pays from this many bytes on.
+const PREFAULT_FROM: usize = 1 << 20;
+
+/// Map every page of `x` for writing now, in one system call (Linux
+/// `madvise(MADV_POPULATE_WRITE)`, 5.14 and later; a hint: no effect elsewhere, on older
+/// kernels, or below a megabyte). The contents are not changed.
+///
+/// Why: fresh memory is otherwise mapped one 4 KiB page per fault as it is first written. At
+/// 1.5M triangles those faults were a quarter of L's assembly and a sixth of the curvature job
+/// on this machine, and populating the same pages in one call took about a third less time,
+/// in a repeated loop and in a cold single run alike. (Huge pages were faster in a loop but up
+/// to twice as slow in a cold run here, so they are not asked for.)
+pub(crate) fn prefault<T>(x: &mut [T]) {
+    let bytes = std::mem::size_of_val(x);
+    if bytes < PREFAULT_FROM {
+        return;
+    }
+    #[cfg(target_os = "linux")]
+    {
+        // Whole pages only: the advice rounds its start down, which could reach memory that
+        // is not `x`'s (harmless for this advice, but not ours to touch).
+        const PAGE: usize = 4096;
+        let start = (x.as_mut_ptr() as usize).next_multiple_of(PAGE);
+        let end = (x.as_mut_ptr() as usize + bytes) / PAGE * PAGE;
+        // In pieces, in parallel: the threads map their pieces' pages at the same time.
+        const PIECE: usize = 4 << 20;
+        (0..end.saturating_sub(start).div_ceil(PIECE))
+            .into_par_iter()
+            .for_each(|i| {
+                let a = start + i * PIECE;
+                let len = PIECE.min(end - a);
+                // SAFETY: [a, a + len) lies inside `x`, memory this process owns and may
+                // write; populating it maps its pages and leaves every byte as it was.
+                unsafe {
+                    libc::madvise(a as *mut libc::c_void, len, libc::MADV_POPULATE_WRITE);
+                }
+            });
+    }
+}
+
+/// `Vec::with_capacity(n)`, its room already mapped ([`prefault`]).
+pub(crate) fn prefaulted_with_capacity<T>(n: usize) -> Vec<T> {
+    let mut v = Vec::with_capacity(n);
+    prefault(&mut v.spare_capacity_mut()[..n]);
+    v
+}
+
+/// `vec![x; n]` on prefaulted memory.
+pub(crate) fn prefaulted_filled<T: Clone + Send>(n: usize, x: T) -> Vec<T> {
+    let mut v = prefaulted_with_capacity(n);
+    v.par_extend(rayon::iter::repeat_n(x, n));
+    v
+}
+
+/// `it.collect()` into prefaulted memory.
+pub(crate) fn prefaulted_collect<T: Send>(it: impl IndexedParallelIterator<Item = T>) -> Vec<T> {
+    let mut v = prefaulted_with_capacity(it.len());
+    it.collect_into_vec(&mut v);
+    v
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -77,5 +138,21 @@ mod tests {
         let parts = [&a[..], &b[..], &c[..], &d[..], &b[..]];
         assert_eq!(concat_parallel(&parts), parts.concat());
         assert!(concat_parallel::<u32>(&[]).is_empty());
+    }
+
+    #[test]
+    fn prefaulted_vectors_are_the_plain_ones() {
+        // Below and above the size from which memory is prefaulted.
+        for n in [0, 10, PREFAULT_FROM / 8 + 12_345] {
+            assert_eq!(prefaulted_filled(n, 2.5f64), vec![2.5; n]);
+            let v = prefaulted_with_capacity::<u64>(n);
+            assert!(v.is_empty() && v.capacity() >= n);
+            let c = prefaulted_collect((0..n).into_par_iter().map(|i| i as u64 * 3));
+            assert_eq!(c, (0..n as u64).map(|i| i * 3).collect::<Vec<_>>());
+            // Prefaulting leaves the contents alone.
+            let mut w: Vec<u64> = (0..n as u64).collect();
+            prefault(&mut w);
+            assert!(w.iter().enumerate().all(|(i, &x)| x == i as u64));
+        }
     }
 }

@@ -39,6 +39,7 @@ use crate::geometry::scatter::scatter_corners;
 use crate::geometry::{Measures, triangle};
 use crate::mesh::TriMesh;
 use crate::operators::{self, MassKind};
+use crate::slices::{prefaulted_collect, prefaulted_filled};
 use crate::topology::Topology;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -367,13 +368,11 @@ impl Curvature {
                 area_vector: av,
             })
         });
-        let mass: Vec<f64> = fused.par_iter().map(|v| v.mass).collect();
+        let mass: Vec<f64> = prefaulted_collect(fused.par_iter().map(|v| v.mass));
 
         // Normals, oriented outward on closed oriented components.
-        let mut normals: Vec<DVec3> = fused
-            .par_iter()
-            .map(|v| v.area_vector.normalize_or_zero())
-            .collect();
+        let mut normals: Vec<DVec3> =
+            prefaulted_collect(fused.par_iter().map(|v| v.area_vector.normalize_or_zero()));
         let flips = inward_components(mesh, topo);
         let inward_components_flipped = flips.iter().filter(|&&f| f).count();
         if inward_components_flipped > 0 {
@@ -384,12 +383,13 @@ impl Curvature {
             });
         }
 
-        let angle_defect: Vec<f64> = theta
-            .par_iter()
-            .zip(&fused)
-            .with_min_len(4096)
-            .map(|(t, s)| t - s.angle)
-            .collect();
+        let angle_defect: Vec<f64> = prefaulted_collect(
+            theta
+                .par_iter()
+                .zip(&fused)
+                .with_min_len(4096)
+                .map(|(t, s)| t - s.angle),
+        );
         let negative_circumcentric_areas = (0..nv)
             .into_par_iter()
             .with_min_len(4096)
@@ -402,9 +402,9 @@ impl Curvature {
 
         // Pointwise values, one parallel pass over the vertices, written in place. (HN itself is
         // computed here but not stored: Curvature::mean_curvature_normal recomputes it.)
-        let mut mean_curvature = vec![0.0; nv];
-        let mut gaussian_curvature = vec![0.0; nv];
-        let mut principal_curvatures = vec![[0.0; 2]; nv];
+        let mut mean_curvature = prefaulted_filled(nv, 0.0);
+        let mut gaussian_curvature = prefaulted_filled(nv, 0.0);
+        let mut principal_curvatures = prefaulted_filled(nv, [0.0; 2]);
         let vertices_h2_below_k = mean_curvature
             .par_iter_mut()
             .zip(gaussian_curvature.par_iter_mut())

@@ -1,6 +1,7 @@
 use super::triangle;
 use crate::error::{Error, Result};
 use crate::mesh::TriMesh;
+use crate::slices::{prefaulted_collect, prefaulted_filled};
 use crate::topology::Topology;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -87,8 +88,8 @@ impl Measures {
     /// [`DegeneratePolicy::Error`].
     pub fn new(mesh: &TriMesh, policy: DegeneratePolicy) -> Result<Measures> {
         let nf = mesh.n_faces();
-        let mut double_areas = vec![0.0; nf];
-        let mut cotangents = vec![[0.0; 3]; nf];
+        let mut double_areas = prefaulted_filled(nf, 0.0);
+        let mut cotangents = prefaulted_filled(nf, [0.0; 3]);
         let degenerate = std::sync::Mutex::new(Vec::new());
         const CHUNK: usize = 4096;
         double_areas
@@ -196,14 +197,15 @@ pub(crate) fn per_edge_turning(
     f: impl Fn(f64, DVec3) -> f64 + Sync,
 ) -> Vec<f64> {
     with_edge_turning(mesh, topo, |turning| {
-        (0..topo.n_edges())
-            .into_par_iter()
-            .with_min_len(4096)
-            .map(|e| {
-                let (psi, edge) = turning(e);
-                f(psi, edge)
-            })
-            .collect()
+        prefaulted_collect(
+            (0..topo.n_edges())
+                .into_par_iter()
+                .with_min_len(4096)
+                .map(|e| {
+                    let (psi, edge) = turning(e);
+                    f(psi, edge)
+                }),
+        )
     })
 }
 
@@ -233,11 +235,12 @@ fn with_edge_turning<R>(
     consume: impl FnOnce(&(dyn Fn(usize) -> (f64, DVec3) + Sync)) -> R,
 ) -> R {
     // Each face normal serves three edges: compute it once.
-    let normals: Vec<DVec3> = (0..mesh.n_faces())
-        .into_par_iter()
-        .with_min_len(4096)
-        .map(|f| triangle::unit_normal(&mesh.corners(f)))
-        .collect();
+    let normals: Vec<DVec3> = prefaulted_collect(
+        (0..mesh.n_faces())
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|f| triangle::unit_normal(&mesh.corners(f))),
+    );
     let n_edges = topo.n_edges();
     let turning = |e: usize| -> (f64, DVec3) {
         // The gathers below miss the cache on large meshes: start fetching those of an edge
@@ -301,7 +304,7 @@ pub fn vertex_normals(mesh: &TriMesh, weighting: VertexNormalWeighting) -> Vec<D
             }
         }
     });
-    acc.into_par_iter().map(|v| v.normalize_or_zero()).collect()
+    prefaulted_collect(acc.into_par_iter().map(|v| v.normalize_or_zero()))
 }
 
 #[cfg(test)]

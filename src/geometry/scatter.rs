@@ -26,7 +26,7 @@ where
     T: Copy + Default + AddAssign + Send + Sync,
     F: Fn(usize) -> [T; 3] + Sync,
 {
-    let mut out = vec![T::default(); n_vertices];
+    let mut out = crate::slices::prefaulted_filled(n_vertices, T::default());
     let threads = rayon::current_num_threads().max(1);
     if threads == 1 || n_vertices < 4096 {
         for (f, t) in triangles.iter().enumerate() {

@@ -5,7 +5,9 @@ use super::{SparseMatrix, cotan_weights, csc_from_valid_pattern};
 use crate::error::{Error, Result};
 use crate::geometry::{DegeneratePolicy, Measures, face_cotangents};
 use crate::mesh::TriMesh;
-use crate::slices::{prefetch, split_lengths};
+use crate::slices::{
+    prefaulted_collect, prefaulted_filled, prefaulted_with_capacity, prefetch, split_lengths,
+};
 use crate::topology::Topology;
 use rayon::prelude::*;
 use std::mem::MaybeUninit;
@@ -49,7 +51,7 @@ impl VertexEdges {
         let n = topo.n_vertices();
         let edges = &topo.edges;
         let mut below = vec![0u32; n];
-        let mut upper = vec![[0u32; 2]; n];
+        let mut upper = prefaulted_filled(n, [0u32; 2]);
         for (e, &[a, b]) in edges.iter().enumerate() {
             if a != b {
                 below[b as usize] += 1;
@@ -65,7 +67,7 @@ impl VertexEdges {
             lower_ptr[j + 1] = lower_ptr[j] + below[j];
         }
         drop(below);
-        let mut lower_edge = vec![0u32; lower_ptr[n] as usize];
+        let mut lower_edge = prefaulted_filled(lower_ptr[n] as usize, 0u32);
         // One block of vertices per thread; each scans the edges in order and keeps those whose
         // head falls in its block, so every lower part is in increasing tail order.
         let block = n.div_ceil(rayon::current_num_threads().max(1)).max(1);
@@ -124,31 +126,27 @@ impl VertexEdges {
         w: &[f64],
         x: &[glam::DVec3],
     ) -> Vec<glam::DVec3> {
-        (0..x.len())
-            .into_par_iter()
-            .with_min_len(4096)
-            .map(|j| {
-                let (lower, upper) = (self.lower(j), self.upper(j));
-                let mut d = 0.0;
-                for &e in lower {
-                    d += w[e as usize];
-                }
-                for &we in &w[upper.clone()] {
-                    d += we;
-                }
-                // As the assembled entries: -1·w off the diagonal, 1·Σw + 0 on it.
-                let d = d + 0.0;
-                let mut acc = glam::DVec3::ZERO;
-                for &e in lower {
-                    acc += -w[e as usize] * x[edges[e as usize][0] as usize];
-                }
-                acc += d * x[j];
-                for e in upper {
-                    acc += -w[e] * x[edges[e][1] as usize];
-                }
-                acc
-            })
-            .collect()
+        prefaulted_collect((0..x.len()).into_par_iter().with_min_len(4096).map(|j| {
+            let (lower, upper) = (self.lower(j), self.upper(j));
+            let mut d = 0.0;
+            for &e in lower {
+                d += w[e as usize];
+            }
+            for &we in &w[upper.clone()] {
+                d += we;
+            }
+            // As the assembled entries: -1·w off the diagonal, 1·Σw + 0 on it.
+            let d = d + 0.0;
+            let mut acc = glam::DVec3::ZERO;
+            for &e in lower {
+                acc += -w[e as usize] * x[edges[e as usize][0] as usize];
+            }
+            acc += d * x[j];
+            for e in upper {
+                acc += -w[e] * x[edges[e][1] as usize];
+            }
+            acc
+        }))
     }
 }
 
@@ -163,7 +161,7 @@ impl LaplacianPattern {
         for j in 0..n {
             col_ptr[j + 1] = col_ptr[j] + inc.lower(j).len() + 1 + inc.upper[j][1] as usize;
         }
-        let mut row_idx = vec![0usize; col_ptr[n]];
+        let mut row_idx = prefaulted_filled(col_ptr[n], 0usize);
         let starts: Vec<usize> = (0..n).step_by(BLOCK).collect();
         let rows = split_lengths(
             &mut row_idx,
@@ -254,7 +252,7 @@ impl LaplacianPattern {
     /// The matrix with off-diagonal entries $-w_e$ and diagonal $\sum_{e \ni j} w_e$, i.e.
     /// $d_0^\top \operatorname{diag}(w)\, d_0$, for any per-edge weights `w` (length E).
     pub fn assemble(&self, edge_weights: &[f64]) -> SparseMatrix {
-        let mut values = vec![0.0; self.nnz()];
+        let mut values = prefaulted_filled(self.nnz(), 0.0);
         self.fill(edge_weights, 1.0, None, &mut values);
         csc_from_valid_pattern(self.n, self.col_ptr.clone(), self.row_idx.clone(), values)
     }
@@ -262,7 +260,7 @@ impl LaplacianPattern {
     /// As [`assemble`](Self::assemble), consuming the pattern: its index arrays move into the
     /// matrix instead of being copied (for one-off assembly, e.g. [`laplacian`]).
     pub fn into_matrix(self, edge_weights: &[f64]) -> SparseMatrix {
-        let mut values = vec![0.0; self.nnz()];
+        let mut values = prefaulted_filled(self.nnz(), 0.0);
         self.fill(edge_weights, 1.0, None, &mut values);
         let LaplacianPattern {
             n,
@@ -288,7 +286,7 @@ impl LaplacianPattern {
     /// `diag` this is the symmetric positive definite matrix of a backward-Euler step or a
     /// screened Poisson problem.
     pub fn assemble_shifted(&self, diag: &[f64], t: f64, edge_weights: &[f64]) -> SparseMatrix {
-        let mut values = vec![0.0; self.nnz()];
+        let mut values = prefaulted_filled(self.nnz(), 0.0);
         self.fill(edge_weights, t, Some(diag), &mut values);
         csc_from_valid_pattern(self.n, self.col_ptr.clone(), self.row_idx.clone(), values)
     }
@@ -375,11 +373,21 @@ pub fn cotan_laplacian(
 /// $\sum \cot$ of the angles opposite each edge, summed in half-edge order from −0.0 (as
 /// [`cotan_weights`] sums [`Measures::cotangents`], so $w_e$ = 0.5 × this, bit for bit).
 fn cotangent_sums(mesh: &TriMesh, topo: &Topology, policy: DegeneratePolicy) -> Result<Vec<f64>> {
-    let mut sums = vec![-0.0; topo.n_edges()];
+    let mut sums = prefaulted_filled(topo.n_edges(), -0.0);
     let mut bad = Vec::new();
     // Faces in order, each adding its cotangents to its edges: an edge's half-edges are listed
     // by increasing face, so this is the order in which `cotan_weights` sums them.
     for (f, fe) in topo.face_edges.iter().enumerate() {
+        // The positions and sums of a face FACES_AHEAD on miss the cache on large meshes.
+        if let (Some(t), Some(e)) = (
+            mesh.triangles.get(f + FACES_AHEAD),
+            topo.face_edges.get(f + FACES_AHEAD),
+        ) {
+            for k in 0..3 {
+                prefetch(&mesh.positions[t[k] as usize..]);
+                prefetch(&sums[e[k] as usize..]);
+            }
+        }
         let (_, cot, degenerate) = face_cotangents(&mesh.corners(f), policy);
         if degenerate {
             bad.push(f);
@@ -393,6 +401,9 @@ fn cotangent_sums(mesh: &TriMesh, topo: &Topology, policy: DegeneratePolicy) -> 
     }
     Ok(sums)
 }
+
+/// How many faces ahead [`cotangent_sums`] prefetches.
+const FACES_AHEAD: usize = 16;
 
 /// How many edges ahead of the pass the head columns' slots are prefetched (their cursors twice
 /// as far ahead).
@@ -460,8 +471,8 @@ impl Layout {
             bounds.push(lo);
         }
         bounds.push(n);
-        let mut row_idx: Vec<usize> = Vec::with_capacity(nnz);
-        let mut values: Vec<f64> = Vec::with_capacity(nnz);
+        let mut row_idx: Vec<usize> = prefaulted_with_capacity(nnz);
+        let mut values: Vec<f64> = prefaulted_with_capacity(nnz);
         if touch {
             touch_pages(&mut row_idx.spare_capacity_mut()[..nnz]);
             touch_pages(&mut values.spare_capacity_mut()[..nnz]);

@@ -158,16 +158,13 @@ pub fn d1(topo: &Topology) -> SparseMatrix {
 /// all faces on a non-manifold edge.
 pub fn cotan_weights(topo: &Topology, measures: &Measures) -> Vec<f64> {
     let cot = &measures.cotangents;
-    (0..topo.n_edges())
-        .into_par_iter()
-        .map(|e| {
-            0.5 * topo
-                .edge_half_edges(e)
-                .iter()
-                .map(|&h| cot[(h / 3) as usize][(h % 3) as usize])
-                .sum::<f64>()
-        })
-        .collect()
+    crate::slices::prefaulted_collect((0..topo.n_edges()).into_par_iter().map(|e| {
+        0.5 * topo
+            .edge_half_edges(e)
+            .iter()
+            .map(|&h| cot[(h / 3) as usize][(h % 3) as usize])
+            .sum::<f64>()
+    }))
 }
 
 /// ⋆0 (V×V diagonal): the vertex dual areas of the chosen [`MassKind`].

@@ -16,7 +16,7 @@
 mod union_find;
 
 use crate::mesh::TriMesh;
-use crate::slices::{concat_parallel, split_lengths};
+use crate::slices::{concat_parallel, prefaulted_collect, prefaulted_filled, split_lengths};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 use union_find::{ConcurrentUnionFind, UnionFind};
@@ -233,7 +233,7 @@ fn corners_by_vertex(nv: usize, tris: &[[u32; 3]]) -> (Vec<u32>, Vec<[u32; 3]>) 
     drop(counts);
     if parts == 1 {
         // One range: plain stores.
-        let mut bucket = vec![[0u32; 3]; 3 * tris.len()];
+        let mut bucket = prefaulted_filled(3 * tris.len(), [0u32; 3]);
         let fill = &mut fills[0];
         for (f, t) in tris.iter().enumerate() {
             for k in 0..3 {
@@ -244,7 +244,11 @@ fn corners_by_vertex(nv: usize, tris: &[[u32; 3]]) -> (Vec<u32>, Vec<[u32; 3]>) 
         }
         return (start, bucket);
     }
-    let bucket: Vec<[AtomicU32; 3]> = (0..3 * tris.len()).map(|_| Default::default()).collect();
+    let bucket: Vec<[AtomicU32; 3]> = prefaulted_collect(
+        (0..3 * tris.len())
+            .into_par_iter()
+            .map(|_| Default::default()),
+    );
     ranges
         .into_par_iter()
         .zip(fills)
@@ -299,7 +303,7 @@ fn concatenate(
     let edges = concat_parallel(&blocks.iter().map(|b| &b.edges[..]).collect::<Vec<_>>());
     let corners = concat_parallel(&blocks.iter().map(|b| &b.corners[..]).collect::<Vec<_>>());
     // The offsets also shift by the corners of the earlier blocks.
-    let mut offsets = vec![0u32; ne + 1];
+    let mut offsets = prefaulted_filled(ne + 1, 0u32);
     offsets[ne] = nc as u32;
     let pieces = split_lengths(&mut offsets, blocks.iter().map(|b| b.edges.len()));
     blocks
@@ -430,7 +434,8 @@ impl Topology {
         let threads = rayon::current_num_threads().max(1);
         let parts = if threads == 1 { 1 } else { 8 * threads };
         let range = nv.div_ceil(parts).max(1);
-        let face_edges: Vec<[AtomicU32; 3]> = (0..nf).map(|_| Default::default()).collect();
+        let face_edges: Vec<[AtomicU32; 3]> =
+            prefaulted_collect((0..nf).into_par_iter().map(|_| Default::default()));
         let mut vertex_fans = vec![0u32; nv];
         let blocks: Vec<VertexBlock> = vertex_fans
             .par_chunks_mut(range)
@@ -902,11 +907,12 @@ impl Topology {
         use std::f64::consts::PI;
         // 2π wherever every edge has two faces; the few other edges are then applied in edge
         // order, exactly as flat_angle_sums_of_faces does (subtracting zero changes nothing).
-        let mut theta: Vec<f64> = (0..self.n_vertices)
-            .into_par_iter()
-            .with_min_len(4096)
-            .map(|v| if self.is_referenced(v) { 0.0 } else { f64::NAN })
-            .collect();
+        let mut theta: Vec<f64> = prefaulted_collect(
+            (0..self.n_vertices)
+                .into_par_iter()
+                .with_min_len(4096)
+                .map(|v| if self.is_referenced(v) { 0.0 } else { f64::NAN }),
+        );
         let odd: Vec<u32> = (0..self.n_edges() as u32)
             .into_par_iter()
             .with_min_len(4096)
