@@ -65,17 +65,18 @@ pub(crate) fn prefetch<T>(x: &[T]) {
 }
 
 /// Prefaulting pays from this many bytes on.
-const PREFAULT_FROM: usize = 1 << 20;
+const PREFAULT_FROM: usize = 4 << 20;
 
-/// Map every page of `x` for writing now, in one system call (Linux
-/// `madvise(MADV_POPULATE_WRITE)`, 5.14 and later; a hint: no effect elsewhere, on older
-/// kernels, or below a megabyte). The contents are not changed.
+/// Map the pages of `x` for writing now, a run of pages per system call, in parallel (Linux
+/// `madvise(MADV_POPULATE_WRITE)`, 5.14 and later). A hint: no effect elsewhere, on older
+/// kernels, or below 4 MiB, and pages already mapped (as in a block the allocator hands out
+/// again) are left alone. The contents are not changed.
 ///
 /// Why: fresh memory is otherwise mapped one 4 KiB page per fault as it is first written. At
 /// 1.5M triangles those faults were a quarter of L's assembly and a sixth of the curvature job
-/// on this machine, and populating the same pages in one call took about a third less time,
-/// in a repeated loop and in a cold single run alike. (Huge pages were faster in a loop but up
-/// to twice as slow in a cold run here, so they are not asked for.)
+/// on this machine, and populating the same pages took about a quarter less time, in a
+/// repeated loop and in a cold single run alike. (Huge pages were faster in a loop but up to
+/// twice as slow in a cold run here, so they are not asked for.)
 pub(crate) fn prefault<T>(x: &mut [T]) {
     let bytes = std::mem::size_of_val(x);
     if bytes < PREFAULT_FROM {
@@ -88,19 +89,48 @@ pub(crate) fn prefault<T>(x: &mut [T]) {
         const PAGE: usize = 4096;
         let start = (x.as_mut_ptr() as usize).next_multiple_of(PAGE);
         let end = (x.as_mut_ptr() as usize + bytes) / PAGE * PAGE;
-        // In pieces, in parallel: the threads map their pieces' pages at the same time.
-        const PIECE: usize = 4 << 20;
-        (0..end.saturating_sub(start).div_ceil(PIECE))
-            .into_par_iter()
-            .for_each(|i| {
-                let a = start + i * PIECE;
-                let len = PIECE.min(end - a);
-                // SAFETY: [a, a + len) lies inside `x`, memory this process owns and may
-                // write; populating it maps its pages and leaves every byte as it was.
-                unsafe {
-                    libc::madvise(a as *mut libc::c_void, len, libc::MADV_POPULATE_WRITE);
-                }
-            });
+        if end <= start {
+            return;
+        }
+        // Memory the allocator hands out again is mapped already, often only in part, and
+        // populating mapped pages costs about a fifth of faulting them in (230 ns against
+        // 1.05 µs per page here), while asking which pages are mapped costs 4 ns a page: so
+        // populate only the runs of pages not yet mapped.
+        let pages = (end - start) / PAGE;
+        let mut mapped = vec![0u8; pages];
+        // SAFETY: [start, end) lies inside `x`, and `mapped` has one byte per page of it.
+        if unsafe { libc::mincore(start as *mut libc::c_void, end - start, mapped.as_mut_ptr()) }
+            != 0
+        {
+            return;
+        }
+        // Runs of unmapped pages, cut into pieces of at most PIECE pages.
+        const PIECE: usize = 1024;
+        let mut pieces = Vec::new();
+        let mut p = 0;
+        while p < pages {
+            if mapped[p] & 1 == 1 {
+                p += 1;
+                continue;
+            }
+            let run = p;
+            while p < pages && mapped[p] & 1 == 0 && p - run < PIECE {
+                p += 1;
+            }
+            pieces.push((run, p));
+        }
+        // In parallel: the threads map their pieces' pages at the same time.
+        pieces.into_par_iter().for_each(|(a, b)| {
+            // SAFETY: pages a..b of [start, end) lie inside `x`, memory this process owns and
+            // may write; populating them maps them and leaves every byte as it was.
+            unsafe {
+                libc::madvise(
+                    (start + a * PAGE) as *mut libc::c_void,
+                    (b - a) * PAGE,
+                    libc::MADV_POPULATE_WRITE,
+                );
+            }
+        });
     }
 }
 
@@ -112,9 +142,13 @@ pub(crate) fn prefaulted_with_capacity<T>(n: usize) -> Vec<T> {
 }
 
 /// `vec![x; n]` on prefaulted memory.
-pub(crate) fn prefaulted_filled<T: Clone + Send>(n: usize, x: T) -> Vec<T> {
+pub(crate) fn prefaulted_filled<T: Copy + Send + Sync>(n: usize, x: T) -> Vec<T> {
     let mut v = prefaulted_with_capacity(n);
-    v.par_extend(rayon::iter::repeat_n(x, n));
+    v.spare_capacity_mut()[..n]
+        .par_chunks_mut(1 << 16)
+        .for_each(|c| c.fill(std::mem::MaybeUninit::new(x)));
+    // SAFETY: the first n slots were written just above.
+    unsafe { v.set_len(n) };
     v
 }
 

@@ -378,7 +378,8 @@ fn cotangent_sums(mesh: &TriMesh, topo: &Topology, policy: DegeneratePolicy) -> 
     // Faces in order, each adding its cotangents to its edges: an edge's half-edges are listed
     // by increasing face, so this is the order in which `cotan_weights` sums them.
     for (f, fe) in topo.face_edges.iter().enumerate() {
-        // The positions and sums of a face FACES_AHEAD on miss the cache on large meshes.
+        // The positions and sums of a face FACES_AHEAD on miss the cache on large meshes
+        // (about 4 ms of 74 at 1.5M triangles; 0.05 ms of 2 at 94k, where they do not).
         if let (Some(t), Some(e)) = (
             mesh.triangles.get(f + FACES_AHEAD),
             topo.face_edges.get(f + FACES_AHEAD),
