@@ -20,28 +20,21 @@ pub(crate) fn split_lengths<T>(
 /// The concatenation of `parts`, copied in parallel straight into the result (each element
 /// written once, no zero fill), in order.
 pub(crate) fn concat_parallel<T: Copy + Send + Sync>(parts: &[&[T]]) -> Vec<T> {
-    let mut starts = Vec::with_capacity(parts.len() + 1);
-    let mut n = 0usize;
-    for p in parts {
-        starts.push(n);
-        n += p.len();
-    }
-    starts.push(n);
+    /// Elements per copied piece: parts are cut into pieces so that one large part does not
+    /// hold up the others' threads.
+    const PIECE: usize = 1 << 16;
+    let n = parts.iter().map(|p| p.len()).sum();
     let mut out = prefaulted_with_capacity(n);
-    // Each rayon job keeps the part it is in, so the binary search runs once per job and part.
-    (0..n)
-        .into_par_iter()
-        .with_min_len(1 << 14)
-        .map_init(
-            || 0usize,
-            |k, i| {
-                if !(starts[*k] <= i && i < starts[*k + 1]) {
-                    *k = starts.partition_point(|&s| s <= i) - 1;
-                }
-                parts[*k][i - starts[*k]]
-            },
-        )
-        .collect_into_vec(&mut out);
+    let pieces = || parts.iter().flat_map(|p| p.chunks(PIECE));
+    let dst = split_lengths(&mut out.spare_capacity_mut()[..n], pieces().map(<[T]>::len));
+    let src: Vec<&[T]> = pieces().collect();
+    dst.into_par_iter().zip(src).for_each(|(d, s)| {
+        for (d, &x) in d.iter_mut().zip(s) {
+            d.write(x);
+        }
+    });
+    // SAFETY: the pieces tile the first n slots, and each was written just above.
+    unsafe { out.set_len(n) };
     out
 }
 
