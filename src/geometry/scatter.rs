@@ -3,16 +3,17 @@
 //! A plain `out[t[k]] += value` loop over faces is sequential; the usual parallel versions
 //! (atomics, per-thread accumulators) change the summation order with the number of threads,
 //! so results would differ in the last bits between machines. Here faces are processed in
-//! blocks: the block's per-corner values are computed in parallel, then each thread owns a
-//! contiguous range of vertices and adds, in face order, the corners that land in its range.
-//! Every vertex therefore sums its corners in face order, exactly as the sequential loop does,
-//! for any number of threads, and the extra memory is one block of values.
+//! blocks, pipelined: the pool computes the per-corner values of one block in parallel while
+//! one thread adds the previous block's values, in face order. Every vertex therefore sums its
+//! corners in face order, exactly as the sequential loop does, for any number of threads, and
+//! the extra memory is two blocks of values. (The values are the costly part, a few atan2 and
+//! divisions per face; the adds are about an eighth of the work at 1.5M triangles.)
 
 use rayon::prelude::*;
 use std::ops::AddAssign;
 
-/// Faces per block: large enough to amortise the two parallel phases, small enough that the
-/// block's values stay in cache.
+/// Faces per block: large enough to amortise a parallel step, small enough that the block's
+/// values stay in cache.
 const BLOCK: usize = 1 << 15;
 
 /// How many faces ahead the sequential scatter prefetches its accumulators.
@@ -30,43 +31,60 @@ where
     let threads = rayon::current_num_threads().max(1);
     if threads == 1 || n_vertices < 4096 {
         for (f, t) in triangles.iter().enumerate() {
-            // The accumulators of a face AHEAD places on: they miss the cache on large meshes.
-            if let Some(u) = triangles.get(f + AHEAD) {
-                for &i in u {
-                    crate::slices::prefetch(&out[i as usize..]);
-                }
-            }
             let v = value(f);
-            for k in 0..3 {
-                out[t[k] as usize] += v[k];
-            }
+            add_corners(&mut out, triangles, f, t, v);
         }
         return out;
     }
-    let range = n_vertices.div_ceil(threads);
-    let mut buf: Vec<[T; 3]> = Vec::with_capacity(BLOCK.min(triangles.len()));
-    for (b, tris) in triangles.chunks(BLOCK).enumerate() {
-        let base = b * BLOCK;
-        buf.clear();
-        tris.par_iter()
-            .enumerate()
-            .map(|(i, _)| value(base + i))
-            .collect_into_vec(&mut buf);
-        out.par_chunks_mut(range).enumerate().for_each(|(c, part)| {
-            let lo = (c * range) as u32;
-            let n = part.len() as u32;
-            for (t, v) in tris.iter().zip(&buf) {
-                for k in 0..3 {
-                    // Wrapping subtraction: one comparison tests lo <= t[k] < lo + n.
-                    let i = t[k].wrapping_sub(lo);
-                    if i < n {
-                        part[i as usize] += v[k];
+    // Blocks of faces, pipelined: while the pool computes the values of block b, one thread
+    // adds those of block b − 1 into `out` in face order, as the loop above does. (Splitting
+    // the adds between threads by vertex range made every thread read every corner of the
+    // block, and the adds took as long on two threads as on one.)
+    let blocks: Vec<&[[u32; 3]]> = triangles.chunks(BLOCK).collect();
+    let room = BLOCK.min(triangles.len());
+    let (mut next, mut done): (Vec<[T; 3]>, Vec<[T; 3]>) =
+        (Vec::with_capacity(room), Vec::with_capacity(room));
+    for b in 0..=blocks.len() {
+        rayon::join(
+            || {
+                if let Some(b) = b.checked_sub(1) {
+                    for (i, (t, &v)) in blocks[b].iter().zip(&done).enumerate() {
+                        add_corners(&mut out, triangles, b * BLOCK + i, t, v);
                     }
                 }
-            }
-        });
+            },
+            || {
+                if let Some(tris) = blocks.get(b) {
+                    tris.par_iter()
+                        .enumerate()
+                        .map(|(i, _)| value(b * BLOCK + i))
+                        .collect_into_vec(&mut next);
+                }
+            },
+        );
+        std::mem::swap(&mut next, &mut done);
     }
     out
+}
+
+/// `out[t[k]] += v[k]` for the corners of face `f` (= `t`), prefetching the accumulators of
+/// the face AHEAD places on: they miss the cache on large meshes.
+#[inline(always)]
+fn add_corners<T: Copy + AddAssign>(
+    out: &mut [T],
+    triangles: &[[u32; 3]],
+    f: usize,
+    t: &[u32; 3],
+    v: [T; 3],
+) {
+    if let Some(u) = triangles.get(f + AHEAD) {
+        for &i in u {
+            crate::slices::prefetch(&out[i as usize..]);
+        }
+    }
+    for k in 0..3 {
+        out[t[k] as usize] += v[k];
+    }
 }
 
 /// Faces (or other elements) per block of [`sum_blocked`].
