@@ -426,8 +426,10 @@ struct Layout {
 }
 
 impl Layout {
-    /// With `touch`, every page of the output arrays is written once (in parallel), so that
-    /// the page faults are taken here and not in [`Layout::fill`].
+    /// The output arrays are prefaulted ([`crate::slices::prefault`]); with `touch` every
+    /// page is also written once, in parallel, so that where prefaulting does nothing (off
+    /// Linux) the page faults are still taken here, beside the face pass, and not in
+    /// [`Layout::fill`].
     fn new(topo: &Topology, touch: bool) -> Layout {
         let n = topo.n_vertices();
         let edges = &topo.edges;
