@@ -6,6 +6,10 @@
 //! `cotan_laplacian` (`operators::cotan_laplacian`, the same matrix from positions, topology
 //! given), `check` (asserts that the two give the same matrix, bit for bit), `pattern`,
 //! `weights`, `fill` (values on a given pattern), `hinge`, `mass`, `defect`, `job`.
+//!
+//! `HODGE_RELABEL=morton` or `=random` relabels the mesh first (to measure what the vertex
+//! order costs): vertices in Morton (Z-curve) order of their positions, or in a fixed random
+//! order, and faces sorted by their lowest new vertex id.
 use hodge::curvature::Curvature;
 use hodge::geometry::{DegeneratePolicy, Measures};
 use hodge::operators::{self, LaplacianPattern, MassKind};
@@ -36,7 +40,13 @@ fn cpu_ns() -> u64 {
 
 fn main() {
     let a: Vec<String> = std::env::args().collect();
-    let mesh = hodge::io::load(&a[1]).expect("mesh").mesh;
+    let mut mesh = hodge::io::load(&a[1]).expect("mesh").mesh;
+    if let Some(order) = std::env::var("HODGE_RELABEL")
+        .ok()
+        .filter(|o| !o.is_empty())
+    {
+        mesh = relabel(&mesh, &order);
+    }
     let threads: usize = a[2].parse().unwrap();
     let phase = a[3].as_str();
     let reps: usize = a[4].parse().unwrap();
@@ -134,4 +144,51 @@ fn main() {
         cpu,
         peak
     );
+}
+
+/// The mesh with its vertices renumbered in `order` (`morton` or `random`) and its faces sorted
+/// by their lowest new vertex id (the same surface, other ids).
+fn relabel(mesh: &hodge::mesh::TriMesh, order: &str) -> hodge::mesh::TriMesh {
+    let pos = &mesh.positions;
+    let nv = pos.len();
+    let mut old: Vec<u32> = (0..nv as u32).collect();
+    match order {
+        "morton" => {
+            let lo = pos.iter().fold(glam::DVec3::MAX, |a, &b| a.min(b));
+            let hi = pos.iter().fold(glam::DVec3::MIN, |a, &b| a.max(b));
+            let ext = (hi - lo).max_element().max(f64::MIN_POSITIVE);
+            // 21 bits per axis, interleaved.
+            let spread = |x: f64| {
+                let q = ((x / ext) * 2_097_151.0) as u64;
+                (0..21).fold(0u64, |acc, i| acc | ((q >> i) & 1) << (3 * i))
+            };
+            let code = |p: glam::DVec3| {
+                let d = p - lo;
+                spread(d.x) | spread(d.y) << 1 | spread(d.z) << 2
+            };
+            old.sort_by_key(|&v| code(pos[v as usize]));
+        }
+        "random" => {
+            let mut s = 0x9e37_79b9_7f4a_7c15u64;
+            for i in (1..nv).rev() {
+                s ^= s << 13;
+                s ^= s >> 7;
+                s ^= s << 17;
+                old.swap(i, (s % (i as u64 + 1)) as usize);
+            }
+        }
+        o => panic!("HODGE_RELABEL: unknown order {o} (morton or random)"),
+    }
+    let mut new = vec![0u32; nv];
+    for (n, &v) in old.iter().enumerate() {
+        new[v as usize] = n as u32;
+    }
+    let positions = old.iter().map(|&v| pos[v as usize]).collect();
+    let mut tris: Vec<[u32; 3]> = mesh
+        .triangles
+        .iter()
+        .map(|t| t.map(|v| new[v as usize]))
+        .collect();
+    tris.sort_by_key(|t| t.iter().copied().min());
+    hodge::mesh::TriMesh::new(positions, tris).expect("a relabelled mesh is valid")
 }

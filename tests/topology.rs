@@ -202,6 +202,10 @@ fn non_manifold_edge() {
     assert_eq!(t.edge_face_count(e as usize), 3);
     assert!(!t.is_manifold());
     assert_eq!(t.genus(), None);
+    // Vertices 0 and 1 have three boundary edges each (odd): the six boundary edges form one
+    // component, walked once (check_conventions checks that the walk covers all six).
+    assert_eq!(t.boundary_edges().len(), 6);
+    assert_eq!(t.boundary_loops().len(), 1);
     check_conventions(&m, &t);
 }
 

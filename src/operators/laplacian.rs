@@ -43,6 +43,16 @@ pub(crate) struct VertexEdges {
     upper: Vec<[u32; 2]>,
 }
 
+/// The start of each column of the pattern, then the number of entries: column `j` holds its
+/// `degrees[j]` edges and the diagonal. (The one formula for the layout of both
+/// [`LaplacianPattern::new`] and [`cotan_laplacian`].)
+fn column_starts(degrees: impl Iterator<Item = usize>) -> impl Iterator<Item = usize> {
+    std::iter::once(0).chain(degrees.scan(0usize, |start, d| {
+        *start += d + 1;
+        Some(*start)
+    }))
+}
+
 /// Columns per parallel block of the fill.
 const BLOCK: usize = 2048;
 
@@ -157,10 +167,10 @@ impl LaplacianPattern {
         let n = topo.n_vertices();
         let edges = &topo.edges;
         let inc = VertexEdges::new(topo);
-        let mut col_ptr = vec![0usize; n + 1];
-        for j in 0..n {
-            col_ptr[j + 1] = col_ptr[j] + inc.lower(j).len() + 1 + inc.upper[j][1] as usize;
-        }
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        col_ptr.extend(column_starts(
+            (0..n).map(|j| inc.lower(j).len() + inc.upper[j][1] as usize),
+        ));
         let mut row_idx = prefaulted_filled(col_ptr[n], 0usize);
         let starts: Vec<usize> = (0..n).step_by(BLOCK).collect();
         let rows = split_lengths(
@@ -440,14 +450,11 @@ impl Layout {
             .par_chunks_mut(block)
             .enumerate()
             .for_each(|(i, d)| topo.vertex_degrees_into(i * block, d));
-        let mut col_ptr = Vec::with_capacity(n + 1);
+        // Shifted by one column (see `col_ptr`): [0, start of column 0, …, start of column n − 1].
+        let mut col_ptr = Vec::with_capacity(n + 2);
         col_ptr.push(0);
-        let mut start = 0usize;
-        for &d in &degrees {
-            col_ptr.push(start);
-            start += d as usize + 1;
-        }
-        let nnz = start;
+        col_ptr.extend(column_starts(degrees.iter().map(|&d| d as usize)));
+        let nnz = col_ptr.pop().expect("n + 1 starts");
         // Ranges of about equal work: a column's entry from an edge to a lower vertex is a
         // scattered store (weighted 3 against the others: the ranges then took equal times at
         // 375k and 1.5M triangles), so the cost of columns 0..s is 3·(lower entries) + (upper

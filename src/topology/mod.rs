@@ -750,6 +750,13 @@ impl Topology {
     /// walk through all its edges (an ordered vertex cycle; the first vertex is not repeated at
     /// the end). Where two boundary fans touch at a non-manifold vertex, the walk passes that
     /// vertex more than once.
+    ///
+    /// On a manifold mesh every boundary vertex has two boundary edges, and each loop uses each
+    /// of its edges exactly once. Next to a non-manifold edge a vertex can have an odd number of
+    /// boundary edges (the spine of three triangles sharing one edge has three at each end), and
+    /// then no closed walk uses every edge once: the walk still visits every edge of its
+    /// component, but may pass some twice, and a step of it may join two vertices that share no
+    /// boundary edge. Count loops there, do not integrate along them.
     pub fn boundary_loops(&self) -> &[Vec<u32>] {
         &self.boundary_loops
     }
