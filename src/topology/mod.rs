@@ -753,10 +753,10 @@ impl Topology {
     ///
     /// On a manifold mesh every boundary vertex has two boundary edges, and each loop uses each
     /// of its edges exactly once. Next to a non-manifold edge a vertex can have an odd number of
-    /// boundary edges (the spine of three triangles sharing one edge has three at each end), and
-    /// then no closed walk uses every edge once: the walk still visits every edge of its
-    /// component, but may pass some twice, and a step of it may join two vertices that share no
-    /// boundary edge. Count loops there, do not integrate along them.
+    /// boundary edges (each end of an edge shared by three triangles has three), and then no
+    /// closed walk uses every edge once: the walk still visits every edge of its component, but
+    /// may pass some twice, and a step of it may join two vertices that share no boundary edge.
+    /// Count loops there; do not integrate along them.
     pub fn boundary_loops(&self) -> &[Vec<u32>] {
         &self.boundary_loops
     }
