@@ -183,12 +183,9 @@ fn relabel(mesh: &hodge::mesh::TriMesh, order: &str) -> hodge::mesh::TriMesh {
     for (n, &v) in old.iter().enumerate() {
         new[v as usize] = n as u32;
     }
-    let positions = old.iter().map(|&v| pos[v as usize]).collect();
-    let mut tris: Vec<[u32; 3]> = mesh
+    let mut relabelled = mesh.relabel_vertices(&new);
+    relabelled
         .triangles
-        .iter()
-        .map(|t| t.map(|v| new[v as usize]))
-        .collect();
-    tris.sort_by_key(|t| t.iter().copied().min());
-    hodge::mesh::TriMesh::new(positions, tris).expect("a relabelled mesh is valid")
+        .sort_by_key(|t| t.iter().copied().min());
+    relabelled
 }

@@ -241,30 +241,24 @@ fn perturbed(spec: &str, jitter: f64, seed: u64, relabel: bool) -> TriMesh {
         s ^= s << 17;
         (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
     };
-    let nv = mesh.n_vertices();
-    let moved: Vec<DVec3> = mesh
-        .positions
-        .iter()
-        .map(|&p| p + jitter * shortest * DVec3::new(next(), next(), next()) / 3f64.sqrt())
-        .collect();
-    let mut order: Vec<usize> = (0..nv).collect();
-    if relabel {
-        for i in (1..nv).rev() {
-            let j = ((next() + 1.0) / 2.0 * (i + 1) as f64) as usize;
-            order.swap(i, j.min(i));
-        }
+    let moved = TriMesh::new(
+        mesh.positions
+            .iter()
+            .map(|&p| p + jitter * shortest * DVec3::new(next(), next(), next()) / 3f64.sqrt())
+            .collect(),
+        mesh.triangles.clone(),
+    )
+    .unwrap();
+    if !relabel {
+        return moved;
     }
-    let mut new = vec![0u32; nv];
-    for (n, &v) in order.iter().enumerate() {
-        new[v] = n as u32;
+    // A random permutation (Fisher–Yates): new vertex perm[i] is old vertex i.
+    let mut perm: Vec<u32> = (0..moved.n_vertices() as u32).collect();
+    for i in (1..perm.len()).rev() {
+        let j = ((next() + 1.0) / 2.0 * (i + 1) as f64) as usize;
+        perm.swap(i, j.min(i));
     }
-    let positions = order.iter().map(|&v| moved[v]).collect();
-    let tris = mesh
-        .triangles
-        .iter()
-        .map(|t| t.map(|v| new[v as usize]))
-        .collect();
-    TriMesh::new(positions, tris).unwrap()
+    moved.relabel_vertices(&perm)
 }
 
 proptest! {
