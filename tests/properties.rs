@@ -4,13 +4,15 @@
 //! Failing cases are saved by proptest under `tests/properties.proptest-regressions` and
 //! replayed first on every later run: check that file in when it appears.
 
+use faer::Par;
+use faer::sparse::linalg::matmul::sparse_sparse_matmul;
 use glam::DVec3;
 use hodge::curvature::Curvature;
 use hodge::geometry::{DegeneratePolicy, Measures};
 use hodge::io::{obj, off, ply, stl};
 use hodge::mesh::TriMesh;
 use hodge::mesh::builtin::Builtin;
-use hodge::operators::{self, MassKind, SparseMatrix};
+use hodge::operators::{self, MassKind};
 use hodge::topology::Topology;
 use proptest::prelude::*;
 use std::path::Path;
@@ -202,23 +204,6 @@ proptest! {
     }
 }
 
-/// Largest absolute entry.
-fn max_abs(v: &[f64]) -> f64 {
-    v.iter().fold(0.0, |m, x| m.max(x.abs()))
-}
-
-/// `m x`.
-fn mul(m: &SparseMatrix, x: &[f64]) -> Vec<f64> {
-    let (sym, val) = m.parts();
-    let mut y = vec![0.0; m.nrows()];
-    for (j, &xj) in x.iter().enumerate().take(m.ncols()) {
-        for p in sym.col_ptr()[j]..sym.col_ptr()[j + 1] {
-            y[sym.row_idx()[p]] += val[p] * xj;
-        }
-    }
-    y
-}
-
 /// A built-in surface with every vertex moved by up to `jitter` times the shortest edge in a
 /// random direction (small enough that the triangles of these well-shaped surfaces stay far from
 /// degenerate), and, with `relabel`, its vertices renumbered at random. The same `seed` moves
@@ -279,17 +264,11 @@ proptest! {
         let measures = Measures::new(&mesh, DegeneratePolicy::Error).unwrap();
         let nv = mesh.n_vertices();
 
-        // d1 d0 = 0, entry by entry (each face's three ±1 cancel exactly).
+        // d1 d0 = 0 exactly (each face's three ±1 cancel).
         let d0 = operators::d0(&topo);
         let d1 = operators::d1(&topo);
-        for j in 0..nv {
-            let mut col = vec![0.0; d0.nrows()];
-            let (s0, v0) = d0.parts();
-            for p in s0.col_ptr()[j]..s0.col_ptr()[j + 1] {
-                col[s0.row_idx()[p]] = v0[p];
-            }
-            prop_assert!(mul(&d1, &col).iter().all(|&x| x == 0.0), "d1 d0 column {j}");
-        }
+        let p = sparse_sparse_matmul(d1.as_ref(), d0.as_ref(), 1.0, Par::Seq).unwrap();
+        prop_assert!(p.val().iter().all(|&x| x == 0.0), "d1 d0 has a non-zero entry");
 
         // L symmetric, L 1 = 0.
         let l = operators::laplacian(&topo, &measures);
@@ -305,7 +284,8 @@ proptest! {
                 scale = scale.max(val[p].abs());
             }
         }
-        prop_assert!(max_abs(&mul(&l, &vec![1.0; nv])) <= 1e-13 * scale);
+        let l1 = operators::symmetric_mul_points(&l, &vec![DVec3::ONE; nv]);
+        prop_assert!(l1.iter().all(|r| r.abs().max_element() <= 1e-13 * scale), "L 1 is not 0");
 
         // Σ M_ii = area.
         let area = measures.total_area();
