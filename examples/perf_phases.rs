@@ -169,13 +169,9 @@ fn relabel(mesh: &hodge::mesh::TriMesh, order: &str) -> hodge::mesh::TriMesh {
             old.sort_by_key(|&v| code(pos[v as usize]));
         }
         "random" => {
-            let mut s = 0x9e37_79b9_7f4a_7c15u64;
-            for i in (1..nv).rev() {
-                s ^= s << 13;
-                s ^= s >> 7;
-                s ^= s << 17;
-                old.swap(i, (s % (i as u64 + 1)) as usize);
-            }
+            use rand::SeedableRng;
+            use rand::seq::SliceRandom;
+            old.shuffle(&mut rand::rngs::ChaCha8Rng::seed_from_u64(7));
         }
         o => panic!("HODGE_RELABEL: unknown order {o} (morton or random)"),
     }

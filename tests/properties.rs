@@ -8,13 +8,16 @@ use faer::Par;
 use faer::sparse::linalg::matmul::sparse_sparse_matmul;
 use glam::DVec3;
 use hodge::curvature::Curvature;
-use hodge::geometry::{DegeneratePolicy, Measures};
+use hodge::geometry::{DegeneratePolicy, Measures, triangle};
 use hodge::io::{obj, off, ply, stl};
 use hodge::mesh::TriMesh;
 use hodge::mesh::builtin::Builtin;
 use hodge::operators::{self, MassKind};
 use hodge::topology::Topology;
 use proptest::prelude::*;
+use rand::rngs::ChaCha8Rng;
+use rand::seq::SliceRandom;
+use rand::{RngExt, SeedableRng};
 use std::path::Path;
 
 /// Small valid files of every format the readers take (built once).
@@ -210,26 +213,19 @@ proptest! {
 /// the vertices the same way with or without the renumbering.
 fn perturbed(spec: &str, jitter: f64, seed: u64, relabel: bool) -> TriMesh {
     let mesh = Builtin::parse(spec).unwrap().unwrap().mesh();
-    let shortest = mesh
-        .triangles
-        .iter()
-        .flat_map(|t| {
-            [0, 1, 2].map(|k| {
-                (mesh.positions[t[k] as usize] - mesh.positions[t[(k + 1) % 3] as usize]).length()
-            })
-        })
-        .fold(f64::INFINITY, f64::min);
-    let mut s = seed | 1;
-    let mut next = || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
+    let shortest = (0..mesh.n_faces())
+        .flat_map(|f| triangle::edge_lengths_squared(&mesh.corners(f)))
+        .fold(f64::INFINITY, f64::min)
+        .sqrt();
+    // The crate's own seeded generator (as the solver and Steiner tests use).
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let moved = TriMesh::new(
         mesh.positions
             .iter()
-            .map(|&p| p + jitter * shortest * DVec3::new(next(), next(), next()) / 3f64.sqrt())
+            .map(|&p| {
+                let d: [f64; 3] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+                p + jitter * shortest * DVec3::from(d) / 3f64.sqrt()
+            })
             .collect(),
         mesh.triangles.clone(),
     )
@@ -237,12 +233,9 @@ fn perturbed(spec: &str, jitter: f64, seed: u64, relabel: bool) -> TriMesh {
     if !relabel {
         return moved;
     }
-    // A random permutation (Fisher–Yates): new vertex perm[i] is old vertex i.
+    // A random permutation: new vertex perm[i] is old vertex i.
     let mut perm: Vec<u32> = (0..moved.n_vertices() as u32).collect();
-    for i in (1..perm.len()).rev() {
-        let j = ((next() + 1.0) / 2.0 * (i + 1) as f64) as usize;
-        perm.swap(i, j.min(i));
-    }
+    perm.shuffle(&mut rng);
     moved.relabel_vertices(&perm)
 }
 
