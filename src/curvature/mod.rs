@@ -63,16 +63,29 @@ pub fn angle_sums(mesh: &TriMesh, measures: &Measures) -> Vec<f64> {
 /// angle sum of [`Topology::flat_angle_sums`]: $2\pi - \sum\theta$ at an interior vertex, and the
 /// integrated geodesic curvature $\pi - \sum\theta$ at a boundary vertex.
 ///
-/// $\sum_i D_i = 2\pi\chi$ holds exactly (to rounding) on every mesh, closed or not, as long as
-/// no face is dropped (with dropped faces, [`Curvature::compute`] uses the flat angle sums of the
-/// faces that remain).
+/// $\sum_i D_i = 2\pi\chi$ holds exactly (to rounding) on every mesh, closed or not. With faces
+/// dropped ([`DegeneratePolicy::Drop`](crate::geometry::DegeneratePolicy::Drop)) the dropped
+/// faces are absent here as everywhere: $\Theta_i$ and χ are those of the faces that remain
+/// ([`Topology::flat_angle_sums_of_faces`]), so a vertex that only dropped faces use has
+/// $D_i = 0$ and the sum is $2\pi\chi$ of the remaining faces, the χ that
+/// [`Curvature::compute`] reports.
 pub fn angle_defects(mesh: &TriMesh, topo: &Topology, measures: &Measures) -> Vec<f64> {
-    let theta = topo.flat_angle_sums();
+    let theta = flat_angle_sums(topo, measures).0;
     angle_sums(mesh, measures)
         .into_iter()
         .zip(theta)
         .map(|(s, t)| t - s)
         .collect()
+}
+
+/// The flat angle sums Θ and the Euler characteristic χ of the faces that take part: those of
+/// [`Topology`], or with dropped faces those of the faces that remain.
+fn flat_angle_sums(topo: &Topology, measures: &Measures) -> (Vec<f64>, i64) {
+    if measures.any_dropped() {
+        topo.flat_angle_sums_of_faces(|f| measures.is_active(f))
+    } else {
+        (topo.flat_angle_sums(), topo.euler_characteristic())
+    }
 }
 
 /// Hinge (edge) mean curvature $\psi_e\lvert e\rvert/2$ per edge (length E), **integrated**: it
@@ -81,6 +94,11 @@ pub fn angle_defects(mesh: &TriMesh, topo: &Topology, measures: &Measures) -> Ve
 ///
 /// Meaningful as a total, not locally (see the lecture notes: it is linear in ψ and assumes one
 /// principal direction along the edge).
+///
+/// The signs follow the faces' orientation as given, on all faces: reversing a component's
+/// faces negates its values. [`Curvature::total_mean_curvature`] is the sum for outward
+/// orientation instead (components found inward are counted reversed) and without dropped
+/// faces.
 pub fn hinge_mean_curvature(mesh: &TriMesh, topo: &Topology) -> Vec<f64> {
     crate::geometry::per_edge_turning(mesh, topo, hinge_kernel)
 }
@@ -88,7 +106,7 @@ pub fn hinge_mean_curvature(mesh: &TriMesh, topo: &Topology) -> Vec<f64> {
 /// $\psi_e\lvert e\rvert/2$ from the turning angle and the edge vector.
 #[inline]
 fn hinge_kernel(psi: f64, edge: DVec3) -> f64 {
-    0.5 * psi * edge.length()
+    0.5 * psi * triangle::norm(edge)
 }
 
 /// Unit area-gradient vertex normals: $\pm (Lx)_i/\lVert (Lx)_i\rVert$, the direction of the
@@ -164,7 +182,8 @@ pub struct Diagnostics {
     /// \kappa_2 = H$.
     pub vertices_h2_below_k: usize,
     /// Closed, consistently oriented components whose faces were oriented inward (negative
-    /// enclosed volume): their normals were flipped so that `normals` point outward.
+    /// enclosed volume): their normals were flipped so that `normals` point outward, and their
+    /// turning angles with them (in `total_mean_curvature`).
     pub inward_components_flipped: usize,
 }
 
@@ -196,8 +215,11 @@ pub struct Curvature {
     pub principal_curvatures: Vec<[f64; 2]>,
     /// Outward unit vertex normals, area weighted (the reference for the sign of H).
     pub normals: Vec<DVec3>,
-    /// Total mean curvature $\sum_e \psi_e\lvert e\rvert/2 \approx \int H\,dA$ (the per-edge
-    /// values are [`hinge_mean_curvature`]).
+    /// Total mean curvature $\sum_e \psi_e\lvert e\rvert/2 \approx \int H\,dA$ of the outward
+    /// orientation: the turning angles of the components counted in
+    /// [`Diagnostics::inward_components_flipped`] are reversed with their normals
+    /// ([`triangle::reversed_turning_angle`]), and with dropped faces ψ_e is taken over the faces
+    /// that remain. (The per-edge values as the faces are given are [`hinge_mean_curvature`].)
     pub total_mean_curvature: f64,
     /// Total area $\sum_f A_f$ of the faces taking part.
     pub total_area: f64,
@@ -280,7 +302,11 @@ impl Curvature {
     /// result does not depend on the number of threads.
     ///
     /// # Errors
-    /// [`crate::Error::InvalidArgument`] when `topo` or `measures` do not match `mesh` in size.
+    /// [`crate::Error::InvalidArgument`] when `topo` or `measures` do not match `mesh` in size;
+    /// [`crate::Error::InvalidMesh`] naming the first vertex whose mass, area gradient or
+    /// pointwise curvature is not representable in f64 (an overflow at an extreme scale of the
+    /// coordinates, e.g. $K = D/A$ with $A$ near $10^{-308}$), or the mesh when the total area
+    /// or total mean curvature overflows: no field is ever infinite or NaN.
     pub fn compute(
         mesh: &TriMesh,
         topo: &Topology,
@@ -300,27 +326,17 @@ impl Curvature {
                 "the measures were computed on another mesh",
             ));
         }
-        let dropped = measures.policy == crate::geometry::DegeneratePolicy::Drop
-            && !measures.degenerate_faces.is_empty();
-
         // Combinatorics of the faces taking part.
-        let (theta, chi, boundary, referenced) = if dropped {
-            let active = |f: usize| measures.is_active(f);
-            let (theta, chi) = topo.flat_angle_sums_of_faces(active);
-            let (boundary, referenced) = active_boundary_and_use(topo, &active);
-            (theta, chi, boundary, referenced)
+        let (theta, chi) = flat_angle_sums(topo, measures);
+        let (boundary, referenced) = if measures.any_dropped() {
+            active_boundary_and_use(topo, &|f: usize| measures.is_active(f))
         } else {
             let referenced = (0..nv)
                 .into_par_iter()
                 .with_min_len(4096)
                 .map(|v| topo.is_referenced(v))
                 .collect();
-            (
-                topo.flat_angle_sums(),
-                topo.euler_characteristic(),
-                topo.boundary_vertices(),
-                referenced,
-            )
+            (topo.boundary_vertices(), referenced)
         };
 
         // The cotan weights (L), and Lx (the area gradient).
@@ -337,10 +353,27 @@ impl Curvature {
             operators::VertexEdges::new(topo).mul_points(&topo.edges, &weights, &mesh.positions);
         drop(weights);
 
+        // Components oriented inward: their normals, and the signs of their turning angles, are
+        // reversed below, so that every reported quantity is that of the outward orientation.
+        let flips = inward_components(mesh, topo);
+        let inward_components_flipped = flips.iter().filter(|&&f| f).count();
+        let flipped = |v: u32| {
+            inward_components_flipped > 0
+                && topo.vertex_component(v as usize).is_some_and(|c| flips[c])
+        };
+
         // Before the per-vertex outputs exist: its per-face normals are the largest transient
         // buffer after L. Summed without storing the per-edge values (the same bits as summing
-        // hinge_mean_curvature).
-        let total_mean_curvature = crate::geometry::sum_edge_turning(mesh, topo, hinge_kernel);
+        // hinge_mean_curvature when no component is flipped and no face dropped).
+        let total_mean_curvature =
+            crate::geometry::sum_edge_turning(mesh, topo, Some(measures), |e, psi, edge| {
+                let psi = if flipped(topo.edges[e][0]) {
+                    triangle::reversed_turning_angle(psi)
+                } else {
+                    psi
+                };
+                hinge_kernel(psi, edge)
+            });
 
         // One pass over the faces for the chosen mass, the circumcentric areas (diagnostics),
         // the angle sums and the area-weighted normals: the kernels of mass_diagonal,
@@ -357,7 +390,8 @@ impl Curvature {
             };
             let av = triangle::area_vector_from_edges(&e, &l2);
             let a = if measures.is_active(f) {
-                triangle::corner_angles_from(av.length(), triangle::corner_dots_from_edges(&e))
+                let a2 = triangle::norm(av);
+                triangle::corner_angles_from(a2, triangle::corner_dots_from_edges(&e))
             } else {
                 [0.0; 3]
             };
@@ -371,13 +405,14 @@ impl Curvature {
         let mass: Vec<f64> = prefaulted_collect(fused.par_iter().map(|v| v.mass));
 
         // Normals, oriented outward on closed oriented components.
-        let mut normals: Vec<DVec3> =
-            prefaulted_collect(fused.par_iter().map(|v| v.area_vector.normalize_or_zero()));
-        let flips = inward_components(mesh, topo);
-        let inward_components_flipped = flips.iter().filter(|&&f| f).count();
+        let mut normals: Vec<DVec3> = prefaulted_collect(
+            fused
+                .par_iter()
+                .map(|v| triangle::normalize_or_zero(v.area_vector)),
+        );
         if inward_components_flipped > 0 {
             normals.par_iter_mut().enumerate().for_each(|(v, n)| {
-                if topo.vertex_component(v).is_some_and(|c| flips[c]) {
+                if flipped(v as u32) {
                     *n = -*n;
                 }
             });
@@ -405,26 +440,62 @@ impl Curvature {
         let mut mean_curvature = prefaulted_filled(nv, 0.0);
         let mut gaussian_curvature = prefaulted_filled(nv, 0.0);
         let mut principal_curvatures = prefaulted_filled(nv, [0.0; 2]);
-        let vertices_h2_below_k = mean_curvature
+        // Each vertex also says whether one of its values is not representable (an overflow at
+        // an extreme scale of the coordinates): the first such vertex stops the computation.
+        let (vertices_h2_below_k, first_unrepresentable) = mean_curvature
             .par_iter_mut()
             .zip(gaussian_curvature.par_iter_mut())
             .zip(principal_curvatures.par_iter_mut())
             .enumerate()
             .with_min_len(4096)
             .map(|(i, ((h, k), kk))| {
-                if !valid(i) || boundary[i] {
-                    return 0;
+                let ok = |finite: bool| if finite { usize::MAX } else { i };
+                if !referenced[i] {
+                    return (0, usize::MAX);
+                }
+                if !mass[i].is_finite() || !area_gradient[i].is_finite() {
+                    return (0, i);
+                }
+                if mass[i] == 0.0 || boundary[i] {
+                    return (0, usize::MAX);
                 }
                 let hn = 0.5 * area_gradient[i] / mass[i];
-                let len = hn.length();
+                let len = triangle::norm(hn);
                 *h = if hn.dot(normals[i]) < 0.0 { -len } else { len };
                 *k = angle_defect[i] / mass[i];
                 let disc = *h * *h - *k;
                 let r = disc.max(0.0).sqrt();
                 *kk = [*h + r, *h - r];
-                (disc < 0.0) as usize
+                (
+                    (disc < 0.0) as usize,
+                    ok(hn.is_finite()
+                        && disc.is_finite()
+                        && kk[0].is_finite()
+                        && kk[1].is_finite()),
+                )
             })
-            .sum();
+            .reduce(|| (0, usize::MAX), |a, b| (a.0 + b.0, a.1.min(b.1)));
+        if first_unrepresentable != usize::MAX {
+            let i = first_unrepresentable;
+            return Err(crate::Error::invalid(
+                crate::error::Location::Vertex(i),
+                format!(
+                    "its curvature is not representable in f64 (mass A = {:e}, |Lx| = {:e}, angle defect D = {:e}): the coordinates' scale is beyond f64's range for K = D/A; rescale the mesh",
+                    mass[i],
+                    triangle::norm(area_gradient[i]),
+                    angle_defect[i]
+                ),
+            ));
+        }
+        let total_area = measures.total_area();
+        if !total_area.is_finite() || !total_mean_curvature.is_finite() {
+            return Err(crate::Error::invalid(
+                crate::error::Location::None,
+                format!(
+                    "the total area ({total_area:e}) or total mean curvature ({total_mean_curvature:e}) overflows f64; rescale the mesh"
+                ),
+            ));
+        }
 
         // The flat angle sums Θ are exact multiples of fl(π)/2, but the true angles of a face
         // sum to π, not fl(π): summed over F faces that is a bias of F·(π − fl(π)) ≈ F·1.2e-16,
@@ -482,7 +553,7 @@ impl Curvature {
 
         Ok(Curvature {
             mass_kind: kind,
-            total_area: measures.total_area(),
+            total_area,
             mass,
             area_gradient,
             mean_curvature,
@@ -596,6 +667,18 @@ fn inward_components(mesh: &TriMesh, topo: &Topology) -> Vec<bool> {
         return vec![false; nc];
     }
     let component_of = |f: usize| topo.vertex_component(mesh.triangles[f][0] as usize);
+    // Only the signs matter: taken about the bounding-box centre (the volume of a closed
+    // component does not depend on the origin, its rounding does) and at unit scale (an exact
+    // power of two), so that s³ neither overflows at coordinates of 1e150 nor underflows at
+    // 1e-120.
+    let (lo, hi) = mesh.bounding_box();
+    let centre = 0.5 * lo + 0.5 * hi;
+    let extent = (hi - lo).abs().max_element();
+    let inv = if extent > 0.0 && extent.is_finite() {
+        1.0 / triangle::power_of_two_scale(extent).1
+    } else {
+        1.0
+    };
     let volume = (0..mesh.n_faces())
         .into_par_iter()
         .with_min_len(1 << 14)
@@ -603,7 +686,7 @@ fn inward_components(mesh: &TriMesh, topo: &Topology) -> Vec<bool> {
             || vec![0.0; nc],
             |mut acc, f| {
                 if let Some(c) = component_of(f) {
-                    let [a, b, c3] = mesh.corners(f);
+                    let [a, b, c3] = mesh.corners(f).map(|p| (p - centre) * inv);
                     acc[c] += a.dot(b.cross(c3));
                 }
                 acc

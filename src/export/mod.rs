@@ -757,7 +757,9 @@ impl<'a> Source<'a> {
                         &|i| !topo.is_referenced(i),
                     ),
                     Quantity::Star1Inv => (operators::cotan_weights(topo, me), "edge", &|_| false),
-                    _ => (operators::star2_diagonal(me)?, "face", &|_| false),
+                    _ => (operators::star2_diagonal(me)?, "face", &|f| {
+                        me.is_degenerate(f)
+                    }),
                 };
                 match operators::try_invert_diagonal(&d, what, free) {
                     Ok(inv) => sparse(operators::diagonal(&inv)),

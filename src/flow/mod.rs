@@ -466,16 +466,23 @@ impl Flow {
         }
         let matrix = self.matrix.as_ref().expect("assembled");
         if !reuse_numeric {
-            match (&mut self.chol, self.options.reuse_symbolic) {
-                (Some(ch), true) => ch.refactor(matrix)?,
+            let factored = match (&mut self.chol, self.options.reuse_symbolic) {
+                (Some(ch), true) => ch.refactor_at(matrix),
                 _ => {
                     let ch = match (&self.symbolic, self.options.reuse_symbolic) {
-                        (Some(s), true) => SpdCholesky::with_symbolic(s.clone(), matrix)?,
-                        _ => SpdCholesky::new(matrix, self.options.cholesky)?,
+                        (Some(s), true) => SpdCholesky::with_symbolic_at(s.clone(), matrix),
+                        _ => SpdCholesky::new_at(matrix, self.options.cholesky),
                     };
-                    self.symbolic = Some(ch.symbolic().clone());
-                    self.chol = Some(ch);
+                    ch.map(|ch| {
+                        self.symbolic = Some(ch.symbolic().clone());
+                        self.chol = Some(ch);
+                    })
                 }
+            };
+            if let Err(failure) = factored {
+                // A later step must not reuse a failed factorisation.
+                self.chol = None;
+                return Err(self.explain_failure(failure));
             }
         }
         self.chol
@@ -483,6 +490,41 @@ impl Flow {
             .expect("factored")
             .solve_in_place(rhs.as_mut());
         Ok(rhs)
+    }
+
+    /// The error of a failed factorisation of $M + \tau L$ at this step, saying which faces
+    /// caused it when clamped degenerate faces lie at or around the failed pivot's vertex: their
+    /// clamped cotangents (a collinear cap has cot π clamped to −max) give L negative weights
+    /// that make it, and $M + \tau L$, indefinite.
+    fn explain_failure(&self, failure: crate::solve::Failure) -> Error {
+        let (v, details) = match (failure.column, &failure.error) {
+            (Some(v), Error::NotPositiveDefinite { details }) => (v, details.clone()),
+            _ => return failure.error,
+        };
+        let m = &self.measures;
+        let DegeneratePolicy::Clamp(max) = m.policy else {
+            return failure.error;
+        };
+        if m.degenerate_faces.is_empty() {
+            return failure.error;
+        }
+        let near = degenerate_faces_near(&self.mesh, m, v);
+        let (which, faces) = if near.is_empty() {
+            ("the mesh has", &m.degenerate_faces)
+        } else {
+            ("next to it are", &near)
+        };
+        let shown: Vec<String> = faces.iter().take(8).map(|f| f.to_string()).collect();
+        let more = if faces.len() > 8 { ", ..." } else { "" };
+        Error::NotPositiveDefinite {
+            details: format!(
+                "{} step {}: M + τL cannot be factored at vertex {v}: {which} {} degenerate (zero-area) face(s) {}{more}, whose cotangents were clamped to ±{max:e} (a collinear face has cot π = −∞), which makes L indefinite; remove these faces from the mesh (clamping cannot smooth through them: `--degenerate stop` refuses them up front) [{details}]",
+                self.options.kind.name(),
+                self.step + 1,
+                faces.len(),
+                shown.join(", "),
+            ),
+        }
     }
 
     /// $X - \tau D^{-1} L_w X$, fixed vertices held.
@@ -512,6 +554,37 @@ impl Flow {
             .collect();
         Mat::from_fn(n, 3, |i, j| rows[i][j])
     }
+}
+
+/// The degenerate faces of `measures` that have vertex `v` as a corner, or failing that a
+/// neighbour of `v` (a corner of a face at `v`), in increasing order.
+fn degenerate_faces_near(mesh: &TriMesh, measures: &Measures, v: usize) -> Vec<u32> {
+    let v = v as u32;
+    let at = |f: u32, set: &dyn Fn(u32) -> bool| mesh.triangles[f as usize].iter().any(|&c| set(c));
+    let direct: Vec<u32> = measures
+        .degenerate_faces
+        .iter()
+        .copied()
+        .filter(|&f| at(f, &|c| c == v))
+        .collect();
+    if !direct.is_empty() {
+        return direct;
+    }
+    let mut ring: Vec<u32> = mesh
+        .triangles
+        .iter()
+        .filter(|t| t.contains(&v))
+        .flatten()
+        .copied()
+        .collect();
+    ring.sort_unstable();
+    ring.dedup();
+    measures
+        .degenerate_faces
+        .iter()
+        .copied()
+        .filter(|&f| at(f, &|c| ring.binary_search(&c).is_ok()))
+        .collect()
 }
 
 fn policy(mode: DegenerateMode) -> DegeneratePolicy {

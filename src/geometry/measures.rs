@@ -1,5 +1,5 @@
 use super::triangle;
-use crate::error::{Error, Result};
+use crate::error::{Error, Location, Result};
 use crate::mesh::TriMesh;
 use crate::slices::{prefaulted_collect, prefaulted_filled};
 use crate::topology::Topology;
@@ -32,35 +32,144 @@ impl DegeneratePolicy {
     }
 }
 
+/// What [`face_cotangents`] found about a face.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum FaceStatus {
+    /// A face of non-zero area whose $2A$ and squared edge lengths are normal f64 numbers.
+    Valid,
+    /// Degenerate ([`triangle::is_degenerate`]): handled by the policy.
+    Degenerate,
+    /// Not degenerate, but its $2A$ or a squared edge length lies outside f64's normal range
+    /// (above about $1.8\cdot10^{308}$, or $2A$ below about $2.2\cdot10^{-308}$): its cotangents
+    /// are right (they are scale-free), its area cannot be represented.
+    Unrepresentable,
+}
+
 /// One face's twice-area $2A$ and corner cotangents $\cot\theta_k = d_k / 2A$ after `policy`,
-/// and whether the face is degenerate ([`triangle::is_degenerate`]): the per-face step of
-/// [`Measures::new`], shared with every path that needs cotangents without the whole `Measures`
-/// (so all give the same bits).
+/// and its [`FaceStatus`]: the per-face step of [`Measures::new`], shared with every path that
+/// needs cotangents without the whole `Measures` (so all give the same bits).
 ///
 /// A degenerate face gives `(0, [0; 3])` under [`DegeneratePolicy::Error`] and
 /// [`DegeneratePolicy::Drop`], and its cotangents clamped to `[-max, max]` (NaN → 0) under
 /// [`DegeneratePolicy::Clamp`]; never an infinity or a NaN.
+///
+/// Scale-invariant: the cotangents and the degenerate test ($2A \le 10^{-14}\ell_{\max}^2$)
+/// depend only on the triangle's shape, at any scale of the coordinates. The direct formulas
+/// are used whenever $\ell_{\max}^2$ and $(2A)^2$ lie in [[`triangle::SQUARED_NORM_MIN`],
+/// [`triangle::SQUARED_NORM_MAX`]] (four comparisons more than before, the same bits); outside
+/// (coordinates beyond about $10^{\pm 75}$, or a degenerate face) the edge vectors are first
+/// scaled by an exact power of two.
 #[inline(always)]
-pub(crate) fn face_cotangents(p: &[DVec3; 3], policy: DegeneratePolicy) -> (f64, [f64; 3], bool) {
+pub(crate) fn face_cotangents(
+    p: &[DVec3; 3],
+    policy: DegeneratePolicy,
+) -> (f64, [f64; 3], FaceStatus) {
     // Edge vectors and lengths once, for the three kernels that use them.
     let e = triangle::edge_vectors(p);
     let l2 = e.map(|v| v.length_squared());
-    let a2 = triangle::area_vector_from_edges(&e, &l2).length();
-    let dots = triangle::corner_dots_from_edges(&e);
-    if !triangle::is_degenerate_from(a2, l2) {
-        let inv = 1.0 / a2;
-        return (a2, dots.map(|d| d * inv), false);
+    let n2 = triangle::area_vector_from_edges(&e, &l2).length_squared();
+    let lmax = l2[0].max(l2[1]).max(l2[2]);
+    let range = triangle::SQUARED_NORM_MIN..=triangle::SQUARED_NORM_MAX;
+    if !(range.contains(&n2) && range.contains(&lmax)) {
+        return face_cotangents_scaled(&e, policy);
     }
+    let a2 = n2.sqrt();
+    let dots = triangle::corner_dots_from_edges(&e);
+    // As triangle::is_degenerate_from (a2 and lmax are finite here).
+    if a2 > triangle::DEGENERATE_TOLERANCE * lmax {
+        let inv = 1.0 / a2;
+        return (a2, dots.map(|d| d * inv), FaceStatus::Valid);
+    }
+    degenerate_face(a2, dots, policy)
+}
+
+/// A degenerate face under `policy`, from its $2A$ and corner dot products (of the same scale).
+#[inline]
+fn degenerate_face(
+    a2: f64,
+    dots: [f64; 3],
+    policy: DegeneratePolicy,
+) -> (f64, [f64; 3], FaceStatus) {
     match policy {
-        DegeneratePolicy::Error | DegeneratePolicy::Drop => (0.0, [0.0; 3], true),
+        DegeneratePolicy::Error | DegeneratePolicy::Drop => (0.0, [0.0; 3], FaceStatus::Degenerate),
         DegeneratePolicy::Clamp(m) => (
             a2,
             dots.map(|d| {
                 let c = d / a2;
                 if c.is_nan() { 0.0 } else { c.clamp(-m, m) }
             }),
-            true,
+            FaceStatus::Degenerate,
         ),
+    }
+}
+
+/// [`face_cotangents`] for a face whose squared lengths fall outside the direct range: the same
+/// formulas on the edge vectors scaled by $2^{-k}$ (exact), $2^k$ the magnitude of the largest
+/// coordinate difference; $2A$ is scaled back by $4^k$.
+#[cold]
+#[inline(never)]
+fn face_cotangents_scaled(e: &[DVec3; 3], policy: DegeneratePolicy) -> (f64, [f64; 3], FaceStatus) {
+    let m = e[0].abs().max(e[1].abs()).max(e[2].abs()).max_element();
+    if !m.is_finite() {
+        // A coordinate difference overflows (or a coordinate is not finite).
+        return (0.0, [0.0; 3], FaceStatus::Unrepresentable);
+    }
+    if m == 0.0 {
+        // Three coincident corners.
+        return degenerate_face(0.0, [0.0; 3], policy);
+    }
+    let (_, up) = triangle::power_of_two_scale(m);
+    let s = e.map(|v| v * (1.0 / up));
+    let l2 = s.map(|v| v.length_squared());
+    let a2s = triangle::area_vector_from_edges(&s, &l2).length();
+    let dots = triangle::corner_dots_from_edges(&s);
+    // Back to the face's own scale (two factors: 4^k alone may not be representable).
+    let a2 = a2s * up * up;
+    if triangle::is_degenerate_from(a2s, l2) {
+        return match degenerate_face(a2s, dots, policy) {
+            (_, cot, status) if matches!(policy, DegeneratePolicy::Clamp(_)) => {
+                if a2.is_finite() {
+                    (a2, cot, status)
+                } else {
+                    (0.0, cot, FaceStatus::Unrepresentable)
+                }
+            }
+            dropped => dropped,
+        };
+    }
+    let inv = 1.0 / a2s;
+    let cot = dots.map(|d| d * inv);
+    let lmax = l2[0].max(l2[1]).max(l2[2]) * up * up;
+    if a2.is_finite() && a2 >= f64::MIN_POSITIVE && lmax.is_finite() {
+        (a2, cot, FaceStatus::Valid)
+    } else {
+        (0.0, cot, FaceStatus::Unrepresentable)
+    }
+}
+
+/// What [`Measures::new`] says about a face whose area is not representable: twice its area as
+/// a power of ten, recomputed at a safe scale (for the error message only).
+fn unrepresentable_area_text(p: &[DVec3; 3]) -> String {
+    let e = triangle::edge_vectors(p);
+    let m = e[0].abs().max(e[1].abs()).max(e[2].abs()).max_element();
+    if !m.is_finite() {
+        return "a coordinate difference of its corners overflows f64".into();
+    }
+    let (k, up) = triangle::power_of_two_scale(m);
+    let s = e.map(|v| v * (1.0 / up));
+    let l2 = s.map(|v| v.length_squared());
+    let a2s = triangle::area_vector_from_edges(&s, &l2).length();
+    let log10 = a2s.log10() + 2.0 * k as f64 * std::f64::consts::LOG10_2;
+    let lmax_log10 =
+        l2[0].max(l2[1]).max(l2[2]).log10() + 2.0 * k as f64 * std::f64::consts::LOG10_2;
+    if log10 > 0.0 || lmax_log10 > 300.0 {
+        format!(
+            "its area (2A ≈ 1e{log10:.0}, longest edge² ≈ 1e{lmax_log10:.0}) overflows f64 (largest 1.8e308); scale the coordinates down"
+        )
+    } else {
+        format!(
+            "its area (2A ≈ 1e{log10:.0}) is below f64's normal range (smallest 2.2e-308); scale the coordinates up"
+        )
     }
 }
 
@@ -83,8 +192,16 @@ pub struct Measures {
 impl Measures {
     /// Compute areas and cotangents of every face of `mesh`.
     ///
+    /// Scale-invariant: which faces are degenerate and every cotangent depend only on the
+    /// shapes of the triangles, whatever the magnitude of the coordinates; every area is that of
+    /// the face to full precision wherever it is a normal f64 number.
+    ///
     /// # Errors
-    /// [`Error::DegenerateFaces`] when some face is degenerate and `policy` is
+    /// [`Error::InvalidMesh`] naming the first face whose area cannot be represented: twice its
+    /// area or a squared edge length above `f64::MAX` (coordinates beyond about $10^{154}$), or
+    /// a non-degenerate face whose $2A$ is below `f64::MIN_POSITIVE` (coordinates below about
+    /// $10^{-154}$), or a coordinate difference that overflows; nothing is silently infinite or
+    /// zero. [`Error::DegenerateFaces`] when some face is degenerate and `policy` is
     /// [`DegeneratePolicy::Error`].
     pub fn new(mesh: &TriMesh, policy: DegeneratePolicy) -> Result<Measures> {
         let nf = mesh.n_faces();
@@ -100,9 +217,9 @@ impl Measures {
                 let mut bad = Vec::new();
                 for i in 0..da.len() {
                     let f = c * CHUNK + i;
-                    let (a2, cot, degenerate) = face_cotangents(&mesh.corners(f), policy);
-                    if degenerate {
-                        bad.push(f as u32);
+                    let (a2, cot, status) = face_cotangents(&mesh.corners(f), policy);
+                    if status != FaceStatus::Valid {
+                        bad.push((f as u32, status));
                     }
                     da[i] = a2;
                     ct[i] = cot;
@@ -111,8 +228,16 @@ impl Measures {
                     degenerate.lock().unwrap().extend(bad);
                 }
             });
-        let mut degenerate_faces = degenerate.into_inner().unwrap();
-        degenerate_faces.sort_unstable();
+        let mut flagged = degenerate.into_inner().unwrap();
+        flagged.sort_unstable_by_key(|b| b.0);
+        if let Some(&(f, _)) = flagged.iter().find(|b| b.1 == FaceStatus::Unrepresentable) {
+            let f = f as usize;
+            return Err(Error::invalid(
+                Location::Face(f),
+                unrepresentable_area_text(&mesh.corners(f)),
+            ));
+        }
+        let degenerate_faces: Vec<u32> = flagged.into_iter().map(|b| b.0).collect();
         if policy == DegeneratePolicy::Error && !degenerate_faces.is_empty() {
             return Err(Error::DegenerateFaces {
                 faces: degenerate_faces.iter().map(|&f| f as usize).collect(),
@@ -134,9 +259,22 @@ impl Measures {
             && self.cotangents[f] == [0.0; 3])
     }
 
-    /// Total area $\sum_f A_f$.
+    /// Whether some face was dropped (policy [`DegeneratePolicy::Drop`] and a degenerate face).
+    #[inline]
+    pub fn any_dropped(&self) -> bool {
+        self.policy == DegeneratePolicy::Drop && !self.degenerate_faces.is_empty()
+    }
+
+    /// Whether face `f` was found degenerate (it is in `degenerate_faces`), whatever the policy.
+    #[inline]
+    pub fn is_degenerate(&self, f: usize) -> bool {
+        self.degenerate_faces.binary_search(&(f as u32)).is_ok()
+    }
+
+    /// Total area $\sum_f A_f$ (each face's half of $2A_f$ summed, so that the total does not
+    /// overflow before the area itself does).
     pub fn total_area(&self) -> f64 {
-        0.5 * super::scatter::sum_blocked(self.double_areas.len(), |f| self.double_areas[f])
+        super::scatter::sum_blocked(self.double_areas.len(), |f| 0.5 * self.double_areas[f])
     }
 }
 
@@ -196,7 +334,7 @@ pub(crate) fn per_edge_turning(
     topo: &Topology,
     f: impl Fn(f64, DVec3) -> f64 + Sync,
 ) -> Vec<f64> {
-    with_edge_turning(mesh, topo, |turning| {
+    with_edge_turning(mesh, topo, None, |turning| {
         prefaulted_collect(
             (0..topo.n_edges())
                 .into_par_iter()
@@ -209,17 +347,22 @@ pub(crate) fn per_edge_turning(
     })
 }
 
-/// $\sum_e f(\psi_e, \text{edge vector})$ summed as [`super::scatter::sum_blocked`] sums (the same
-/// bits as summing the vector of [`per_edge_turning`]), without storing the per-edge values.
+/// $\sum_e f(e, \psi_e, \text{edge vector})$ summed as [`super::scatter::sum_blocked`] sums (the
+/// same bits as summing the vector of [`per_edge_turning`]), without storing the per-edge
+/// values. With `measures` whose policy dropped faces, ψ_e is taken over the faces that take
+/// part ([`Measures::is_active`]): an edge whose two remaining faces are consistently oriented
+/// gets their turning angle, whatever dropped faces it also had.
 pub(crate) fn sum_edge_turning(
     mesh: &TriMesh,
     topo: &Topology,
-    f: impl Fn(f64, DVec3) -> f64 + Sync,
+    measures: Option<&Measures>,
+    f: impl Fn(usize, f64, DVec3) -> f64 + Sync,
 ) -> f64 {
-    with_edge_turning(mesh, topo, |turning| {
+    let measures = measures.filter(|m| m.any_dropped());
+    with_edge_turning(mesh, topo, measures, |turning| {
         super::scatter::sum_blocked(topo.n_edges(), |e| {
             let (psi, edge) = turning(e);
-            f(psi, edge)
+            f(e, psi, edge)
         })
     })
 }
@@ -228,10 +371,11 @@ pub(crate) fn sum_edge_turning(
 const AHEAD: usize = 16;
 
 /// Hand `consume` the map e ↦ (ψ_e, edge vector) of [`per_edge_turning`], valid while the face
-/// normals it reads are alive.
+/// normals it reads are alive; over the active faces of `dropped` when given.
 fn with_edge_turning<R>(
     mesh: &TriMesh,
     topo: &Topology,
+    dropped: Option<&Measures>,
     consume: impl FnOnce(&(dyn Fn(usize) -> (f64, DVec3) + Sync)) -> R,
 ) -> R {
     // Each face normal serves three edges: compute it once.
@@ -257,11 +401,22 @@ fn with_edge_turning<R>(
         let [a, b] = topo.edges[e];
         let edge = mesh.positions[b as usize] - mesh.positions[a as usize];
         let hs = topo.edge_half_edges(e);
-        if hs.len() != 2 {
-            return (0.0, edge);
-        }
-        let (f1, k1) = ((hs[0] / 3) as usize, (hs[0] % 3) as usize);
-        let (f2, k2) = ((hs[1] / 3) as usize, (hs[1] % 3) as usize);
+        let (h1, h2) = match dropped {
+            None if hs.len() == 2 => (hs[0], hs[1]),
+            None => return (0.0, edge),
+            Some(m) => {
+                let mut it = hs
+                    .iter()
+                    .copied()
+                    .filter(|&h| m.is_active((h / 3) as usize));
+                match (it.next(), it.next(), it.next()) {
+                    (Some(h1), Some(h2), None) => (h1, h2),
+                    _ => return (0.0, edge),
+                }
+            }
+        };
+        let (f1, k1) = ((h1 / 3) as usize, (h1 % 3) as usize);
+        let (f2, k2) = ((h2 / 3) as usize, (h2 % 3) as usize);
         let s1 = topo.face_edge_signs[f1][k1];
         if s1 == topo.face_edge_signs[f2][k2] {
             return (0.0, edge);
@@ -296,15 +451,15 @@ pub fn vertex_normals(mesh: &TriMesh, weighting: VertexNormalWeighting) -> Vec<D
         let p = mesh.corners(f);
         let av = triangle::area_vector(&p);
         match weighting {
-            VertexNormalWeighting::Uniform => [av.normalize_or_zero(); 3],
+            VertexNormalWeighting::Uniform => [triangle::normalize_or_zero(av); 3],
             VertexNormalWeighting::Area => [av; 3],
             VertexNormalWeighting::Angle => {
-                let n = av.normalize_or_zero();
+                let n = triangle::normalize_or_zero(av);
                 triangle::corner_angles(&p).map(|th| th * n)
             }
         }
     });
-    prefaulted_collect(acc.into_par_iter().map(|v| v.normalize_or_zero()))
+    prefaulted_collect(acc.into_par_iter().map(triangle::normalize_or_zero))
 }
 
 #[cfg(test)]
@@ -327,7 +482,7 @@ mod tests {
                     .num_threads(t)
                     .build()
                     .unwrap();
-                let got = pool.install(|| sum_edge_turning(&mesh, &topo, f));
+                let got = pool.install(|| sum_edge_turning(&mesh, &topo, None, |_, p, e| f(p, e)));
                 assert_eq!(got.to_bits(), want.to_bits(), "{spec}, {t} threads");
             }
         }

@@ -6,7 +6,7 @@
 
 mod measures;
 pub(crate) mod scatter;
-pub(crate) use measures::{face_cotangents, per_edge_turning, sum_edge_turning};
+pub(crate) use measures::{FaceStatus, face_cotangents, per_edge_turning, sum_edge_turning};
 pub mod triangle;
 
 pub use measures::{

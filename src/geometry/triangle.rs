@@ -46,10 +46,77 @@ pub fn area_vector_from_edges(e: &[DVec3; 3], l2: &[f64; 3]) -> DVec3 {
     a.cross(b)
 }
 
-/// Twice the triangle's area, $2A = \lVert (p_1-p_0)\times(p_2-p_0)\rVert$.
+/// Squared norms from this value up to [`SQUARED_NORM_MAX`] are taken directly
+/// ($2^{-1000}$): their square roots are normal numbers, computed to full precision.
+pub const SQUARED_NORM_MIN: f64 = f64::from_bits((1023 - 1000) << 52);
+/// The upper end of the directly computed squared norms ($2^{1000}$, about $10^{301}$).
+pub const SQUARED_NORM_MAX: f64 = f64::from_bits((1023 + 1000) << 52);
+
+/// $k$ and $2^k$ for a positive finite `m`: $2^k$ is the power of two at or below `m`, with
+/// $k$ limited to $[-1000, 1000]$ so that $2^k$ and $2^{-k}$ are normal numbers. Multiplying by
+/// `1.0 / 2^k` is then exact and brings `m` into $[1, 2)$ (near it when `m` is subnormal).
+#[inline]
+pub(crate) fn power_of_two_scale(m: f64) -> (i32, f64) {
+    let k = (((m.to_bits() >> 52) & 0x7ff) as i32 - 1023).clamp(-1000, 1000);
+    (k, f64::from_bits(((k + 1023) as u64) << 52))
+}
+
+/// The Euclidean norm $\lVert v\rVert$ without overflow or underflow in the sum of squares:
+/// `v.length()`, bit for bit, when $\lVert v\rVert^2$ lies in
+/// [[`SQUARED_NORM_MIN`], [`SQUARED_NORM_MAX`]] (the fast path: one comparison more than
+/// `length`); otherwise computed on `v` scaled by an exact power of two. Infinite only when the
+/// norm itself exceeds `f64::MAX`; NaN for a NaN component.
+#[inline]
+pub fn norm(v: DVec3) -> f64 {
+    let n2 = v.length_squared();
+    if (SQUARED_NORM_MIN..=SQUARED_NORM_MAX).contains(&n2) {
+        n2.sqrt()
+    } else {
+        norm_scaled(v)
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn norm_scaled(v: DVec3) -> f64 {
+    let m = v.abs().max_element();
+    if m == 0.0 || !m.is_finite() {
+        return if v.is_nan() { f64::NAN } else { m };
+    }
+    let (_, up) = power_of_two_scale(m);
+    (v * (1.0 / up)).length() * up
+}
+
+/// `v / ‖v‖`, or zero for a zero or non-finite `v`: `v.normalize_or_zero()`, bit for bit, when
+/// $\lVert v\rVert^2$ lies in [[`SQUARED_NORM_MIN`], [`SQUARED_NORM_MAX`]]; otherwise `v` is
+/// scaled by an exact power of two first, so that the direction of a very large or very small
+/// vector (an area vector at coordinates of $10^{80}$ or $10^{-80}$) is not lost to overflow
+/// or underflow of its squared norm.
+#[inline]
+pub fn normalize_or_zero(v: DVec3) -> DVec3 {
+    let n2 = v.length_squared();
+    if (SQUARED_NORM_MIN..=SQUARED_NORM_MAX).contains(&n2) {
+        v * (1.0 / n2.sqrt())
+    } else {
+        normalize_scaled(v)
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn normalize_scaled(v: DVec3) -> DVec3 {
+    let m = v.abs().max_element();
+    if m == 0.0 || !m.is_finite() {
+        return DVec3::ZERO;
+    }
+    (v * (1.0 / power_of_two_scale(m).1)).normalize_or_zero()
+}
+
+/// Twice the triangle's area, $2A = \lVert (p_1-p_0)\times(p_2-p_0)\rVert$, through [`norm`]
+/// (no overflow or underflow of the squared norm: exact where $2A$ is representable).
 #[inline]
 pub fn double_area(p: &[DVec3; 3]) -> f64 {
-    area_vector(p).length()
+    norm(area_vector(p))
 }
 
 /// The triangle's area $A = \tfrac12\lVert (p_1-p_0)\times(p_2-p_0)\rVert$.
@@ -58,11 +125,11 @@ pub fn area(p: &[DVec3; 3]) -> f64 {
     0.5 * double_area(p)
 }
 
-/// Unit normal $(p_1-p_0)\times(p_2-p_0)$ normalised (right-hand rule on the corner order);
-/// zero for a degenerate triangle.
+/// Unit normal $(p_1-p_0)\times(p_2-p_0)$ normalised (right-hand rule on the corner order,
+/// through [`normalize_or_zero`], so at any scale); zero for a triangle of exactly zero area.
 #[inline]
 pub fn unit_normal(p: &[DVec3; 3]) -> DVec3 {
-    area_vector(p).normalize_or_zero()
+    normalize_or_zero(area_vector(p))
 }
 
 /// Dot products of the two edge vectors leaving each corner:
@@ -171,6 +238,19 @@ pub fn turning_angle(n1: DVec3, n2: DVec3, edge: DVec3) -> f64 {
         return std::f64::consts::PI;
     }
     sin.atan2(cos)
+}
+
+/// The turning angle of the same edge once both faces are reversed: $-\psi$, except on an
+/// edge folded back onto itself, which keeps $+\pi$ (the rule of [`turning_angle`]). This is
+/// exactly what [`turning_angle`] gives for the reversed faces (their normals and the edge's
+/// direction all change sign, so the sine does and the cosine does not).
+#[inline]
+pub fn reversed_turning_angle(psi: f64) -> f64 {
+    if psi == std::f64::consts::PI {
+        psi
+    } else {
+        -psi
+    }
 }
 
 #[cfg(test)]

@@ -2,8 +2,8 @@
 //! the topology (no triplet sort, no sparse matrix product).
 
 use super::{SparseMatrix, cotan_weights, csc_from_valid_pattern};
-use crate::error::{Error, Result};
-use crate::geometry::{DegeneratePolicy, Measures, face_cotangents};
+use crate::error::{Error, Location, Result};
+use crate::geometry::{DegeneratePolicy, FaceStatus, Measures, face_cotangents};
 use crate::mesh::TriMesh;
 use crate::slices::{
     prefaulted_collect, prefaulted_filled, prefaulted_with_capacity, prefetch, split_lengths,
@@ -350,8 +350,9 @@ pub fn laplacian(topo: &Topology, measures: &Measures) -> SparseMatrix {
 /// writes one range of columns.
 ///
 /// # Errors
-/// [`Error::DegenerateFaces`] naming every degenerate face when there is one and `policy` is
-/// [`DegeneratePolicy::Error`].
+/// [`Error::InvalidMesh`] naming a face whose area is not representable in f64, as
+/// [`Measures::new`]; [`Error::DegenerateFaces`] naming every degenerate face when there is one
+/// and `policy` is [`DegeneratePolicy::Error`].
 ///
 /// # Panics
 /// If `topo` does not have `mesh`'s numbers of vertices and faces.
@@ -399,9 +400,16 @@ fn cotangent_sums(mesh: &TriMesh, topo: &Topology, policy: DegeneratePolicy) -> 
                 prefetch(&sums[e[k] as usize..]);
             }
         }
-        let (_, cot, degenerate) = face_cotangents(&mesh.corners(f), policy);
-        if degenerate {
-            bad.push(f);
+        let (_, cot, status) = face_cotangents(&mesh.corners(f), policy);
+        match status {
+            FaceStatus::Valid => {}
+            FaceStatus::Degenerate => bad.push(f),
+            // Cold: the same error as Measures::new (its cotangents are fine, its area is not).
+            FaceStatus::Unrepresentable => {
+                return Err(Measures::new(mesh, policy)
+                    .err()
+                    .unwrap_or_else(|| Error::invalid(Location::Face(f), "area out of range")));
+            }
         }
         for k in 0..3 {
             sums[fe[k] as usize] += cot[k];

@@ -6,7 +6,7 @@
 //! | [`d1`] | F×E | ±1: +1 where the face traverses the edge tail→head |
 //! | [`star0`] | V×V diagonal | vertex dual areas (the chosen [`MassKind`]) |
 //! | [`star1`] | E×E diagonal | cotan weights $w_e = \tfrac12\sum \cot$ of the angles opposite `e` |
-//! | [`star2`] | F×F diagonal | $1/A_f$ |
+//! | [`star2`] | F×F diagonal | $1/A_f$ (0 on a dropped or clamped degenerate face: the pseudo-inverse) |
 //! | [`laplacian`] | V×V | $L = d_0^\top \star_1 d_0$: $L_{ij} = -w_{ij}$, $L_{ii} = \sum_j w_{ij}$ |
 //! | [`cotan_laplacian`] | V×V | the same L, bit for bit, straight from positions (one-off assembly) |
 //!
@@ -177,29 +177,45 @@ pub fn star1(topo: &Topology, measures: &Measures) -> SparseMatrix {
     diagonal(&cotan_weights(topo, measures))
 }
 
-/// The diagonal of ⋆2 (length F): $1/A_f$.
+/// The diagonal of ⋆2 (length F): $1/A_f$ on every face that is not degenerate.
+///
+/// On a degenerate face that the policy kept going ([`DegeneratePolicy::Drop`]: a dropped face,
+/// absent from every quantity; [`DegeneratePolicy::Clamp`]: its area is zero or at rounding
+/// level) the entry is **0**: ⋆2 is then the pseudo-inverse of the diagonal of face areas, as
+/// ⋆0⁻¹ is 0 at an unreferenced vertex, and the inverse ⋆2⁻¹ is 0 there as well (the
+/// pseudo-inverse again; invert with `skip` = [`Measures::is_degenerate`] in
+/// [`try_invert_diagonal`]). A dropped face thus contributes nothing through ⋆2, and no entry
+/// is ever infinite. Every other entry is finite: [`Measures::new`] refuses areas outside f64's
+/// normal range.
 ///
 /// # Errors
-/// [`Error::InvalidMesh`] naming the first face of zero area (a dropped degenerate face).
+/// [`Error::InvalidMesh`] naming the first non-degenerate face of zero (or non-finite) area,
+/// which only `measures` not made by [`Measures::new`] can hold.
+///
+/// [`DegeneratePolicy::Drop`]: crate::geometry::DegeneratePolicy::Drop
+/// [`DegeneratePolicy::Clamp`]: crate::geometry::DegeneratePolicy::Clamp
 pub fn star2_diagonal(measures: &Measures) -> Result<Vec<f64>> {
+    let mut degenerate = measures.degenerate_faces.iter().peekable();
     measures
         .double_areas
         .iter()
         .enumerate()
         .map(|(f, &a2)| {
-            if a2 > 0.0 {
+            if degenerate.next_if(|&&d| d as usize == f).is_some() {
+                Ok(0.0)
+            } else if a2 > 0.0 && (2.0 / a2).is_finite() {
                 Ok(2.0 / a2)
             } else {
                 Err(Error::invalid(
                     Location::Face(f),
-                    "⋆2 needs a face of non-zero area",
+                    format!("⋆2 needs a face of non-zero area (2A = {a2:e}, not degenerate)"),
                 ))
             }
         })
         .collect()
 }
 
-/// ⋆2 (F×F diagonal): $1/A_f$.
+/// ⋆2 (F×F diagonal): $1/A_f$, 0 on degenerate faces (see [`star2_diagonal`]).
 ///
 /// # Errors
 /// As [`star2_diagonal`].

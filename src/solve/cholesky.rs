@@ -472,6 +472,26 @@ impl SymbolicAnalysis {
     }
 }
 
+/// A failed factorisation, with the column (original index: for a vertex–vertex matrix, the
+/// vertex) whose pivot was non-positive or numerically zero when that is known, so that a
+/// caller that knows the mesh can say which elements caused it.
+#[derive(Debug)]
+pub(crate) struct Failure {
+    /// The column of the failed pivot.
+    pub(crate) column: Option<usize>,
+    /// The error, as the public functions return it.
+    pub(crate) error: Error,
+}
+
+impl From<Error> for Failure {
+    fn from(error: Error) -> Failure {
+        Failure {
+            column: None,
+            error,
+        }
+    }
+}
+
 /// A numeric sparse Cholesky factorisation $PAP^\top = LL^\top$ of a symmetric positive
 /// definite matrix $A$, on a [`SymbolicAnalysis`]. [`SpdCholesky::refactor`] replaces the
 /// values (same pattern) in place.
@@ -537,6 +557,14 @@ impl SpdCholesky {
         SpdCholesky::with_symbolic(SymbolicAnalysis::new(matrix, options)?, matrix)
     }
 
+    /// As [`SpdCholesky::new`], with the column of a failed pivot (see [`Failure`]).
+    pub(crate) fn new_at(
+        matrix: &SparseMatrix,
+        options: CholeskyOptions,
+    ) -> std::result::Result<SpdCholesky, Failure> {
+        SpdCholesky::with_symbolic_at(SymbolicAnalysis::new(matrix, options)?, matrix)
+    }
+
     /// Factor `matrix`, which must have the pattern `symbolic` was made from.
     ///
     /// # Errors
@@ -544,6 +572,14 @@ impl SpdCholesky {
     /// column (original index) whose pivot is not positive, or numerically zero (see
     /// [`CholeskyOptions::singular_tolerance`]); [`Error::Numerical`] on a non-finite entry.
     pub fn with_symbolic(symbolic: SymbolicAnalysis, matrix: &SparseMatrix) -> Result<SpdCholesky> {
+        SpdCholesky::with_symbolic_at(symbolic, matrix).map_err(|f| f.error)
+    }
+
+    /// As [`SpdCholesky::with_symbolic`], with the column of a failed pivot (see [`Failure`]).
+    pub(crate) fn with_symbolic_at(
+        symbolic: SymbolicAnalysis,
+        matrix: &SparseMatrix,
+    ) -> std::result::Result<SpdCholesky, Failure> {
         let par = symbolic.options.par();
         let (req, permuted) = match &*symbolic.inner {
             Analysis::Narrow { factor, src, .. } => (
@@ -575,7 +611,7 @@ impl SpdCholesky {
             symbolic,
             factor_stack,
         };
-        c.refactor(matrix)?;
+        c.refactor_at(matrix)?;
         Ok(c)
     }
 
@@ -586,11 +622,20 @@ impl SpdCholesky {
     /// As [`SpdCholesky::with_symbolic`]. After an error the factorisation is unusable until a
     /// successful `refactor`.
     pub fn refactor(&mut self, matrix: &SparseMatrix) -> Result<()> {
+        self.refactor_at(matrix).map_err(|f| f.error)
+    }
+
+    /// As [`SpdCholesky::refactor`], with the column of a failed pivot (see [`Failure`]).
+    pub(crate) fn refactor_at(
+        &mut self,
+        matrix: &SparseMatrix,
+    ) -> std::result::Result<(), Failure> {
         if !self.symbolic.same_pattern(matrix) {
             return Err(Error::arg(
                 "matrix",
                 "its sparsity pattern differs from the one the symbolic analysis was made for",
-            ));
+            )
+            .into());
         }
         if let Some(p) = matrix.val().iter().position(|v| !v.is_finite()) {
             return Err(Error::Numerical {
@@ -599,7 +644,8 @@ impl SpdCholesky {
                     "non-finite matrix entry {} (stored entry {p})",
                     matrix.val()[p]
                 ),
-            });
+            }
+            .into());
         }
         let par = self.symbolic.options.par();
         let stack = MemStack::new(&mut self.factor_stack);
@@ -659,22 +705,28 @@ impl SpdCholesky {
                 }
                 .min(self.symbolic.dim() - 1);
                 let col = self.symbolic.forward(index);
-                return Err(Error::NotPositiveDefinite {
-                    details: format!(
-                        "faer reports a non-positive pivot at elimination step {index} (column/vertex {col} of the matrix, diagonal entry {:e})",
-                        diag_entry(matrix, col)
-                    ),
+                return Err(Failure {
+                    column: Some(col),
+                    error: Error::NotPositiveDefinite {
+                        details: format!(
+                            "faer reports a non-positive pivot at elimination step {index} (column/vertex {col} of the matrix, diagonal entry {:e})",
+                            diag_entry(matrix, col)
+                        ),
+                    },
                 });
             }
         }
         let (ratio, at) = self.min_pivot_ratio(matrix);
         if ratio < self.symbolic.options.singular_tolerance {
             let col = self.symbolic.forward(at);
-            return Err(Error::NotPositiveDefinite {
-                details: format!(
-                    "numerically singular: pivot at elimination step {at} (column/vertex {col}) is {ratio:.3e} times its diagonal entry, below the tolerance {:e} (a singular matrix such as the Laplacian L itself? see CholeskyOptions::singular_tolerance)",
-                    self.symbolic.options.singular_tolerance
-                ),
+            return Err(Failure {
+                column: Some(col),
+                error: Error::NotPositiveDefinite {
+                    details: format!(
+                        "numerically singular: pivot at elimination step {at} (column/vertex {col}) is {ratio:.3e} times its diagonal entry, below the tolerance {:e} (a singular matrix such as the Laplacian L itself? see CholeskyOptions::singular_tolerance)",
+                        self.symbolic.options.singular_tolerance
+                    ),
+                },
             });
         }
         Ok(())

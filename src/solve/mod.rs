@@ -63,6 +63,7 @@ mod ordering;
 mod poisson;
 mod symbolic;
 
+pub(crate) use cholesky::Failure;
 pub use cholesky::{CholeskyOptions, FactorKind, Ordering, SpdCholesky, SymbolicAnalysis};
 pub use ordering::nested_dissection;
 pub use poisson::{Poisson, ScreenedPoisson};
