@@ -239,6 +239,8 @@ fn smooth_writes_frames_mesh_and_log() {
             "2",
             "-o",
             p(&out),
+            // The same output for each flow.
+            "--force",
         ]);
         assert!(
             o.status.success(),

@@ -3,7 +3,7 @@
 //! bit-identical, and faer → other → faer gives back the same matrix.
 
 #[cfg(any(feature = "nalgebra", feature = "sprs"))]
-use super::CscParts;
+use super::array::CscParts;
 #[cfg(any(feature = "nalgebra", feature = "sprs"))]
 use crate::operators::SparseMatrix;
 use crate::operators::csc_from_parts;

@@ -7,7 +7,7 @@
 //! banner that SciPy rejects, which is one reason hodge writes its own). Values are printed in
 //! Rust's shortest round-trip form, so reading a file back gives the same `f64` bit for bit.
 
-use super::{CscParts, DenseArray, DenseData};
+use super::array::{CscParts, DenseArray, DenseData};
 use crate::error::{Error, Location, Result};
 use crate::operators::SparseMatrix;
 use std::io::{BufRead, Write};

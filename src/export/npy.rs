@@ -15,17 +15,13 @@
 //! byte order, C or Fortran order (converted to C order), float64 and float32 (widened to
 //! float64), int64 and int32.
 
-use super::{CscParts, DenseArray, DenseData};
+use super::array::{CscParts, DenseArray, DenseData};
+use super::bytes::write_chunked;
 use crate::error::{Error, Location, Result};
 use crate::io::atomic::write_atomic;
 use crate::operators::SparseMatrix;
 use std::io::{Read, Seek, Write};
 use std::path::Path;
-
-/// Elements converted per chunk when streaming an array: 128 Ki elements (1 MiB of float64),
-/// so that each chunk is at least as large as the writer's buffer and goes straight through it
-/// rather than being copied once more.
-const CHUNK: usize = 1 << 17;
 
 /// The npy element types hodge writes and reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -116,14 +112,7 @@ pub fn npy_header(dtype: Dtype, shape: &[usize]) -> Result<Vec<u8>> {
 
 /// Stream `values` as little-endian float64.
 pub(crate) fn write_f64_le<W: Write>(w: &mut W, values: &[f64]) -> std::io::Result<()> {
-    let mut buf = vec![0u8; CHUNK * 8];
-    for chunk in values.chunks(CHUNK) {
-        for (o, v) in buf.chunks_exact_mut(8).zip(chunk) {
-            o.copy_from_slice(&v.to_le_bytes());
-        }
-        w.write_all(&buf[..chunk.len() * 8])?;
-    }
-    Ok(())
+    write_chunked(w, values.iter().copied(), f64::to_le_bytes)
 }
 
 /// Integers that npy index arrays are made from.
@@ -150,27 +139,11 @@ pub(crate) fn write_index_le<W: Write, T: Copy + ToI64>(
     values: &[T],
     dtype: Dtype,
 ) -> std::io::Result<()> {
-    let mut buf = vec![0u8; CHUNK * 8];
-    // One loop per width, without a per-element branch, so that the conversion vectorises.
+    let v = values.iter().map(|&v| v.to_i64());
     match dtype {
-        Dtype::I32 => {
-            for chunk in values.chunks(CHUNK) {
-                for (o, &v) in buf.chunks_exact_mut(4).zip(chunk) {
-                    o.copy_from_slice(&(v.to_i64() as i32).to_le_bytes());
-                }
-                w.write_all(&buf[..chunk.len() * 4])?;
-            }
-        }
-        _ => {
-            for chunk in values.chunks(CHUNK) {
-                for (o, &v) in buf.chunks_exact_mut(8).zip(chunk) {
-                    o.copy_from_slice(&v.to_i64().to_le_bytes());
-                }
-                w.write_all(&buf[..chunk.len() * 8])?;
-            }
-        }
+        Dtype::I32 => write_chunked(w, v.map(|x| x as i32), i32::to_le_bytes),
+        _ => write_chunked(w, v, i64::to_le_bytes),
     }
-    Ok(())
 }
 
 /// Write a dense array as a `.npy` stream: float64 or int64, C order, shape `(rows, cols)` (or

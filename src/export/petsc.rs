@@ -7,16 +7,12 @@
 //! This is the layout of PETSc builds with 32-bit indices and real double scalars (Debian's
 //! `petsc` packages and PETSc's default); dimensions and counts beyond $2^{31}-1$ are refused.
 
-use super::{CscParts, DenseArray, DenseData};
+use super::array::{CscParts, DenseArray, DenseData};
+use super::bytes::write_chunked;
 use crate::error::{Error, Location, Result};
 use crate::operators::SparseMatrix;
 use std::io::{Read, Write};
 use std::path::Path;
-
-/// Elements converted per chunk when streaming an array: 128 Ki elements (1 MiB of float64),
-/// so that each chunk is at least as large as the writer's buffer and goes straight through it
-/// rather than being copied once more.
-const CHUNK: usize = 1 << 17;
 
 /// PETSc's class id of a matrix (`MAT_FILE_CLASSID`).
 pub const MAT_FILE_CLASSID: i32 = 1211216;
@@ -35,44 +31,17 @@ fn to_i32(x: usize, what: &str, path: &Path) -> Result<i32> {
     })
 }
 
-fn write_i32_be<W: Write>(
-    w: &mut W,
-    values: impl ExactSizeIterator<Item = i32>,
-) -> std::io::Result<()> {
-    let mut buf = vec![0u8; CHUNK * 4];
-    let mut n = 0;
-    for v in values {
-        buf[n..n + 4].copy_from_slice(&v.to_be_bytes());
-        n += 4;
-        if n == buf.len() {
-            w.write_all(&buf)?;
-            n = 0;
-        }
-    }
-    w.write_all(&buf[..n])
+fn write_i32_be<W: Write>(w: &mut W, values: impl Iterator<Item = i32>) -> std::io::Result<()> {
+    write_chunked(w, values, i32::to_be_bytes)
 }
 
 /// Stream `values` (each known to fit) as big-endian int32, a chunk at a time.
 fn write_usize_as_i32_be<W: Write>(w: &mut W, values: &[usize]) -> std::io::Result<()> {
-    let mut buf = vec![0u8; CHUNK * 4];
-    for chunk in values.chunks(CHUNK) {
-        for (o, &v) in buf.chunks_exact_mut(4).zip(chunk) {
-            o.copy_from_slice(&(v as i32).to_be_bytes());
-        }
-        w.write_all(&buf[..chunk.len() * 4])?;
-    }
-    Ok(())
+    write_chunked(w, values.iter().map(|&v| v as i32), i32::to_be_bytes)
 }
 
 fn write_f64_be<W: Write>(w: &mut W, values: &[f64]) -> std::io::Result<()> {
-    let mut buf = vec![0u8; CHUNK * 8];
-    for chunk in values.chunks(CHUNK) {
-        for (o, v) in buf.chunks_exact_mut(8).zip(chunk) {
-            o.copy_from_slice(&v.to_be_bytes());
-        }
-        w.write_all(&buf[..chunk.len() * 8])?;
-    }
-    Ok(())
+    write_chunked(w, values.iter().copied(), f64::to_be_bytes)
 }
 
 /// Compressed-row arrays `(row_ptr, col_idx, values)` of the matrix, column indices sorted

@@ -51,6 +51,10 @@ use std::sync::atomic::{AtomicU64, Ordering};
 pub const MAX_DEPTH: u32 = 19;
 /// The most level sets (solid plus radii) measured at once.
 pub const MAX_LEVEL_SETS: usize = 64;
+/// The largest sample budget: the octree's cells and leaves are held in memory, about 20 bytes
+/// per sample of the budget (3·10⁷ samples: 614 MB), so a larger budget is refused rather than
+/// allowed to exhaust memory.
+pub const MAX_SAMPLES: u64 = 100_000_000;
 /// The most samples one leaf cell gets.
 const MAX_SAMPLES_PER_LEAF: u64 = 64;
 /// Cells handed to one rayon task.
@@ -213,7 +217,7 @@ fn cell_id(depth: u32, ijk: [u32; 3]) -> u64 {
 ///
 /// # Errors
 /// [`Error::InvalidArgument`] for an empty or too long `eps`, a radius that is not finite and
-/// positive, or `samples < 16`; [`Error::InvalidMesh`] when the BVH cannot be built.
+/// positive, or `samples` outside 16 to [`MAX_SAMPLES`]; [`Error::InvalidMesh`] when the BVH cannot be built.
 pub fn measure_parallel_volumes(
     mesh: &TriMesh,
     eps: &[f64],
@@ -233,10 +237,12 @@ pub fn measure_parallel_volumes(
             format!("radius {e} is not finite and positive"),
         ));
     }
-    if samples < 16 {
+    if !(16..=MAX_SAMPLES).contains(&samples) {
         return Err(Error::arg(
             "samples",
-            format!("need at least 16 samples, got {samples}"),
+            format!(
+                "need 16 to {MAX_SAMPLES} samples (memory grows by about 20 bytes per sample), got {samples}"
+            ),
         ));
     }
     let oracle = DistanceOracle::new(mesh)?;

@@ -2,7 +2,7 @@
 
 use hodge::curvature::{Curvature, CurvatureSummary, Stats};
 use hodge::geometry::{DegeneratePolicy, Measures};
-use hodge::io::atomic::{io_err, write_atomic};
+use hodge::io::atomic::{check_output, io_err, write_atomic};
 use hodge::mesh::TriMesh;
 use hodge::operators::MassKind;
 use hodge::topology::Topology;
@@ -38,6 +38,9 @@ pub struct Args {
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Replace an existing output file (never the input mesh).
+    #[arg(long)]
+    pub force: bool,
 }
 
 fn parse_mass(s: &str) -> Result<MassKind, String> {
@@ -47,6 +50,9 @@ fn parse_mass(s: &str) -> Result<MassKind, String> {
 pub fn run(args: Args) -> hodge::Result<()> {
     // Check the output format before the work, so a typo fails fast.
     let format = args.output.as_deref().map(OutputFormat::of).transpose()?;
+    if let Some(out) = &args.output {
+        check_output(out, args.force, &[Path::new(&args.mesh)])?;
+    }
     let loaded = hodge::io::load(&args.mesh)?;
     let mesh = &loaded.mesh;
     let policy = match args.degenerate {

@@ -3,6 +3,7 @@
 mod curvature;
 mod export;
 mod info;
+mod interrupt;
 mod smooth;
 mod solve;
 mod spectrum;
@@ -51,6 +52,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    interrupt::install();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Info(a) => info::run(a),
@@ -63,6 +65,8 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // An error caused by the interruption (a file removed under a writer) is not reported.
+        Err(_) if interrupt::requested() => interrupt::exit(),
         Err(e) => {
             eprintln!("hodge: error: {e}");
             ExitCode::from(2)

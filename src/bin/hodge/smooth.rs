@@ -1,14 +1,13 @@
 //! `hodge smooth MESH --flow mcf|cmcf|laplacian|taubin --dt T --steps N [--every K]
 //! -o OUT.obj|.off|.ply [--log log.csv]`.
 
+use crate::interrupt;
 use hodge::flow::{Boundary, DegenerateMode, Flow, FlowKind, FlowOptions, StepReport, Weights};
-use hodge::io::atomic::{io_err, write_atomic};
+use hodge::io::atomic::check_outputs;
 use hodge::io::write_mesh;
 use hodge::operators::MassKind;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum FlowArg {
@@ -84,14 +83,28 @@ pub struct Args {
     /// Output mesh (.obj, .off or .ply; PLY is binary): the last completed step.
     #[arg(short = 'o', long = "output")]
     pub output: PathBuf,
-    /// CSV log, one row per step: step,time,area,volume,max_displacement,solve_ms.
+    /// CSV log, one row per step, written as the flow goes:
+    /// step,time,area,volume,max_displacement,solve_ms.
     #[arg(long)]
     pub log: Option<PathBuf>,
+    /// Replace existing output, frame and log files (never the input mesh).
+    #[arg(long)]
+    pub force: bool,
 }
 
 pub fn run(args: Args) -> hodge::Result<()> {
-    // Refuse an output name hodge cannot write before running the flow.
+    // Refuse an output name hodge cannot write, or an output that exists (without --force) or
+    // is the input, before running the flow.
     hodge::io::writable_format(&args.output)?;
+    let input = Path::new(&args.mesh);
+    let mut outputs: Vec<&Path> = vec![&args.output];
+    if let Some(log) = &args.log {
+        outputs.push(log);
+    }
+    check_outputs(&outputs, args.force, &[input])?;
+    if args.every > 0 {
+        check_frames(&args.output, args.every, args.steps, args.force, input)?;
+    }
     let loaded = hodge::io::load(&args.mesh)?;
     let kind = match args.flow {
         FlowArg::Mcf => FlowKind::Mcf,
@@ -122,13 +135,15 @@ pub fn run(args: Args) -> hodge::Result<()> {
         DegenerateArg::Clamp => DegenerateMode::Clamp,
     };
     let mut flow = Flow::new(loaded.mesh, opts)?;
+    let mut log = args
+        .log
+        .as_deref()
+        .map(|p| Log::create(p, args.force))
+        .transpose()?;
 
-    let interrupted = Arc::new(AtomicBool::new(false));
-    {
-        let flag = interrupted.clone();
-        // Best effort: a handler may already be installed (e.g. in tests); then Ctrl-C kills.
-        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
-    }
+    // On SIGINT or SIGTERM the loop stops after the current step and the last one is written
+    // (frames and log lines already are); a step or write that takes longer is cut short.
+    interrupt::set_grace(std::time::Duration::from_millis(800));
     let bar = if std::io::stderr().is_terminal() {
         indicatif::ProgressBar::new(args.steps as u64)
     } else {
@@ -139,15 +154,13 @@ pub fn run(args: Args) -> hodge::Result<()> {
             .expect("template"),
     );
 
-    let mut rows: Vec<StepReport> = Vec::with_capacity(args.steps);
     let mut failure: Option<hodge::Error> = None;
     for _ in 0..args.steps {
-        if interrupted.load(Ordering::SeqCst) {
+        if interrupt::requested() {
             break;
         }
         match flow.step() {
             Ok(r) => {
-                rows.push(r);
                 bar.inc(1);
                 bar.set_message(format!("area {:.4e}", r.area));
                 if args.every > 0 && r.step % args.every == 0 {
@@ -157,6 +170,11 @@ pub fn run(args: Args) -> hodge::Result<()> {
                         break;
                     }
                 }
+                // After the frame: a step in the log has its frame on disk.
+                if let Some(Err(e)) = log.as_mut().map(|l| l.row(&r)) {
+                    failure = Some(e);
+                    break;
+                }
             }
             Err(e) => {
                 failure = Some(e);
@@ -165,11 +183,8 @@ pub fn run(args: Args) -> hodge::Result<()> {
         }
     }
     bar.finish_and_clear();
-    // Whatever happened, the last completed step is a whole mesh: write it and the log.
+    // Whatever happened, the last completed step is a whole mesh: write it.
     write_mesh(&args.output, flow.mesh())?;
-    if let Some(log) = &args.log {
-        write_log(log, &rows)?;
-    }
     let done = flow.steps_done();
     if let Some(e) = failure {
         eprintln!(
@@ -184,15 +199,91 @@ pub fn run(args: Args) -> hodge::Result<()> {
         );
         return Err(e);
     }
-    if interrupted.load(Ordering::SeqCst) {
+    if interrupt::requested() {
         eprintln!(
-            "hodge: interrupted; {} holds step {done} of {}",
+            "hodge: {} holds step {done} of {}",
             args.output.display(),
             args.steps
         );
-        std::process::exit(130);
+        interrupt::exit();
     }
     Ok(())
+}
+
+/// Refuse existing frames `OUT_NNNNN.ext` that this run would write (without `force`; the
+/// input mesh always), found by listing the output's folder rather than by trying every step.
+fn check_frames(
+    out: &Path,
+    every: usize,
+    steps: usize,
+    force: bool,
+    input: &Path,
+) -> hodge::Result<()> {
+    let dir = match out.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let (stem, ext) = stem_ext(out);
+    let (prefix, suffix) = (format!("{stem}_"), format!(".{ext}"));
+    let entries = std::fs::read_dir(dir).map_err(|e| hodge::Error::io(dir, e))?;
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let step = name
+            .strip_prefix(&prefix)
+            .and_then(|r| r.strip_suffix(&suffix))
+            .filter(|d| d.len() >= 5 && d.bytes().all(|b| b.is_ascii_digit()))
+            .and_then(|d| d.parse::<usize>().ok());
+        let ours = step.is_some_and(|step| {
+            step > 0
+                && step <= steps
+                && step % every == 0
+                && frame_path(out, step).file_name() == Some(entry.file_name().as_os_str())
+        });
+        if ours {
+            hodge::io::atomic::check_output(&entry.path(), force, &[input])?;
+        }
+    }
+    Ok(())
+}
+
+/// The CSV log, written as the flow goes: one line per step, flushed at once, so that the
+/// steps done are in it whatever stops the process.
+struct Log<'a> {
+    path: &'a Path,
+    file: std::fs::File,
+}
+
+impl<'a> Log<'a> {
+    fn create(path: &'a Path, force: bool) -> hodge::Result<Log<'a>> {
+        let mut o = std::fs::OpenOptions::new();
+        o.write(true);
+        if force {
+            o.create(true).truncate(true);
+        } else {
+            // Refuses a log that appeared since the check.
+            o.create_new(true);
+        }
+        let mut log = Log {
+            path,
+            file: o.open(path).map_err(|e| hodge::Error::io(path, e))?,
+        };
+        log.line("step,time,area,volume,max_displacement,solve_ms")?;
+        Ok(log)
+    }
+
+    fn line(&mut self, line: &str) -> hodge::Result<()> {
+        // One write per line, straight to the file: nothing is held back in a buffer.
+        self.file
+            .write_all(format!("{line}\n").as_bytes())
+            .map_err(|e| hodge::Error::io(self.path, e))
+    }
+
+    fn row(&mut self, r: &StepReport) -> hodge::Result<()> {
+        self.line(&format!(
+            "{},{},{},{},{},{:.3}",
+            r.step, r.time, r.area, r.volume, r.max_displacement, r.solve_ms
+        ))
+    }
 }
 
 fn weights(w: WeightsArg) -> Weights {
@@ -202,31 +293,20 @@ fn weights(w: WeightsArg) -> Weights {
     }
 }
 
-/// OUT.obj → OUT_00010.obj for step 10.
-fn frame_path(out: &Path, step: usize) -> PathBuf {
+fn stem_ext(out: &Path) -> (String, String) {
     let stem = out
         .file_stem()
-        .map(|s| s.to_string_lossy())
+        .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
     let ext = out
         .extension()
-        .map(|s| s.to_string_lossy())
+        .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
-    out.with_file_name(format!("{stem}_{step:05}.{ext}"))
+    (stem, ext)
 }
 
-fn write_log(path: &Path, rows: &[StepReport]) -> hodge::Result<()> {
-    write_atomic(path, |w| {
-        let e = io_err(path);
-        writeln!(w, "step,time,area,volume,max_displacement,solve_ms").map_err(&e)?;
-        for r in rows {
-            writeln!(
-                w,
-                "{},{},{},{},{},{:.3}",
-                r.step, r.time, r.area, r.volume, r.max_displacement, r.solve_ms
-            )
-            .map_err(&e)?;
-        }
-        Ok(())
-    })
+/// OUT.obj → OUT_00010.obj for step 10.
+fn frame_path(out: &Path, step: usize) -> PathBuf {
+    let (stem, ext) = stem_ext(out);
+    out.with_file_name(format!("{stem}_{step:05}.{ext}"))
 }

@@ -5,7 +5,7 @@ use hodge::geometry::{DegeneratePolicy, Measures};
 use hodge::operators::{MassKind, cotan_weights, mass_diagonal};
 use hodge::solve::{CholeskyOptions, Poisson, ScreenedPoisson};
 use hodge::topology::Topology;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `hodge solve`.
 #[derive(clap::Args)]
@@ -37,9 +37,15 @@ pub struct Args {
     /// coordinate, (V, k) otherwise.
     #[arg(short = 'o', long = "output")]
     pub output: PathBuf,
+    /// Replace an existing output file (never the input mesh).
+    #[arg(long)]
+    pub force: bool,
 }
 
 pub fn run(args: Args) -> hodge::Result<()> {
+    let mut inputs = vec![Path::new(&args.mesh)];
+    inputs.extend(args.rhs.as_deref());
+    hodge::io::atomic::check_output(&args.output, args.force, &inputs)?;
     let loaded = hodge::io::load(&args.mesh)?;
     let mesh = &loaded.mesh;
     let n = mesh.n_vertices();

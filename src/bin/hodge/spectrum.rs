@@ -3,7 +3,7 @@
 use hodge::export::{DenseArray, save_npz};
 use hodge::operators::MassKind;
 use hodge::spectrum::{SpectrumOptions, laplacian_spectrum};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `hodge spectrum`.
 #[derive(clap::Args)]
@@ -22,6 +22,9 @@ pub struct Args {
     /// Write eigenvalues (k,) and M-orthonormal eigenvectors (V, k) to an .npz.
     #[arg(short = 'o', long = "output")]
     pub output: Option<PathBuf>,
+    /// Replace an existing output file (never the input mesh).
+    #[arg(long)]
+    pub force: bool,
 }
 
 #[derive(serde::Serialize)]
@@ -35,6 +38,9 @@ struct Report<'a> {
 }
 
 pub fn run(args: Args) -> hodge::Result<()> {
+    if let Some(out) = &args.output {
+        hodge::io::atomic::check_output(out, args.force, &[Path::new(&args.mesh)])?;
+    }
     let loaded = hodge::io::load(&args.mesh)?;
     let s = laplacian_spectrum(&loaded.mesh, args.k, args.mass, SpectrumOptions::default())?;
     if let Some(path) = &args.output {

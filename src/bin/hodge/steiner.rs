@@ -3,7 +3,7 @@
 use hodge::steiner::{DEFAULT_SAMPLES, SteinerReport, measure::Progress};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::{IsTerminal, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `hodge steiner`.
 #[derive(clap::Args)]
@@ -26,6 +26,9 @@ pub struct Args {
     /// Write the per-ε table as CSV to this file.
     #[arg(short = 'o', long = "output", value_name = "FILE.csv")]
     pub output: Option<PathBuf>,
+    /// Replace an existing output file (never the input mesh).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// An indicatif bar on stderr when it is a terminal, nothing otherwise.
@@ -52,6 +55,9 @@ impl Progress for Bar {
 }
 
 pub fn run(args: Args) -> hodge::Result<()> {
+    if let Some(out) = &args.output {
+        hodge::io::atomic::check_output(out, args.force, &[Path::new(&args.mesh)])?;
+    }
     let loaded = hodge::io::load(&args.mesh)?;
     let opts = hodge::steiner::SteinerOptions {
         eps: args.eps.clone(),

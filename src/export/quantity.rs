@@ -1,0 +1,402 @@
+//! What can be exported: the [`Quantity`] names and, for each, the facts recorded with its file
+//! ([`QuantityInfo`]), as one table of named fields.
+
+use crate::error::{Error, Result};
+use std::str::FromStr;
+
+/// Everything [`export`] can write.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Quantity {
+    /// The cotan Laplacian L (V×V, symmetric positive semidefinite, weak).
+    L,
+    /// The diagonal mass matrix of the chosen [`MassKind`] (V×V).
+    M,
+    /// The linear-FEM (Galerkin) mass matrix (V×V).
+    MGalerkin,
+    /// d0 (E×V).
+    D0,
+    /// d1 (F×E).
+    D1,
+    /// ⋆0 (V×V diagonal, the chosen mass kind; equal to M).
+    Star0,
+    /// ⋆1 (E×E diagonal, cotan weights).
+    Star1,
+    /// ⋆2 (F×F diagonal, 1/A_f).
+    Star2,
+    /// ⋆0⁻¹ (0 at unreferenced vertices; not defined if a referenced vertex has zero mass).
+    Star0Inv,
+    /// ⋆1⁻¹ (not defined if a cotan weight is zero: an error when asked for by name, skipped
+    /// by `all`).
+    Star1Inv,
+    /// ⋆2⁻¹ (diagonal A_f).
+    Star2Inv,
+    /// Vertex positions (V×3).
+    V,
+    /// Triangles (F×3, 0-based vertex indices).
+    F,
+    /// Edges (E×2, 0-based, tail < head; the row order of d0).
+    E,
+    /// Pointwise signed mean curvature (V).
+    H,
+    /// Pointwise Gaussian curvature (V).
+    K,
+    /// Pointwise mean-curvature normal (V×3).
+    HN,
+    /// Unit vertex normals (V×3).
+    Normals,
+    /// Vertex dual areas, the mass diagonal (V).
+    Area,
+    /// Integrated angle defects (V).
+    AngleDefect,
+}
+
+/// What a [`Quantity`] is, as recorded in the files and the manifest.
+#[derive(Debug, Clone, Copy)]
+pub struct QuantityInfo {
+    /// Name on the command line and the file stem.
+    pub name: &'static str,
+    /// What it is, with its formula (ASCII, so that every Matrix Market reader accepts it).
+    pub description: &'static str,
+    /// What the rows index.
+    pub rows: &'static str,
+    /// What the columns index.
+    pub columns: &'static str,
+    /// Sign convention or normalisation.
+    pub convention: &'static str,
+    /// `weak (integrated)`, `pointwise` or `topological`.
+    pub integration: &'static str,
+    /// Whether it depends on the chosen mass kind.
+    pub uses_mass: bool,
+    /// Whether it is a sparse operator (else a dense array).
+    pub sparse: bool,
+    /// Whether a sparse operator is symmetric (written as Matrix Market `symmetric`).
+    pub symmetric: bool,
+}
+
+impl Quantity {
+    /// Every quantity, in the order `--ops all` writes them (those defined on the mesh; see
+    /// [`Request`]).
+    pub const ALL: [Quantity; 20] = [
+        Quantity::L,
+        Quantity::M,
+        Quantity::MGalerkin,
+        Quantity::D0,
+        Quantity::D1,
+        Quantity::Star0,
+        Quantity::Star1,
+        Quantity::Star2,
+        Quantity::Star0Inv,
+        Quantity::Star1Inv,
+        Quantity::Star2Inv,
+        Quantity::V,
+        Quantity::F,
+        Quantity::E,
+        Quantity::H,
+        Quantity::K,
+        Quantity::HN,
+        Quantity::Normals,
+        Quantity::Area,
+        Quantity::AngleDefect,
+    ];
+
+    /// The facts recorded with it.
+    pub fn info(&self) -> QuantityInfo {
+        const PSD: &str = "positive semidefinite; L_ij = -(cot a + cot b)/2 off the diagonal, L_ii = sum_j w_ij, L 1 = 0; libigl's cotmatrix = -L";
+        match self {
+            Quantity::L => QuantityInfo {
+                name: "L",
+                description: "cotan Laplacian L = d0^T *1 d0",
+                rows: "vertices",
+                columns: "vertices",
+                convention: PSD,
+                integration: "weak (integrated); the pointwise Laplace-Beltrami operator is M^-1 L",
+                uses_mass: false,
+                sparse: true,
+                symmetric: true,
+            },
+            Quantity::M => QuantityInfo {
+                name: "M",
+                description: "diagonal (lumped) mass matrix: vertex dual areas A_i",
+                rows: "vertices",
+                columns: "vertices",
+                convention: "positive diagonal (circumcentric may be negative); u^T M v integrates u v",
+                integration: "weak (integrated)",
+                uses_mass: true,
+                sparse: true,
+                symmetric: true,
+            },
+            Quantity::MGalerkin => QuantityInfo {
+                name: "M_galerkin",
+                description: "linear-FEM (Galerkin) mass matrix: M_ij = sum A_f/12 over faces with edge ij, M_ii = sum A_f/6",
+                rows: "vertices",
+                columns: "vertices",
+                convention: "symmetric positive definite on referenced vertices; row sums are the barycentric areas",
+                integration: "weak (integrated)",
+                uses_mass: false,
+                sparse: true,
+                symmetric: true,
+            },
+            Quantity::D0 => QuantityInfo {
+                name: "d0",
+                description: "exterior derivative on 0-forms",
+                rows: "edges (oriented lower -> higher vertex index)",
+                columns: "vertices",
+                convention: "-1 at the edge's tail (lower index), +1 at its head",
+                integration: "topological (metric-free)",
+                uses_mass: false,
+                sparse: true,
+                symmetric: false,
+            },
+            Quantity::D1 => QuantityInfo {
+                name: "d1",
+                description: "exterior derivative on 1-forms",
+                rows: "faces",
+                columns: "edges (oriented lower -> higher vertex index)",
+                convention: "+1 where the face traverses the edge tail -> head, -1 otherwise; d1 d0 = 0",
+                integration: "topological (metric-free)",
+                uses_mass: false,
+                sparse: true,
+                symmetric: false,
+            },
+            Quantity::Star0 => QuantityInfo {
+                name: "star0",
+                description: "Hodge star on 0-forms: vertex dual areas A_i (the chosen mass kind; equals M)",
+                rows: "vertices",
+                columns: "vertices",
+                convention: "diagonal",
+                integration: "maps pointwise 0-form values to integrated dual 2-forms",
+                uses_mass: true,
+                sparse: true,
+                symmetric: true,
+            },
+            Quantity::Star1 => QuantityInfo {
+                name: "star1",
+                description: "Hodge star on 1-forms: cotan weights w_e = (cot a + cot b)/2 (one cotangent on a boundary edge)",
+                rows: "edges",
+                columns: "edges",
+                convention: "diagonal; may be zero or negative on meshes with obtuse angles",
+                integration: "dual/primal length ratio",
+                uses_mass: false,
+                sparse: true,
+                symmetric: true,
+            },
+            Quantity::Star2 => QuantityInfo {
+                name: "star2",
+                description: "Hodge star on 2-forms: 1/A_f",
+                rows: "faces",
+                columns: "faces",
+                convention: "diagonal, positive",
+                integration: "maps integrated 2-forms to pointwise values",
+                uses_mass: false,
+                sparse: true,
+                symmetric: true,
+            },
+            Quantity::Star0Inv => QuantityInfo {
+                name: "star0_inv",
+                description: "inverse Hodge star on 0-forms: 1/A_i",
+                rows: "vertices",
+                columns: "vertices",
+                convention: "diagonal; 0 at unreferenced vertices (pseudo-inverse)",
+                integration: "maps integrated dual 2-forms to pointwise values",
+                uses_mass: true,
+                sparse: true,
+                symmetric: true,
+            },
+            Quantity::Star1Inv => QuantityInfo {
+                name: "star1_inv",
+                description: "inverse Hodge star on 1-forms: 1/w_e",
+                rows: "edges",
+                columns: "edges",
+                convention: "diagonal",
+                integration: "primal/dual length ratio",
+                uses_mass: false,
+                sparse: true,
+                symmetric: true,
+            },
+            Quantity::Star2Inv => QuantityInfo {
+                name: "star2_inv",
+                description: "inverse Hodge star on 2-forms: A_f",
+                rows: "faces",
+                columns: "faces",
+                convention: "diagonal, positive",
+                integration: "maps pointwise values to integrated 2-forms",
+                uses_mass: false,
+                sparse: true,
+                symmetric: true,
+            },
+            Quantity::V => QuantityInfo {
+                name: "V",
+                description: "vertex positions",
+                rows: "vertices",
+                columns: "x, y, z",
+                convention: "as read from the mesh",
+                integration: "pointwise",
+                uses_mass: false,
+                sparse: false,
+                symmetric: false,
+            },
+            Quantity::F => QuantityInfo {
+                name: "F",
+                description: "triangles (polygons fan-split from their first corner)",
+                rows: "faces",
+                columns: "corners 0, 1, 2 (0-based vertex indices)",
+                convention: "0-based; the orientation of each face as given",
+                integration: "topological",
+                uses_mass: false,
+                sparse: false,
+                symmetric: false,
+            },
+            Quantity::E => QuantityInfo {
+                name: "E",
+                description: "edges, the row order of d0 and the column order of d1",
+                rows: "edges",
+                columns: "tail, head (0-based vertex indices)",
+                convention: "tail < head",
+                integration: "topological",
+                uses_mass: false,
+                sparse: false,
+                symmetric: false,
+            },
+            Quantity::H => QuantityInfo {
+                name: "H",
+                description: "signed mean curvature H_i = +-|H_i N_i|, the sign of H_i N_i . n_i",
+                rows: "vertices",
+                columns: "value",
+                convention: "H > 0 on a sphere with outward normals",
+                integration: "pointwise",
+                uses_mass: true,
+                sparse: false,
+                symmetric: false,
+            },
+            Quantity::K => QuantityInfo {
+                name: "K",
+                description: "Gaussian curvature K_i = D_i / A_i (angle defect over dual area); boundary vertices as documented by hodge::curvature::Curvature",
+                rows: "vertices",
+                columns: "value",
+                convention: "K > 0 on a sphere",
+                integration: "pointwise",
+                uses_mass: true,
+                sparse: false,
+                symmetric: false,
+            },
+            Quantity::HN => QuantityInfo {
+                name: "HN",
+                description: "mean-curvature normal H_i N_i = (M^-1 L x)_i / 2",
+                rows: "vertices",
+                columns: "x, y, z",
+                convention: "H N with N the outward normal: points outward on a sphere (2HN = M^-1 L x)",
+                integration: "pointwise",
+                uses_mass: true,
+                sparse: false,
+                symmetric: false,
+            },
+            Quantity::Normals => QuantityInfo {
+                name: "normals",
+                description: "unit vertex normals (area weighted)",
+                rows: "vertices",
+                columns: "x, y, z",
+                convention: "outward for a consistently oriented closed mesh",
+                integration: "pointwise",
+                uses_mass: false,
+                sparse: false,
+                symmetric: false,
+            },
+            Quantity::Area => QuantityInfo {
+                name: "area",
+                description: "vertex dual areas A_i (the mass diagonal)",
+                rows: "vertices",
+                columns: "value",
+                convention: "0 at unreferenced vertices",
+                integration: "weak (integrated): the area of the dual cell",
+                uses_mass: true,
+                sparse: false,
+                symmetric: false,
+            },
+            Quantity::AngleDefect => QuantityInfo {
+                name: "angle_defect",
+                description: "angle defect D_i = 2 pi - sum of corner angles (interior), pi - sum (boundary: integrated geodesic curvature)",
+                rows: "vertices",
+                columns: "value",
+                convention: "sum_i D_i = 2 pi chi; equals igl.gaussian_curvature at interior vertices",
+                integration: "weak (integrated)",
+                uses_mass: false,
+                sparse: false,
+                symmetric: false,
+            },
+        }
+    }
+
+    /// The name on the command line (`L`, `M_galerkin`, `star1_inv`, `angle_defect`, ...).
+    pub fn name(&self) -> &'static str {
+        self.info().name
+    }
+
+    /// Parse a comma-separated list of names, or `all`. Repeats are written once.
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] naming an unknown operator and listing the known ones.
+    pub fn parse_list(list: &str) -> Result<Vec<Quantity>> {
+        Ok(Quantity::parse_requests(list)?
+            .into_iter()
+            .map(|r| r.quantity)
+            .collect())
+    }
+
+    /// Parse a comma-separated list of names, or `all`, recording which quantities were named
+    /// (required) and which come only from `all` (written when defined on the mesh, skipped
+    /// otherwise; see [`export_requests`]). Repeats are written once; a name given both ways
+    /// is required.
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] naming an unknown operator and listing the known ones.
+    pub fn parse_requests(list: &str) -> Result<Vec<Request>> {
+        let mut out: Vec<Request> = Vec::new();
+        for name in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+            let (found, required): (Vec<Quantity>, bool) = if name == "all" {
+                (Quantity::ALL.to_vec(), false)
+            } else {
+                (vec![name.parse()?], true)
+            };
+            for q in found {
+                match out.iter_mut().find(|r| r.quantity == q) {
+                    Some(r) => r.required |= required,
+                    None => out.push(Request {
+                        quantity: q,
+                        required,
+                    }),
+                }
+            }
+        }
+        if out.is_empty() {
+            return Err(Error::arg("ops", "no operator named"));
+        }
+        Ok(out)
+    }
+}
+
+/// One quantity asked of [`export_requests`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Request {
+    /// What to write.
+    pub quantity: Quantity,
+    /// Named explicitly: a quantity not defined on the mesh (an inverse star with a zero
+    /// diagonal entry) is an error. Otherwise (from `all`) it is skipped and listed in
+    /// [`Manifest::skipped`].
+    pub required: bool,
+}
+
+impl FromStr for Quantity {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        Quantity::ALL
+            .into_iter()
+            .find(|q| q.name() == s)
+            .ok_or_else(|| {
+                let known: Vec<&str> = Quantity::ALL.iter().map(|q| q.name()).collect();
+                Error::arg(
+                    "ops",
+                    format!("unknown operator {s:?} (known: {}, all)", known.join(", ")),
+                )
+            })
+    }
+}
