@@ -7,6 +7,10 @@
 //! [`geometry`] → [`operators`] → [`curvature`], [`steiner`], [`solve`], [`flow`], [`spectrum`]
 //! → [`export`].
 //!
+//! [`Surface`] holds one mesh with its topology and measures and computes every operator, mass,
+//! curvature and the symbolic Cholesky analysis of L's pattern on first use, once (it is what
+//! Python's `hodge.Mesh` wraps).
+//!
 //! ## Conventions
 //!
 //! | quantity | convention |
@@ -49,6 +53,8 @@ mod slices;
 pub mod solve;
 pub mod spectrum;
 pub mod steiner;
+pub mod surface;
 pub mod topology;
 
 pub use error::{Error, Result};
+pub use surface::Surface;

@@ -1,0 +1,456 @@
+"""hodge: discrete exterior calculus on triangle meshes. NumPy arrays in, SciPy sparse out.
+
+Functions take ``(V, F)`` as libigl and gpytoolbox do; ``hodge.Mesh`` keeps the topology,
+the measures and every operator it has computed, for repeated work on one mesh.
+
+    >>> import hodge
+    >>> V, F = hodge.builtin("icosphere:3")
+    >>> m = hodge.Mesh(V, F)
+    >>> L, M = m.laplacian(), m.mass("mixed")        # scipy.sparse.csc_array
+    >>> c = m.curvature()                            # c.H ~ 1 on the unit sphere
+
+Conventions (the same in the Rust crate, the CLI and every exported file)
+
+==================  =========================================================================
+quantity            convention
+==================  =========================================================================
+edges (E×2)         stored once, oriented from the lower to the higher vertex index
+d0 (E×V)            -1 at the tail, +1 at the head
+d1 (F×E)            +-1 following each face's orientation; d1 @ d0 == 0
+star1 (E×E)         cotan weights w_e = (cot a + cot b) / 2 (one cotangent on a boundary edge)
+L (V×V)             L = d0.T @ star1 @ d0, positive semidefinite: L_ij = -w_ij,
+                    L_ii = sum_j w_ij, L @ 1 = 0.  libigl's ``cotmatrix`` is -L.
+weak / pointwise    L, the masses M (= star0) and the angle defects are weak (integrated over
+                    dual cells); M^-1 L, H, K, k1, k2 are pointwise.
+mass kinds          "mixed" (Meyer's Voronoi, libigl's MASSMATRIX_TYPE_VORONOI; default),
+                    "barycentric", "circumcentric" (may be negative); galerkin_mass() is the
+                    full linear-FEM mass.
+mean curvature      2 H N = M^-1 L V;  H > 0 on a sphere with outward normals
+Gaussian curvature  K = angle_defect / area at interior vertices (0 on the boundary)
+==================  =========================================================================
+
+Input: ``V`` float64 of shape (n, 3), ``F`` integers of shape (m, 3), 0-based. C-contiguous
+float64 ``V`` and int64 ``F`` are read without an intermediate copy; other dtypes and orders
+are converted once. Bad input (a shape, a negative or out-of-range index, NaN or inf, an
+empty array, a missing file, an unknown option) raises :class:`HodgeError`, a ``ValueError``,
+whose message names the argument and the element. Long computations release the GIL.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Callable, Dict, Iterator, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import scipy.sparse
+
+from . import _hodge
+from ._hodge import CONVENTION, DEFAULT_SAMPLES, HodgeError, __version__
+
+__all__ = [
+    "CONVENTION",
+    "Curvature",
+    "HodgeError",
+    "Mesh",
+    "builtin",
+    "cotan_laplacian",
+    "mass",
+    "read",
+    "write",
+]
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+def _csc(parts) -> scipy.sparse.csc_array:
+    """A csc_array on the arrays Rust returned (no copy: int32 indices when they fit)."""
+    data, indices, indptr, shape = parts
+    return scipy.sparse.csc_array((data, indices, indptr), shape=shape, copy=False)
+
+
+def _array(x: Any, name: str, dtype, cols: Optional[int]) -> np.ndarray:
+    """``x`` as a C-contiguous array of ``dtype`` (no copy if it already is one)."""
+    try:
+        a = np.asarray(x)
+    except Exception as e:  # ragged lists and the like
+        raise HodgeError(f"{name}: not an array ({e})") from None
+    if cols is not None and (a.ndim != 2 or a.shape[1] != cols):
+        raise HodgeError(f"{name}: expected shape (n, {cols}), got {a.shape}")
+    if a.size == 0 and cols is not None:
+        raise HodgeError(f"{name} is empty (shape {a.shape})")
+    if dtype is np.int64:
+        if a.dtype == np.bool_ or not np.issubdtype(a.dtype, np.integer):
+            raise HodgeError(f"{name}: expected integer indices, got dtype {a.dtype}")
+        if a.dtype == np.uint64 and a.size and a.max() > np.iinfo(np.int64).max:
+            raise HodgeError(f"{name}: index {a.max()} is out of range")
+    else:
+        if not (np.issubdtype(a.dtype, np.floating) or np.issubdtype(a.dtype, np.integer)) or a.dtype == np.bool_:
+            raise HodgeError(f"{name}: expected real numbers, got dtype {a.dtype}")
+    return np.ascontiguousarray(a, dtype=dtype)
+
+
+def _V(V: Any) -> np.ndarray:
+    return _array(V, "V", np.float64, 3)
+
+
+def _F(F: Any) -> np.ndarray:
+    return _array(F, "F", np.int64, 3)
+
+
+def _field(f: Any, n: int) -> Tuple[np.ndarray, bool]:
+    a = np.asarray(f)
+    vec = a.ndim == 1
+    if a.ndim not in (1, 2):
+        raise HodgeError(f"f: expected shape ({n},) or ({n}, k), got {a.shape}")
+    a = _array(a.reshape(a.shape[0], -1) if a.ndim == 1 else a, "f", np.float64, None)
+    if a.shape[1] == 0:
+        raise HodgeError("f has no columns")
+    return a, vec
+
+
+# ------------------------------------------------------------------------------- functions
+
+
+def read(path: PathLike) -> Tuple[np.ndarray, np.ndarray]:
+    """Read a mesh file (.obj, .off, .ply, .stl, ASCII or binary) -> ``(V, F)``.
+
+    ``V`` float64 (n, 3), ``F`` int64 (m, 3), 0-based; polygons are fan-split from their first
+    corner. Raises :class:`HodgeError` naming the file (and line or element) when it is
+    missing, unreadable or malformed.
+    """
+    return _hodge.read(os.fspath(path))
+
+
+def builtin(spec: str) -> Tuple[np.ndarray, np.ndarray]:
+    """A built-in surface -> ``(V, F)``: ``"icosphere:3"``, ``"torus:64x32"``, ``"sphere"``,
+    ... (the names ``hodge --help`` lists). The unit icosphere has H = K = 1."""
+    return _hodge.builtin(spec)
+
+
+def write(
+    path: PathLike,
+    V: Any,
+    F: Any,
+    fields: Optional[Dict[str, Any]] = None,
+) -> None:
+    """Write a mesh (.obj, .off or .ply by extension), atomically.
+
+    ``fields`` maps names to per-vertex arrays (length n): written as double vertex
+    properties of a binary PLY (as ``hodge curvature -o out.ply`` does), so the path must end
+    in ``.ply``.
+    """
+    V, F = _V(V), _F(F)
+    names, values = [], []
+    for name, vals in (fields or {}).items():
+        a = np.ascontiguousarray(np.asarray(vals, dtype=np.float64).reshape(-1))
+        if a.shape[0] != V.shape[0]:
+            raise HodgeError(f"fields[{name!r}]: {a.shape[0]} values for {V.shape[0]} vertices")
+        names.append(str(name))
+        values.append(a)
+    _hodge.write(os.fspath(path), V, F, names, values)
+
+
+def cotan_laplacian(V: Any, F: Any, degenerate: str = "error") -> scipy.sparse.csc_array:
+    """The cotan Laplacian L (V×V csc_array), straight from arrays.
+
+    L is **positive semidefinite** and **weak** (integrated): L_ij = -(cot a + cot b)/2 on each
+    edge, L_ii = sum_j w_ij, L @ 1 = 0. libigl's ``igl.cotmatrix(V, F)`` is -L. The pointwise
+    Laplace-Beltrami operator is M^-1 L. ``degenerate``: "error" (refuse zero-area faces,
+    naming them), "drop" (ignore them) or "clamp" (clamp their cotangents to +-1e5). The same
+    matrix as ``Mesh(V, F).laplacian()``, bit for bit.
+    """
+    return _csc(_hodge.cotan_laplacian(_V(V), _F(F), degenerate))
+
+
+def mass(V: Any, F: Any, kind: str = "mixed", degenerate: str = "error") -> scipy.sparse.csc_array:
+    """The mass matrix (V×V csc_array, **weak**): diagonal vertex dual areas of ``kind``
+    ("mixed" = libigl's VORONOI, "barycentric", "circumcentric"), or the full linear-FEM
+    mass for ``kind="galerkin"``. Equals ``igl.massmatrix``."""
+    return _csc(_hodge.mass(_V(V), _F(F), kind, degenerate))
+
+
+# ------------------------------------------------------------------------------- Mesh
+
+
+class Curvature:
+    """Per-vertex curvature of a :class:`Mesh` for one mass kind (``Mesh.curvature``).
+
+    Arrays (length n, or (n, 3)):
+      ``HN``  pointwise mean-curvature normal, 2 HN = M^-1 L V (outward on a sphere);
+      ``H``   signed pointwise mean curvature (> 0 on a sphere with outward normals; 0 on the
+              boundary);
+      ``K``   pointwise Gaussian curvature, angle_defect / area (0 on the boundary);
+      ``k1``, ``k2``  pointwise principal curvatures H +- sqrt(max(H^2 - K, 0)), k1 >= k2;
+      ``normals``  outward unit vertex normals (area weighted);
+      ``angle_defect``  integrated (weak): 2 pi - sum of angles (pi - sum on the boundary);
+      ``area``  vertex dual areas (the mass diagonal, weak);
+      ``boundary``  bool, vertex on the boundary.
+    ``summary`` is the dict ``hodge curvature --json`` prints; its keys are attributes too
+    (``total_angle_defect``, ``gauss_bonnet_residual``, ``negative_cotan_weights``, ...).
+    """
+
+    HN: np.ndarray
+    H: np.ndarray
+    K: np.ndarray
+    k1: np.ndarray
+    k2: np.ndarray
+    normals: np.ndarray
+    angle_defect: np.ndarray
+    area: np.ndarray
+    boundary: np.ndarray
+
+    def __init__(self, arrays: Dict[str, Any], native: Any = None, mass: str = "mixed"):
+        self.__dict__.update(arrays)
+        self._native, self._mass = native, mass
+
+    @property
+    def summary(self) -> Dict[str, Any]:
+        """The dict ``hodge curvature --json`` prints (computed on first access)."""
+        if "_summary" not in self.__dict__:
+            self.__dict__["_summary"] = self._native.curvature_summary(self._mass)
+        return self.__dict__["_summary"]
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("_"):
+            raise AttributeError(name)
+        summary = self.summary
+        if name in summary:
+            return summary[name]
+        raise AttributeError(name)
+
+    def __repr__(self) -> str:
+        s = self.summary
+        return (
+            f"Curvature(mass={s['mass']!r}, vertices={s['vertices']}, "
+            f"total_angle_defect={s['total_angle_defect']:.6g}, "
+            f"gauss_bonnet_residual={s['gauss_bonnet_residual']:.3g})"
+        )
+
+
+class Mesh:
+    """A triangle mesh with its topology, measures and cached operators (``hodge::Surface``).
+
+    ``Mesh(V, F, degenerate="error")``: ``V`` (n, 3) real, ``F`` (m, 3) integer, 0-based.
+    ``degenerate``: "error" refuses zero-area faces (naming them), "drop" ignores them,
+    "clamp" clamps their cotangents to +-1e5. Each operator is computed on first use, once;
+    the methods return new SciPy / NumPy objects each time. One Mesh may be used from several
+    Python threads at once (the work runs without the GIL).
+
+    Conventions: L positive semidefinite (libigl's cotmatrix = -L); L, the masses and the
+    angle defects weak (integrated), M^-1 L, H and K pointwise. See ``help(hodge)``.
+    """
+
+    def __init__(self, V: Any, F: Any, degenerate: str = "error"):
+        self._m = _hodge.Mesh(_V(V), _F(F), degenerate)
+
+    @classmethod
+    def load(cls, spec: PathLike, degenerate: str = "error") -> "Mesh":
+        """A mesh file or a built-in surface name (``"torus:64x32"``), keeping its name: the
+        curvature summary then carries the analytic errors of a built-in surface."""
+        m = cls.__new__(cls)
+        m._m = _hodge.Mesh.load(os.fspath(spec), degenerate)
+        return m
+
+    def __repr__(self) -> str:
+        src = self._m.source()
+        return (
+            f"hodge.Mesh({self._m.n_vertices()} vertices, {self._m.n_faces()} faces"
+            + (f", {src!r}" if src else "")
+            + ")"
+        )
+
+    # --- data
+    @property
+    def V(self) -> np.ndarray:
+        """Vertex positions, float64 (n, 3) (a copy)."""
+        return self._m.vertices()
+
+    @property
+    def F(self) -> np.ndarray:
+        """Triangles, int64 (m, 3) (a copy)."""
+        return self._m.faces()
+
+    def edges(self) -> np.ndarray:
+        """Edges, int64 (E, 2), tail < head: the row order of d0 and column order of d1."""
+        return self._m.edges()
+
+    def set_positions(self, V: Any) -> None:
+        """New positions (same shape, same connectivity): the measures and geometric
+        operators are recomputed on next use; the topology, d0, d1 and the symbolic Cholesky
+        analysis of L's pattern are kept. The mesh is unchanged if this raises."""
+        self._m.set_positions(_V(V))
+
+    def info(self) -> Dict[str, Any]:
+        """The mesh report, with the keys of ``hodge info --json`` (vertices, faces, edges,
+        euler_characteristic, genus, boundary_loops, non_manifold_edges, area, ...)."""
+        return self._m.info()
+
+    # --- operators (scipy.sparse.csc_array)
+    def d0(self) -> scipy.sparse.csc_array:
+        """d0 (E×V): -1 at each edge's tail (lower index), +1 at its head. Topological."""
+        return _csc(self._m.d0())
+
+    def d1(self) -> scipy.sparse.csc_array:
+        """d1 (F×E): +-1 following each face's orientation; d1 @ d0 == 0. Topological."""
+        return _csc(self._m.d1())
+
+    def star0(self, mass: str = "mixed", inverse: bool = False) -> scipy.sparse.csc_array:
+        """star0 (V×V diagonal) = M of kind ``mass``: pointwise 0-forms -> integrated dual
+        2-forms. ``inverse=True``: 1/A_i (0 at unreferenced vertices); raises HodgeError
+        naming a referenced vertex of zero mass."""
+        return _csc(self._m.star0(mass, inverse))
+
+    def star1(self, inverse: bool = False) -> scipy.sparse.csc_array:
+        """star1 (E×E diagonal): cotan weights (cot a + cot b)/2, possibly zero or negative.
+        ``inverse=True`` raises HodgeError naming an edge of zero weight."""
+        return _csc(self._m.star1(inverse))
+
+    def star2(self, inverse: bool = False) -> scipy.sparse.csc_array:
+        """star2 (F×F diagonal): 1/A_f (integrated 2-forms -> pointwise); ``inverse``: A_f."""
+        return _csc(self._m.star2(inverse))
+
+    def laplacian(self) -> scipy.sparse.csc_array:
+        """The cotan Laplacian L = d0.T star1 d0 (V×V): positive semidefinite, weak; L @ 1 = 0;
+        libigl's cotmatrix is -L. Pointwise: M^-1 L."""
+        return _csc(self._m.laplacian())
+
+    def mass(self, kind: str = "mixed") -> scipy.sparse.csc_array:
+        """The diagonal mass M (V×V, weak) of ``kind``: "mixed" (libigl's VORONOI, default),
+        "barycentric" or "circumcentric"; ``"galerkin"`` gives :meth:`galerkin_mass`."""
+        if kind in ("galerkin", "full"):
+            return self.galerkin_mass()
+        return _csc(self._m.star0(kind, False))
+
+    def galerkin_mass(self) -> scipy.sparse.csc_array:
+        """The linear-FEM mass (V×V, weak): M_ij = sum A_f/12, M_ii = sum A_f/6; its row sums
+        are the barycentric areas. igl.massmatrix(..., MASSMATRIX_TYPE_FULL)."""
+        return _csc(self._m.galerkin_mass())
+
+    def cotan_weights(self) -> np.ndarray:
+        """The diagonal of star1 (length E)."""
+        return self._m.cotan_weights()
+
+    def mass_diagonal(self, kind: str = "mixed") -> np.ndarray:
+        """The diagonal of M of ``kind`` (length n, weak)."""
+        return self._m.mass_diagonal(kind)
+
+    def angle_defects(self) -> np.ndarray:
+        """Integrated angle defects (length n): 2 pi - sum of angles at interior vertices
+        (igl.gaussian_curvature), pi - sum at boundary ones. Weak; sum = 2 pi chi."""
+        return self._m.angle_defects()
+
+    # --- curvature, Steiner
+    def curvature(self, mass: str = "mixed") -> Curvature:
+        """Curvature with the diagonal mass ``mass``: a :class:`Curvature` with NumPy arrays
+        (HN, H, K, k1, k2, normals, angle_defect, area, boundary) and the scalars and
+        diagnostics of ``hodge curvature --json`` (``.summary``). H > 0 on a sphere."""
+        return Curvature(self._m.curvature(mass), self._m, mass)
+
+    def steiner(
+        self,
+        eps: Optional[Sequence[float]] = None,
+        samples: int = DEFAULT_SAMPLES,
+        seed: int = 0,
+    ) -> Dict[str, Any]:
+        """The Steiner check (``hodge steiner --json``): predicted against measured
+        coefficients of the parallel-body volume V(eps) = V + A eps + (sum psi|e|/2) eps^2 +
+        (sum D / 3) eps^3. Needs a closed, oriented, manifold mesh. ``eps``: radii (default a
+        log range up to the bounding-box diagonal); same seed, same result."""
+        return self._m.steiner(None if eps is None else [float(e) for e in eps], int(samples), int(seed))
+
+    # --- flows
+    def smooth_steps(
+        self,
+        flow: str = "mcf",
+        dt: float = 1e-3,
+        steps: int = 10,
+        mass: str = "mixed",
+        explicit: bool = False,
+        weights: Optional[str] = None,
+        lambda_: float = 0.33,
+        mu: float = -0.34,
+        boundary: str = "fixed",
+        degenerate: str = "stop",
+    ) -> Iterator[Tuple[Dict[str, Any], np.ndarray]]:
+        """A generator of ``(report, V)`` after each of ``steps`` steps of a smoothing flow
+        (the mesh itself does not move; see :meth:`smooth` for the options). ``report`` has
+        step, time, area, volume, max_displacement, solve_ms, degenerate_faces."""
+        f = self._m.flow(flow, float(dt), mass, bool(explicit), weights, float(lambda_), float(mu), boundary, degenerate)
+        for _ in range(int(steps)):
+            yield f.step()
+
+    def smooth(
+        self,
+        flow: str = "mcf",
+        dt: float = 1e-3,
+        steps: int = 10,
+        every: int = 0,
+        mass: str = "mixed",
+        explicit: bool = False,
+        weights: Optional[str] = None,
+        lambda_: float = 0.33,
+        mu: float = -0.34,
+        boundary: str = "fixed",
+        degenerate: str = "stop",
+        callback: Optional[Callable[[Dict[str, Any], np.ndarray], Any]] = None,
+    ) -> Tuple[np.ndarray, list, list]:
+        """Run a smoothing flow (``hodge smooth``) -> ``(V, frames, log)``.
+
+        ``flow``: "mcf" (implicit mean curvature flow), "cmcf" (conformalized MCF), "laplacian"
+        (implicit, or ``explicit=True``; ``weights`` "cotan" or "uniform") or "taubin"
+        (``lambda_``, ``mu``; uniform weights unless ``weights``). ``dt`` is the time step,
+        ``boundary`` "fixed" or "free", ``degenerate`` "stop" (raise on a collapsed triangle)
+        or "clamp". ``frames`` holds V (n, 3) after every ``every``-th step (none if 0), ``log``
+        one report dict per step, ``V`` the final positions. ``callback(report, V)`` is called
+        after each step; returning ``False`` stops the flow. The Mesh itself is not moved
+        (use ``set_positions``).
+        """
+        frames, log = [], []
+        V = self.V
+        for report, V in self.smooth_steps(flow, dt, steps, mass, explicit, weights, lambda_, mu, boundary, degenerate):
+            log.append(report)
+            if every and report["step"] % every == 0:
+                frames.append(V)
+            if callback is not None and callback(report, V) is False:
+                break
+        return V, frames, log
+
+    # --- spectra and solves
+    def spectrum(self, k: int, mass: str = "mixed") -> Tuple[np.ndarray, np.ndarray]:
+        """The ``k`` smallest eigenpairs of L phi = lambda M phi -> ``(eigenvalues (k,),
+        eigenvectors (n, k))``, ascending, eigenvectors M-orthonormal (Phi.T M Phi = I).
+        Eigenvalues are pointwise (1/length^2): l(l+1) on the unit sphere."""
+        return self._m.spectrum(int(k), mass)
+
+    def screened_poisson(self, t: float, f: Any, mass: str = "mixed") -> np.ndarray:
+        """Solve (M + t L) u = M f (pointwise u - t Laplace u = f, one backward-Euler heat step
+        of length t) for ``f`` of shape (n,) or (n, k); ``t > 0``. Reuses the symbolic
+        factorisation of L's pattern kept by the Mesh."""
+        a, vec = _field(f, self._m.n_vertices())
+        u = self._m.screened_poisson(float(t), a, mass)
+        return u[:, 0] if vec else u
+
+    def poisson(self, f: Any, mass: str = "mixed") -> np.ndarray:
+        """Solve L u = M (f - mean f) with zero mass-weighted mean per component (pointwise
+        -Laplace u = f - mean f, Neumann on a boundary) for ``f`` of shape (n,) or (n, k)."""
+        a, vec = _field(f, self._m.n_vertices())
+        u = self._m.poisson(a, mass)
+        return u[:, 0] if vec else u
+
+    # --- export
+    def export(
+        self,
+        dir: PathLike,
+        ops: Union[str, Sequence[str]] = "all",
+        format: str = "npz",
+        mass: str = "mixed",
+        force: bool = False,
+        compress: bool = False,
+    ) -> Dict[str, Any]:
+        """Write operators and fields into ``dir`` as ``hodge export`` does (``format`` "npz",
+        "mtx" or "petsc"; ``ops`` "all" or names such as "L,M,d0" or a list) with a
+        ``manifest.json``; returns the manifest. Existing files are an error unless
+        ``force``; nothing is half-written."""
+        if not isinstance(ops, str):
+            ops = ",".join(ops)
+        return self._m.export(os.fspath(dir), ops, format, mass, bool(force), bool(compress))

@@ -1,0 +1,809 @@
+//! `hodge._hodge`: the native half of the Python package `hodge`.
+//!
+//! This module holds no mathematics: it checks and converts NumPy arrays, calls the `hodge`
+//! crate (mostly through [`hodge::Surface`]) without the GIL, and hands the results back as
+//! NumPy arrays (sparse matrices as their compressed-column arrays, which `hodge/__init__.py`
+//! wraps in `scipy.sparse.csc_array` without a copy). Every error of the crate becomes
+//! `hodge.HodgeError` (a `ValueError`) with the crate's message; a panic becomes a
+//! `RuntimeError` instead of aborting the interpreter.
+//!
+//! Conventions are the crate's: L is positive semidefinite (libigl's `cotmatrix` is −L) and
+//! weak (integrated), as are the masses and angle defects; H, K and M⁻¹L are pointwise.
+
+use glam::DVec3;
+use hodge::Surface;
+use hodge::export::{ExportFormat, ExportOptions, Quantity};
+use hodge::flow::{Boundary, DegenerateMode, FlowKind, FlowOptions, Weights};
+use hodge::geometry::DegeneratePolicy;
+use hodge::mesh::TriMesh;
+use hodge::mesh::builtin::Builtin;
+use hodge::operators::{MassKind, SparseMatrix};
+use hodge::spectrum::SpectrumOptions;
+use hodge::steiner::SteinerOptions;
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
+};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use rayon::prelude::*;
+use std::panic::AssertUnwindSafe;
+use std::path::PathBuf;
+
+create_exception!(
+    _hodge,
+    HodgeError,
+    PyValueError,
+    "Bad input to hodge (a shape, an index, a coordinate, a file, a parameter): the message names the argument or file and the element."
+);
+
+fn err(msg: impl Into<String>) -> PyErr {
+    HodgeError::new_err(msg.into())
+}
+
+fn hodge_err(e: hodge::Error) -> PyErr {
+    err(e.to_string())
+}
+
+/// Run `f` without the GIL (so other Python threads run meanwhile); the crate's errors become
+/// `HodgeError`, a panic a `RuntimeError`.
+fn run<T: Send>(py: Python<'_>, f: impl FnOnce() -> hodge::Result<T> + Send) -> PyResult<T> {
+    match py.detach(|| std::panic::catch_unwind(AssertUnwindSafe(f))) {
+        Ok(Ok(v)) => Ok(v),
+        Ok(Err(e)) => Err(hodge_err(e)),
+        Err(p) => {
+            let msg = p
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            Err(PyRuntimeError::new_err(format!(
+                "hodge internal error (please report): {msg}"
+            )))
+        }
+    }
+}
+
+// ---------------------------------------------------------------- input
+
+/// `V` (n×3 float64, C-contiguous: the Python layer converts other dtypes and orders once) as
+/// points, naming the first non-finite entry.
+fn read_positions(v: &PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<Vec<DVec3>> {
+    let shape = v.shape();
+    if shape[1] != 3 {
+        return Err(err(format!(
+            "{name}: expected shape (n, 3), got ({}, {})",
+            shape[0], shape[1]
+        )));
+    }
+    if shape[0] == 0 {
+        return Err(err(format!("{name} is empty (0 vertices)")));
+    }
+    let s = v
+        .as_slice()
+        .map_err(|_| err(format!("{name}: not C-contiguous")))?;
+    if let Some(k) = s.iter().position(|x| !x.is_finite()) {
+        return Err(err(format!(
+            "{name}[{}, {}] is {} (coordinates must be finite)",
+            k / 3,
+            k % 3,
+            s[k]
+        )));
+    }
+    Ok(s.par_chunks_exact(3)
+        .map(|c| DVec3::new(c[0], c[1], c[2]))
+        .collect())
+}
+
+/// `F` (m×3 int64, C-contiguous) as triangles, naming the first negative or out-of-range index.
+fn read_triangles(f: &PyReadonlyArray2<'_, i64>, nv: usize) -> PyResult<Vec<[u32; 3]>> {
+    let shape = f.shape();
+    if shape[1] != 3 {
+        return Err(err(format!(
+            "F: expected shape (m, 3), got ({}, {})",
+            shape[0], shape[1]
+        )));
+    }
+    if shape[0] == 0 {
+        return Err(err("F is empty (0 triangles)"));
+    }
+    let s = f.as_slice().map_err(|_| err("F: not C-contiguous"))?;
+    if let Some(k) = s.iter().position(|&x| x < 0 || x as u64 >= nv as u64) {
+        let x = s[k];
+        let why = if x < 0 {
+            "is negative".to_string()
+        } else {
+            format!("is out of range (V has {nv} vertices)")
+        };
+        return Err(err(format!("F[{}, {}] = {x} {why}", k / 3, k % 3)));
+    }
+    Ok(s.par_chunks_exact(3)
+        .map(|c| [c[0] as u32, c[1] as u32, c[2] as u32])
+        .collect())
+}
+
+fn read_mesh(v: &PyReadonlyArray2<'_, f64>, f: &PyReadonlyArray2<'_, i64>) -> PyResult<TriMesh> {
+    let positions = read_positions(v, "V")?;
+    let triangles = read_triangles(f, positions.len())?;
+    TriMesh::new(positions, triangles).map_err(hodge_err)
+}
+
+fn policy(name: &str) -> PyResult<DegeneratePolicy> {
+    match name {
+        "error" => Ok(DegeneratePolicy::Error),
+        "drop" => Ok(DegeneratePolicy::Drop),
+        "clamp" => Ok(DegeneratePolicy::Clamp(DegeneratePolicy::DEFAULT_CLAMP)),
+        _ => Err(err(format!(
+            "degenerate: expected 'error', 'drop' or 'clamp', got {name:?}"
+        ))),
+    }
+}
+
+fn mass_kind(name: &str) -> PyResult<MassKind> {
+    name.parse().map_err(hodge_err)
+}
+
+// ---------------------------------------------------------------- output
+
+/// The compressed-column arrays `(data, indices, indptr, (nrows, ncols))` of `m`, moved (the
+/// values) or converted once (the indices, to int32 when they fit, as SciPy would).
+fn csc_parts<'py>(py: Python<'py>, m: SparseMatrix) -> PyResult<Bound<'py, PyTuple>> {
+    let (nrows, ncols) = (m.nrows(), m.ncols());
+    let (sym, vals) = m.into_parts();
+    let (_, _, col_ptr, col_nnz, row_idx) = sym.into_parts();
+    let (col_ptr, row_idx, vals) = match col_nnz {
+        None => (col_ptr, row_idx, vals),
+        Some(nnz) => {
+            // Not compact: copy each column's stored entries.
+            let mut p = Vec::with_capacity(ncols + 1);
+            let (mut r, mut v) = (Vec::new(), Vec::new());
+            p.push(0);
+            for j in 0..ncols {
+                let range = col_ptr[j]..col_ptr[j] + nnz[j];
+                r.extend_from_slice(&row_idx[range.clone()]);
+                v.extend_from_slice(&vals[range]);
+                p.push(r.len());
+            }
+            (p, r, v)
+        }
+    };
+    let nnz = col_ptr[ncols];
+    let data = vals.into_pyarray(py);
+    let data = if data.len() != nnz {
+        // faer may keep spare capacity past the last column.
+        data.call_method1(
+            "__getitem__",
+            (pyo3::types::PySlice::new(py, 0, nnz as isize, 1),),
+        )?
+    } else {
+        data.into_any()
+    };
+    let fits = nnz <= i32::MAX as usize && nrows.max(ncols) <= i32::MAX as usize;
+    let (indices, indptr): (Bound<'py, PyAny>, Bound<'py, PyAny>) = if fits {
+        let ri: Vec<i32> = row_idx[..nnz].par_iter().map(|&i| i as i32).collect();
+        let cp: Vec<i32> = col_ptr.par_iter().map(|&i| i as i32).collect();
+        (
+            ri.into_pyarray(py).into_any(),
+            cp.into_pyarray(py).into_any(),
+        )
+    } else {
+        let ri: Vec<i64> = row_idx[..nnz].par_iter().map(|&i| i as i64).collect();
+        let cp: Vec<i64> = col_ptr.par_iter().map(|&i| i as i64).collect();
+        (
+            ri.into_pyarray(py).into_any(),
+            cp.into_pyarray(py).into_any(),
+        )
+    };
+    PyTuple::new(
+        py,
+        [
+            data,
+            indices,
+            indptr,
+            PyTuple::new(py, [nrows, ncols])?.into_any(),
+        ],
+    )
+}
+
+fn vector<'py>(py: Python<'py>, v: Vec<f64>) -> Bound<'py, PyArray1<f64>> {
+    v.into_pyarray(py)
+}
+
+fn points<'py>(py: Python<'py>, p: &[DVec3]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let flat: Vec<f64> = p.iter().flat_map(|q| q.to_array()).collect();
+    Ok(flat.into_pyarray(py).reshape([p.len(), 3])?)
+}
+
+fn index_rows<'py, const K: usize>(
+    py: Python<'py>,
+    rows: &[[u32; K]],
+) -> PyResult<Bound<'py, PyArray2<i64>>> {
+    let flat: Vec<i64> = rows.iter().flatten().map(|&i| i as i64).collect();
+    Ok(flat.into_pyarray(py).reshape([rows.len(), K])?)
+}
+
+/// A faer matrix as an (n, k) C-ordered array.
+fn dense<'py>(py: Python<'py>, m: &faer::Mat<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let (n, k) = (m.nrows(), m.ncols());
+    let mut flat = Vec::with_capacity(n * k);
+    for i in 0..n {
+        flat.extend((0..k).map(|j| m[(i, j)]));
+    }
+    Ok(flat.into_pyarray(py).reshape([n, k])?)
+}
+
+/// `f` (n×c float64, C-contiguous) as a faer matrix, naming the first non-finite entry.
+fn read_field(f: &PyReadonlyArray2<'_, f64>, n: usize) -> PyResult<faer::Mat<f64>> {
+    let shape = f.shape();
+    if shape[0] != n {
+        return Err(err(format!(
+            "f: expected {n} rows (one per vertex), got {}",
+            shape[0]
+        )));
+    }
+    let s = f.as_slice().map_err(|_| err("f: not C-contiguous"))?;
+    if let Some(k) = s.iter().position(|x| !x.is_finite()) {
+        let c = shape[1].max(1);
+        return Err(err(format!("f[{}, {}] is {}", k / c, k % c, s[k])));
+    }
+    Ok(faer::Mat::from_fn(n, shape[1], |i, j| s[i * shape[1] + j]))
+}
+
+fn json<'py>(py: Python<'py>, v: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(v).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+// ---------------------------------------------------------------- functions
+
+/// read(path) -> (V, F): a mesh file (.obj, .off, .ply, .stl); V float64 (n, 3), F int64 (m, 3).
+#[pyfunction]
+fn read<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyTuple>> {
+    let loaded = run(py, || hodge::io::read_mesh(&path))?;
+    vf(py, &loaded.mesh)
+}
+
+fn vf<'py>(py: Python<'py>, mesh: &TriMesh) -> PyResult<Bound<'py, PyTuple>> {
+    PyTuple::new(
+        py,
+        [
+            points(py, &mesh.positions)?.into_any(),
+            index_rows(py, &mesh.triangles)?.into_any(),
+        ],
+    )
+}
+
+/// builtin(spec) -> (V, F): a built-in surface such as "torus:64x32" or "icosphere:3".
+#[pyfunction]
+fn builtin<'py>(py: Python<'py>, spec: &str) -> PyResult<Bound<'py, PyTuple>> {
+    let b = match Builtin::parse(spec).map_err(hodge_err)? {
+        Some(b) => b,
+        None => return Err(err(format!("{spec:?} is not a built-in surface"))),
+    };
+    let mesh = run(py, || Ok(b.mesh()))?;
+    vf(py, &mesh)
+}
+
+/// write(path, V, F, names, values): the mesh, with per-vertex float64 properties (PLY only).
+#[pyfunction]
+fn write(
+    py: Python<'_>,
+    path: PathBuf,
+    v: PyReadonlyArray2<'_, f64>,
+    f: PyReadonlyArray2<'_, i64>,
+    names: Vec<String>,
+    values: Vec<numpy::PyReadonlyArray1<'_, f64>>,
+) -> PyResult<()> {
+    let mesh = read_mesh(&v, &f)?;
+    let cols: Vec<&[f64]> = values
+        .iter()
+        .zip(&names)
+        .map(|(a, n)| {
+            a.as_slice()
+                .map_err(|_| err(format!("fields[{n:?}]: not contiguous")))
+        })
+        .collect::<PyResult<_>>()?;
+    if names.is_empty() {
+        return run(py, || hodge::io::write_mesh(&path, &mesh));
+    }
+    if hodge::io::extension_lowercase(&path) != "ply" {
+        return Err(err(format!(
+            "{}: per-vertex fields need a .ply file",
+            path.display()
+        )));
+    }
+    let props: Vec<(&str, &[f64])> = names.iter().map(|s| s.as_str()).zip(cols).collect();
+    run(py, || hodge::io::ply::write_ply(&path, &mesh, &props))
+}
+
+/// cotan_laplacian(V, F, degenerate) -> csc parts of L (V×V, PSD, weak; igl.cotmatrix = −L).
+#[pyfunction]
+fn cotan_laplacian<'py>(
+    py: Python<'py>,
+    v: PyReadonlyArray2<'py, f64>,
+    f: PyReadonlyArray2<'py, i64>,
+    degenerate: &str,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let pol = policy(degenerate)?;
+    let positions = read_positions(&v, "V")?;
+    let triangles = read_triangles(&f, positions.len())?;
+    let l = run(py, move || {
+        let mesh = TriMesh::new(positions, triangles)?;
+        let topo = hodge::topology::Topology::new(&mesh);
+        hodge::operators::cotan_laplacian(&mesh, &topo, pol)
+    })?;
+    csc_parts(py, l)
+}
+
+/// mass(V, F, kind, degenerate) -> csc parts of the diagonal mass of `kind` (weak).
+#[pyfunction]
+fn mass<'py>(
+    py: Python<'py>,
+    v: PyReadonlyArray2<'py, f64>,
+    f: PyReadonlyArray2<'py, i64>,
+    kind: &str,
+    degenerate: &str,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let pol = policy(degenerate)?;
+    let mesh = read_mesh(&v, &f)?;
+    let m = match kind {
+        "galerkin" | "full" => run(py, move || {
+            Ok(Surface::new(mesh, pol)?.galerkin_mass().clone())
+        })?,
+        _ => {
+            let k = mass_kind(kind)?;
+            run(py, move || {
+                let me = hodge::geometry::Measures::new(&mesh, pol)?;
+                Ok(hodge::operators::star0(&mesh, &me, k))
+            })?
+        }
+    };
+    csc_parts(py, m)
+}
+
+/// _time_rust_job(V, F, job) -> seconds: for benches/python_anchors.py, the Rust side of a
+/// Python call timed inside Rust on the same arrays (the mesh is built before the clock
+/// starts): "laplacian" is Topology + operators::cotan_laplacian, "curvature" is Topology +
+/// Measures + Curvature::compute (mixed), the anchors bench's `meancurv_pipeline`.
+#[pyfunction]
+fn _time_rust_job(
+    py: Python<'_>,
+    v: PyReadonlyArray2<'_, f64>,
+    f: PyReadonlyArray2<'_, i64>,
+    job: &str,
+) -> PyResult<f64> {
+    let mesh = read_mesh(&v, &f)?;
+    let curvature = match job {
+        "laplacian" => false,
+        "curvature" => true,
+        o => {
+            return Err(err(format!(
+                "job: expected 'laplacian' or 'curvature', got {o:?}"
+            )));
+        }
+    };
+    run(py, move || {
+        let t0 = std::time::Instant::now();
+        let topo = hodge::topology::Topology::new(&mesh);
+        let (l, c) = if curvature {
+            let me = hodge::geometry::Measures::new(&mesh, DegeneratePolicy::Error)?;
+            let c = hodge::curvature::Curvature::compute(&mesh, &topo, &me, MassKind::Mixed)?;
+            (None, Some(c))
+        } else {
+            let l = hodge::operators::cotan_laplacian(&mesh, &topo, DegeneratePolicy::Error)?;
+            (Some(l), None)
+        };
+        let t = t0.elapsed().as_secs_f64();
+        // Dropped after the clock stops, as the Python side's results are.
+        drop(std::hint::black_box((topo, l, c)));
+        Ok(t)
+    })
+}
+
+// ---------------------------------------------------------------- Mesh
+
+/// A triangle mesh with its topology, measures and cached operators (hodge::Surface).
+#[pyclass(module = "hodge._hodge", name = "Mesh")]
+struct Mesh {
+    surface: Surface,
+}
+
+#[pymethods]
+impl Mesh {
+    #[new]
+    #[pyo3(signature = (v, f, degenerate = "error"))]
+    fn new(
+        py: Python<'_>,
+        v: PyReadonlyArray2<'_, f64>,
+        f: PyReadonlyArray2<'_, i64>,
+        degenerate: &str,
+    ) -> PyResult<Mesh> {
+        let pol = policy(degenerate)?;
+        let mesh = read_mesh(&v, &f)?;
+        let surface = run(py, move || Surface::new(mesh, pol))?;
+        Ok(Mesh { surface })
+    }
+
+    /// load(spec, degenerate) -> Mesh: a mesh file or a built-in surface, keeping its name.
+    #[staticmethod]
+    #[pyo3(signature = (spec, degenerate = "error"))]
+    fn load(py: Python<'_>, spec: String, degenerate: &str) -> PyResult<Mesh> {
+        let pol = policy(degenerate)?;
+        let surface = run(py, move || Surface::load(&spec, pol))?;
+        Ok(Mesh { surface })
+    }
+
+    fn set_positions(&mut self, py: Python<'_>, v: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
+        let p = read_positions(&v, "V")?;
+        let s = &mut self.surface;
+        run(py, move || s.set_positions(p))
+    }
+
+    fn source(&self) -> Option<String> {
+        self.surface.source().map(str::to_string)
+    }
+
+    fn n_vertices(&self) -> usize {
+        self.surface.mesh().n_vertices()
+    }
+
+    fn n_faces(&self) -> usize {
+        self.surface.mesh().n_faces()
+    }
+
+    fn n_edges(&self) -> usize {
+        self.surface.topology().n_edges()
+    }
+
+    fn vertices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        points(py, &self.surface.mesh().positions)
+    }
+
+    fn faces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i64>>> {
+        index_rows(py, &self.surface.mesh().triangles)
+    }
+
+    fn edges<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i64>>> {
+        index_rows(py, &self.surface.topology().edges)
+    }
+
+    fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let s = &self.surface;
+        let r = run(py, || Ok(s.report()))?;
+        json(py, &r)
+    }
+
+    fn d0<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let s = &self.surface;
+        csc_parts(py, run(py, || Ok(s.d0().clone()))?)
+    }
+
+    fn d1<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let s = &self.surface;
+        csc_parts(py, run(py, || Ok(s.d1().clone()))?)
+    }
+
+    fn star0<'py>(
+        &self,
+        py: Python<'py>,
+        mass: &str,
+        inverse: bool,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let k = mass_kind(mass)?;
+        let s = &self.surface;
+        let m = run(py, || {
+            Ok(if inverse {
+                s.star0_inv(k)?.clone()
+            } else {
+                s.star0(k).clone()
+            })
+        })?;
+        csc_parts(py, m)
+    }
+
+    fn star1<'py>(&self, py: Python<'py>, inverse: bool) -> PyResult<Bound<'py, PyTuple>> {
+        let s = &self.surface;
+        let m = run(py, || {
+            Ok(if inverse {
+                s.star1_inv()?.clone()
+            } else {
+                s.star1().clone()
+            })
+        })?;
+        csc_parts(py, m)
+    }
+
+    fn star2<'py>(&self, py: Python<'py>, inverse: bool) -> PyResult<Bound<'py, PyTuple>> {
+        let s = &self.surface;
+        let m = run(py, || {
+            Ok(if inverse {
+                s.star2_inv()?.clone()
+            } else {
+                s.star2()?.clone()
+            })
+        })?;
+        csc_parts(py, m)
+    }
+
+    fn laplacian<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let s = &self.surface;
+        csc_parts(py, run(py, || Ok(s.laplacian().clone()))?)
+    }
+
+    fn galerkin_mass<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let s = &self.surface;
+        csc_parts(py, run(py, || Ok(s.galerkin_mass().clone()))?)
+    }
+
+    fn cotan_weights<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let s = &self.surface;
+        Ok(vector(py, run(py, || Ok(s.cotan_weights().to_vec()))?))
+    }
+
+    fn mass_diagonal<'py>(
+        &self,
+        py: Python<'py>,
+        mass: &str,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let k = mass_kind(mass)?;
+        let s = &self.surface;
+        Ok(vector(py, run(py, || Ok(s.mass_diagonal(k).to_vec()))?))
+    }
+
+    fn angle_defects<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let s = &self.surface;
+        Ok(vector(py, run(py, || Ok(s.angle_defects().to_vec()))?))
+    }
+
+    /// The curvature fields (NumPy arrays).
+    fn curvature<'py>(&self, py: Python<'py>, mass: &str) -> PyResult<Bound<'py, PyDict>> {
+        let k = mass_kind(mass)?;
+        let s = &self.surface;
+        let (hn, c) = run(py, || {
+            let c = s.curvature(k)?;
+            Ok((c.mean_curvature_normal(), c))
+        })?;
+        let d = PyDict::new(py);
+        d.set_item("HN", points(py, &hn)?)?;
+        d.set_item("H", c.mean_curvature.to_vec().into_pyarray(py))?;
+        d.set_item("K", c.gaussian_curvature.to_vec().into_pyarray(py))?;
+        let k1: Vec<f64> = c.principal_curvatures.iter().map(|k| k[0]).collect();
+        let k2: Vec<f64> = c.principal_curvatures.iter().map(|k| k[1]).collect();
+        d.set_item("k1", k1.into_pyarray(py))?;
+        d.set_item("k2", k2.into_pyarray(py))?;
+        d.set_item("normals", points(py, &c.normals)?)?;
+        d.set_item("angle_defect", c.angle_defect.to_vec().into_pyarray(py))?;
+        d.set_item("area", c.mass.to_vec().into_pyarray(py))?;
+        d.set_item("boundary", c.boundary.to_vec().into_pyarray(py))?;
+        Ok(d)
+    }
+
+    /// The summary of `hodge curvature --json` (a dict).
+    fn curvature_summary<'py>(&self, py: Python<'py>, mass: &str) -> PyResult<Bound<'py, PyAny>> {
+        let k = mass_kind(mass)?;
+        let s = &self.surface;
+        let summary = run(py, || s.curvature_summary(k))?;
+        json(py, &summary)
+    }
+
+    fn steiner<'py>(
+        &self,
+        py: Python<'py>,
+        eps: Option<Vec<f64>>,
+        samples: u64,
+        seed: u64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let s = &self.surface;
+        let opts = SteinerOptions { eps, samples, seed };
+        let r = run(py, || hodge::steiner::steiner(s.mesh(), &opts, &()))?;
+        json(py, &r)
+    }
+
+    fn spectrum<'py>(
+        &self,
+        py: Python<'py>,
+        k: usize,
+        mass: &str,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let kind = mass_kind(mass)?;
+        let s = &self.surface;
+        let sp = run(py, || s.spectrum(k, kind, SpectrumOptions::default()))?;
+        PyTuple::new(
+            py,
+            [
+                vector(py, sp.eigenvalues.clone()).into_any(),
+                dense(py, &sp.eigenvectors)?.into_any(),
+            ],
+        )
+    }
+
+    fn screened_poisson<'py>(
+        &self,
+        py: Python<'py>,
+        t: f64,
+        f: PyReadonlyArray2<'py, f64>,
+        mass: &str,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let kind = mass_kind(mass)?;
+        let s = &self.surface;
+        let rhs = read_field(&f, s.mesh().n_vertices())?;
+        let u = run(py, || s.screened_poisson(t, kind)?.solve(rhs.as_ref()))?;
+        dense(py, &u)
+    }
+
+    fn poisson<'py>(
+        &self,
+        py: Python<'py>,
+        f: PyReadonlyArray2<'py, f64>,
+        mass: &str,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let kind = mass_kind(mass)?;
+        let s = &self.surface;
+        let rhs = read_field(&f, s.mesh().n_vertices())?;
+        let u = run(py, || s.poisson(kind)?.solve(rhs.as_ref()))?;
+        dense(py, &u)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn flow(
+        &self,
+        py: Python<'_>,
+        flow: &str,
+        dt: f64,
+        mass: &str,
+        explicit: bool,
+        weights: Option<&str>,
+        lambda_: f64,
+        mu: f64,
+        boundary: &str,
+        degenerate: &str,
+    ) -> PyResult<Flow> {
+        let w = |d: Weights| -> PyResult<Weights> {
+            match weights {
+                None => Ok(d),
+                Some("cotan") => Ok(Weights::Cotan),
+                Some("uniform") => Ok(Weights::Uniform),
+                Some(o) => Err(err(format!(
+                    "weights: expected 'cotan' or 'uniform', got {o:?}"
+                ))),
+            }
+        };
+        let kind = match flow {
+            "mcf" => FlowKind::Mcf,
+            "cmcf" => FlowKind::Cmcf,
+            "laplacian" if explicit => FlowKind::LaplacianExplicit(w(Weights::Cotan)?),
+            "laplacian" => FlowKind::LaplacianImplicit(w(Weights::Cotan)?),
+            "taubin" => FlowKind::Taubin {
+                lambda: lambda_,
+                mu,
+                weights: w(Weights::Uniform)?,
+            },
+            o => {
+                return Err(err(format!(
+                    "flow: expected 'mcf', 'cmcf', 'laplacian' or 'taubin', got {o:?}"
+                )));
+            }
+        };
+        let mut opts = FlowOptions::new(kind);
+        opts.dt = dt;
+        opts.mass = mass_kind(mass)?;
+        opts.boundary = match boundary {
+            "fixed" => Boundary::Fixed,
+            "free" => Boundary::Free,
+            o => {
+                return Err(err(format!(
+                    "boundary: expected 'fixed' or 'free', got {o:?}"
+                )));
+            }
+        };
+        opts.degenerate = match degenerate {
+            "stop" | "error" => DegenerateMode::Stop,
+            "clamp" => DegenerateMode::Clamp,
+            o => {
+                return Err(err(format!(
+                    "degenerate: expected 'stop' or 'clamp', got {o:?}"
+                )));
+            }
+        };
+        let s = &self.surface;
+        let inner = run(py, || s.flow(opts))?;
+        Ok(Flow {
+            inner: std::sync::Mutex::new(inner),
+        })
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn export<'py>(
+        &self,
+        py: Python<'py>,
+        dir: PathBuf,
+        ops: &str,
+        format: &str,
+        mass: &str,
+        force: bool,
+        compress: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let requests = Quantity::parse_requests(ops).map_err(hodge_err)?;
+        let opts = ExportOptions {
+            format: format.parse::<ExportFormat>().map_err(hodge_err)?,
+            mass: mass_kind(mass)?,
+            force,
+            compress,
+            degenerate: self.surface.policy(),
+        };
+        let s = &self.surface;
+        let manifest = run(py, || {
+            hodge::export::export_requests(s.loaded(), &requests, &dir, &opts)
+        })?;
+        json(py, &manifest)
+    }
+}
+
+/// A running smoothing flow (hodge::flow::Flow; behind a mutex so that the class is Sync).
+#[pyclass(module = "hodge._hodge")]
+struct Flow {
+    inner: std::sync::Mutex<hodge::flow::Flow>,
+}
+
+impl Flow {
+    /// The flow, or an error if another thread is stepping it (waiting for the lock while
+    /// holding the GIL could deadlock with that thread's return from its step).
+    fn lock(&self) -> PyResult<std::sync::MutexGuard<'_, hodge::flow::Flow>> {
+        match self.inner.try_lock() {
+            Ok(g) => Ok(g),
+            // A panic inside a step is caught by `run` with the flow unchanged.
+            Err(std::sync::TryLockError::Poisoned(p)) => Ok(p.into_inner()),
+            Err(std::sync::TryLockError::WouldBlock) => {
+                Err(err("this flow is being stepped by another thread"))
+            }
+        }
+    }
+}
+
+#[pymethods]
+impl Flow {
+    /// One step: (report dict, V after the step). On error the flow keeps its last state.
+    fn step<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let mut guard = self.lock()?;
+        let f: &mut hodge::flow::Flow = &mut guard;
+        let r = run(py, || f.step())?;
+        let d = PyDict::new(py);
+        d.set_item("step", r.step)?;
+        d.set_item("time", r.time)?;
+        d.set_item("area", r.area)?;
+        d.set_item("volume", r.volume)?;
+        d.set_item("max_displacement", r.max_displacement)?;
+        d.set_item("solve_ms", r.solve_ms)?;
+        d.set_item("degenerate_faces", r.degenerate_faces)?;
+        PyTuple::new(
+            py,
+            [d.into_any(), points(py, &f.mesh().positions)?.into_any()],
+        )
+    }
+
+    fn vertices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        points(py, &self.lock()?.mesh().positions)
+    }
+
+    fn steps_done(&self) -> PyResult<usize> {
+        Ok(self.lock()?.steps_done())
+    }
+}
+
+#[pymodule]
+fn _hodge(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("HodgeError", m.py().get_type::<HodgeError>())?;
+    m.add("__version__", hodge::export::HODGE_VERSION)?;
+    m.add("CONVENTION", hodge::export::CONVENTION)?;
+    m.add("DEFAULT_SAMPLES", hodge::steiner::DEFAULT_SAMPLES)?;
+    m.add_function(wrap_pyfunction!(read, m)?)?;
+    m.add_function(wrap_pyfunction!(builtin, m)?)?;
+    m.add_function(wrap_pyfunction!(write, m)?)?;
+    m.add_function(wrap_pyfunction!(cotan_laplacian, m)?)?;
+    m.add_function(wrap_pyfunction!(mass, m)?)?;
+    m.add_function(wrap_pyfunction!(_time_rust_job, m)?)?;
+    m.add_class::<Mesh>()?;
+    m.add_class::<Flow>()?;
+    Ok(())
+}

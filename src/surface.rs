@@ -1,0 +1,467 @@
+//! [`Surface`]: one mesh with its topology and measures, and every operator, mass, curvature
+//! and symbolic factorisation built from them, each computed on first use, once.
+//!
+//! Every other entry point of the crate takes `(mesh, topo, measures, kind)` apart; a
+//! `Surface` owns them together so that a caller asking for L, then M, then the curvature,
+//! then a screened Poisson solve builds the topology, the measures, the cotan weights, the
+//! pattern of L and its symbolic Cholesky analysis once. It is what Python's `hodge.Mesh`
+//! wraps.
+//!
+//! The caches are [`std::sync::OnceLock`]s, so a `Surface` is `Send + Sync`: several threads
+//! may share one (`&Surface`) and ask for different quantities at once. Each cached value is
+//! exactly what the crate's free function returns (bit for bit; `tests/surface.rs` checks it).
+//!
+//! [`Surface::set_positions`] moves the vertices (same connectivity): the measures and every
+//! cached geometric quantity are rebuilt on demand, while the topology, d0, d1, the pattern of
+//! L and its symbolic analysis are kept.
+//!
+//! Conventions are the crate's (see the [crate] documentation): L is positive semidefinite
+//! (libigl's `cotmatrix` is −L) and weak (integrated), as are the masses and angle defects;
+//! M⁻¹L and the curvatures H, K are pointwise.
+
+use crate::curvature::{Curvature, CurvatureSummary};
+use crate::error::{Error, Location, Result};
+use crate::flow::{Flow, FlowOptions};
+use crate::geometry::{DegeneratePolicy, Measures};
+use crate::io::LoadedMesh;
+use crate::mesh::TriMesh;
+use crate::mesh::builtin::Builtin;
+use crate::operators::{self, LaplacianPattern, MassKind, NonInvertible, SparseMatrix};
+use crate::report::MeshReport;
+use crate::solve::{CholeskyOptions, Poisson, ScreenedPoisson, SymbolicAnalysis};
+use crate::spectrum::{Spectrum, SpectrumOptions};
+use crate::topology::Topology;
+use glam::DVec3;
+use std::sync::OnceLock;
+
+/// The quantities that depend on the positions: dropped by [`Surface::set_positions`].
+#[derive(Debug, Default)]
+struct Geometry {
+    weights: OnceLock<Vec<f64>>,
+    laplacian: OnceLock<SparseMatrix>,
+    mass: [OnceLock<Vec<f64>>; 3],
+    star0: [OnceLock<SparseMatrix>; 3],
+    star0_inv: [OnceLock<std::result::Result<SparseMatrix, NonInvertible>>; 3],
+    star1: OnceLock<SparseMatrix>,
+    star1_inv: OnceLock<std::result::Result<SparseMatrix, NonInvertible>>,
+    star2: OnceLock<SparseMatrix>,
+    star2_inv: OnceLock<SparseMatrix>,
+    galerkin: OnceLock<SparseMatrix>,
+    angle_defects: OnceLock<Vec<f64>>,
+    curvature: [OnceLock<Curvature>; 3],
+}
+
+/// A triangle mesh with its topology, measures and lazily computed operators (see the
+/// [module documentation](self)).
+///
+/// Every accessor returning `&T` computes the value the first time it is asked for and returns
+/// the same stored value afterwards. Two threads asking for the same value at once wait for one
+/// computation, except for the fallible ones (⋆2, the curvature, the symbolic analysis), where
+/// a race may compute twice and keep one (both results are equal).
+#[derive(Debug)]
+pub struct Surface {
+    loaded: LoadedMesh,
+    named: bool,
+    topo: Topology,
+    policy: DegeneratePolicy,
+    measures: Measures,
+    pattern: OnceLock<LaplacianPattern>,
+    symbolic: OnceLock<SymbolicAnalysis>,
+    d0: OnceLock<SparseMatrix>,
+    d1: OnceLock<SparseMatrix>,
+    geom: Geometry,
+}
+
+/// The index of a mass kind in the per-kind caches.
+fn slot(kind: MassKind) -> usize {
+    match kind {
+        MassKind::Barycentric => 0,
+        MassKind::Circumcentric => 1,
+        MassKind::Mixed => 2,
+    }
+}
+
+/// `cell`'s value, computing it with `f` if it has none; an error is returned and not stored.
+fn try_once<T>(cell: &OnceLock<T>, f: impl FnOnce() -> Result<T>) -> Result<&T> {
+    if let Some(v) = cell.get() {
+        return Ok(v);
+    }
+    let v = f()?;
+    Ok(cell.get_or_init(|| v))
+}
+
+impl Surface {
+    /// A surface from a validated mesh (see [`TriMesh::new`]), with no source name.
+    ///
+    /// Builds the topology and the measures (areas and cotangents) now; everything else on
+    /// first use.
+    ///
+    /// # Errors
+    /// [`Error::DegenerateFaces`] naming the zero-area faces under [`DegeneratePolicy::Error`].
+    pub fn new(mesh: TriMesh, policy: DegeneratePolicy) -> Result<Surface> {
+        Surface::build(
+            LoadedMesh {
+                mesh,
+                polygons_split: 0,
+                source: "<arrays>".into(),
+                builtin: None,
+            },
+            false,
+            policy,
+        )
+    }
+
+    /// A surface from a mesh as read ([`crate::io::load`]): it keeps the source name (for
+    /// reports and export headers) and the built-in surface, if any (for the analytic errors
+    /// of [`Surface::curvature_summary`]).
+    ///
+    /// # Errors
+    /// As [`Surface::new`].
+    pub fn from_loaded(loaded: LoadedMesh, policy: DegeneratePolicy) -> Result<Surface> {
+        Surface::build(loaded, true, policy)
+    }
+
+    /// Read a mesh file or build a built-in surface (`torus:64x32`) and make a surface of it.
+    ///
+    /// # Errors
+    /// Those of [`crate::io::load`] (naming the file and element) and of [`Surface::new`].
+    pub fn load(spec: &str, policy: DegeneratePolicy) -> Result<Surface> {
+        Surface::from_loaded(crate::io::load(spec)?, policy)
+    }
+
+    fn build(loaded: LoadedMesh, named: bool, policy: DegeneratePolicy) -> Result<Surface> {
+        let measures = Measures::new(&loaded.mesh, policy)?;
+        let topo = Topology::new(&loaded.mesh);
+        Ok(Surface {
+            loaded,
+            named,
+            topo,
+            policy,
+            measures,
+            pattern: OnceLock::new(),
+            symbolic: OnceLock::new(),
+            d0: OnceLock::new(),
+            d1: OnceLock::new(),
+            geom: Geometry::default(),
+        })
+    }
+
+    /// Move the vertices: `positions` (length V, finite) replace the current ones, the
+    /// connectivity stays. The measures are rebuilt now and every geometric quantity on its
+    /// next use; the topology, d0, d1, the pattern of L and its symbolic analysis are kept.
+    /// The mesh is no longer a built-in surface (no analytic errors); its source name stays.
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] for a length other than V; [`Error::InvalidMesh`] naming the
+    /// first non-finite position; [`Error::DegenerateFaces`] under [`DegeneratePolicy::Error`].
+    /// On error the surface is unchanged.
+    pub fn set_positions(&mut self, positions: Vec<DVec3>) -> Result<()> {
+        let n = self.loaded.mesh.n_vertices();
+        if positions.len() != n {
+            return Err(Error::arg(
+                "positions",
+                format!("{} positions for a mesh of {n} vertices", positions.len()),
+            ));
+        }
+        if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(Error::invalid(
+                Location::Vertex(i),
+                format!("non-finite coordinate {:?}", positions[i].to_array()),
+            ));
+        }
+        let old = std::mem::replace(&mut self.loaded.mesh.positions, positions);
+        match Measures::new(&self.loaded.mesh, self.policy) {
+            Ok(m) => {
+                self.measures = m;
+                self.geom = Geometry::default();
+                self.loaded.builtin = None;
+                Ok(())
+            }
+            Err(e) => {
+                self.loaded.mesh.positions = old;
+                Err(e)
+            }
+        }
+    }
+
+    /// The mesh (V positions, F triangles).
+    pub fn mesh(&self) -> &TriMesh {
+        &self.loaded.mesh
+    }
+
+    /// The mesh with its source name and built-in surface, as [`crate::export::export`] and
+    /// [`MeshReport::new`] take it (source `<arrays>` when the surface was made from a
+    /// [`TriMesh`]).
+    pub fn loaded(&self) -> &LoadedMesh {
+        &self.loaded
+    }
+
+    /// Where the mesh came from (a path or a built-in specification), `None` when it was made
+    /// from a [`TriMesh`].
+    pub fn source(&self) -> Option<&str> {
+        self.named.then_some(self.loaded.source.as_str())
+    }
+
+    /// The built-in surface the mesh is (until [`Surface::set_positions`]).
+    pub fn builtin(&self) -> Option<&Builtin> {
+        self.loaded.builtin.as_ref()
+    }
+
+    /// The topology (edges low → high vertex index, faces' edges and signs, boundary, ...).
+    pub fn topology(&self) -> &Topology {
+        &self.topo
+    }
+
+    /// The degenerate-face policy the measures were built with.
+    pub fn policy(&self) -> DegeneratePolicy {
+        self.policy
+    }
+
+    /// The per-face areas and cotangents of the current positions.
+    pub fn measures(&self) -> &Measures {
+        &self.measures
+    }
+
+    /// The report of `hodge info` ([`MeshReport::new`]).
+    pub fn report(&self) -> MeshReport {
+        MeshReport::new(&self.loaded, &self.topo)
+    }
+
+    /// The sparsity pattern of L (V×V: the diagonal and one entry per edge each side), shared
+    /// by L, the Galerkin mass and M + tL; kept by [`Surface::set_positions`].
+    pub fn pattern(&self) -> &LaplacianPattern {
+        self.pattern
+            .get_or_init(|| LaplacianPattern::new(&self.topo))
+    }
+
+    /// The symbolic Cholesky analysis (fill-reducing ordering and factor structure) of L's
+    /// pattern with the default [`CholeskyOptions`]; reused by [`Surface::screened_poisson`]
+    /// and kept by [`Surface::set_positions`].
+    ///
+    /// # Errors
+    /// Those of [`SymbolicAnalysis::new`] (faer out of memory or index range).
+    pub fn symbolic(&self) -> Result<&SymbolicAnalysis> {
+        try_once(&self.symbolic, || {
+            SymbolicAnalysis::new(self.laplacian(), CholeskyOptions::default())
+        })
+    }
+
+    /// Cotan weights $w_e = \tfrac12(\cot\alpha_e+\cot\beta_e)$ (length E, one cotangent on a
+    /// boundary edge), the diagonal of ⋆1: [`operators::cotan_weights`]. May be zero or
+    /// negative.
+    pub fn cotan_weights(&self) -> &[f64] {
+        self.geom
+            .weights
+            .get_or_init(|| operators::cotan_weights(&self.topo, &self.measures))
+    }
+
+    /// The cotan Laplacian L (V×V, symmetric positive semidefinite, **weak**): $L_{ij} = -w_{ij}$,
+    /// $L_{ii} = \sum_j w_{ij}$, $L\mathbf 1 = 0$; libigl's `cotmatrix` is −L. Assembled by
+    /// [`LaplacianPattern::assemble`] on [`Surface::pattern`] from [`Surface::cotan_weights`],
+    /// bit for bit [`operators::laplacian`] and [`operators::cotan_laplacian`].
+    pub fn laplacian(&self) -> &SparseMatrix {
+        self.geom
+            .laplacian
+            .get_or_init(|| self.pattern().assemble(self.cotan_weights()))
+    }
+
+    /// The diagonal of the mass of `kind` (length V, **weak**: vertex dual areas, 0 at
+    /// unreferenced vertices; circumcentric may be negative): [`operators::mass_diagonal`].
+    pub fn mass_diagonal(&self, kind: MassKind) -> &[f64] {
+        self.geom.mass[slot(kind)]
+            .get_or_init(|| operators::mass_diagonal(&self.loaded.mesh, &self.measures, kind))
+    }
+
+    /// ⋆0 = M (V×V diagonal) of `kind`: [`operators::star0`]. Maps pointwise 0-forms to
+    /// integrated dual 2-forms.
+    pub fn star0(&self, kind: MassKind) -> &SparseMatrix {
+        self.geom.star0[slot(kind)].get_or_init(|| operators::diagonal(self.mass_diagonal(kind)))
+    }
+
+    /// ⋆0⁻¹ (V×V diagonal, 1/A_i; 0 at unreferenced vertices, the pseudo-inverse).
+    ///
+    /// # Errors
+    /// [`Error::Numerical`] naming the first referenced vertex of zero (or non-finite) mass.
+    pub fn star0_inv(&self, kind: MassKind) -> Result<&SparseMatrix> {
+        let r = self.geom.star0_inv[slot(kind)].get_or_init(|| {
+            operators::try_invert_diagonal(self.mass_diagonal(kind), "vertex", |i| {
+                !self.topo.is_referenced(i)
+            })
+            .map(|d| operators::diagonal(&d))
+        });
+        r.as_ref().map_err(|e| e.clone().into())
+    }
+
+    /// ⋆1 (E×E diagonal, the cotan weights): [`operators::star1`].
+    pub fn star1(&self) -> &SparseMatrix {
+        self.geom
+            .star1
+            .get_or_init(|| operators::diagonal(self.cotan_weights()))
+    }
+
+    /// ⋆1⁻¹ (E×E diagonal, 1/w_e).
+    ///
+    /// # Errors
+    /// [`Error::Numerical`] naming the first edge whose cotan weight is zero (as on `torus`,
+    /// whose quads split into right triangles).
+    pub fn star1_inv(&self) -> Result<&SparseMatrix> {
+        let r = self.geom.star1_inv.get_or_init(|| {
+            operators::try_invert_diagonal(self.cotan_weights(), "edge", |_| false)
+                .map(|d| operators::diagonal(&d))
+        });
+        r.as_ref().map_err(|e| e.clone().into())
+    }
+
+    /// ⋆2 (F×F diagonal, 1/A_f; maps integrated 2-forms to pointwise values):
+    /// [`operators::star2`].
+    ///
+    /// # Errors
+    /// [`Error::InvalidMesh`] naming the first face of zero area (a dropped degenerate face).
+    pub fn star2(&self) -> Result<&SparseMatrix> {
+        try_once(&self.geom.star2, || operators::star2(&self.measures))
+    }
+
+    /// ⋆2⁻¹ (F×F diagonal, A_f): the inverse of [`Surface::star2`]'s diagonal, as the export
+    /// writes it.
+    ///
+    /// # Errors
+    /// As [`Surface::star2`].
+    pub fn star2_inv(&self) -> Result<&SparseMatrix> {
+        try_once(&self.geom.star2_inv, || {
+            let d = operators::star2_diagonal(&self.measures)?;
+            Ok(operators::diagonal(&operators::invert_diagonal(
+                &d,
+                "face",
+                |_| false,
+            )?))
+        })
+    }
+
+    /// d0 (E×V): −1 at each edge's tail (lower index), +1 at its head: [`operators::d0`].
+    /// Topological; kept by [`Surface::set_positions`].
+    pub fn d0(&self) -> &SparseMatrix {
+        self.d0.get_or_init(|| operators::d0(&self.topo))
+    }
+
+    /// d1 (F×E): ±1 following each face's orientation, $d_1 d_0 = 0$: [`operators::d1`].
+    /// Topological; kept by [`Surface::set_positions`].
+    pub fn d1(&self) -> &SparseMatrix {
+        self.d1.get_or_init(|| operators::d1(&self.topo))
+    }
+
+    /// The linear-FEM (Galerkin) mass (V×V, **weak**, symmetric positive definite on referenced
+    /// vertices; row sums are the barycentric areas): [`operators::galerkin_mass`] on L's
+    /// pattern.
+    pub fn galerkin_mass(&self) -> &SparseMatrix {
+        self.geom
+            .galerkin
+            .get_or_init(|| operators::galerkin_mass(&self.topo, &self.measures, self.pattern()))
+    }
+
+    /// Integrated angle defects (length V): $2\pi - \sum\theta$ at interior vertices, $\pi -
+    /// \sum\theta$ at boundary ones: [`crate::curvature::angle_defects`]. Weak (integrated);
+    /// equal to libigl's `gaussian_curvature` at interior vertices.
+    pub fn angle_defects(&self) -> &[f64] {
+        self.geom.angle_defects.get_or_init(|| {
+            crate::curvature::angle_defects(&self.loaded.mesh, &self.topo, &self.measures)
+        })
+    }
+
+    /// The curvature with the diagonal mass `kind` ([`Curvature::compute`]): pointwise H
+    /// (> 0 on a sphere with outward normals), K, κ₁ ≥ κ₂ and the integrated angle defects,
+    /// normals, Gauss–Bonnet and diagnostics.
+    ///
+    /// # Errors
+    /// Those of [`Curvature::compute`] (none for a surface's own mesh, topology and measures).
+    pub fn curvature(&self, kind: MassKind) -> Result<&Curvature> {
+        try_once(&self.geom.curvature[slot(kind)], || {
+            Curvature::compute(&self.loaded.mesh, &self.topo, &self.measures, kind)
+        })
+    }
+
+    /// The summary of `hodge curvature --json` for the mass `kind` ([`CurvatureSummary::new`],
+    /// with the analytic errors when the surface is a built-in one).
+    ///
+    /// # Errors
+    /// As [`Surface::curvature`].
+    pub fn curvature_summary(&self, kind: MassKind) -> Result<CurvatureSummary> {
+        let c = self.curvature(kind)?;
+        Ok(CurvatureSummary::new(
+            &self.loaded.mesh,
+            self.topo.n_edges(),
+            c,
+            &self.loaded.source,
+            self.loaded.builtin.as_ref(),
+        ))
+    }
+
+    /// The screened Poisson problem $(M + tL)u = Mf$ (pointwise $u - t\Delta u = f$) with the
+    /// diagonal mass `kind`, factored with [`Surface::symbolic`] (no new ordering or
+    /// analysis): [`ScreenedPoisson::with_symbolic`].
+    ///
+    /// # Errors
+    /// Those of [`ScreenedPoisson::with_symbolic`]: `t` not positive and finite, a mass that
+    /// is not positive on a referenced vertex (naming it), a matrix that cannot be factored.
+    pub fn screened_poisson(&self, t: f64, kind: MassKind) -> Result<ScreenedPoisson> {
+        ScreenedPoisson::with_symbolic(
+            &self.topo,
+            self.symbolic()?.clone(),
+            self.cotan_weights(),
+            self.mass_diagonal(kind),
+            t,
+        )
+    }
+
+    /// The Poisson problem $Lu = M(f - \bar f)$ with zero mean per component (pointwise
+    /// $-\Delta u = f - \bar f$): [`Poisson::new`] on the cotan weights and the mass `kind`.
+    /// (It pins one vertex per component and factors its own matrix.)
+    ///
+    /// # Errors
+    /// Those of [`Poisson::new`].
+    pub fn poisson(&self, kind: MassKind) -> Result<Poisson> {
+        Poisson::new(
+            &self.topo,
+            self.cotan_weights(),
+            self.mass_diagonal(kind),
+            CholeskyOptions::default(),
+        )
+    }
+
+    /// The `k` smallest eigenpairs of $L\varphi = \lambda M\varphi$ with the mass `kind`
+    /// ([`crate::spectrum::eigenpairs`]): eigenvalues ascending (1/length², λ₀ ≈ 0),
+    /// eigenvectors V×k, M-orthonormal.
+    ///
+    /// # Errors
+    /// Those of [`crate::spectrum::eigenpairs`] (`k` = 0 or above the referenced vertices, a
+    /// mass not positive on a referenced vertex, no convergence).
+    pub fn spectrum(&self, k: usize, kind: MassKind, options: SpectrumOptions) -> Result<Spectrum> {
+        crate::spectrum::eigenpairs(
+            &self.topo,
+            self.cotan_weights(),
+            self.mass_diagonal(kind),
+            k,
+            options,
+        )
+    }
+
+    /// A smoothing flow starting from the current positions ([`Flow::new`]; the flow owns a
+    /// copy of the mesh and moves it step by step).
+    ///
+    /// # Errors
+    /// Those of [`Flow::new`].
+    pub fn flow(&self, options: FlowOptions) -> Result<Flow> {
+        Flow::new(self.loaded.mesh.clone(), options)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slots_are_distinct() {
+        let mut s: Vec<usize> = MassKind::ALL.iter().map(|&k| slot(k)).collect();
+        s.sort_unstable();
+        assert_eq!(s, vec![0, 1, 2]);
+    }
+}
