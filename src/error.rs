@@ -190,6 +190,37 @@ impl Error {
         }
     }
 
+    /// Memory for `what` (`bytes` of it) could not be had while reading `path`: an
+    /// [`Error::Io`] of kind [`std::io::ErrorKind::OutOfMemory`], e.g.
+    /// `big.obj: cannot allocate 3221225472 bytes for the vertices (out of memory)`.
+    pub fn out_of_memory(path: impl Into<PathBuf>, what: &str, bytes: u64) -> Self {
+        Error::Io {
+            path: path.into(),
+            source: std::io::Error::new(
+                std::io::ErrorKind::OutOfMemory,
+                format!("cannot allocate {bytes} bytes for {what} (out of memory)"),
+            ),
+        }
+    }
+
+    /// The message without the file's name: `line 9: file ends ...` for a parse or
+    /// invalid-mesh error, the whole text for the others. For an error quoted inside another
+    /// about the same file.
+    pub fn located_message(&self) -> String {
+        match self {
+            Error::Parse {
+                location, message, ..
+            }
+            | Error::InvalidMesh {
+                location, message, ..
+            } => match location {
+                Location::None => message.clone(),
+                l => format!("{l}: {message}"),
+            },
+            e => e.to_string(),
+        }
+    }
+
     /// An invalid-argument error.
     pub fn arg(name: impl Into<String>, message: impl Into<String>) -> Self {
         Error::InvalidArgument {

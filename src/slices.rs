@@ -20,11 +20,30 @@ pub(crate) fn split_lengths<T>(
 /// The concatenation of `parts`, copied in parallel straight into the result (each element
 /// written once, no zero fill), in order.
 pub(crate) fn concat_parallel<T: Copy + Send + Sync>(parts: &[&[T]]) -> Vec<T> {
+    match try_concat_parallel(parts) {
+        Ok(v) => v,
+        Err(_) => {
+            let n: usize = parts.iter().map(|p| p.len()).sum();
+            match std::alloc::Layout::array::<T>(n) {
+                Ok(layout) => std::alloc::handle_alloc_error(layout),
+                Err(_) => panic!("capacity overflow"),
+            }
+        }
+    }
+}
+
+/// [`concat_parallel`], or the error of reserving the result's memory (for sizes that come
+/// from an input file).
+pub(crate) fn try_concat_parallel<T: Copy + Send + Sync>(
+    parts: &[&[T]],
+) -> Result<Vec<T>, std::collections::TryReserveError> {
     /// Elements per copied piece: parts are cut into pieces so that one large part does not
     /// hold up the others' threads.
     const PIECE: usize = 1 << 16;
     let n = parts.iter().map(|p| p.len()).sum();
-    let mut out = prefaulted_with_capacity(n);
+    let mut out = Vec::new();
+    out.try_reserve_exact(n)?;
+    prefault(&mut out.spare_capacity_mut()[..n]);
     let pieces = || parts.iter().flat_map(|p| p.chunks(PIECE));
     let dst = split_lengths(&mut out.spare_capacity_mut()[..n], pieces().map(<[T]>::len));
     let src: Vec<&[T]> = pieces().collect();
@@ -35,7 +54,7 @@ pub(crate) fn concat_parallel<T: Copy + Send + Sync>(parts: &[&[T]]) -> Vec<T> {
     });
     // SAFETY: the pieces tile the first n slots, and each was written just above.
     unsafe { out.set_len(n) };
-    out
+    Ok(out)
 }
 
 /// A hint to fetch the cache line of `x[0]` into all cache levels (no effect on other

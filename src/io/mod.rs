@@ -133,19 +133,52 @@ impl std::ops::Deref for FileBytes {
     }
 }
 
-/// Open `path` for reading, refusing directories with a clear error.
+/// Open `path` for reading: a regular file (or a link to one). Directories, FIFOs, devices
+/// and sockets are refused with a clear error before they are opened, so that a FIFO without
+/// a writer does not hang and `/dev/zero` is not read for ever.
 fn open_file(path: &Path) -> Result<std::fs::File> {
     let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
-    if meta.is_dir() {
-        return Err(Error::io(
-            path,
-            std::io::Error::new(
-                std::io::ErrorKind::IsADirectory,
-                "is a directory, not a mesh file",
-            ),
-        ));
+    if let Some(what) = not_regular(&meta.file_type()) {
+        let kind = if meta.is_dir() {
+            std::io::ErrorKind::IsADirectory
+        } else {
+            std::io::ErrorKind::InvalidInput
+        };
+        let what = if meta.is_dir() {
+            format!("{what}, not a mesh file")
+        } else {
+            what.to_string()
+        };
+        return Err(Error::io(path, std::io::Error::new(kind, what)));
     }
     std::fs::File::open(path).map_err(|e| Error::io(path, e))
+}
+
+/// What a file that is not a regular file is ("is a directory", "is a FIFO (named pipe)", ...).
+fn not_regular(t: &std::fs::FileType) -> Option<&'static str> {
+    if t.is_file() {
+        return None;
+    }
+    if t.is_dir() {
+        return Some("is a directory");
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return Some("is a FIFO (named pipe), not a regular file");
+        }
+        if t.is_char_device() {
+            return Some("is a character device, not a regular file");
+        }
+        if t.is_block_device() {
+            return Some("is a block device, not a regular file");
+        }
+        if t.is_socket() {
+            return Some("is a socket, not a regular file");
+        }
+    }
+    Some("is not a regular file")
 }
 
 /// Map `path` into memory (read-only).
@@ -160,21 +193,169 @@ pub(crate) fn map_file(path: &Path) -> Result<FileBytes> {
     // (as with any memory-mapped reader); the parse only reads through bounds-checked slices.
     match unsafe { memmap2::Mmap::map(&file) } {
         Ok(m) => Ok(FileBytes::Map(m)),
-        // Some files (pipes, special files) cannot be mapped: read them instead.
+        // A regular file that cannot be mapped (some network file systems): read it, its
+        // length (from the file system, not the data) tried before it is allocated.
         Err(_) => {
             let mut v = Vec::new();
-            std::io::Read::read_to_end(&mut &file, &mut v).map_err(|e| Error::io(path, e))?;
+            try_reserve(path, &mut v, len as usize, "the file's contents")?;
+            std::io::Read::read_to_end(&mut std::io::Read::take(&file, len), &mut v)
+                .map_err(|e| Error::io(path, e))?;
             Ok(FileBytes::Owned(v))
         }
     }
 }
 
-/// Read all of `path` into memory.
-pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>> {
-    let mut file = open_file(path)?;
+/// `v.try_reserve(additional)`, failing with an error that names `path`, the element
+/// (`what`) and the bytes asked for: every allocation whose size comes from an input file goes
+/// through this (or [`TryPush::try_push`]), so that a hostile size is an error, not an abort.
+pub(crate) fn try_reserve<T>(
+    path: &Path,
+    v: &mut Vec<T>,
+    additional: usize,
+    what: &str,
+) -> Result<()> {
+    v.try_reserve(additional).map_err(|_| {
+        Error::out_of_memory(
+            path,
+            what,
+            (additional as u128 * std::mem::size_of::<T>() as u128).min(u64::MAX as u128) as u64,
+        )
+    })
+}
+
+/// `Vec::push` that grows by `try_reserve` (doubling), so that running out of memory while a
+/// file is read is an error instead of an abort.
+pub(crate) trait TryPush<T> {
+    /// Push `x`, or give back the error of growing.
+    fn try_push(&mut self, x: T) -> std::result::Result<(), std::collections::TryReserveError>;
+}
+
+impl<T> TryPush<T> for Vec<T> {
+    #[inline]
+    fn try_push(&mut self, x: T) -> std::result::Result<(), std::collections::TryReserveError> {
+        if self.len() == self.capacity() {
+            self.try_reserve(self.capacity().max(64))?;
+        }
+        self.push(x);
+        Ok(())
+    }
+}
+
+/// A `Vec` with room for `n` elements if memory allows, else an empty one: for capacity
+/// hints (guesses from the file's length), where running short only costs regrowth.
+pub(crate) fn vec_hint<T>(n: usize) -> Vec<T> {
     let mut v = Vec::new();
-    std::io::Read::read_to_end(&mut file, &mut v).map_err(|e| Error::io(path, e))?;
+    let _ = v.try_reserve(n);
+    v
+}
+
+/// The UTF-8 byte-order mark some editors put at the start of text files.
+const BOM: &[u8] = b"\xef\xbb\xbf";
+
+/// The length of a UTF-8 byte-order mark at the start of `data` (3 or 0): text readers skip
+/// it (it is not part of the first line's content).
+pub(crate) fn bom_len(data: &[u8]) -> usize {
+    if data.starts_with(BOM) { BOM.len() } else { 0 }
+}
+
+/// The offset of the first NUL byte in `data`, at memchr speed (std's `contains` on bytes).
+pub(crate) fn find_nul(data: &[u8]) -> Option<usize> {
+    const BLOCK: usize = 4096;
+    let (k, block) = data
+        .chunks(BLOCK)
+        .enumerate()
+        .find(|(_, c)| c.contains(&0))?;
+    Some(k * BLOCK + block.iter().position(|&b| b == 0).expect("contains a NUL"))
+}
+
+/// Refuse a text file (`format`: "OBJ", "OFF", ...) that holds a NUL byte: no text format
+/// has one, and binary data (or a sparse file of zeros) read as text would otherwise be
+/// scanned as one endless line. The error names the line and the offset.
+pub(crate) fn check_no_nul(path: &Path, data: &[u8], format: &str) -> Result<()> {
+    if let Some(at) = find_nul(data) {
+        let hint = looks_like(data, format);
+        return Err(Error::parse(
+            path,
+            Location::Line(line_of(data, at)),
+            format!("NUL byte at offset {at}: binary data, not {format} text{hint}"),
+        ));
+    }
+    Ok(())
+}
+
+/// Whether `data`'s lines end in a bare carriage return (classic Mac OS line endings): its
+/// first line end is a `\r` not followed by `\n`.
+pub(crate) fn has_cr_line_ends(data: &[u8]) -> bool {
+    let first = data.iter().position(|&b| b == b'\n' || b == b'\r');
+    match first {
+        Some(i) => data[i] == b'\r' && data.get(i + 1) != Some(&b'\n'),
+        None => false,
+    }
+}
+
+/// `data` with every bare `\r` turned into `\n` (`\r\n` is left alone), so that a file with
+/// classic Mac OS line endings is read line by line with the same line numbers and offsets.
+pub(crate) fn cr_to_lf(path: &Path, data: &[u8]) -> Result<Vec<u8>> {
+    let mut v = Vec::new();
+    try_reserve(path, &mut v, data.len(), "a copy with line feeds")?;
+    v.extend(data.iter().enumerate().map(|(i, &b)| {
+        if b == b'\r' && data.get(i + 1) != Some(&b'\n') {
+            b'\n'
+        } else {
+            b
+        }
+    }));
     Ok(v)
+}
+
+/// What `data` looks like, judged by its first word: "OFF text", "PLY", "ASCII STL" or
+/// "OBJ text"; `None` when it is none of these. For error messages about a file whose
+/// extension names another format.
+pub(crate) fn sniff(data: &[u8]) -> Option<&'static str> {
+    // The first word is near the start, if the file is text at all.
+    let data = &data[bom_len(data)..data.len().min(4096)];
+    let start = data.iter().position(|b| !b.is_ascii_whitespace())?;
+    let rest = &data[start..];
+    let word_end = rest
+        .iter()
+        .position(|b| b.is_ascii_whitespace())
+        .unwrap_or(rest.len());
+    let word = &rest[..word_end.min(16)];
+    let upper: Vec<u8> = word.to_ascii_uppercase();
+    if upper.ends_with(b"OFF")
+        && upper[..upper.len() - 3]
+            .iter()
+            .all(|b| b"STCN4".contains(b))
+    {
+        return Some("OFF text");
+    }
+    if word == b"ply" {
+        return Some("PLY");
+    }
+    if upper == b"SOLID" {
+        return Some("ASCII STL");
+    }
+    if matches!(
+        word,
+        b"v" | b"f" | b"vn" | b"vt" | b"o" | b"g" | b"mtllib" | b"usemtl"
+    ) {
+        return Some("OBJ text");
+    }
+    None
+}
+
+/// `s` cut to at most 40 characters (with `...` when cut), for quoting file content in
+/// error messages without echoing a huge token.
+pub(crate) fn shown(s: &str) -> String {
+    shown_n(s, 40)
+}
+
+/// [`shown`] with the length chosen.
+pub(crate) fn shown_n(s: &str, n: usize) -> String {
+    match s.char_indices().nth(n) {
+        Some((i, _)) => format!("{}...", &s[..i]),
+        None => s.to_string(),
+    }
 }
 
 /// Error for a text file that is not UTF-8, naming the line.
@@ -209,6 +390,24 @@ pub(crate) const NO_FACES: &str = "the file has no faces";
 /// [`Error::InvalidMesh`] for a file `name` without faces, `message` saying how.
 pub(crate) fn no_faces(name: &str, message: &str) -> Error {
     Error::invalid(Location::None, message).with_source(name)
+}
+
+/// `"; it looks like OFF text, not OBJ: is its extension right?"` when `data` looks like
+/// another format than `format` (see [`sniff`]), else empty: appended to the errors of a file
+/// that its extension misnames.
+pub(crate) fn looks_like(data: &[u8], format: &str) -> String {
+    let Some(s) = sniff(data) else {
+        return String::new();
+    };
+    let key = ["OFF", "PLY", "STL", "OBJ"]
+        .into_iter()
+        .find(|k| s.contains(k))
+        .expect("sniff names one of the formats");
+    if format.contains(key) {
+        String::new()
+    } else {
+        format!("; it looks like {s}, not {format}: is its extension right?")
+    }
 }
 
 /// The end of every file reader: refuse a file without faces (with `none`, e.g. [`NO_FACES`]),

@@ -15,8 +15,8 @@
 //! and `\` line continuations. Everything else (`vt`, `vn`, `g`, `o`, `usemtl`, `s`, `l`, `p`,
 //! `mtllib`, ...) is ignored, so groups never split the vertex array.
 
-use super::LoadedMesh;
 use super::polygon::Triangulation;
+use super::{LoadedMesh, TryPush};
 use crate::error::{Error, Location, Result};
 use crate::mesh::TriMesh;
 use glam::DVec3;
@@ -67,7 +67,14 @@ pub fn parse_obj_with(
     triangulation: Triangulation,
 ) -> Result<LoadedMesh> {
     let name = path.display().to_string();
-    let chunks = split_chunks(data);
+    super::check_no_nul(path, data, "OBJ")?;
+    if super::has_cr_line_ends(data) {
+        // Classic Mac OS line ends: read a copy with line feeds (same lines, same offsets).
+        let lf = super::cr_to_lf(path, data)?;
+        return parse_obj_with(path, &lf, triangulation);
+    }
+    // A byte-order mark is skipped (it would otherwise make the first line unreadable).
+    let chunks = split_chunks(data, super::bom_len(data));
     let parsed: Vec<std::result::Result<Chunk, ChunkError>> = if chunks.len() == 1 {
         vec![parse_chunk(data, chunks[0].0, chunks[0].1)]
     } else {
@@ -106,8 +113,12 @@ pub fn parse_obj_with(
         face_base += c.face_line.len();
     }
 
+    let oom = |what: &str, n: usize, size: usize| {
+        Error::out_of_memory(path, what, n as u64 * size as u64)
+    };
     let parts: Vec<&[DVec3]> = chunks.iter().map(|c| &c.positions[..]).collect();
-    let positions = crate::slices::concat_parallel(&parts);
+    let positions = crate::slices::try_concat_parallel(&parts)
+        .map_err(|_| oom(&format!("{nv} vertices"), nv, 24))?;
 
     // Resolve relative indices, check ranges and triangulate, chunk by chunk.
     let work = |(ci, c): (usize, &Chunk)| -> Result<(Vec<[u32; 3]>, usize)> {
@@ -138,7 +149,10 @@ pub fn parse_obj_with(
                 corners[at as usize] = g as u32;
             }
         }
-        let mut tris = Vec::with_capacity(c.face_line.len() + c.corners.len() / 8);
+        // Exactly the triangles the faces split into (n - 2 for n corners).
+        let n_tris = c.corners.len() - 2 * c.face_len.len();
+        let mut tris = Vec::new();
+        super::try_reserve(path, &mut tris, n_tris, "the triangles")?;
         let mut split = 0;
         let mut at = 0usize;
         for (fi, &n) in c.face_len.iter().enumerate() {
@@ -179,15 +193,20 @@ pub fn parse_obj_with(
     drop(chunks);
     let polygons_split = per_chunk.iter().map(|r| r.1).sum();
     let parts: Vec<&[[u32; 3]]> = per_chunk.iter().map(|r| &r.0[..]).collect();
-    let triangles = crate::slices::concat_parallel(&parts);
+    let nt: usize = parts.iter().map(|p| p.len()).sum();
+    let triangles = crate::slices::try_concat_parallel(&parts)
+        .map_err(|_| oom(&format!("{nt} triangles"), nt, 12))?;
     drop(per_chunk);
     if triangles.is_empty() {
-        let what = if data.iter().all(|b| b.is_ascii_whitespace()) {
-            super::EMPTY_FILE
-        } else {
-            super::NO_FACES
-        };
-        return Err(super::no_faces(&name, what));
+        let body = &data[super::bom_len(data)..];
+        if body.iter().all(|b| b.is_ascii_whitespace()) {
+            return Err(super::no_faces(&name, super::EMPTY_FILE));
+        }
+        let hint = super::looks_like(data, "OBJ");
+        return Err(super::no_faces(
+            &name,
+            &format!("{}{hint}", super::NO_FACES),
+        ));
     }
     // The invariants of `TriMesh::new` hold by construction: every index was range-checked
     // above, every coordinate when it was parsed, and there is a face. (Checking them again
@@ -238,6 +257,8 @@ enum ErrorKind {
     Vertex(usize, String),
     /// A face (chunk-local index) is unusable.
     Face(usize, String),
+    /// Memory for this (e.g. "the vertices") could not be had.
+    Memory(&'static str, u64),
 }
 
 struct ChunkError {
@@ -286,6 +307,7 @@ impl ChunkError {
                     message: format!("face {}: {m}", base + f),
                 }
             }
+            ErrorKind::Memory(what, bytes) => Error::out_of_memory(path, what, bytes),
         }
     }
 }
@@ -306,13 +328,14 @@ fn utf8_error(data: &[u8], from: usize) -> ChunkError {
     }
 }
 
-/// Split `data` into chunks at line ends that do not continue (`\` before the newline).
-fn split_chunks(data: &[u8]) -> Vec<(usize, usize)> {
+/// Split `data[from..]` into chunks at line ends that do not continue (`\` before the
+/// newline).
+fn split_chunks(data: &[u8], from: usize) -> Vec<(usize, usize)> {
     if data.len() < 2 * CHUNK_BYTES {
-        return vec![(0, data.len())];
+        return vec![(from, data.len())];
     }
     let mut out = Vec::new();
-    let mut start = 0;
+    let mut start = from;
     while start < data.len() {
         let mut end = (start + CHUNK_BYTES).min(data.len());
         while end < data.len() {
@@ -403,12 +426,19 @@ impl Cursor<'_> {
             )
     }
 
+    /// The text from `from` to the cursor, as written (for messages).
+    fn written(&self, from: usize) -> String {
+        super::shown(&String::from_utf8_lossy(&self.d[from..self.i]))
+    }
+
     fn token_text(&self) -> String {
         let mut j = self.i;
         while j < self.end && !self.d[j].is_ascii_whitespace() {
             j += 1;
         }
-        String::from_utf8_lossy(&self.d[self.i..j.min(self.i + 40)]).into_owned()
+        super::shown(&String::from_utf8_lossy(
+            &self.d[self.i..j.min(self.i + 160)],
+        ))
     }
 
     #[inline]
@@ -428,7 +458,9 @@ impl Cursor<'_> {
         }
     }
 
-    /// An optionally signed decimal integer; `None` if there is no digit.
+    /// An optionally signed decimal integer; `None` if there is no digit. Values beyond
+    /// ±(2^63 − 1) saturate: callers compare them with bounds far below and quote the token as
+    /// written ([`Cursor::written`]).
     #[inline]
     fn int(&mut self) -> Option<i64> {
         let mut j = self.i;
@@ -455,13 +487,19 @@ impl Cursor<'_> {
 fn parse_chunk(data: &[u8], start: usize, end: usize) -> std::result::Result<Chunk, ChunkError> {
     // Reserve for typical line lengths (a `v` line is rarely under 20 bytes, an `f` line under
     // 8): untouched capacity costs address space only, and regrowth copies are avoided.
+    // Hints only, tried (a chunk is about a megabyte, but one without line ends can be the
+    // whole file); growth past them is tried too (`grow`).
     let len = end - start;
     let mut c = Chunk {
-        positions: Vec::with_capacity(len / 40),
-        corners: Vec::with_capacity(len / 8),
-        face_len: Vec::with_capacity(len / 24),
-        face_line: Vec::with_capacity(len / 24),
+        positions: super::vec_hint(len / 40),
+        corners: super::vec_hint(len / 8),
+        face_len: super::vec_hint(len / 24),
+        face_line: super::vec_hint(len / 24),
         relative: Vec::new(),
+    };
+    let grow = |what: &'static str, at: usize, len: usize, size: usize| ChunkError {
+        at,
+        kind: ErrorKind::Memory(what, (2 * len.max(64) * size) as u64),
     };
     let mut cur = Cursor {
         d: data,
@@ -547,7 +585,10 @@ fn parse_chunk(data: &[u8], start: usize, end: usize) -> std::result::Result<Chu
                     ),
                 });
             }
-            c.positions.push(p);
+            let n = c.positions.len();
+            c.positions
+                .try_push(p)
+                .map_err(|_| grow("the vertices", line_start, n, 24))?;
         } else if b == b'f' && next_is_blank {
             cur.i += 1;
             let first = c.corners.len();
@@ -587,15 +628,36 @@ fn parse_chunk(data: &[u8], start: usize, end: usize) -> std::result::Result<Chu
                 if v == 0 {
                     return Err(fail("vertex index 0 (OBJ indices start at 1)".into()));
                 }
+                if v.unsigned_abs() > u32::MAX as u64 {
+                    // Quoted as written: the parsed value saturates at 2^63 - 1.
+                    let end_of_index = {
+                        let mut j = tok + 1;
+                        while j < end && cur.d[j].is_ascii_digit() {
+                            j += 1;
+                        }
+                        j
+                    };
+                    cur.i = end_of_index;
+                    let written = cur.written(tok);
+                    return Err(fail(format!(
+                        "vertex index {written} out of range (at most 2^32 - 1 vertices are \
+                         supported)"
+                    )));
+                }
+                let corners = c.corners.len();
                 if v > 0 {
-                    if v > u32::MAX as i64 {
-                        return Err(fail(format!("vertex index {v} out of range")));
-                    }
-                    c.corners.push((v - 1) as u32);
+                    c.corners
+                        .try_push((v - 1) as u32)
+                        .map_err(|_| grow("the face corners", line_start, corners, 4))?;
                 } else {
                     let local = c.positions.len() as i64 + v;
-                    c.relative.push((c.corners.len() as u32, local, v));
-                    c.corners.push(u32::MAX);
+                    let n = c.relative.len();
+                    c.relative
+                        .try_push((corners as u32, local, v))
+                        .map_err(|_| grow("the relative indices", line_start, n, 24))?;
+                    c.corners
+                        .try_push(u32::MAX)
+                        .map_err(|_| grow("the face corners", line_start, corners, 4))?;
                 }
             }
             let n = c.corners.len() - first;
@@ -604,8 +666,13 @@ fn parse_chunk(data: &[u8], start: usize, end: usize) -> std::result::Result<Chu
                     "face has {n} vertex index(es), at least 3 are needed"
                 )));
             }
-            c.face_len.push(n as u32);
-            c.face_line.push(line_start as u64);
+            let faces = c.face_len.len();
+            c.face_len
+                .try_push(n as u32)
+                .map_err(|_| grow("the faces", line_start, faces, 4))?;
+            c.face_line
+                .try_push(line_start as u64)
+                .map_err(|_| grow("the faces", line_start, faces, 8))?;
         } else {
             // Comments, empty lines and every other statement (vt, vn, g, o, usemtl, s, l,
             // p, mtllib, ...) are skipped.

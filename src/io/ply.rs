@@ -139,19 +139,73 @@ pub fn read_ply(path: &Path) -> Result<LoadedMesh> {
 /// As [`read_ply`].
 pub fn parse_ply(path: &Path, data: &[u8]) -> Result<LoadedMesh> {
     let name = path.display().to_string();
-    if data.iter().all(|b| b.is_ascii_whitespace()) {
+    // A byte-order mark is skipped; byte offsets in errors still count from the file's start.
+    let bom = super::bom_len(data);
+    let body = &data[bom..];
+    if body.iter().all(|b| b.is_ascii_whitespace()) {
         return Err(super::no_faces(&name, super::EMPTY_FILE));
     }
-    if !data.starts_with(b"ply") {
+    if !body.starts_with(b"ply") {
         return Err(Error::parse(
             path,
             Location::Line(1),
-            "not a PLY file (the first line is not `ply`)",
+            format!(
+                "not a PLY file (the first line is not `ply`){}",
+                super::looks_like(data, "PLY")
+            ),
         ));
     }
-    // The header is text: check it, so that a non-UTF-8 byte is reported with its line.
-    let header_end = find(data, b"end_header").map_or(data.len(), |i| i + b"end_header".len());
-    super::check_utf8(path, &data[..header_end])?;
+    // The header is text, up to `end_header` before any NUL byte: check it, so that a
+    // non-UTF-8 or NUL byte is reported with its line.
+    let nul = super::find_nul(body).unwrap_or(body.len());
+    let Some(header_end) = find(&body[..nul], b"end_header").map(|i| i + b"end_header".len())
+    else {
+        if nul < body.len() {
+            super::check_no_nul(path, data, "PLY header")?;
+        }
+        super::check_utf8(path, data)?;
+        return Err(Error::parse(
+            path,
+            Location::Line(super::line_of(body, body.len())),
+            "the header has no `end_header` line",
+        ));
+    };
+    super::check_utf8(path, &data[..bom + header_end])?;
+    if super::has_cr_line_ends(body) {
+        // Classic Mac OS line ends: a copy with line feeds, of the header only when the
+        // payload is binary (whose bytes are not line ends).
+        let header = &body[..header_end];
+        let ascii = header
+            .split(|&b| b == b'\r' || b == b'\n')
+            .any(|l| l.starts_with(b"format ascii"));
+        let cut = if ascii {
+            body.len()
+        } else {
+            (header_end + 1).min(body.len())
+        };
+        let mut lf = super::cr_to_lf(path, &body[..cut])?;
+        super::try_reserve(path, &mut lf, body.len() - cut, "a copy with line feeds")?;
+        lf.extend_from_slice(&body[cut..]);
+        return parse_body(path, &lf).map_err(|e| shift_bytes(e, bom as u64));
+    }
+    parse_body(path, body).map_err(|e| shift_bytes(e, bom as u64))
+}
+
+/// `e` with a byte offset moved on by `by` (the byte-order mark skipped before parsing).
+fn shift_bytes(e: Error, by: u64) -> Error {
+    match e {
+        Error::Parse {
+            path,
+            location: Location::Byte(b),
+            message,
+        } => Error::parse(path, Location::Byte(b + by), message),
+        e => e,
+    }
+}
+
+/// [`parse_ply`] after the byte-order mark: `data` starts with `ply` and has an `end_header`.
+fn parse_body(path: &Path, data: &[u8]) -> Result<LoadedMesh> {
+    let name = path.display().to_string();
 
     let mut reader = Reader::new(Cursor::new(data));
     let ply_err = |e: ParseError, reader: &Reader<Cursor<&[u8]>>, binary: bool| {
@@ -167,6 +221,7 @@ pub fn parse_ply(path: &Path, data: &[u8]) -> Result<LoadedMesh> {
         .map_err(|e| ply_err(e, &reader, false))?;
     let binary = header.encoding != Encoding::Ascii;
     if !binary {
+        super::check_no_nul(path, data, "ASCII PLY")?;
         super::check_utf8(path, data)?;
     }
 
@@ -344,31 +399,122 @@ pub fn parse_ply(path: &Path, data: &[u8]) -> Result<LoadedMesh> {
     super::file_mesh(name, positions, triangles, polygons_split, super::NO_FACES)
 }
 
-/// ply-rs-bw's messages span several lines and repeat the line number: make them one line.
+/// ply-rs-bw's messages span several lines, repeat the line number and end in Rust debug
+/// dumps (`ParseError { location: LineCol { .. } }`, `ParseIntError { kind: PosOverflow }`):
+/// make them one line a user can act on, quoting the offending line and value.
 fn one_line(e: &ParseError) -> String {
     let text = e.to_string();
     let text = match (e.line(), text.split_once(": ")) {
         (Some(_), Some((head, rest))) if head.starts_with("Line ") => rest.to_string(),
         _ => text,
     };
-    // Its nested form is "what\n\tString: 'line'\n\tError: ... Error: cause": keep the
-    // outer what, the offending line and the innermost cause.
+    // Its nested form is "What.\n\tString: 'line'\n\tError: ... Error: cause".
     let parts: Vec<&str> = text
         .split(['\n', '\t'])
         .map(str::trim)
         .filter(|s| !s.is_empty())
         .collect();
-    let line = parts.iter().find_map(|p| p.strip_prefix("String:"));
+    let field = |key: &str| {
+        parts
+            .iter()
+            .find_map(|p| p.strip_prefix(key))
+            .map(|v| v.trim().trim_end_matches(',').trim().trim_matches('\''))
+    };
+    let line = field("String:").map(|l| l.trim_end_matches(['\r', '\n']));
+    let value = field("Value:");
     let cause = parts.iter().rev().find_map(|p| p.strip_prefix("Error:"));
-    match (parts.first(), line, cause) {
-        (Some(what), Some(line), Some(cause)) => format!(
-            "{} '{}': {}",
-            what.trim_end_matches('.'),
-            line.trim().trim_matches('\''),
-            cause.trim()
-        ),
-        _ => parts.join("; "),
+    let what = parts.first().map_or("", |w| w.trim_end_matches('.'));
+    let what = what
+        .replacen("Couldn't", "cannot", 1)
+        .replacen("Expected", "expected", 1)
+        .replacen("Unexpected", "unexpected", 1);
+    match (line, cause) {
+        (Some(line), Some(cause)) => {
+            let cause = readable_cause(cause.trim().trim_end_matches(','), line, value);
+            format!("{what} '{}': {cause}", super::shown(line))
+        }
+        _ => super::shown_n(&parts.join("; "), 200),
     }
+}
+
+/// A ply-rs-bw (or peg, or std) error cause in words; `line` is the text it was read from.
+fn readable_cause(cause: &str, line: &str, value: Option<&str>) -> String {
+    // "Couldn't parse element at index 2: ParseIntError { .. }": an entry of a list.
+    if let Some(rest) = cause.strip_prefix("Couldn't parse element at index ") {
+        if let Some((i, inner)) = rest.split_once(": ") {
+            return format!("list entry {i}: {}", readable_cause(inner, line, value));
+        }
+    }
+    let column = |s: &str| -> Option<String> {
+        let at = s.find("column: ")? + "column: ".len();
+        let digits: String = s[at..].chars().take_while(char::is_ascii_digit).collect();
+        Some(digits)
+    };
+    if cause.starts_with("ParseError {") {
+        // peg's debug dump of a header line it cannot parse: keep the column and what it
+        // expected there.
+        let expected: Vec<String> = cause
+            .rsplit_once("expected: {")
+            .and_then(|(_, set)| set.split_once('}'))
+            .map(|(set, _)| {
+                set.replace("\\\"", "")
+                    .replace('"', "")
+                    .split(", ")
+                    .map(|s| s.trim().to_string())
+                    .filter(|s| !s.is_empty() && !s.starts_with('['))
+                    .collect()
+            })
+            .unwrap_or_default();
+        let col = column(cause).map_or(String::new(), |c| format!(" at column {c}"));
+        return if expected.is_empty() {
+            format!("not a PLY header line (unexpected text{col})")
+        } else {
+            format!(
+                "not a PLY header line (unexpected text{col}; expected {})",
+                expected.join(", ")
+            )
+        };
+    }
+    if let Some(rest) = cause.strip_prefix("error at ") {
+        // peg's display: "error at 1:7: expected one of ...".
+        let col = rest
+            .split(':')
+            .nth(1)
+            .map_or(String::new(), |c| format!(" at column {c}"));
+        return format!("not a number{col}");
+    }
+    let token = |pick: &dyn Fn(&str) -> bool| {
+        value.map(str::to_string).or_else(|| {
+            line.split_ascii_whitespace()
+                .filter(|t| pick(t))
+                .max_by_key(|t| t.trim_start_matches(['-', '+']).len())
+                .map(str::to_string)
+        })
+    };
+    let integer = |t: &str| {
+        let d = t.strip_prefix(['-', '+']).unwrap_or(t);
+        !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit())
+    };
+    let quoted = |t: Option<String>| t.map_or(String::new(), |t| format!("{} ", super::shown(&t)));
+    if cause.contains("PosOverflow") || cause.contains("NegOverflow") {
+        return format!(
+            "the number {}does not fit its declared type",
+            quoted(token(&integer))
+        );
+    }
+    if cause.contains("InvalidDigit") {
+        return format!("{}is not an integer", quoted(token(&|t: &str| !integer(t))));
+    }
+    if cause.contains("ParseFloatError") {
+        return format!("{}is not a number", quoted(value.map(str::to_string)));
+    }
+    if cause.contains("kind: Empty") {
+        return "an empty value".to_string();
+    }
+    if cause.contains("but found nothing") {
+        return "the line has fewer values than the header's properties".to_string();
+    }
+    super::shown_n(cause, 200)
 }
 
 fn find(hay: &[u8], needle: &[u8]) -> Option<usize> {

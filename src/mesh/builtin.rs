@@ -68,7 +68,8 @@ pub struct AnalyticCurvature {
     pub k: f64,
 }
 
-const MAX_TRIANGLES: u64 = 50_000_000;
+/// The most triangles a built-in surface may have (a larger specification is refused).
+pub const MAX_TRIANGLES: u64 = 50_000_000;
 
 fn parse_u32(spec: &str, s: &str, what: &str) -> Result<u32> {
     s.trim().parse::<u32>().map_err(|_| Error::BadBuiltin {
@@ -151,9 +152,18 @@ impl Builtin {
             _ => return Ok(None),
         };
         if b.n_triangles() > MAX_TRIANGLES {
+            let levels = match b {
+                Builtin::Icosphere { .. } => {
+                    let top = (0..)
+                        .take_while(|&l| 20 * 4u64.pow(l) <= MAX_TRIANGLES)
+                        .last();
+                    format!(" (icosphere levels up to {})", top.unwrap_or(0))
+                }
+                _ => String::new(),
+            };
             return Err(bad(format!(
-                "{} triangles is more than the {MAX_TRIANGLES} hodge builds in memory",
-                b.n_triangles()
+                "it would have {} triangles; at most {MAX_TRIANGLES} are built{levels}",
+                b.triangle_count_text()
             )));
         }
         Ok(Some(b))
@@ -173,16 +183,37 @@ impl Builtin {
         }
     }
 
-    /// Number of triangles the surface has.
+    /// Number of triangles the surface has (saturating at `u64::MAX`, which only a
+    /// specification that [`Builtin::parse`] refuses reaches).
     pub fn n_triangles(&self) -> u64 {
         match *self {
             Builtin::Icosphere { level } => 20u64.saturating_mul(4u64.saturating_pow(level)),
-            Builtin::Torus { n, m } | Builtin::Cylinder { n, m } => 2 * n as u64 * m as u64,
-            Builtin::Grid { n } => 2 * n as u64 * n as u64,
+            Builtin::Torus { n, m } | Builtin::Cylinder { n, m } => {
+                (n as u64 * m as u64).saturating_mul(2)
+            }
+            Builtin::Grid { n } => (n as u64 * n as u64).saturating_mul(2),
             Builtin::Cube => 12,
             Builtin::Tetrahedron => 4,
             Builtin::Octahedron => 8,
             Builtin::Icosahedron => 20,
+        }
+    }
+
+    /// The number of triangles, written out exactly however large (`20·4^100` for an
+    /// icosphere beyond 128-bit integers): for messages.
+    fn triangle_count_text(&self) -> String {
+        let exact: Option<u128> = match *self {
+            Builtin::Icosphere { level } => {
+                4u128.checked_pow(level).and_then(|p| p.checked_mul(20))
+            }
+            Builtin::Torus { n, m } | Builtin::Cylinder { n, m } => Some(2 * n as u128 * m as u128),
+            Builtin::Grid { n } => Some(2 * n as u128 * n as u128),
+            _ => Some(self.n_triangles() as u128),
+        };
+        match (exact, self) {
+            (Some(t), _) => t.to_string(),
+            (None, Builtin::Icosphere { level }) => format!("20·4^{level}"),
+            (None, _) => unreachable!("only the icosphere grows beyond 128 bits"),
         }
     }
 
