@@ -109,24 +109,19 @@ fn degenerate_face(
 #[cold]
 #[inline(never)]
 fn face_cotangents_scaled(e: &[DVec3; 3], policy: DegeneratePolicy) -> (f64, [f64; 3], FaceStatus) {
-    let m = e[0].abs().max(e[1].abs()).max(e[2].abs()).max_element();
-    if !m.is_finite() {
+    let Some(f) = ScaledFace::new(e) else {
         // A coordinate difference overflows (or a coordinate is not finite).
         return (0.0, [0.0; 3], FaceStatus::Unrepresentable);
-    }
-    if m == 0.0 {
+    };
+    if f.up == 0.0 {
         // Three coincident corners.
         return degenerate_face(0.0, [0.0; 3], policy);
     }
-    let (_, up) = triangle::power_of_two_scale(m);
-    let s = e.map(|v| v * (1.0 / up));
-    let l2 = s.map(|v| v.length_squared());
-    let a2s = triangle::area_vector_from_edges(&s, &l2).length();
-    let dots = triangle::corner_dots_from_edges(&s);
+    let dots = triangle::corner_dots_from_edges(&f.edges);
     // Back to the face's own scale (two factors: 4^k alone may not be representable).
-    let a2 = a2s * up * up;
-    if triangle::is_degenerate_from(a2s, l2) {
-        return match degenerate_face(a2s, dots, policy) {
+    let a2 = f.a2 * f.up * f.up;
+    if triangle::is_degenerate_from(f.a2, f.l2) {
+        return match degenerate_face(f.a2, dots, policy) {
             (_, cot, status) if matches!(policy, DegeneratePolicy::Clamp(_)) => {
                 if a2.is_finite() {
                     (a2, cot, status)
@@ -137,9 +132,9 @@ fn face_cotangents_scaled(e: &[DVec3; 3], policy: DegeneratePolicy) -> (f64, [f6
             dropped => dropped,
         };
     }
-    let inv = 1.0 / a2s;
+    let inv = 1.0 / f.a2;
     let cot = dots.map(|d| d * inv);
-    let lmax = l2[0].max(l2[1]).max(l2[2]) * up * up;
+    let lmax = f.l2[0].max(f.l2[1]).max(f.l2[2]) * f.up * f.up;
     if a2.is_finite() && a2 >= f64::MIN_POSITIVE && lmax.is_finite() {
         (a2, cot, FaceStatus::Valid)
     } else {
@@ -147,21 +142,56 @@ fn face_cotangents_scaled(e: &[DVec3; 3], policy: DegeneratePolicy) -> (f64, [f6
     }
 }
 
+/// A face's edge vectors scaled by $2^{-k}$ (exact), with $2^k$ = `up` the magnitude of its
+/// largest coordinate difference, and their squared lengths and $2A$ at that scale.
+struct ScaledFace {
+    k: i32,
+    up: f64,
+    edges: [DVec3; 3],
+    l2: [f64; 3],
+    a2: f64,
+}
+
+impl ScaledFace {
+    /// `None` when a coordinate difference is not finite; `up` = 0 when all corners coincide.
+    fn new(e: &[DVec3; 3]) -> Option<ScaledFace> {
+        let m = e[0].abs().max(e[1].abs()).max(e[2].abs()).max_element();
+        if !m.is_finite() {
+            return None;
+        }
+        if m == 0.0 {
+            let z = [DVec3::ZERO; 3];
+            return Some(ScaledFace {
+                k: 0,
+                up: 0.0,
+                edges: z,
+                l2: [0.0; 3],
+                a2: 0.0,
+            });
+        }
+        let (k, up) = triangle::power_of_two_scale(m);
+        let edges = e.map(|v| v * (1.0 / up));
+        let l2 = edges.map(|v| v.length_squared());
+        let a2 = triangle::area_vector_from_edges(&edges, &l2).length();
+        Some(ScaledFace {
+            k,
+            up,
+            edges,
+            l2,
+            a2,
+        })
+    }
+}
+
 /// What [`Measures::new`] says about a face whose area is not representable: twice its area as
 /// a power of ten, recomputed at a safe scale (for the error message only).
 fn unrepresentable_area_text(p: &[DVec3; 3]) -> String {
-    let e = triangle::edge_vectors(p);
-    let m = e[0].abs().max(e[1].abs()).max(e[2].abs()).max_element();
-    if !m.is_finite() {
+    let Some(f) = ScaledFace::new(&triangle::edge_vectors(p)) else {
         return "a coordinate difference of its corners overflows f64".into();
-    }
-    let (k, up) = triangle::power_of_two_scale(m);
-    let s = e.map(|v| v * (1.0 / up));
-    let l2 = s.map(|v| v.length_squared());
-    let a2s = triangle::area_vector_from_edges(&s, &l2).length();
-    let log10 = a2s.log10() + 2.0 * k as f64 * std::f64::consts::LOG10_2;
-    let lmax_log10 =
-        l2[0].max(l2[1]).max(l2[2]).log10() + 2.0 * k as f64 * std::f64::consts::LOG10_2;
+    };
+    let scale = 2.0 * f.k as f64 * std::f64::consts::LOG10_2;
+    let log10 = f.a2.log10() + scale;
+    let lmax_log10 = f.l2[0].max(f.l2[1]).max(f.l2[2]).log10() + scale;
     if log10 > 0.0 || lmax_log10 > 300.0 {
         format!(
             "its area (2A ≈ 1e{log10:.0}, longest edge² ≈ 1e{lmax_log10:.0}) overflows f64 (largest 1.8e308); scale the coordinates down"
