@@ -469,7 +469,10 @@ fn export_killed_at_any_moment_leaves_the_old_export_or_the_new_one_whole() {
     eprintln!("export of {big}: {full:?}");
     // Back to the old one, then kill the new one at moments spread over its run.
     let mut outcomes = Vec::new();
-    for frac in [0.02, 0.1, 0.25, 0.4, 0.55, 0.7, 0.8, 0.9, 0.95, 0.99, 1.1] {
+    // (The run's length varies with the machine's load: the last moments come after its end.)
+    for frac in [
+        0.02, 0.1, 0.25, 0.4, 0.55, 0.7, 0.8, 0.85, 0.9, 0.95, 0.98, 1.0, 1.05, 1.2, 1.5, 4.0,
+    ] {
         std::fs::remove_dir_all(&out).unwrap();
         let o = hodge(&["export", "icosphere:2", "--ops", "L,M,V,F", "-o", s(&out)]);
         assert!(o.status.success());
