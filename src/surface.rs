@@ -281,15 +281,17 @@ impl Surface {
     /// ⋆0⁻¹ (V×V diagonal, 1/A_i; 0 at unreferenced vertices, the pseudo-inverse).
     ///
     /// # Errors
-    /// [`Error::Numerical`] naming the first referenced vertex of zero (or non-finite) mass.
-    pub fn star0_inv(&self, kind: MassKind) -> Result<&SparseMatrix> {
+    /// [`NonInvertible`] naming the first referenced vertex of zero (or non-finite) mass: the
+    /// quantity is not defined on this mesh (the export skips it under `all`); `?` turns it
+    /// into [`Error::Numerical`].
+    pub fn star0_inv(&self, kind: MassKind) -> std::result::Result<&SparseMatrix, NonInvertible> {
         let r = self.geom.star0_inv[slot(kind)].get_or_init(|| {
             operators::try_invert_diagonal(self.mass_diagonal(kind), "vertex", |i| {
                 !self.topo.is_referenced(i)
             })
             .map(|d| operators::diagonal(&d))
         });
-        r.as_ref().map_err(|e| e.clone().into())
+        r.as_ref().map_err(Clone::clone)
     }
 
     /// ⋆1 (E×E diagonal, the cotan weights): [`operators::star1`].
@@ -302,14 +304,14 @@ impl Surface {
     /// ⋆1⁻¹ (E×E diagonal, 1/w_e).
     ///
     /// # Errors
-    /// [`Error::Numerical`] naming the first edge whose cotan weight is zero (as on `torus`,
-    /// whose quads split into right triangles).
-    pub fn star1_inv(&self) -> Result<&SparseMatrix> {
+    /// [`NonInvertible`] naming the first edge whose cotan weight is zero (as on `torus`,
+    /// whose quads split into right triangles); `?` turns it into [`Error::Numerical`].
+    pub fn star1_inv(&self) -> std::result::Result<&SparseMatrix, NonInvertible> {
         let r = self.geom.star1_inv.get_or_init(|| {
             operators::try_invert_diagonal(self.cotan_weights(), "edge", |_| false)
                 .map(|d| operators::diagonal(&d))
         });
-        r.as_ref().map_err(|e| e.clone().into())
+        r.as_ref().map_err(Clone::clone)
     }
 
     /// ⋆2 (F×F diagonal, 1/A_f; maps integrated 2-forms to pointwise values):
