@@ -324,7 +324,7 @@ impl Surface {
     }
 
     /// ⋆2⁻¹ (F×F diagonal, A_f): the inverse of [`Surface::star2`]'s diagonal, as the export
-    /// writes it.
+    /// writes it; 0 on degenerate faces (the pseudo-inverse, as ⋆2 is 0 there).
     ///
     /// # Errors
     /// As [`Surface::star2`].
@@ -334,7 +334,7 @@ impl Surface {
             Ok(operators::diagonal(&operators::invert_diagonal(
                 &d,
                 "face",
-                |_| false,
+                |f| self.measures.is_degenerate(f),
             )?))
         })
     }

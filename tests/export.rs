@@ -11,6 +11,11 @@ use hodge::operators::{self, MassKind, SparseMatrix};
 use hodge::topology::Topology;
 use std::path::Path;
 
+/// The surface an export reads from (no degenerate faces on these meshes).
+fn surface(loaded: &hodge::io::LoadedMesh) -> hodge::Surface {
+    hodge::Surface::from_loaded(loaded.clone(), DegeneratePolicy::Error).unwrap()
+}
+
 fn ops_of(spec: &str) -> (hodge::io::LoadedMesh, Topology, Measures) {
     let loaded = hodge::io::load(spec).unwrap();
     let topo = Topology::new(&loaded.mesh);
@@ -237,7 +242,7 @@ fn mtx_banner_comments_and_symmetric_lower_triangle() {
         ..Default::default()
     };
     export::export(
-        &loaded,
+        &surface(&loaded),
         &[Quantity::L, Quantity::M, Quantity::D0, Quantity::V],
         dir.path(),
         &opts,
@@ -314,7 +319,7 @@ fn export_read_back_is_exact_in_every_format() {
             format,
             ..Default::default()
         };
-        export::export(&loaded, &qs, dir.path(), &opts).unwrap();
+        export::export(&surface(&loaded), &qs, dir.path(), &opts).unwrap();
         for (q, m) in &expect {
             let path = dir
                 .path()
@@ -356,7 +361,7 @@ fn a_failing_export_leaves_no_file() {
     let dir = tempfile::tempdir().unwrap();
     let opts = ExportOptions::default();
     let e = export::export(
-        &loaded,
+        &surface(&loaded),
         &[Quantity::L, Quantity::M, Quantity::Star1Inv, Quantity::D0],
         dir.path(),
         &opts,
@@ -374,7 +379,13 @@ fn existing_files_need_force_and_are_untouched_without_it() {
     let l = dir.path().join("L.npz");
     std::fs::write(&l, b"old").unwrap();
     let opts = ExportOptions::default();
-    let e = export::export(&loaded, &[Quantity::M, Quantity::L], dir.path(), &opts).unwrap_err();
+    let e = export::export(
+        &surface(&loaded),
+        &[Quantity::M, Quantity::L],
+        dir.path(),
+        &opts,
+    )
+    .unwrap_err();
     let msg = e.to_string();
     assert!(msg.contains("L.npz") && msg.contains("--force"), "{msg}");
     assert_eq!(std::fs::read(&l).unwrap(), b"old");
@@ -386,7 +397,13 @@ fn existing_files_need_force_and_are_untouched_without_it() {
         force: true,
         ..opts
     };
-    export::export(&loaded, &[Quantity::M, Quantity::L], dir.path(), &forced).unwrap();
+    export::export(
+        &surface(&loaded),
+        &[Quantity::M, Quantity::L],
+        dir.path(),
+        &forced,
+    )
+    .unwrap();
     assert_eq!(export::read_npz(&l).unwrap().nrows(), 42);
     // No temporary files remain.
     let left = common::temporary_files(dir.path());
@@ -402,12 +419,12 @@ fn manifest_lists_every_file_with_its_facts_and_merges_formats() {
         mass: MassKind::Circumcentric,
         ..Default::default()
     };
-    export::export(&loaded, &qs, dir.path(), &npz).unwrap();
+    export::export(&surface(&loaded), &qs, dir.path(), &npz).unwrap();
     let petsc = ExportOptions {
         format: ExportFormat::Petsc,
         ..npz
     };
-    let returned = export::export(&loaded, &qs[..2], dir.path(), &petsc).unwrap();
+    let returned = export::export(&surface(&loaded), &qs[..2], dir.path(), &petsc).unwrap();
     let text = std::fs::read_to_string(dir.path().join("manifest.json")).unwrap();
     let m: Manifest = serde_json::from_str(&text).unwrap();
     assert_eq!(m, returned);
@@ -448,7 +465,13 @@ fn exported_arrays_are_the_mesh_and_the_defects() {
     let (loaded, topo, me) = ops_of("icosphere:2");
     let dir = tempfile::tempdir().unwrap();
     let qs = Quantity::parse_list("V,F,E,angle_defect,area").unwrap();
-    export::export(&loaded, &qs, dir.path(), &ExportOptions::default()).unwrap();
+    export::export(
+        &surface(&loaded),
+        &qs,
+        dir.path(),
+        &ExportOptions::default(),
+    )
+    .unwrap();
     let rd = |n: &str| export::read_npy(&dir.path().join(n)).unwrap();
     let DenseData::Index(f) = rd("F.npy").data else {
         panic!()
@@ -497,7 +520,7 @@ fn parse_list_and_errors() {
         compress: true,
         ..Default::default()
     };
-    assert!(export::export(&loaded, &[Quantity::L], dir.path(), &bad).is_err());
+    assert!(export::export(&surface(&loaded), &[Quantity::L], dir.path(), &bad).is_err());
 }
 
 #[test]
@@ -510,8 +533,8 @@ fn compressed_npz_is_smaller_and_equal() {
         compress: true,
         ..plain
     };
-    export::export(&loaded, &[Quantity::D0], a.path(), &plain).unwrap();
-    export::export(&loaded, &[Quantity::D0], b.path(), &comp).unwrap();
+    export::export(&surface(&loaded), &[Quantity::D0], a.path(), &plain).unwrap();
+    export::export(&surface(&loaded), &[Quantity::D0], b.path(), &comp).unwrap();
     let (pa, pb) = (a.path().join("d0.npz"), b.path().join("d0.npz"));
     assert!(std::fs::metadata(&pb).unwrap().len() < std::fs::metadata(&pa).unwrap().len() / 2);
     assert_same(
@@ -580,7 +603,7 @@ fn real_mesh_exports_read_back() {
             format,
             ..Default::default()
         };
-        export::export(&loaded, &[Quantity::L], out.path(), &opts).unwrap();
+        export::export(&surface(&loaded), &[Quantity::L], out.path(), &opts).unwrap();
     }
     assert_same(&export::read_npz(&out.path().join("L.npz")).unwrap(), &l);
     assert_same(&export::read_mtx(&out.path().join("L.mtx")).unwrap(), &l);
@@ -603,7 +626,13 @@ fn all_skips_an_inverse_star_that_does_not_exist_and_records_it() {
     let all = Quantity::parse_requests("all").unwrap();
     assert_eq!(all.len(), Quantity::ALL.len());
     assert!(all.iter().all(|r| !r.required));
-    let m = export::export_requests(&loaded, &all, dir.path(), &ExportOptions::default()).unwrap();
+    let m = export::export_requests(
+        &surface(&loaded),
+        &all,
+        dir.path(),
+        &ExportOptions::default(),
+    )
+    .unwrap();
     assert_eq!(m.files.len(), Quantity::ALL.len() - 1);
     assert!(m.files.iter().all(|e| e.operator != "star1_inv"));
     assert_eq!(m.skipped.len(), 1, "{:?}", m.skipped);
@@ -629,13 +658,13 @@ fn all_skips_an_inverse_star_that_does_not_exist_and_records_it() {
         format: ExportFormat::Mtx,
         ..Default::default()
     };
-    let m = export::export_requests(&loaded, &all, dir.path(), &mtx).unwrap();
+    let m = export::export_requests(&surface(&loaded), &all, dir.path(), &mtx).unwrap();
     assert_eq!(m.skipped.len(), 2);
     let forced = ExportOptions {
         force: true,
         ..Default::default()
     };
-    let m = export::export(&loaded, &[Quantity::L], dir.path(), &forced).unwrap();
+    let m = export::export(&surface(&loaded), &[Quantity::L], dir.path(), &forced).unwrap();
     let files: Vec<&str> = m.skipped.iter().map(|s| s.file.as_str()).collect();
     assert_eq!(files, ["star1_inv.npz", "star1_inv.mtx"]);
     // Named explicitly (alone or next to `all`) it is an error naming the edge.
@@ -646,8 +675,13 @@ fn all_skips_an_inverse_star_that_does_not_exist_and_records_it() {
             r.iter()
                 .any(|r| r.quantity == Quantity::Star1Inv && r.required)
         );
-        let e = export::export_requests(&loaded, &r, again.path(), &ExportOptions::default())
-            .unwrap_err();
+        let e = export::export_requests(
+            &surface(&loaded),
+            &r,
+            again.path(),
+            &ExportOptions::default(),
+        )
+        .unwrap_err();
         assert!(e.to_string().contains(&format!("edge {first} ")), "{e}");
         assert_eq!(std::fs::read_dir(again.path()).unwrap().count(), 0);
     }

@@ -730,11 +730,10 @@ impl Mesh {
             mass: mass_kind(mass)?,
             force,
             compress,
-            degenerate: self.surface.policy(),
         };
         let s = &self.surface;
         let manifest = run(py, || {
-            hodge::export::export_requests(s.loaded(), &requests, &dir, &opts)
+            hodge::export::export_requests(s, &requests, &dir, &opts)
         })?;
         json(py, &manifest)
     }

@@ -61,9 +61,8 @@ pub use quantity::{Quantity, QuantityInfo, Request};
 pub use source::{Payload, Source};
 
 use crate::error::{Error, Result};
-use crate::geometry::DegeneratePolicy;
-use crate::io::LoadedMesh;
 use crate::operators::MassKind;
+use crate::surface::Surface;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::Path;
@@ -138,8 +137,6 @@ pub struct ExportOptions {
     pub force: bool,
     /// Deflate `.npz` members (npz only).
     pub compress: bool,
-    /// What to do with zero-area faces.
-    pub degenerate: DegeneratePolicy,
 }
 
 impl Default for ExportOptions {
@@ -149,7 +146,6 @@ impl Default for ExportOptions {
             mass: MassKind::default(),
             force: false,
             compress: false,
-            degenerate: DegeneratePolicy::Error,
         }
     }
 }
@@ -208,14 +204,14 @@ fn write_payload(
     })
 }
 
-/// Export `quantities` of `loaded` into the folder `dir` (created if absent), plus or updating
-/// `manifest.json`; every quantity is required ([`export_requests`] with
+/// Export `quantities` of `surface` into the folder `dir` (created if absent), plus or
+/// updating `manifest.json`; every quantity is required ([`export_requests`] with
 /// [`Request::required`] set).
 ///
 /// # Errors
 /// As [`export_requests`].
 pub fn export(
-    loaded: &LoadedMesh,
+    surface: &Surface,
     quantities: &[Quantity],
     dir: &Path,
     opts: &ExportOptions,
@@ -227,7 +223,7 @@ pub fn export(
             required: true,
         })
         .collect();
-    export_requests(loaded, &requests, dir, opts)
+    export_requests(surface, &requests, dir, opts)
 }
 
 /// Whether `name` is a temporary file that an export by an earlier hodge version left when it
@@ -266,38 +262,14 @@ where
     f.sync_all().map_err(|e| Error::io(path, e))
 }
 
-/// Export the requested quantities of `loaded` into the folder `dir` (created if absent), plus
-/// or updating `manifest.json`.
-///
-/// Files are named `<name>.<ext>` (`L.npz`, `V.npy`, `d0.mtx`, `M.petsc`). Before anything is
-/// computed, existing files of those names are an error unless `opts.force`. The folder is
-/// replaced whole: the new export is written into a hidden staging folder beside `dir`
-/// (`.hodge-export.NAME.*`), with the files of the old export that are not replaced
-/// (hard-linked) and the manifest, all synced, and then swapped in for `dir` in one rename
-/// (see the module `replace`); so at every moment, `kill -9` included, `dir` holds the old
-/// export or the new one, whole. An existing hodge manifest keeps its entries for other files
-/// that still exist (so that exports in several formats into one folder are all listed).
-/// Staging folders and hidden temporary files that killed exports left are removed first.
-///
-/// A request that is not [`Request::required`] (from `all`) and not defined on this mesh (an
-/// inverse star with a zero diagonal entry, see [`Source::try_compute`]) writes no file and is
-/// listed in [`Manifest::skipped`] with the first such entry; a required one is an error.
-/// Skips recorded by earlier exports stay listed unless this export asks for that file again
-/// or the file now exists.
-///
-/// # Errors
-/// [`Error::Io`] naming an existing file (without `force`), a `dir` that is a file, holds a
-/// sub-folder or is (or contains) the current folder, or a file that cannot be written;
-/// [`Error::InvalidArgument`] for `compress` with a format other than npz, or an unreadable
-/// existing manifest (without `force`); and the errors of [`Source::compute`] (for a required
-/// quantity) or [`Source::try_compute`]. On any error `dir` is as it was (a `dir` that did
-/// not exist is not created).
-pub fn export_requests(
-    loaded: &LoadedMesh,
+/// Check an export before anything is computed: `compress` only with npz, `dir` usable, and
+/// (without `opts.force`) none of the files it would write already there. Removes what killed
+/// exports left beside `dir`. Returns the folder and each request with its file name.
+fn plan(
     requests: &[Request],
     dir: &Path,
     opts: &ExportOptions,
-) -> Result<Manifest> {
+) -> Result<(replace::Target, Vec<(Request, String)>)> {
     if opts.compress && opts.format != ExportFormat::Npz {
         return Err(Error::arg(
             "compress",
@@ -344,6 +316,53 @@ pub fn export_requests(
             ));
         }
     }
+    Ok((target, targets))
+}
+
+/// The checks [`export_requests`] makes before it computes anything (see there), on their
+/// own: a caller that must build the [`Surface`] first (reading and measuring a large mesh)
+/// calls this before, so that an export that would be refused fails at once.
+///
+/// # Errors
+/// As [`export_requests`]' refusals: an existing file without `force`, a `dir` that cannot
+/// hold an export, `compress` with a format other than npz.
+pub fn check_outputs(requests: &[Request], dir: &Path, opts: &ExportOptions) -> Result<()> {
+    plan(requests, dir, opts).map(|_| ())
+}
+
+/// Export the requested quantities of `surface` into the folder `dir` (created if absent), plus
+/// or updating `manifest.json`.
+///
+/// Files are named `<name>.<ext>` (`L.npz`, `V.npy`, `d0.mtx`, `M.petsc`). Before anything is
+/// computed, existing files of those names are an error unless `opts.force`. The folder is
+/// replaced whole: the new export is written into a hidden staging folder beside `dir`
+/// (`.hodge-export.NAME.*`), with the files of the old export that are not replaced
+/// (hard-linked) and the manifest, all synced, and then swapped in for `dir` in one rename
+/// (see the module `replace`); so at every moment, `kill -9` included, `dir` holds the old
+/// export or the new one, whole. An existing hodge manifest keeps its entries for other files
+/// that still exist (so that exports in several formats into one folder are all listed).
+/// Staging folders and hidden temporary files that killed exports left are removed first.
+///
+/// A request that is not [`Request::required`] (from `all`) and not defined on this mesh (an
+/// inverse star with a zero diagonal entry, see [`Source::try_compute`]) writes no file and is
+/// listed in [`Manifest::skipped`] with the first such entry; a required one is an error.
+/// Skips recorded by earlier exports stay listed unless this export asks for that file again
+/// or the file now exists.
+///
+/// # Errors
+/// [`Error::Io`] naming an existing file (without `force`), a `dir` that is a file, holds a
+/// sub-folder or is (or contains) the current folder, or a file that cannot be written;
+/// [`Error::InvalidArgument`] for `compress` with a format other than npz, or an unreadable
+/// existing manifest (without `force`); and the errors of [`Source::compute`] (for a required
+/// quantity) or [`Source::try_compute`]. On any error `dir` is as it was (a `dir` that did
+/// not exist is not created).
+pub fn export_requests(
+    surface: &Surface,
+    requests: &[Request],
+    dir: &Path,
+    opts: &ExportOptions,
+) -> Result<Manifest> {
+    let (target, targets) = plan(requests, dir, opts)?;
     // Read an existing manifest and list the old files before writing anything, so that a bad
     // manifest or a sub-folder stops the export.
     let (mut kept, mut kept_skipped) = manifest::read_existing(&dir.join(MANIFEST), opts.force)?;
@@ -351,7 +370,7 @@ pub fn export_requests(
         &|name| targets.iter().any(|t| t.1 == name),
         &is_stale_temporary,
     )?;
-    let source = Source::new(loaded, opts.mass, opts.degenerate)?;
+    let source = Source::new(surface, opts.mass);
     let mesh_line = source.mesh_line();
     let staging = target.stage()?;
     let mut entries = Vec::new();

@@ -1,24 +1,27 @@
-//! Computing the quantities: the mesh and what is derived from it once per export ([`Source`]),
-//! and a computed quantity ready to write ([`Payload`]).
+//! Computing the quantities of an export from a [`Surface`] ([`Source`]), and a computed
+//! quantity ready to write ([`Payload`]).
+//!
+//! Every sparse operator and every field comes from the surface's caches, so an export of
+//! `L,M,M_galerkin` builds the topology, the measures, the cotan weights and L's pattern once,
+//! and a caller that already asked the surface for L (Python's `m.laplacian()`, then
+//! `m.export(...)`) does not assemble it again.
 
 use super::{CscParts, DenseArray, Quantity};
-use crate::curvature::{self, Curvature};
 use crate::error::Result;
-use crate::geometry::{DegeneratePolicy, Measures};
-use crate::io::LoadedMesh;
-use crate::operators::{self, LaplacianPattern, MassKind, SparseMatrix};
-use crate::topology::Topology;
+use crate::operators::{MassKind, NonInvertible, SparseMatrix};
+use crate::surface::Surface;
 
-/// A computed quantity, ready to write.
+/// A computed quantity, ready to write: sparse operators are borrowed from the surface's
+/// cache, dense arrays are built for the file.
 #[derive(Debug, Clone)]
-pub enum Payload {
+pub enum Payload<'a> {
     /// A sparse operator.
-    Sparse(SparseMatrix),
+    Sparse(&'a SparseMatrix),
     /// A dense array.
     Dense(DenseArray),
 }
 
-impl Payload {
+impl Payload<'_> {
     /// Rows and columns.
     pub(crate) fn shape(&self) -> [usize; 2] {
         match self {
@@ -35,52 +38,31 @@ impl Payload {
     }
 }
 
-/// The mesh and everything derived from it that the quantities need, built once per export.
+/// What an export computes its quantities from: a surface and the diagonal mass kind used
+/// for M, ⋆0, ⋆0⁻¹, `area` and the pointwise curvatures.
+#[derive(Debug, Clone, Copy)]
 pub struct Source<'a> {
-    loaded: &'a LoadedMesh,
-    topo: Topology,
-    measures: Measures,
+    surface: &'a Surface,
     mass: MassKind,
-    pattern: std::cell::OnceCell<LaplacianPattern>,
-    curvature: std::cell::OnceCell<Curvature>,
+}
+
+/// Rows of 3-vectors as a V×3 dense array.
+fn rows3(v: &[glam::DVec3]) -> DenseArray {
+    DenseArray::from_rows(&v.iter().map(|p| p.to_array()).collect::<Vec<_>>())
 }
 
 impl<'a> Source<'a> {
-    /// Build topology and per-face measures of `loaded` with the given degenerate-face policy.
-    ///
-    /// # Errors
-    /// [`Error::DegenerateFaces`](crate::Error::DegenerateFaces) under [`DegeneratePolicy::Error`] when a face has zero area.
-    pub fn new(loaded: &'a LoadedMesh, mass: MassKind, policy: DegeneratePolicy) -> Result<Self> {
-        Ok(Source {
-            loaded,
-            topo: Topology::new(&loaded.mesh),
-            measures: Measures::new(&loaded.mesh, policy)?,
-            mass,
-            pattern: Default::default(),
-            curvature: Default::default(),
-        })
-    }
-
-    fn pattern(&self) -> &LaplacianPattern {
-        self.pattern
-            .get_or_init(|| LaplacianPattern::new(&self.topo))
-    }
-
-    fn curvature(&self) -> Result<&Curvature> {
-        if let Some(c) = self.curvature.get() {
-            return Ok(c);
-        }
-        let c = Curvature::compute(&self.loaded.mesh, &self.topo, &self.measures, self.mass)?;
-        Ok(self.curvature.get_or_init(|| c))
+    /// The quantities of `surface` with the mass `mass`.
+    pub fn new(surface: &'a Surface, mass: MassKind) -> Self {
+        Source { surface, mass }
     }
 
     /// Compute one quantity.
     ///
     /// # Errors
-    /// [`Error::Numerical`](crate::Error::Numerical) for an inverse star with a zero diagonal entry (naming the element);
-    /// [`Error::InvalidMesh`](crate::Error::InvalidMesh) for ⋆2 on a face of zero area; the curvature's errors for the
-    /// curvature fields.
-    pub fn compute(&self, q: Quantity) -> Result<Payload> {
+    /// [`Error::Numerical`](crate::Error::Numerical) for an inverse star with a zero diagonal
+    /// entry (naming the element); the curvature's errors for the curvature fields.
+    pub fn compute(&self, q: Quantity) -> Result<Payload<'a>> {
         Ok(self.try_compute(q)??)
     }
 
@@ -92,82 +74,52 @@ impl<'a> Source<'a> {
     pub fn try_compute(
         &self,
         q: Quantity,
-    ) -> Result<std::result::Result<Payload, operators::NonInvertible>> {
-        let mesh = &self.loaded.mesh;
-        let (topo, me) = (&self.topo, &self.measures);
-        let dense = Payload::Dense;
+    ) -> Result<std::result::Result<Payload<'a>, NonInvertible>> {
+        let s = self.surface;
+        let mesh = s.mesh();
         let sparse = Payload::Sparse;
-        Ok(Ok(match q {
-            Quantity::L => sparse(self.pattern().assemble(&operators::cotan_weights(topo, me))),
-            Quantity::M | Quantity::Star0 => sparse(operators::star0(mesh, me, self.mass)),
-            Quantity::MGalerkin => sparse(operators::galerkin_mass(topo, me, self.pattern())),
-            Quantity::D0 => sparse(operators::d0(topo)),
-            Quantity::D1 => sparse(operators::d1(topo)),
-            Quantity::Star1 => sparse(operators::star1(topo, me)),
-            Quantity::Star2 => sparse(operators::star2(me)?),
-            Quantity::Star0Inv | Quantity::Star1Inv | Quantity::Star2Inv => {
-                // The diagonal to invert, its element kind, and the elements whose entry is
-                // the pseudo-inverse's 0 (unreferenced vertices).
-                let (d, what, free): (Vec<f64>, &str, &dyn Fn(usize) -> bool) = match q {
-                    Quantity::Star0Inv => (
-                        operators::mass_diagonal(mesh, me, self.mass),
-                        "vertex",
-                        &|i| !topo.is_referenced(i),
-                    ),
-                    Quantity::Star1Inv => (operators::cotan_weights(topo, me), "edge", &|_| false),
-                    _ => (operators::star2_diagonal(me)?, "face", &|f| me.is_degenerate(f)),
-                };
-                match operators::try_invert_diagonal(&d, what, free) {
-                    Ok(inv) => sparse(operators::diagonal(&inv)),
-                    Err(e) => return Ok(Err(e)),
-                }
-            }
-            Quantity::V => dense(DenseArray::from_rows(
-                &mesh
-                    .positions
-                    .iter()
-                    .map(|p| p.to_array())
-                    .collect::<Vec<_>>(),
-            )),
-            Quantity::F => dense(DenseArray::index_rows(&mesh.triangles)),
-            Quantity::E => dense(DenseArray::index_rows(&topo.edges)),
-            Quantity::Area => dense(DenseArray::vector(operators::mass_diagonal(
-                mesh, me, self.mass,
+        let dense = Payload::Dense;
+        let inverse = |r: std::result::Result<&'a SparseMatrix, NonInvertible>| r.map(sparse);
+        Ok(match q {
+            Quantity::L => Ok(sparse(s.laplacian())),
+            Quantity::M | Quantity::Star0 => Ok(sparse(s.star0(self.mass))),
+            Quantity::MGalerkin => Ok(sparse(s.galerkin_mass())),
+            Quantity::D0 => Ok(sparse(s.d0())),
+            Quantity::D1 => Ok(sparse(s.d1())),
+            Quantity::Star1 => Ok(sparse(s.star1())),
+            Quantity::Star2 => Ok(sparse(s.star2()?)),
+            Quantity::Star0Inv => inverse(s.star0_inv(self.mass)),
+            Quantity::Star1Inv => inverse(s.star1_inv()),
+            Quantity::Star2Inv => Ok(sparse(s.star2_inv()?)),
+            Quantity::V => Ok(dense(rows3(&mesh.positions))),
+            Quantity::F => Ok(dense(DenseArray::index_rows(&mesh.triangles))),
+            Quantity::E => Ok(dense(DenseArray::index_rows(&s.topology().edges))),
+            Quantity::Area => Ok(dense(DenseArray::vector(
+                s.mass_diagonal(self.mass).to_vec(),
             ))),
-            Quantity::AngleDefect => {
-                dense(DenseArray::vector(curvature::angle_defects(mesh, topo, me)))
-            }
-            Quantity::H => dense(DenseArray::vector(self.curvature()?.mean_curvature.clone())),
-            Quantity::K => dense(DenseArray::vector(
-                self.curvature()?.gaussian_curvature.clone(),
-            )),
-            Quantity::HN => dense(DenseArray::from_rows(
-                &self
-                    .curvature()?
-                    .mean_curvature_normal()
-                    .iter()
-                    .map(|p| p.to_array())
-                    .collect::<Vec<_>>(),
-            )),
-            Quantity::Normals => dense(DenseArray::from_rows(
-                &self
-                    .curvature()?
-                    .normals
-                    .iter()
-                    .map(|p| p.to_array())
-                    .collect::<Vec<_>>(),
-            )),
-        }))
+            Quantity::AngleDefect => Ok(dense(DenseArray::vector(s.angle_defects().to_vec()))),
+            Quantity::H => Ok(dense(DenseArray::vector(
+                s.curvature(self.mass)?.mean_curvature.clone(),
+            ))),
+            Quantity::K => Ok(dense(DenseArray::vector(
+                s.curvature(self.mass)?.gaussian_curvature.clone(),
+            ))),
+            Quantity::HN => Ok(dense(rows3(
+                &s.curvature(self.mass)?.mean_curvature_normal(),
+            ))),
+            Quantity::Normals => Ok(dense(rows3(&s.curvature(self.mass)?.normals))),
+        })
     }
 
     /// A one-line description of the mesh for file headers: source and counts.
     pub fn mesh_line(&self) -> String {
+        let topo = self.surface.topology();
         format!(
             "{} ({} vertices, {} edges, {} faces)",
-            self.loaded.source,
-            self.topo.n_vertices(),
-            self.topo.n_edges(),
-            self.topo.n_faces()
+            self.surface.loaded().source,
+            topo.n_vertices(),
+            topo.n_edges(),
+            topo.n_faces()
         )
     }
 }

@@ -1,7 +1,8 @@
 //! `hodge curvature MESH [--mass KIND] [--degenerate POLICY] [-o FILE.csv|.ply] [--json]`.
 
+use hodge::Surface;
 use hodge::curvature::{Curvature, CurvatureSummary, Stats};
-use hodge::geometry::{DegeneratePolicy, Measures};
+use hodge::geometry::DegeneratePolicy;
 use hodge::io::atomic::{check_output, io_err, write_atomic};
 use hodge::mesh::TriMesh;
 use hodge::operators::MassKind;
@@ -53,27 +54,19 @@ pub fn run(args: Args) -> hodge::Result<()> {
     if let Some(out) = &args.output {
         check_output(out, args.force, &[Path::new(&args.mesh)])?;
     }
-    let loaded = hodge::io::load(&args.mesh)?;
-    let mesh = &loaded.mesh;
     let policy = match args.degenerate {
         Degenerate::Error => DegeneratePolicy::Error,
         Degenerate::Drop => DegeneratePolicy::Drop,
         Degenerate::Clamp => DegeneratePolicy::Clamp(DegeneratePolicy::DEFAULT_CLAMP),
     };
-    let topo = Topology::new(mesh);
-    let measures = Measures::new(mesh, policy)?;
-    let curv = Curvature::compute(mesh, &topo, &measures, args.mass)?;
-    let summary = CurvatureSummary::new(
-        mesh,
-        topo.n_edges(),
-        &curv,
-        &loaded.source,
-        loaded.builtin.as_ref(),
-    );
+    let surface = Surface::load(&args.mesh, policy)?;
+    let mesh = surface.mesh();
+    let curv = surface.curvature(args.mass)?;
+    let summary = surface.curvature_summary(args.mass)?;
     if let (Some(path), Some(format)) = (&args.output, format) {
         match format {
-            OutputFormat::Csv => write_csv(path, mesh, &curv)?,
-            OutputFormat::Ply => write_ply_fields(path, mesh, &curv)?,
+            OutputFormat::Csv => write_csv(path, mesh, curv)?,
+            OutputFormat::Ply => write_ply_fields(path, mesh, curv)?,
         }
     }
     if args.json {
@@ -84,8 +77,8 @@ pub fn run(args: Args) -> hodge::Result<()> {
     } else {
         print_human(
             &summary,
-            &topo,
-            loaded.builtin.is_some(),
+            surface.topology(),
+            surface.builtin().is_some(),
             args.output.as_deref(),
         );
     }

@@ -1,5 +1,6 @@
 //! `hodge export MESH --ops LIST --format mtx|npz|petsc -o DIR [--mass KIND] [--force] [--compress]`.
 
+use hodge::Surface;
 use hodge::export::{ExportFormat, ExportOptions, Quantity};
 use hodge::geometry::DegeneratePolicy;
 use hodge::operators::MassKind;
@@ -58,15 +59,16 @@ pub fn run(args: Args) -> hodge::Result<()> {
             ));
         }
     };
-    let loaded = hodge::io::load(&args.mesh)?;
     let opts = ExportOptions {
         format,
         mass,
         force: args.force,
         compress: args.compress,
-        degenerate,
     };
-    let manifest = hodge::export::export_requests(&loaded, &requests, &args.output, &opts)?;
+    // Refuse an export that would be refused before reading and measuring the mesh.
+    hodge::export::check_outputs(&requests, &args.output, &opts)?;
+    let surface = Surface::load(&args.mesh, degenerate)?;
+    let manifest = hodge::export::export_requests(&surface, &requests, &args.output, &opts)?;
     let asked = |operator: &str, f: ExportFormat| {
         f == format && requests.iter().any(|r| r.quantity.name() == operator)
     };

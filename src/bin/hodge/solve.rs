@@ -1,10 +1,9 @@
 //! `hodge solve MESH (--t T | --poisson) (--rhs FILE.npy | --rhs-fn x|y|z) [--mass KIND] -o u.npy`.
 
+use hodge::Surface;
 use hodge::export::{DenseArray, read_npy_real, save_npy};
-use hodge::geometry::{DegeneratePolicy, Measures};
-use hodge::operators::{MassKind, cotan_weights, mass_diagonal};
-use hodge::solve::{CholeskyOptions, Poisson, ScreenedPoisson};
-use hodge::topology::Topology;
+use hodge::geometry::DegeneratePolicy;
+use hodge::operators::MassKind;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `hodge solve`.
@@ -46,8 +45,8 @@ pub fn run(args: Args) -> hodge::Result<()> {
     let mut inputs = vec![Path::new(&args.mesh)];
     inputs.extend(args.rhs.as_deref());
     hodge::io::atomic::check_output(&args.output, args.force, &inputs)?;
-    let loaded = hodge::io::load(&args.mesh)?;
-    let mesh = &loaded.mesh;
+    let surface = Surface::load(&args.mesh, DegeneratePolicy::Error)?;
+    let mesh = surface.mesh();
     let n = mesh.n_vertices();
     let (f, one_d) = match (&args.rhs, &args.rhs_fn) {
         (Some(path), _) => {
@@ -59,7 +58,7 @@ pub fn run(args: Args) -> hodge::Result<()> {
                         "{} has {} rows, the mesh {} has {n} vertices",
                         path.display(),
                         a.rows,
-                        loaded.source
+                        surface.loaded().source
                     ),
                 ));
             }
@@ -84,15 +83,11 @@ pub fn run(args: Args) -> hodge::Result<()> {
         }
         (None, None) => unreachable!("clap requires one source"),
     };
-    let topo = Topology::new(mesh);
-    let meas = Measures::new(mesh, DegeneratePolicy::Error)?;
-    let w = cotan_weights(&topo, &meas);
-    let m = mass_diagonal(mesh, &meas, args.mass);
     let u = if args.poisson {
-        Poisson::new(&topo, &w, &m, CholeskyOptions::default())?.solve(f.as_ref())?
+        surface.poisson(args.mass)?.solve(f.as_ref())?
     } else {
         let t = args.t.expect("clap requires --t without --poisson");
-        ScreenedPoisson::new(&topo, &w, &m, t, CholeskyOptions::default())?.solve(f.as_ref())?
+        surface.screened_poisson(t, args.mass)?.solve(f.as_ref())?
     };
     save_npy(&args.output, &DenseArray::from_mat(u.as_ref(), one_d))
 }

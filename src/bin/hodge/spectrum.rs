@@ -1,8 +1,10 @@
 //! `hodge spectrum MESH -k K [--mass KIND] [--json] [-o eig.npz]`.
 
+use hodge::Surface;
 use hodge::export::{DenseArray, save_npz};
+use hodge::geometry::DegeneratePolicy;
 use hodge::operators::MassKind;
-use hodge::spectrum::{SpectrumOptions, laplacian_spectrum};
+use hodge::spectrum::SpectrumOptions;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `hodge spectrum`.
@@ -41,8 +43,9 @@ pub fn run(args: Args) -> hodge::Result<()> {
     if let Some(out) = &args.output {
         hodge::io::atomic::check_output(out, args.force, &[Path::new(&args.mesh)])?;
     }
-    let loaded = hodge::io::load(&args.mesh)?;
-    let s = laplacian_spectrum(&loaded.mesh, args.k, args.mass, SpectrumOptions::default())?;
+    let surface = Surface::load(&args.mesh, DegeneratePolicy::Error)?;
+    let s = surface.spectrum(args.k, args.mass, SpectrumOptions::default())?;
+    let source = &surface.loaded().source;
     if let Some(path) = &args.output {
         let vals = DenseArray::vector(s.eigenvalues.clone());
         let vecs = DenseArray::from_mat(s.eigenvectors.as_ref(), false);
@@ -50,7 +53,7 @@ pub fn run(args: Args) -> hodge::Result<()> {
     }
     if args.json {
         let r = Report {
-            mesh: &loaded.source,
+            mesh: source,
             mass: args.mass.name(),
             shift: s.shift,
             eigenvalues: &s.eigenvalues,
@@ -60,7 +63,7 @@ pub fn run(args: Args) -> hodge::Result<()> {
     } else {
         println!(
             "# L φ = λ M φ on {} ({} mass), shift σ = {:e}",
-            loaded.source, args.mass, s.shift
+            source, args.mass, s.shift
         );
         println!("{:>5}  {:>22}  {:>10}", "j", "eigenvalue", "residual");
         for (j, (l, r)) in s.eigenvalues.iter().zip(&s.residuals).enumerate() {
