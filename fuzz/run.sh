@@ -41,6 +41,8 @@ seed() {
 }
 
 mkdir -p logs
+# Its own build folder (nightly, sanitizer flags): never the main crate's.
+export CARGO_TARGET_DIR="${HODGE_FUZZ_TARGET_DIR:-$PWD/target}"
 start=$(date +%s)
 if [ ${#targets[@]} -eq 5 ]; then
   cargo +nightly fuzz build -O

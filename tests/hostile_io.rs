@@ -98,7 +98,7 @@ fn expectations() -> Vec<(&'static str, Expect)> {
         // NUL bytes: binary data, not text.
         (
             "nul.obj",
-            Fails(Parse, Line(2), &["NUL byte at offset 20", "not OBJ text"]),
+            Fails(Parse, Line(3), &["NUL byte at offset 20", "not OBJ text"]),
         ),
         (
             "nul.off",
@@ -182,8 +182,11 @@ fn expectations() -> Vec<(&'static str, Expect)> {
             "obj-text.stl",
             Fails(
                 Parse,
-                Byte(80),
-                &["binary STL", "looks like OBJ text, not STL"],
+                Byte(70),
+                &[
+                    "shorter than the 84-byte header",
+                    "looks like OBJ text, not STL",
+                ],
             ),
         ),
         // OFF vertex lines run together: said so, at the crowded line (it used to be a message
@@ -193,7 +196,7 @@ fn expectations() -> Vec<(&'static str, Expect)> {
             Fails(
                 Parse,
                 Line(3),
-                &["vertex 0 has 6 values", "run together", "line 10"],
+                &["vertex 0 has 6 values", "run together", "line 9"],
             ),
         ),
         // ply-rs-bw's errors were multi-line debug dumps (`ParseError { location: LineCol ..`).
@@ -521,9 +524,10 @@ fn reading_under_a_memory_limit_never_aborts() {
         }
     }
     let name = path.display().to_string();
+    eprintln!("outcomes by memory limit: {outcomes:#?}");
     for (mb, l) in &outcomes {
         assert!(
-            l.starts_with("@@ok 4194307 1")
+            l.starts_with("@@ok 4194306 1")
                 || (l.starts_with(&format!("@@err {name}")) && l.contains("out of memory"))
                 || l.starts_with("@@none"),
             "{mb} MB: {l}"

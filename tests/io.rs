@@ -1071,19 +1071,16 @@ fn stl_bad_input() {
         Location::None,
         &["no facets"],
     );
+    // "vertex 1 ..." is the second corner of facet 0 (the cube's first vertex is 0 0 0).
     let bad = stl_ascii("solid cube", &tris[..2]).replacen("vertex 1 ", "vertex one ", 1);
-    let e = read_err(&put(tmp().path(), "t.stl", bad.as_bytes()));
-    assert!(
-        matches!(
-            e,
-            Error::Parse {
-                location: Location::Face(_),
-                ..
-            }
-        ),
-        "{e:?}"
+    let line = 1 + bad[..bad.find("vertex one").unwrap()].matches('\n').count();
+    expect(
+        "t.stl",
+        bad.as_bytes(),
+        Kind::Parse,
+        Location::Line(line),
+        &["facet 0", "cannot parse", "\"one\""],
     );
-    expect("t.stl", bad.as_bytes(), Kind::Parse, e_loc(&e), &["facet"]);
     // ASCII cut inside facet 1.
     let a = stl_ascii("solid cube", &tris[..3]);
     let cut = &a[..a.find("endloop").unwrap()
@@ -1093,8 +1090,8 @@ fn stl_bad_input() {
         "acut.stl",
         cut.as_bytes(),
         Kind::Parse,
-        Location::Face(1),
-        &["facet 1"],
+        Location::Line(1 + cut.matches('\n').count()),
+        &["facet 1", "the file ends"],
     );
     let mut u = stl_ascii("solid cube", &tris[..1]).into_bytes();
     u[20] = 0xff;
