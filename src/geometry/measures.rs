@@ -59,11 +59,23 @@ pub(crate) enum FaceStatus {
 /// [`triangle::SQUARED_NORM_MAX`]] (four comparisons more than before, the same bits); outside
 /// (coordinates beyond about $10^{\pm 75}$, or a degenerate face) the edge vectors are first
 /// scaled by an exact power of two.
-#[inline(always)]
+#[inline]
 pub(crate) fn face_cotangents(
     p: &[DVec3; 3],
     policy: DegeneratePolicy,
 ) -> (f64, [f64; 3], FaceStatus) {
+    face_cotangents_direct(p, policy).unwrap_or_else(|| face_cotangents_scaled(p, policy))
+}
+
+/// [`face_cotangents`] where the direct formulas apply, `None` where the face must be scaled
+/// first ([`face_cotangents`] then does): for loops over many faces, which call this and keep
+/// the scaled path out of the loop (a call there, even one never taken, made the face loop of
+/// [`Measures::new`] half as fast again: the vector registers it needs are caller-saved).
+#[inline(always)]
+pub(crate) fn face_cotangents_direct(
+    p: &[DVec3; 3],
+    policy: DegeneratePolicy,
+) -> Option<(f64, [f64; 3], FaceStatus)> {
     // Edge vectors and lengths once, for the three kernels that use them.
     let e = triangle::edge_vectors(p);
     let l2 = e.map(|v| v.length_squared());
@@ -71,16 +83,16 @@ pub(crate) fn face_cotangents(
     let lmax = l2[0].max(l2[1]).max(l2[2]);
     let range = triangle::SQUARED_NORM_MIN..=triangle::SQUARED_NORM_MAX;
     if !(range.contains(&n2) && range.contains(&lmax)) {
-        return face_cotangents_scaled(&e, policy);
+        return None;
     }
     let a2 = n2.sqrt();
     let dots = triangle::corner_dots_from_edges(&e);
     // As triangle::is_degenerate_from (a2 and lmax are finite here).
     if a2 > triangle::DEGENERATE_TOLERANCE * lmax {
         let inv = 1.0 / a2;
-        return (a2, dots.map(|d| d * inv), FaceStatus::Valid);
+        return Some((a2, dots.map(|d| d * inv), FaceStatus::Valid));
     }
-    degenerate_face(a2, dots, policy)
+    Some(degenerate_face(a2, dots, policy))
 }
 
 /// A degenerate face under `policy`, from its $2A$ and corner dot products (of the same scale).
@@ -108,8 +120,8 @@ fn degenerate_face(
 /// coordinate difference; $2A$ is scaled back by $4^k$.
 #[cold]
 #[inline(never)]
-fn face_cotangents_scaled(e: &[DVec3; 3], policy: DegeneratePolicy) -> (f64, [f64; 3], FaceStatus) {
-    let Some(f) = ScaledFace::new(e) else {
+fn face_cotangents_scaled(p: &[DVec3; 3], policy: DegeneratePolicy) -> (f64, [f64; 3], FaceStatus) {
+    let Some(f) = ScaledFace::new(&triangle::edge_vectors(p)) else {
         // A coordinate difference overflows (or a coordinate is not finite).
         return (0.0, [0.0; 3], FaceStatus::Unrepresentable);
     };
@@ -245,7 +257,22 @@ impl Measures {
             .enumerate()
             .for_each(|(c, (da, ct))| {
                 let mut bad = Vec::new();
+                let mut scaled = Vec::new();
                 for i in 0..da.len() {
+                    let f = c * CHUNK + i;
+                    let Some((a2, cot, status)) = face_cotangents_direct(&mesh.corners(f), policy)
+                    else {
+                        scaled.push(i);
+                        continue;
+                    };
+                    if status != FaceStatus::Valid {
+                        bad.push((f as u32, status));
+                    }
+                    da[i] = a2;
+                    ct[i] = cot;
+                }
+                // The faces out of the direct range, after the loop (see face_cotangents_direct).
+                for i in scaled {
                     let f = c * CHUNK + i;
                     let (a2, cot, status) = face_cotangents(&mesh.corners(f), policy);
                     if status != FaceStatus::Valid {

@@ -6,7 +6,9 @@
 
 mod measures;
 pub(crate) mod scatter;
-pub(crate) use measures::{FaceStatus, face_cotangents, per_edge_turning, sum_edge_turning};
+pub(crate) use measures::{
+    FaceStatus, face_cotangents, face_cotangents_direct, per_edge_turning, sum_edge_turning,
+};
 pub mod triangle;
 
 pub use measures::{

@@ -3,7 +3,9 @@
 
 use super::{SparseMatrix, cotan_weights, csc_from_valid_pattern};
 use crate::error::{Error, Location, Result};
-use crate::geometry::{DegeneratePolicy, FaceStatus, Measures, face_cotangents};
+use crate::geometry::{
+    DegeneratePolicy, FaceStatus, Measures, face_cotangents, face_cotangents_direct,
+};
 use crate::mesh::TriMesh;
 use crate::slices::{
     prefaulted_collect, prefaulted_filled, prefaulted_with_capacity, prefetch, split_lengths,
@@ -384,6 +386,26 @@ pub fn cotan_laplacian(
 /// $\sum \cot$ of the angles opposite each edge, summed in half-edge order from −0.0 (as
 /// [`cotan_weights`] sums [`Measures::cotangents`], so $w_e$ = 0.5 × this, bit for bit).
 fn cotangent_sums(mesh: &TriMesh, topo: &Topology, policy: DegeneratePolicy) -> Result<Vec<f64>> {
+    // The direct kernel in the loop; where a face needs the scaled one (coordinates beyond
+    // about 1e±75, or a degenerate face), the whole pass again with it, in the same order.
+    match cotangent_sums_with(mesh, topo, policy, |p| face_cotangents_direct(p, policy))? {
+        Some(sums) => Ok(sums),
+        None => Ok(
+            cotangent_sums_with(mesh, topo, policy, |p| Some(face_cotangents(p, policy)))?
+                .expect("the full kernel handles every face"),
+        ),
+    }
+}
+
+/// [`cotangent_sums`] with the per-face kernel `kernel`: `Ok(None)` as soon as it returns
+/// `None` for a face.
+#[inline(always)]
+fn cotangent_sums_with(
+    mesh: &TriMesh,
+    topo: &Topology,
+    policy: DegeneratePolicy,
+    kernel: impl Fn(&[glam::DVec3; 3]) -> Option<(f64, [f64; 3], FaceStatus)>,
+) -> Result<Option<Vec<f64>>> {
     let mut sums = prefaulted_filled(topo.n_edges(), -0.0);
     let mut bad = Vec::new();
     // Faces in order, each adding its cotangents to its edges: an edge's half-edges are listed
@@ -400,16 +422,13 @@ fn cotangent_sums(mesh: &TriMesh, topo: &Topology, policy: DegeneratePolicy) -> 
                 prefetch(&sums[e[k] as usize..]);
             }
         }
-        let (_, cot, status) = face_cotangents(&mesh.corners(f), policy);
+        let Some((_, cot, status)) = kernel(&mesh.corners(f)) else {
+            return Ok(None);
+        };
         match status {
             FaceStatus::Valid => {}
             FaceStatus::Degenerate => bad.push(f),
-            // Cold: the same error as Measures::new (its cotangents are fine, its area is not).
-            FaceStatus::Unrepresentable => {
-                return Err(Measures::new(mesh, policy)
-                    .err()
-                    .unwrap_or_else(|| Error::invalid(Location::Face(f), "area out of range")));
-            }
+            FaceStatus::Unrepresentable => return Err(unrepresentable(mesh, policy, f)),
         }
         for k in 0..3 {
             sums[fe[k] as usize] += cot[k];
@@ -418,7 +437,16 @@ fn cotangent_sums(mesh: &TriMesh, topo: &Topology, policy: DegeneratePolicy) -> 
     if policy == DegeneratePolicy::Error && !bad.is_empty() {
         return Err(Error::DegenerateFaces { faces: bad });
     }
-    Ok(sums)
+    Ok(Some(sums))
+}
+
+/// The error of [`Measures::new`] for a face whose area is not representable (its cotangents
+/// are fine, its area is not).
+#[cold]
+fn unrepresentable(mesh: &TriMesh, policy: DegeneratePolicy, f: usize) -> Error {
+    Measures::new(mesh, policy)
+        .err()
+        .unwrap_or_else(|| Error::invalid(Location::Face(f), "area out of f64's range"))
 }
 
 /// How many faces ahead [`cotangent_sums`] prefetches.
