@@ -212,7 +212,7 @@ fn vector<'py>(py: Python<'py>, v: Vec<f64>) -> Bound<'py, PyArray1<f64>> {
 
 fn points<'py>(py: Python<'py>, p: &[DVec3]) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let flat: Vec<f64> = p.iter().flat_map(|q| q.to_array()).collect();
-    Ok(flat.into_pyarray(py).reshape([p.len(), 3])?)
+    flat.into_pyarray(py).reshape([p.len(), 3])
 }
 
 fn index_rows<'py, const K: usize>(
@@ -220,7 +220,7 @@ fn index_rows<'py, const K: usize>(
     rows: &[[u32; K]],
 ) -> PyResult<Bound<'py, PyArray2<i64>>> {
     let flat: Vec<i64> = rows.iter().flatten().map(|&i| i as i64).collect();
-    Ok(flat.into_pyarray(py).reshape([rows.len(), K])?)
+    flat.into_pyarray(py).reshape([rows.len(), K])
 }
 
 /// A faer matrix as an (n, k) C-ordered array.
@@ -230,7 +230,7 @@ fn dense<'py>(py: Python<'py>, m: &faer::Mat<f64>) -> PyResult<Bound<'py, PyArra
     for i in 0..n {
         flat.extend((0..k).map(|j| m[(i, j)]));
     }
-    Ok(flat.into_pyarray(py).reshape([n, k])?)
+    flat.into_pyarray(py).reshape([n, k])
 }
 
 /// `f` (n×c float64, C-contiguous) as a faer matrix, naming the first non-finite entry.
