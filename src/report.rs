@@ -53,7 +53,12 @@ pub struct MeshReport {
 
 impl MeshReport {
     /// Build the report for a loaded mesh and its topology.
-    pub fn new(loaded: &LoadedMesh, topo: &Topology) -> MeshReport {
+    ///
+    /// # Errors
+    /// [`crate::Error::InvalidMesh`] when the total area is not representable in f64 (the
+    /// coordinates are so large, about 1e154 and more, that the areas overflow): no field of
+    /// the report is ever non-finite.
+    pub fn new(loaded: &LoadedMesh, topo: &Topology) -> crate::Result<MeshReport> {
         let mesh = &loaded.mesh;
         let p = topo.problems();
         let degenerate = (0..mesh.n_faces())
@@ -66,7 +71,18 @@ impl MeshReport {
             })
             .count();
         let (lo, hi) = mesh.bounding_box();
-        MeshReport {
+        let area = crate::geometry::total_area(mesh);
+        if !area.is_finite() {
+            return Err(crate::Error::invalid(
+                crate::error::Location::None,
+                format!(
+                    "the total area overflows f64 (coordinates up to {:e}): scale the mesh down",
+                    lo.abs().max(hi.abs()).max_element()
+                ),
+            )
+            .with_source(&loaded.source));
+        }
+        Ok(MeshReport {
             vertices: mesh.n_vertices(),
             unreferenced_vertices: p.unreferenced_vertices.len(),
             faces: mesh.n_faces(),
@@ -85,8 +101,8 @@ impl MeshReport {
             manifold: topo.is_manifold(),
             oriented: topo.is_oriented(),
             genus: topo.genus(),
-            area: crate::geometry::total_area(mesh),
+            area,
             bounding_box: [lo.to_array(), hi.to_array()],
-        }
+        })
     }
 }

@@ -223,7 +223,10 @@ impl Surface {
     }
 
     /// The report of `hodge info` ([`MeshReport::new`]).
-    pub fn report(&self) -> MeshReport {
+    ///
+    /// # Errors
+    /// As [`MeshReport::new`] (a total area that overflows f64).
+    pub fn report(&self) -> Result<MeshReport> {
         MeshReport::new(&self.loaded, &self.topo)
     }
 

@@ -589,3 +589,33 @@ fn clamped_cap_failure_names_the_faces() {
     );
     assert_eq!(flow.steps_done(), 0);
 }
+
+/// The CLI: `info --json` at 1e150 gives a finite area (the areas are scale-invariant), at 1e160
+/// (a total area past f64's range) one line saying so, and no JSON with `null` or `inf`.
+#[test]
+fn cli_info_at_extreme_scales() {
+    let unit = builtin("icosphere:2");
+    let path = tmp("info_sphere_1e150.obj");
+    hodge::io::write_obj(&path, &unit.map_positions(|p| p * 1e150)).unwrap();
+    let out = common::hodge(&["info", path.to_str().unwrap(), "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let area = v["area"].as_f64().expect("area is a number");
+    let want = hodge::geometry::total_area(&unit) * 1e300;
+    assert!((area - want).abs() < 1e-12 * want, "{area:e} vs {want:e}");
+
+    let path = tmp("info_sphere_1e160.obj");
+    hodge::io::write_obj(&path, &unit.map_positions(|p| p * 1e160)).unwrap();
+    let out = common::hodge(&["info", path.to_str().unwrap(), "--json"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("info_sphere_1e160.obj") && err.contains("overflows"),
+        "{err}"
+    );
+    assert!(out.stdout.is_empty());
+}

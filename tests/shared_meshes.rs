@@ -96,7 +96,7 @@ fn read_facts(dir: &Path) -> Vec<Facts> {
 fn report(path: &Path) -> (LoadedMesh, MeshReport) {
     let loaded = load(path.to_str().unwrap()).unwrap_or_else(|e| panic!("{e}"));
     let topo = Topology::new(&loaded.mesh);
-    let r = MeshReport::new(&loaded, &topo);
+    let r = MeshReport::new(&loaded, &topo).unwrap_or_else(|e| panic!("{e}"));
     (loaded, r)
 }
 

@@ -287,7 +287,8 @@ fn repeated_index() {
             builtin: None,
         },
         &t,
-    );
+    )
+    .unwrap();
     assert_eq!(report.degenerate_faces, 1);
 }
 

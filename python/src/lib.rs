@@ -470,7 +470,7 @@ impl Mesh {
 
     fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let s = &self.surface;
-        let r = run(py, || Ok(s.report()))?;
+        let r = run(py, || s.report())?;
         json(py, &r)
     }
 

@@ -16,7 +16,7 @@ pub struct Args {
 pub fn run(args: Args) -> hodge::Result<()> {
     let loaded = hodge::io::load(&args.mesh)?;
     let topo = Topology::new(&loaded.mesh);
-    let r = MeshReport::new(&loaded, &topo);
+    let r = MeshReport::new(&loaded, &topo)?;
     if args.json {
         println!("{}", serde_json::to_string(&r).expect("report serialises"));
         return Ok(());
