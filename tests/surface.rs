@@ -87,7 +87,7 @@ fn check_against_free_functions(mesh: &TriMesh, s: &Surface) {
         (Ok(a), Ok(b)) => {
             same(a, &b);
             let s2 = operators::star2_diagonal(&me).unwrap();
-            let inv = operators::invert_diagonal(&s2, "face", |_| false).unwrap();
+            let inv = operators::invert_diagonal(&s2, "face", |f| me.is_degenerate(f)).unwrap();
             same(s.star2_inv().unwrap(), &operators::diagonal(&inv));
         }
         (Err(_), Err(_)) => assert!(s.star2_inv().is_err()),
@@ -254,7 +254,10 @@ fn loaded_surfaces_keep_their_name_and_report() {
     assert!(s.builtin().is_some());
     let loaded = hodge::io::load("torus:24x12").unwrap();
     let topo = Topology::new(&loaded.mesh);
-    assert_eq!(s.report(), MeshReport::new(&loaded, &topo));
+    assert_eq!(
+        s.report().unwrap(),
+        MeshReport::new(&loaded, &topo).unwrap()
+    );
     // The built-in's analytic error is in the summary; it goes with set_positions.
     assert!(
         s.curvature_summary(MassKind::Mixed)
@@ -285,6 +288,15 @@ fn degenerate_faces_follow_the_policy() {
     ));
     let s = Surface::new(mesh.clone(), DegeneratePolicy::Drop).unwrap();
     check_against_free_functions(&mesh, &s);
-    let e = s.star2().unwrap_err().to_string();
-    assert!(e.contains("face"), "{e}");
+    // ⋆2 and ⋆2⁻¹ are 0 on the dropped faces (the pseudo-inverse), positive elsewhere.
+    let me = s.measures();
+    for m in [s.star2().unwrap(), s.star2_inv().unwrap()] {
+        // A diagonal stores one entry per column, zeros included.
+        let d = m.val();
+        assert_eq!(d.len(), mesh.n_faces());
+        for (f, v) in d.iter().enumerate() {
+            assert_eq!(*v == 0.0, me.is_degenerate(f), "face {f}: {v}");
+        }
+        assert!(d.contains(&0.0));
+    }
 }
