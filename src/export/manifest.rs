@@ -63,7 +63,7 @@ pub struct SkippedEntry {
 pub struct Manifest {
     /// hodge's version that last wrote the manifest.
     pub hodge_version: String,
-    /// The global conventions ([`CONVENTION`]).
+    /// The global conventions ([`CONVENTION`](super::CONVENTION)).
     pub convention: String,
     /// One entry per file.
     pub files: Vec<ManifestEntry>,

@@ -4,12 +4,12 @@
 use crate::error::{Error, Result};
 use std::str::FromStr;
 
-/// Everything [`export`] can write.
+/// Everything [`export`](super::export()) can write.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Quantity {
     /// The cotan Laplacian L (V×V, symmetric positive semidefinite, weak).
     L,
-    /// The diagonal mass matrix of the chosen [`MassKind`] (V×V).
+    /// The diagonal mass matrix of the chosen [`MassKind`](crate::operators::MassKind) (V×V).
     M,
     /// The linear-FEM (Galerkin) mass matrix (V×V).
     MGalerkin,
@@ -344,7 +344,7 @@ impl Quantity {
 
     /// Parse a comma-separated list of names, or `all`, recording which quantities were named
     /// (required) and which come only from `all` (written when defined on the mesh, skipped
-    /// otherwise; see [`export_requests`]). Repeats are written once; a name given both ways
+    /// otherwise; see [`export_requests`](super::export_requests)). Repeats are written once; a name given both ways
     /// is required.
     ///
     /// # Errors
@@ -374,14 +374,14 @@ impl Quantity {
     }
 }
 
-/// One quantity asked of [`export_requests`].
+/// One quantity asked of [`export_requests`](super::export_requests).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Request {
     /// What to write.
     pub quantity: Quantity,
     /// Named explicitly: a quantity not defined on the mesh (an inverse star with a zero
     /// diagonal entry) is an error. Otherwise (from `all`) it is skipped and listed in
-    /// [`Manifest::skipped`].
+    /// [`Manifest::skipped`](super::Manifest::skipped).
     pub required: bool,
 }
 
