@@ -6,6 +6,7 @@
 use super::array::CscParts;
 #[cfg(any(feature = "nalgebra", feature = "sprs"))]
 use crate::operators::SparseMatrix;
+#[cfg(any(feature = "nalgebra", feature = "sprs"))]
 use crate::operators::csc_from_parts;
 
 /// Convert to nalgebra-sparse's [`CscMatrix`](nalgebra_sparse::CscMatrix) (same shape, same
