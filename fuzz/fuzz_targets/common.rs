@@ -4,32 +4,25 @@
 use hodge::io::{LoadedMesh, obj, off, ply, stl};
 use std::path::Path;
 
-/// A reader.
-#[derive(Clone, Copy)]
-pub enum Format {
-    Obj,
-    Off,
-    Ply,
-    Stl,
-}
+pub use hodge::io::Format;
 
-impl Format {
-    pub const ALL: [Format; 4] = [Format::Obj, Format::Off, Format::Ply, Format::Stl];
+/// The readers, in the order of the pipeline target's first byte (0 obj, 1 off, 2 ply, 3 stl).
+pub const ALL: [Format; 4] = [Format::Obj, Format::Off, Format::Ply, Format::Stl];
 
-    fn name(self) -> &'static str {
-        match self {
-            Format::Obj => "fuzz.obj",
-            Format::Off => "fuzz.off",
-            Format::Ply => "fuzz.ply",
-            Format::Stl => "fuzz.stl",
-        }
+/// The file name errors must start with.
+fn name(format: Format) -> &'static str {
+    match format {
+        Format::Obj => "fuzz.obj",
+        Format::Off => "fuzz.off",
+        Format::Ply => "fuzz.ply",
+        Format::Stl => "fuzz.stl",
     }
 }
 
 /// Parse `data` as `format`: no panic; an error is one line naming the file; a mesh has
 /// faces, indices in range and finite positions.
 pub fn read(format: Format, data: &[u8]) -> Option<LoadedMesh> {
-    let path = Path::new(format.name());
+    let path = Path::new(name(format));
     let got = match format {
         Format::Obj => obj::parse_obj(path, data),
         Format::Off => off::parse_off(path, data),
@@ -52,7 +45,7 @@ pub fn read(format: Format, data: &[u8]) -> Option<LoadedMesh> {
         }
         Err(e) => {
             let msg = e.to_string();
-            assert!(msg.starts_with(format.name()), "error without the file: {msg}");
+            assert!(msg.starts_with(name(format)), "error without the file: {msg}");
             assert!(!msg.contains('\n'), "error of more than one line: {msg:?}");
             None
         }

@@ -39,7 +39,7 @@ libfuzzer_sys::fuzz_target!(|data: &[u8]| {
     let Some((&pick, bytes)) = data.split_first() else {
         return;
     };
-    let format = common::Format::ALL[pick as usize % 4];
+    let format = common::ALL[pick as usize % 4];
     let Some(loaded) = common::read(format, bytes) else {
         return;
     };
