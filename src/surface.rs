@@ -434,18 +434,27 @@ impl Surface {
 
     /// The `k` smallest eigenpairs of $L\varphi = \lambda M\varphi$ with the mass `kind`
     /// ([`crate::spectrum::eigenpairs`]): eigenvalues ascending (1/length², λ₀ ≈ 0),
-    /// eigenvectors V×k, M-orthonormal.
+    /// eigenvectors V×k, M-orthonormal. $L - \sigma M$ is factored with [`Surface::symbolic`]
+    /// (no new ordering) when `options.cholesky` is the default.
     ///
     /// # Errors
     /// Those of [`crate::spectrum::eigenpairs`] (`k` = 0 or above the referenced vertices, a
     /// mass not positive on a referenced vertex, no convergence).
     pub fn spectrum(&self, k: usize, kind: MassKind, options: SpectrumOptions) -> Result<Spectrum> {
-        crate::spectrum::eigenpairs(
+        // L − σM has L's pattern: the kept analysis serves when the options are the default.
+        let symbolic = if options.cholesky == CholeskyOptions::default() {
+            Some(self.symbolic()?.clone())
+        } else {
+            None
+        };
+        crate::spectrum::eigenpairs_with(
             &self.topo,
             self.cotan_weights(),
             self.mass_diagonal(kind),
             k,
             options,
+            symbolic,
+            &(),
         )
     }
 

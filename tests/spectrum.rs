@@ -85,7 +85,56 @@ fn eigenvectors_are_m_orthonormal_with_small_residuals() {
         let lphi: f64 = (cp[c]..cp[c + 1]).map(|p| v[p] * phi[(ri[p], j)]).sum();
         r2 += (lphi - s.eigenvalues[j] * m[c] * phi[(c, j)]).powi(2);
     }
-    assert!((r2.sqrt() - s.residuals[j]).abs() < 1e-12);
+    assert!((r2.sqrt() - s.weak_residuals[j]).abs() < 1e-12);
+}
+
+/// Every requested pair meets the per-pair relative tolerance, the last ones as well as the
+/// first (they were compared with the largest θ before, and left up to 10³ times less
+/// converged), and the residual reported is ρ_j = ‖(L − σM)⁻¹(Lφ_j − λ_j Mφ_j)‖_M,
+/// recomputed here with an independent factorisation.
+#[test]
+fn every_pair_meets_its_own_tolerance() {
+    for mesh in [
+        Builtin::Torus { n: 64, m: 32 }.mesh(),
+        Builtin::Icosphere { level: 5 }.mesh(),
+    ] {
+        let opts = SpectrumOptions::default();
+        let s = laplacian_spectrum(&mesh, 20, MassKind::Mixed, opts).unwrap();
+        eprintln!("ρ = {:?}", s.residuals);
+        eprintln!("weak = {:?}", s.weak_residuals);
+        for (j, r) in s.residuals.iter().enumerate() {
+            assert!(*r <= opts.tolerance, "pair {j}: ρ = {r:e}");
+        }
+        let topo = hodge::topology::Topology::new(&mesh);
+        let meas = hodge::geometry::Measures::new(&mesh, Default::default()).unwrap();
+        let m = hodge::operators::mass_diagonal(&mesh, &meas, MassKind::Mixed);
+        let l = hodge::operators::laplacian(&topo, &meas);
+        let n = m.len();
+        // K = L − σM, dense solve of K x = r for the last pair.
+        let mut k = faer::Mat::<f64>::zeros(n, n);
+        let (cp, ri, v) = (l.symbolic().col_ptr(), l.symbolic().row_idx(), l.val());
+        for c in 0..n {
+            for p in cp[c]..cp[c + 1] {
+                k[(ri[p], c)] += v[p];
+            }
+            k[(c, c)] -= s.shift * m[c];
+        }
+        let j = 19;
+        let phi = s.eigenvectors.col(j);
+        let rj = faer::Mat::from_fn(n, 1, |c, _| {
+            let lphi: f64 = (cp[c]..cp[c + 1]).map(|p| v[p] * phi[ri[p]]).sum();
+            lphi - s.eigenvalues[j] * m[c] * phi[c]
+        });
+        if n <= 3000 {
+            let x = faer::prelude::Solve::solve(&k.llt(faer::Side::Lower).unwrap(), &rj);
+            let rho: f64 = (0..n).map(|i| m[i] * x[(i, 0)].powi(2)).sum::<f64>().sqrt();
+            assert!(
+                (rho - s.residuals[j]).abs() <= 1e-3 * s.residuals[j] + 1e-15,
+                "ρ recomputed {rho:e}, reported {:e}",
+                s.residuals[j]
+            );
+        }
+    }
 }
 
 #[test]

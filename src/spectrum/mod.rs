@@ -25,12 +25,26 @@
 //!
 //! Small problems (at most max(64, 3k + 48) referenced vertices) are solved densely.
 //! Unreferenced vertices (zero mass) are excluded: their eigenvector entries are 0.
+//!
+//! # Convergence and the residual
+//! Each pair is tested on its own, relative to its own eigenvalue of the operator the Lanczos
+//! iteration sees (the criterion of ARPACK and of SLEPc's default `EPS_CONV_REL`):
+//! $$\rho_j = \frac{\lVert T\psi_j - \theta_j\psi_j\rVert_2}{\theta_j}
+//!   = \bigl\lVert (L - \sigma M)^{-1}(L\varphi_j - \lambda_j M\varphi_j)\bigr\rVert_M
+//!   \le \text{tolerance}$$
+//! ($\varphi_j$ M-normalised, $\lVert x\rVert_M^2 = x^\top M x$). $\rho_j$ is dimensionless and
+//! does not depend on the units of the mesh. The iteration goes on until every requested pair
+//! meets it (an earlier version compared every pair with the largest $\theta$, so the last
+//! pairs, whose $\theta$ is up to $10^3$ times smaller, were left $10^3$ times less converged).
+//! [`Spectrum::residuals`] holds $\rho_j$ recomputed from the returned pairs (one extra solve),
+//! [`Spectrum::weak_residuals`] the plain $\lVert L\varphi_j - \lambda_j M\varphi_j\rVert_2$.
 
 use crate::error::{Error, Result};
 use crate::geometry::Measures;
 use crate::mesh::TriMesh;
 use crate::operators::{LaplacianPattern, MassKind, cotan_weights, mass_diagonal};
-use crate::solve::{CholeskyOptions, SpdCholesky};
+use crate::solve::{CholeskyOptions, SpdCholesky, SymbolicAnalysis};
+pub use crate::steiner::measure::Progress;
 use crate::topology::Topology;
 use faer::{Mat, MatMut, MatRef, Side};
 
@@ -39,8 +53,9 @@ use faer::{Mat, MatMut, MatRef, Side};
 pub struct SpectrumOptions {
     /// The shift $\sigma < 0$; `None` for the default $-10^{-2}\cdot 4\pi/A$.
     pub shift: Option<f64>,
-    /// Convergence tolerance on the Lanczos residual $\lVert T\psi - \theta\psi\rVert$ of each
-    /// wanted Ritz pair, relative to the largest $\theta = 1/(\lambda_0 - \sigma)$.
+    /// Convergence tolerance on each pair's relative residual
+    /// $\rho_j = \lVert T\psi_j - \theta_j\psi_j\rVert / \theta_j$ (see the module
+    /// documentation, *Convergence and the residual*). Default 1e-12.
     pub tolerance: f64,
     /// Maximum Lanczos restarts.
     pub max_restarts: usize,
@@ -74,9 +89,15 @@ pub struct Spectrum {
     pub eigenvalues: Vec<f64>,
     /// $\varphi_j$ as columns (V×k), M-orthonormal: $\Phi^\top M \Phi = I$.
     pub eigenvectors: Mat<f64>,
-    /// $\lVert L\varphi_j - \lambda_j M\varphi_j\rVert_2$ (Euclidean norm of the weak
-    /// residual, with M-normalised $\varphi_j$).
+    /// The relative residual of each pair,
+    /// $\rho_j = \lVert (L - \sigma M)^{-1}(L\varphi_j - \lambda_j M\varphi_j)\rVert_M$
+    /// with M-normalised $\varphi_j$: the Lanczos residual $\lVert T\psi_j -
+    /// \theta_j\psi_j\rVert/\theta_j$, recomputed from the returned pair. Dimensionless; at
+    /// most about [`SpectrumOptions::tolerance`] for every pair.
     pub residuals: Vec<f64>,
+    /// $\lVert L\varphi_j - \lambda_j M\varphi_j\rVert_2$ (Euclidean norm of the weak
+    /// residual, with M-normalised $\varphi_j$); it scales with the units of the mesh.
+    pub weak_residuals: Vec<f64>,
     /// The shift used.
     pub shift: f64,
 }
@@ -217,7 +238,7 @@ fn orthonormalise(
 /// eigenvalues takes forever). The basis grows to `max_dim` vectors; then the `k + b` best Ritz
 /// vectors are kept with the last block (a Krylov–Schur style restart) and it grows again.
 /// Converged when every wanted Ritz pair has $\lVert T\psi - \theta\psi\rVert \le$
-/// `tolerance` × the largest $\theta$.
+/// `tolerance` × its own $\theta$.
 /// One block step of the recurrence on the basis `q` (its last `b` columns the current block):
 /// T applied to the last block, orthonormalised against the basis (locally against the last
 /// two blocks, or everything from the kept Ritz vectors on when the last block is the first
@@ -254,6 +275,7 @@ fn block_lanczos(
     op: &ShiftInvert<'_>,
     k: usize,
     options: SpectrumOptions,
+    progress: &dyn Progress,
 ) -> Result<(Vec<f64>, Mat<f64>)> {
     let n = op.dim();
     let b = if options.block > 0 {
@@ -309,7 +331,6 @@ fn block_lanczos(
         let (s, y) = (evd.S(), evd.U());
         // Largest first.
         let order: Vec<usize> = (0..cur).rev().collect();
-        let theta_max = s[order[0]].abs();
         let residual = |c: usize| -> f64 {
             // ‖R · Y[last block, c]‖.
             let mut acc = 0.0;
@@ -322,17 +343,24 @@ fn block_lanczos(
             }
             acc.sqrt()
         };
-        let converged = order[..k]
-            .iter()
-            .all(|&c| residual(c) <= options.tolerance * theta_max);
-        if converged || restarts >= options.max_restarts {
-            if !converged {
-                let worst = order[..k].iter().map(|&c| residual(c)).fold(0.0, f64::max);
+        // Each pair against its own θ (not the largest one).
+        let relative = |c: usize| residual(c) / s[c].abs();
+        let unconverged: Vec<usize> = (0..k)
+            .filter(|&j| !(relative(order[j]) <= options.tolerance))
+            .collect();
+        progress.advance(1);
+        if unconverged.is_empty() || restarts >= options.max_restarts {
+            if !unconverged.is_empty() {
+                let worst = unconverged
+                    .iter()
+                    .map(|&j| relative(order[j]))
+                    .fold(0.0, f64::max);
                 return Err(Error::Numerical {
                     operation: "shift-invert block Lanczos".into(),
                     message: format!(
-                        "not converged after {restarts} restarts (worst relative residual {:.2e}, tolerance {:e}); raise the subspace or the restarts",
-                        worst / theta_max,
+                        "{} of {k} pairs not converged after {restarts} restarts (pairs {}, counted from the smallest eigenvalue; worst relative residual {worst:.2e}, tolerance {:e}); raise the subspace or the restarts",
+                        unconverged.len(),
+                        list_indices(&unconverged),
                         options.tolerance
                     ),
                 });
@@ -393,13 +421,34 @@ pub fn laplacian_spectrum(
 /// [`Error::InvalidArgument`] for `k` = 0 or more than the referenced vertices, a
 /// non-negative shift, a mass that is not positive on a referenced vertex, or lengths that do
 /// not match; [`Error::NotPositiveDefinite`] if $L - \sigma M$ cannot be factored (weights
-/// that make L indefinite); [`Error::Numerical`] if fewer than `k` eigenpairs converge.
+/// that make L indefinite); [`Error::Numerical`] if some of the `k` pairs do not converge (the
+/// message names them).
 pub fn eigenpairs(
     topo: &Topology,
     edge_weights: &[f64],
     mass: &[f64],
     k: usize,
     options: SpectrumOptions,
+) -> Result<Spectrum> {
+    eigenpairs_with(topo, edge_weights, mass, k, options, None, &())
+}
+
+/// As [`eigenpairs`], factoring $L - \sigma M$ with `symbolic` when given (a
+/// [`SymbolicAnalysis`] of L's pattern, as [`crate::Surface::symbolic`] keeps: the shifted
+/// matrix has the same pattern, so no new ordering or analysis is made), and reporting
+/// `progress`: a stage `"factorising"`, then a stage `"Lanczos"` advanced once per restart.
+///
+/// # Errors
+/// Those of [`eigenpairs`], and [`Error::InvalidArgument`] if `symbolic` was made from
+/// another pattern.
+pub fn eigenpairs_with(
+    topo: &Topology,
+    edge_weights: &[f64],
+    mass: &[f64],
+    k: usize,
+    options: SpectrumOptions,
+    symbolic: Option<SymbolicAnalysis>,
+    progress: &dyn Progress,
 ) -> Result<Spectrum> {
     let n = topo.n_vertices();
     if mass.len() != n || edge_weights.len() != topo.n_edges() {
@@ -450,69 +499,91 @@ pub fn eigenpairs(
         .collect();
 
     let pattern = LaplacianPattern::new(topo);
-    let (mut values, vectors) = {
-        let diag: Vec<f64> = (0..n)
-            .map(|i| {
-                if topo.is_referenced(i) {
-                    -shift * mass[i]
-                } else {
-                    1.0
-                }
-            })
-            .collect();
-        let a = pattern.assemble_shifted(&diag, 1.0, edge_weights);
-        let krylov = options.subspace.max(64).max(3 * k + 48);
-        if nact <= krylov {
-            dense_eigenpairs(&a, &sqrt_m, &active, k, shift)?
-        } else {
-            let chol = SpdCholesky::new(&a, options.cholesky)?;
-            let op = ShiftInvert {
-                chol: &chol,
-                sqrt_m: &sqrt_m,
-            };
-            let (theta, mut vecs) = block_lanczos(&op, k, options)?;
-            let lambda: Vec<f64> = theta.iter().map(|t| shift + 1.0 / t).collect();
-            // ψ → φ = M^{-1/2} ψ.
-            for j in 0..k {
-                for i in 0..n {
-                    vecs[(i, j)] = if sqrt_m[i] > 0.0 {
-                        vecs[(i, j)] / sqrt_m[i]
-                    } else {
-                        0.0
-                    };
-                }
+    let diag: Vec<f64> = (0..n)
+        .map(|i| {
+            if topo.is_referenced(i) {
+                -shift * mass[i]
+            } else {
+                1.0
             }
-            (lambda, vecs)
-        }
+        })
+        .collect();
+    let a = pattern.assemble_shifted(&diag, 1.0, edge_weights);
+    progress.stage("factorising", 0);
+    // Factored on both paths: the residuals ρ_j need (L − σM)⁻¹.
+    let chol = match symbolic {
+        Some(sym) => SpdCholesky::with_symbolic(sym, &a)?,
+        None => SpdCholesky::new(&a, options.cholesky)?,
     };
+    let krylov = options.subspace.max(64).max(3 * k + 48);
+    let (mut values, vectors) = if nact <= krylov {
+        dense_eigenpairs(&a, &sqrt_m, &active, k, shift)?
+    } else {
+        let op = ShiftInvert {
+            chol: &chol,
+            sqrt_m: &sqrt_m,
+        };
+        progress.stage("Lanczos", options.max_restarts as u64 + 1);
+        let (theta, mut vecs) = block_lanczos(&op, k, options, progress)?;
+        let lambda: Vec<f64> = theta.iter().map(|t| shift + 1.0 / t).collect();
+        // ψ → φ = M^{-1/2} ψ.
+        for j in 0..k {
+            for i in 0..n {
+                vecs[(i, j)] = if sqrt_m[i] > 0.0 {
+                    vecs[(i, j)] / sqrt_m[i]
+                } else {
+                    0.0
+                };
+            }
+        }
+        (lambda, vecs)
+    };
+    progress.finish();
     // Ascending order (faer returns decreasing |θ|, i.e. ascending λ, but make it certain).
     let mut order: Vec<usize> = (0..k).collect();
     order.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
     let eigenvectors = Mat::from_fn(n, k, |i, j| vectors[(i, order[j])]);
     values = order.iter().map(|&j| values[j]).collect();
+    // The weak residuals r_j = Lφ_j − λ_j Mφ_j (on the referenced vertices) ...
     let l = pattern.assemble(edge_weights);
+    let (cp, ri, v) = (l.symbolic().col_ptr(), l.symbolic().row_idx(), l.val());
+    let mut r = Mat::from_fn(n, k, |c, j| {
+        if !topo.is_referenced(c) {
+            return 0.0;
+        }
+        let phi = eigenvectors.col(j);
+        let lphi: f64 = (cp[c]..cp[c + 1]).map(|p| v[p] * phi[ri[p]]).sum();
+        lphi - values[j] * mass[c] * phi[c]
+    });
+    let weak_residuals = (0..k).map(|j| r.col(j).norm_l2()).collect();
+    // ... and ρ_j = ‖(L − σM)⁻¹ r_j‖_M.
+    chol.solve_in_place(r.as_mut());
     let residuals = (0..k)
         .map(|j| {
-            let phi = eigenvectors.col(j);
-            let (cp, ri, v) = (l.symbolic().col_ptr(), l.symbolic().row_idx(), l.val());
-            let mut s = 0.0;
-            for c in 0..n {
-                let mut lphi = 0.0;
-                for p in cp[c]..cp[c + 1] {
-                    lphi += v[p] * phi[ri[p]];
-                }
-                let r = lphi - values[j] * mass[c] * phi[c];
-                s += r * r;
-            }
-            s.sqrt()
+            (0..n)
+                .filter(|&i| topo.is_referenced(i))
+                .map(|i| mass[i] * r[(i, j)] * r[(i, j)])
+                .sum::<f64>()
+                .sqrt()
         })
         .collect();
     Ok(Spectrum {
         eigenvalues: values,
         eigenvectors,
         residuals,
+        weak_residuals,
         shift,
     })
+}
+
+/// `0, 3, 4` for short lists, the first ten and a count for long ones.
+fn list_indices(v: &[usize]) -> String {
+    let shown: Vec<String> = v.iter().take(10).map(|j| j.to_string()).collect();
+    if v.len() > 10 {
+        format!("{} and {} more", shown.join(", "), v.len() - 10)
+    } else {
+        shown.join(", ")
+    }
 }
 
 /// Dense fallback: eigen-decompose $M^{-1/2}(L - \sigma M)M^{-1/2} + \sigma I$ restricted to
