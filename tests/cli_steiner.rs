@@ -22,11 +22,11 @@ fn json_has_the_documented_keys_and_values() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    // Not a terminal: no progress bar on stderr.
+    // Not a terminal: no progress bar on stderr, only the closing summary.
+    let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        out.stderr.is_empty(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+        err.lines().count() == 1 && err.starts_with("hodge steiner: ") && err.ends_with(" s\n"),
+        "{err}"
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     for key in [

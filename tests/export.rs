@@ -441,22 +441,28 @@ fn manifest_lists_every_file_with_its_facts_and_merges_formats() {
     let get = |f: &str| m.files.iter().find(|e| e.file == f).unwrap();
     let l = get("L.npz");
     assert_eq!(
-        (l.shape, l.nnz, l.mass_kind.as_deref()),
-        ([nv, nv], nv + 2 * ne, None)
+        (l.shape.clone(), l.nnz, l.mass_kind.as_deref()),
+        (vec![nv, nv], Some(nv + 2 * ne), None)
     );
     assert!(l.convention.contains("cotmatrix = -L"));
     assert_eq!(l.hodge_version, env!("CARGO_PKG_VERSION"));
     assert!(l.mesh.starts_with("icosphere:2"));
     assert_eq!(get("M.petsc").mass_kind.as_deref(), Some("circumcentric"));
     assert_eq!(get("M.petsc").format, ExportFormat::Petsc);
-    assert_eq!((get("d0.npz").shape, get("d0.npz").nnz), ([ne, nv], 2 * ne));
+    assert_eq!(
+        (get("d0.npz").shape.clone(), get("d0.npz").nnz),
+        (vec![ne, nv], Some(2 * ne))
+    );
     assert_eq!(get("d1.npz").shape, [nf, ne]);
     assert_eq!(
-        (get("F.npy").shape, get("F.npy").dtype.as_str()),
-        ([nf, 3], "int64")
+        (get("F.npy").shape.clone(), get("F.npy").dtype.as_str()),
+        (vec![nf, 3], "int64")
     );
     assert_eq!(get("E.npy").shape, [ne, 2]);
-    assert_eq!(get("angle_defect.npy").shape, [nv, 1]);
+    // A vector is (n,) as NumPy reads it, and a dense array has no nnz.
+    assert_eq!(get("angle_defect.npy").shape, [nv]);
+    assert_eq!(get("angle_defect.npy").nnz, None);
+    assert_eq!(get("L.npz").degenerate_policy.as_deref(), Some("error"));
     assert!(m.convention.contains("positive semidefinite"));
 }
 
@@ -715,7 +721,12 @@ fn cli_export_all_notes_the_skip_and_explicit_star1_inv_fails() {
     let o = run("all", &out);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
-    assert_eq!(err.lines().count(), 1, "{err}");
+    // The note, then the summary.
+    assert_eq!(err.lines().count(), 2, "{err}");
+    assert!(
+        err.lines().nth(1).unwrap().starts_with("hodge export: "),
+        "{err}"
+    );
     assert!(
         err.contains("star1_inv") && err.contains(&format!("edge {first} ")),
         "{err}"

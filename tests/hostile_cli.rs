@@ -442,10 +442,15 @@ fn check_whole(dir: &Path) -> Manifest {
         let p = dir.join(&e.file);
         let shape = if e.file.ends_with(".npz") {
             let a = read_npz(&p).unwrap_or_else(|err| panic!("{err}"));
-            [a.nrows(), a.ncols()]
+            vec![a.nrows(), a.ncols()]
         } else {
             let a = read_npy(&p).unwrap_or_else(|err| panic!("{err}"));
-            [a.rows, a.cols]
+            // A vector is listed as [n], as NumPy reads it.
+            if a.vector {
+                vec![a.rows]
+            } else {
+                vec![a.rows, a.cols]
+            }
         };
         assert_eq!(shape, e.shape, "{}", e.file);
     }

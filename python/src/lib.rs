@@ -130,14 +130,7 @@ fn read_mesh(v: &PyReadonlyArray2<'_, f64>, f: &PyReadonlyArray2<'_, i64>) -> Py
 }
 
 fn policy(name: &str) -> PyResult<DegeneratePolicy> {
-    match name {
-        "error" => Ok(DegeneratePolicy::Error),
-        "drop" => Ok(DegeneratePolicy::Drop),
-        "clamp" => Ok(DegeneratePolicy::Clamp(DegeneratePolicy::DEFAULT_CLAMP)),
-        _ => Err(err(format!(
-            "degenerate: expected 'error', 'drop' or 'clamp', got {name:?}"
-        ))),
-    }
+    name.parse().map_err(hodge_err)
 }
 
 fn mass_kind(name: &str) -> PyResult<MassKind> {

@@ -17,10 +17,12 @@ pub struct ManifestEntry {
     pub format: ExportFormat,
     /// How it is stored: `sparse csc`, `coordinate symmetric (lower triangle)`, `PETSc Mat (AIJ)`, ...
     pub storage: String,
-    /// Rows and columns.
-    pub shape: [usize; 2],
-    /// Stored entries of the matrix (both triangles counted; for a dense array rows × cols).
-    pub nnz: usize,
+    /// The shape as NumPy reads it: `[n]` for a per-element vector (`(n,)`), `[rows, cols]`
+    /// otherwise.
+    pub shape: Vec<usize>,
+    /// Stored entries of a sparse matrix (both triangles counted); absent for dense arrays.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nnz: Option<usize>,
     /// Element type: `float64` or `int64` (PETSc files hold float64 only).
     pub dtype: String,
     /// What it is.
@@ -35,10 +37,56 @@ pub struct ManifestEntry {
     pub integration: String,
     /// The mass kind, when the quantity depends on it.
     pub mass_kind: Option<String>,
+    /// The degenerate-face policy of the measures (`error`, `drop`, `clamp(1e5)`; absent in
+    /// manifests of older hodge versions).
+    #[serde(default)]
+    pub degenerate_policy: Option<String>,
+    /// For `star1_inv`: the cotan weights that are not zero but tiny, whose inverses are huge
+    /// (absent when there are none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub near_zero_weights: Option<NearZeroWeights>,
     /// The source mesh with its counts.
     pub mesh: String,
     /// hodge's version that wrote it.
     pub hodge_version: String,
+}
+
+/// Near-zero diagonal entries of an inverted star: $0 < |w_e| <$ `relative_threshold` ·
+/// $\max_e |w_e|$.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NearZeroWeights {
+    /// How many entries are below the threshold.
+    pub count: usize,
+    /// The threshold relative to the largest $|w_e|$ ([`NEAR_ZERO_RELATIVE`]).
+    pub relative_threshold: f64,
+    /// The first such edge.
+    pub first_edge: usize,
+    /// The largest inverse written, $\max 1/|w_e|$ over them.
+    pub largest_inverse: f64,
+}
+
+/// The relative threshold of [`NearZeroWeights`]: $10^{-12}$.
+pub const NEAR_ZERO_RELATIVE: f64 = 1e-12;
+
+/// The near-zero entries of `weights` (none: `None`); exact zeros are not counted (they have
+/// no inverse at all).
+pub fn near_zero_weights(weights: &[f64]) -> Option<NearZeroWeights> {
+    let max = weights.iter().fold(0.0f64, |m, w| m.max(w.abs()));
+    let limit = NEAR_ZERO_RELATIVE * max;
+    let mut found: Option<NearZeroWeights> = None;
+    for (e, w) in weights.iter().enumerate() {
+        if *w != 0.0 && w.abs() < limit {
+            let n = found.get_or_insert(NearZeroWeights {
+                count: 0,
+                relative_threshold: NEAR_ZERO_RELATIVE,
+                first_edge: e,
+                largest_inverse: 0.0,
+            });
+            n.count += 1;
+            n.largest_inverse = n.largest_inverse.max(1.0 / w.abs());
+        }
+    }
+    found
 }
 
 /// A quantity that `all` asked for but that is not defined on the mesh, so no file was written.

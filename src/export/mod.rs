@@ -46,7 +46,10 @@ pub use array::{DenseArray, DenseData};
 pub use interop::{from_nalgebra_csc, to_nalgebra_csc};
 #[cfg(feature = "sprs")]
 pub use interop::{from_sprs, to_sprs};
-pub use manifest::{MANIFEST, Manifest, ManifestEntry, SkippedEntry};
+pub use manifest::{
+    MANIFEST, Manifest, ManifestEntry, NEAR_ZERO_RELATIVE, NearZeroWeights, SkippedEntry,
+    near_zero_weights,
+};
 #[cfg(feature = "sprs")]
 pub use mtx::read_mtx;
 pub use mtx::{read_mtx_array, write_mtx_array, write_mtx_sparse};
@@ -91,6 +94,9 @@ pub enum ExportFormat {
 }
 
 impl ExportFormat {
+    /// The names [`FromStr`] takes (besides the alias `npy` for npz).
+    pub const NAMES: &'static [&'static str] = &["mtx", "npz", "petsc"];
+
     /// The name used on the command line and in the manifest.
     pub fn name(&self) -> &'static str {
         match self {
@@ -108,6 +114,12 @@ impl ExportFormat {
             (ExportFormat::Npz, false) => "npy",
             (ExportFormat::Petsc, _) => "petsc",
         }
+    }
+}
+
+impl std::fmt::Display for ExportFormat {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -425,13 +437,23 @@ pub fn export_requests(
             ) if f != ExportFormat::Petsc => "int64",
             _ => "float64",
         };
+        let (shape, nnz) = match &payload {
+            Payload::Dense(a) if a.vector => (vec![r], None),
+            Payload::Dense(_) => (vec![r, c], None),
+            Payload::Sparse(_) => (vec![r, c], Some(payload.nnz())),
+        };
+        let near_zero_weights = (request.quantity == Quantity::Star1Inv)
+            .then(|| near_zero_weights(surface.cotan_weights()))
+            .flatten();
         entries.push(ManifestEntry {
             file: file.clone(),
             operator: info.name.into(),
             format: opts.format,
             storage,
-            shape: [r, c],
-            nnz: payload.nnz(),
+            shape,
+            nnz,
+            degenerate_policy: Some(surface.policy().describe()),
+            near_zero_weights,
             dtype: dtype.into(),
             description: info.description.into(),
             rows: info.rows.into(),

@@ -41,6 +41,8 @@
 //! crowded regions rather than rounded out at this resolution: a quantity sampled per vertex
 //! there (texture coordinates, a conformal map) loses resolution.
 
+mod names;
+
 use crate::error::{Error, Result};
 use crate::geometry::{DegeneratePolicy, Measures, enclosed_volume};
 use crate::mesh::TriMesh;

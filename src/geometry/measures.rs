@@ -22,12 +22,48 @@ impl DegeneratePolicy {
     /// The bound used by `--degenerate clamp` in the CLI.
     pub const DEFAULT_CLAMP: f64 = 1e5;
 
+    /// The names [`FromStr`](std::str::FromStr) takes: `error`, `drop`, `clamp` (with
+    /// [`DegeneratePolicy::DEFAULT_CLAMP`]).
+    pub const NAMES: &'static [&'static str] = &["error", "drop", "clamp"];
+
+    /// `error`, `drop` or `clamp` (whatever the bound).
+    pub fn name(&self) -> &'static str {
+        match self {
+            DegeneratePolicy::Error => "error",
+            DegeneratePolicy::Drop => "drop",
+            DegeneratePolicy::Clamp(_) => "clamp",
+        }
+    }
+
     /// A short name for reports: `error`, `drop` or `clamp(1e5)`.
     pub fn describe(&self) -> String {
         match self {
             DegeneratePolicy::Error => "error".into(),
             DegeneratePolicy::Drop => "drop".into(),
             DegeneratePolicy::Clamp(m) => format!("clamp({m:e})"),
+        }
+    }
+}
+
+/// [`DegeneratePolicy::describe`]: `error`, `drop`, `clamp(1e5)`.
+impl std::fmt::Display for DegeneratePolicy {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.describe())
+    }
+}
+
+/// `error`, `drop`, or `clamp` (bound [`DegeneratePolicy::DEFAULT_CLAMP`]).
+impl std::str::FromStr for DegeneratePolicy {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "error" => Ok(DegeneratePolicy::Error),
+            "drop" => Ok(DegeneratePolicy::Drop),
+            "clamp" => Ok(DegeneratePolicy::Clamp(DegeneratePolicy::DEFAULT_CLAMP)),
+            _ => Err(Error::arg(
+                "degenerate",
+                format!("unknown policy {s:?} (expected error, drop or clamp)"),
+            )),
         }
     }
 }

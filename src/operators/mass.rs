@@ -33,6 +33,10 @@ impl MassKind {
         MassKind::Mixed,
     ];
 
+    /// The names [`FromStr`] takes (besides the alias `voronoi` for mixed), in [`MassKind::ALL`]
+    /// order.
+    pub const NAMES: &'static [&'static str] = &["barycentric", "circumcentric", "mixed"];
+
     /// The name used on the command line and in export headers.
     pub fn name(&self) -> &'static str {
         match self {

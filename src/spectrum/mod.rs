@@ -436,7 +436,8 @@ pub fn eigenpairs(
 /// As [`eigenpairs`], factoring $L - \sigma M$ with `symbolic` when given (a
 /// [`SymbolicAnalysis`] of L's pattern, as [`crate::Surface::symbolic`] keeps: the shifted
 /// matrix has the same pattern, so no new ordering or analysis is made), and reporting
-/// `progress`: a stage `"factorising"`, then a stage `"Lanczos"` advanced once per restart.
+/// `progress`: a stage `"factorising"`, then a stage `"Lanczos"` (of no known length, total 0)
+/// advanced once per restart.
 ///
 /// # Errors
 /// Those of [`eigenpairs`], and [`Error::InvalidArgument`] if `symbolic` was made from
@@ -523,7 +524,7 @@ pub fn eigenpairs_with(
             chol: &chol,
             sqrt_m: &sqrt_m,
         };
-        progress.stage("Lanczos", options.max_restarts as u64 + 1);
+        progress.stage("Lanczos", 0);
         let (theta, mut vecs) = block_lanczos(&op, k, options, progress)?;
         let lambda: Vec<f64> = theta.iter().map(|t| shift + 1.0 / t).collect();
         // ψ → φ = M^{-1/2} ψ.

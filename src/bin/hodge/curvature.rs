@@ -1,8 +1,8 @@
 //! `hodge curvature MESH [--mass KIND] [--degenerate POLICY] [-o FILE.csv|.ply] [--json]`.
 
+use crate::report::{DegenerateArg, JsonArg, Summary, envelope, print_stdout, values};
 use hodge::Surface;
 use hodge::curvature::{Curvature, CurvatureSummary, Stats};
-use hodge::geometry::DegeneratePolicy;
 use hodge::io::atomic::{check_output, io_err, write_atomic};
 use hodge::mesh::TriMesh;
 use hodge::operators::MassKind;
@@ -10,42 +10,25 @@ use hodge::topology::Topology;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// What to do with zero-area triangles.
-#[derive(Clone, Copy, Debug, clap::ValueEnum)]
-pub enum Degenerate {
-    /// Stop with an error naming the faces.
-    Error,
-    /// Leave them out of every quantity (area, L, masses, angles, χ).
-    Drop,
-    /// Keep them with cotangents clamped to ±1e5.
-    Clamp,
-}
-
 /// Arguments of `hodge curvature`.
 #[derive(clap::Args)]
 pub struct Args {
     /// Mesh file or built-in surface (see `hodge --help`).
     pub mesh: String,
     /// Vertex areas (mass matrix) for the pointwise curvatures.
-    #[arg(long, default_value = "mixed", value_parser = parse_mass)]
+    #[arg(long, default_value = "mixed", value_parser = values::<MassKind>(MassKind::NAMES))]
     pub mass: MassKind,
-    /// Policy for degenerate (zero-area) triangles.
-    #[arg(long, value_enum, default_value = "error")]
-    pub degenerate: Degenerate,
+    #[command(flatten)]
+    pub degenerate: DegenerateArg,
     /// Write per-vertex fields to FILE: `.csv` (columns x,y,z,area,H,K,k1,k2,nx,ny,nz,boundary)
     /// or `.ply` (the mesh with these fields as vertex properties).
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
-    /// Print one JSON object instead of text.
-    #[arg(long)]
-    pub json: bool,
+    #[command(flatten)]
+    pub json: JsonArg,
     /// Replace an existing output file (never the input mesh).
     #[arg(long)]
     pub force: bool,
-}
-
-fn parse_mass(s: &str) -> Result<MassKind, String> {
-    s.parse().map_err(|e: hodge::Error| e.to_string())
 }
 
 pub fn run(args: Args) -> hodge::Result<()> {
@@ -54,12 +37,8 @@ pub fn run(args: Args) -> hodge::Result<()> {
     if let Some(out) = &args.output {
         check_output(out, args.force, &[Path::new(&args.mesh)])?;
     }
-    let policy = match args.degenerate {
-        Degenerate::Error => DegeneratePolicy::Error,
-        Degenerate::Drop => DegeneratePolicy::Drop,
-        Degenerate::Clamp => DegeneratePolicy::Clamp(DegeneratePolicy::DEFAULT_CLAMP),
-    };
-    let surface = Surface::load(&args.mesh, policy)?;
+    let mut report = Summary::start("curvature");
+    let surface = Surface::load(&args.mesh, args.degenerate.degenerate)?;
     let mesh = surface.mesh();
     let curv = surface.curvature(args.mass)?;
     let summary = surface.curvature_summary(args.mass)?;
@@ -68,12 +47,10 @@ pub fn run(args: Args) -> hodge::Result<()> {
             OutputFormat::Csv => write_csv(path, mesh, curv)?,
             OutputFormat::Ply => write_ply_fields(path, mesh, curv)?,
         }
+        report.wrote(path);
     }
-    if args.json {
-        println!(
-            "{}",
-            serde_json::to_string(&summary).expect("summary serialises")
-        );
+    if args.json.json {
+        print_stdout(&(envelope(&summary.source, &summary) + "\n"))?;
     } else {
         print_human(
             &summary,
@@ -82,6 +59,7 @@ pub fn run(args: Args) -> hodge::Result<()> {
             args.output.as_deref(),
         );
     }
+    report.finish();
     Ok(())
 }
 

@@ -8,17 +8,18 @@ use hodge::topology::Topology;
 pub struct Args {
     /// Mesh file or built-in surface (see `hodge --help`).
     pub mesh: String,
-    /// Print one JSON object instead of text.
-    #[arg(long)]
-    pub json: bool,
+    #[command(flatten)]
+    pub json: crate::report::JsonArg,
 }
 
 pub fn run(args: Args) -> hodge::Result<()> {
+    let summary = crate::report::Summary::start("info");
     let loaded = hodge::io::load(&args.mesh)?;
     let topo = Topology::new(&loaded.mesh);
     let r = MeshReport::new(&loaded, &topo)?;
-    if args.json {
-        println!("{}", serde_json::to_string(&r).expect("report serialises"));
+    if args.json.json {
+        crate::report::print_stdout(&(crate::report::envelope(&loaded.source, &r) + "\n"))?;
+        summary.finish();
         return Ok(());
     }
     let yn = |b: bool| if b { "yes" } else { "no" };
@@ -71,5 +72,6 @@ pub fn run(args: Args) -> hodge::Result<()> {
             println!("  {n:>8}  {name}");
         }
     }
+    summary.finish();
     Ok(())
 }

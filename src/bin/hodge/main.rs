@@ -4,6 +4,7 @@ mod curvature;
 mod export;
 mod info;
 mod interrupt;
+mod report;
 mod smooth;
 mod solve;
 mod spectrum;
@@ -54,21 +55,33 @@ enum Command {
 fn main() -> ExitCode {
     interrupt::install();
     let cli = Cli::parse();
-    let result = match cli.command {
-        Command::Info(a) => info::run(a),
-        Command::Curvature(a) => curvature::run(a),
-        Command::Export(a) => export::run(a),
-        Command::Steiner(a) => steiner::run(a),
-        Command::Solve(a) => solve::run(a),
-        Command::Smooth(a) => smooth::run(a),
-        Command::Spectrum(a) => spectrum::run(a),
+    let (input, result) = match cli.command {
+        Command::Info(a) => (a.mesh.clone(), info::run(a).map_err(report::Failure::from)),
+        Command::Curvature(a) => (
+            a.mesh.clone(),
+            curvature::run(a).map_err(report::Failure::from),
+        ),
+        Command::Export(a) => (
+            a.mesh.clone(),
+            export::run(a).map_err(report::Failure::from),
+        ),
+        Command::Steiner(a) => (
+            a.mesh.clone(),
+            steiner::run(a).map_err(report::Failure::from),
+        ),
+        Command::Solve(a) => (a.mesh.clone(), solve::run(a).map_err(report::Failure::from)),
+        Command::Smooth(a) => (a.mesh.clone(), smooth::run(a)),
+        Command::Spectrum(a) => (
+            a.mesh.clone(),
+            spectrum::run(a).map_err(report::Failure::from),
+        ),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         // An error caused by the interruption (a file removed under a writer) is not reported.
         Err(_) if interrupt::requested() => interrupt::exit(),
         Err(e) => {
-            eprintln!("hodge: error: {e}");
+            eprintln!("hodge: error: {}", e.line(&input));
             ExitCode::from(2)
         }
     }

@@ -2,53 +2,27 @@
 //! -o OUT.obj|.off|.ply [--log log.csv]`.
 
 use crate::interrupt;
+use crate::report::{
+    Bar, DegenerateArg, Failure, JsonArg, Summary, envelope, print_stdout, values,
+};
 use hodge::flow::{Boundary, DegenerateMode, Flow, FlowKind, FlowOptions, StepReport, Weights};
+use hodge::geometry::DegeneratePolicy;
 use hodge::io::atomic::check_outputs;
 use hodge::io::write_mesh;
 use hodge::operators::MassKind;
-use std::io::{IsTerminal, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
-
-#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum FlowArg {
-    /// Implicit mean curvature flow (L and M from the current positions).
-    Mcf,
-    /// Conformalized mean curvature flow (L from the initial mesh; re-scaled to the initial area).
-    Cmcf,
-    /// Laplacian smoothing (implicit unless --explicit).
-    Laplacian,
-    /// Taubin λ/μ smoothing (explicit).
-    Taubin,
-}
-
-#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum WeightsArg {
-    Cotan,
-    Uniform,
-}
-
-#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum BoundaryArg {
-    Fixed,
-    Free,
-}
-
-#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum DegenerateArg {
-    /// Stop at the first step that produces a degenerate triangle, keeping the last good mesh.
-    Stop,
-    /// Clamp cotangents of degenerate triangles and go on.
-    Clamp,
-}
 
 /// Arguments of `hodge smooth`.
 #[derive(clap::Args)]
 pub struct Args {
     /// Mesh file or built-in surface (see `hodge --help`).
     pub mesh: String,
-    /// The flow.
-    #[arg(long, value_enum)]
-    pub flow: FlowArg,
+    /// The flow: mcf (implicit mean curvature flow, L and M from the current positions), cmcf
+    /// (conformalized MCF: L from the initial mesh, re-scaled to the initial area), laplacian
+    /// (implicit unless --explicit), laplacian-explicit, taubin (λ/μ, explicit).
+    #[arg(long, value_parser = values::<FlowKind>(FlowKind::NAMES))]
+    pub flow: FlowKind,
     /// Time step τ (mcf, cmcf, laplacian).
     #[arg(long, default_value_t = 1e-3)]
     pub dt: f64,
@@ -56,15 +30,15 @@ pub struct Args {
     #[arg(long, default_value_t = 10)]
     pub steps: usize,
     /// Diagonal mass: mixed (default), barycentric or circumcentric.
-    #[arg(long, default_value = "mixed")]
+    #[arg(long, default_value = "mixed", value_parser = values::<MassKind>(MassKind::NAMES))]
     pub mass: MassKind,
     /// Laplacian smoothing: explicit (forward Euler) instead of implicit.
     #[arg(long)]
     pub explicit: bool,
     /// Laplacian weights for laplacian and taubin (default: cotan for laplacian, uniform for
     /// taubin).
-    #[arg(long, value_enum)]
-    pub weights: Option<WeightsArg>,
+    #[arg(long, value_parser = values::<Weights>(Weights::NAMES))]
+    pub weights: Option<Weights>,
     /// Taubin's λ (> 0).
     #[arg(long, default_value_t = 0.33)]
     pub lambda: f64,
@@ -72,10 +46,11 @@ pub struct Args {
     #[arg(long, default_value_t = -0.34, allow_negative_numbers = true)]
     pub mu: f64,
     /// Boundary vertices: fixed (default) or free.
-    #[arg(long, value_enum, default_value = "fixed")]
-    pub boundary: BoundaryArg,
-    /// Degenerate triangles during the flow: stop (default) or clamp.
-    #[arg(long, value_enum, default_value = "stop")]
+    #[arg(long, default_value = "fixed", value_parser = values::<Boundary>(Boundary::NAMES))]
+    pub boundary: Boundary,
+    /// Degenerate triangles during the flow: error stops at the first step that makes one (the
+    /// output keeps the last good step), clamp clamps their cotangents and goes on.
+    #[command(flatten)]
     pub degenerate: DegenerateArg,
     /// Write a frame every K steps: OUT_00010.obj, ... (0: no frames).
     #[arg(long, default_value_t = 0)]
@@ -84,15 +59,51 @@ pub struct Args {
     #[arg(short = 'o', long = "output")]
     pub output: PathBuf,
     /// CSV log, one row per step, written as the flow goes:
-    /// step,time,area,volume,max_displacement,solve_ms.
+    /// step,time,area,volume,max_displacement,solve_ms. time is step·dt rounded to 12
+    /// significant digits (0.009, not 0.009000000000000001); the other columns are exact f64.
     #[arg(long)]
     pub log: Option<PathBuf>,
     /// Replace existing output, frame and log files (never the input mesh).
     #[arg(long)]
     pub force: bool,
+    #[command(flatten)]
+    pub json: JsonArg,
 }
 
-pub fn run(args: Args) -> hodge::Result<()> {
+/// The flow's handling of degenerate triangles for the common `--degenerate` values: error →
+/// stop, clamp → clamp; drop has no meaning for the flows yet.
+fn flow_mode(policy: DegeneratePolicy) -> hodge::Result<DegenerateMode> {
+    match policy {
+        DegeneratePolicy::Error => Ok(DegenerateMode::Stop),
+        DegeneratePolicy::Clamp(_) => Ok(DegenerateMode::Clamp),
+        DegeneratePolicy::Drop => Err(hodge::Error::arg(
+            "degenerate",
+            "smooth does not support --degenerate drop yet (use --degenerate error or --degenerate clamp)",
+        )),
+    }
+}
+
+/// The flow `--flow` names with `--explicit`, `--weights`, `--lambda` and `--mu` applied.
+fn flow_kind(args: &Args) -> FlowKind {
+    match args.flow {
+        FlowKind::LaplacianImplicit(w) | FlowKind::LaplacianExplicit(w) => {
+            let w = args.weights.unwrap_or(w);
+            if args.explicit || matches!(args.flow, FlowKind::LaplacianExplicit(_)) {
+                FlowKind::LaplacianExplicit(w)
+            } else {
+                FlowKind::LaplacianImplicit(w)
+            }
+        }
+        FlowKind::Taubin { weights, .. } => FlowKind::Taubin {
+            lambda: args.lambda,
+            mu: args.mu,
+            weights: args.weights.unwrap_or(weights),
+        },
+        k => k,
+    }
+}
+
+pub fn run(args: Args) -> Result<(), Failure> {
     // Refuse an output name hodge cannot write, or an output that exists (without --force) or
     // is the input, before running the flow.
     hodge::io::writable_format(&args.output)?;
@@ -105,36 +116,23 @@ pub fn run(args: Args) -> hodge::Result<()> {
     if args.every > 0 {
         check_frames(&args.output, args.every, args.steps, args.force, input)?;
     }
+    let mode = flow_mode(args.degenerate.degenerate)?;
+    let mut summary = Summary::start("smooth");
     let loaded = hodge::io::load(&args.mesh)?;
-    let kind = match args.flow {
-        FlowArg::Mcf => FlowKind::Mcf,
-        FlowArg::Cmcf => FlowKind::Cmcf,
-        FlowArg::Laplacian => {
-            let w = weights(args.weights.unwrap_or(WeightsArg::Cotan));
-            if args.explicit {
-                FlowKind::LaplacianExplicit(w)
-            } else {
-                FlowKind::LaplacianImplicit(w)
-            }
-        }
-        FlowArg::Taubin => FlowKind::Taubin {
-            lambda: args.lambda,
-            mu: args.mu,
-            weights: weights(args.weights.unwrap_or(WeightsArg::Uniform)),
-        },
-    };
-    let mut opts = FlowOptions::new(kind);
+    let source = loaded.source.clone();
+    let mut opts = FlowOptions::new(flow_kind(&args));
     opts.dt = args.dt;
     opts.mass = args.mass;
-    opts.boundary = match args.boundary {
-        BoundaryArg::Fixed => Boundary::Fixed,
-        BoundaryArg::Free => Boundary::Free,
-    };
-    opts.degenerate = match args.degenerate {
-        DegenerateArg::Stop => DegenerateMode::Stop,
-        DegenerateArg::Clamp => DegenerateMode::Clamp,
-    };
-    let mut flow = Flow::new(loaded.mesh, opts)?;
+    opts.boundary = args.boundary;
+    opts.degenerate = mode;
+    let mut flow = Flow::new(loaded.mesh, opts).map_err(|e| {
+        // The flows take error and clamp, not drop.
+        let line = crate::report::error_line(&e, &args.mesh);
+        Failure::Line(line.replace(
+            "pass --degenerate drop or --degenerate clamp",
+            "pass --degenerate clamp",
+        ))
+    })?;
     let mut log = args
         .log
         .as_deref()
@@ -144,16 +142,9 @@ pub fn run(args: Args) -> hodge::Result<()> {
     // On SIGINT or SIGTERM the loop stops after the current step and the last one is written
     // (frames and log lines already are); a step or write that takes longer is cut short.
     interrupt::set_grace(std::time::Duration::from_millis(800));
-    let bar = if std::io::stderr().is_terminal() {
-        indicatif::ProgressBar::new(args.steps as u64)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps {elapsed} {msg}")
-            .expect("template"),
-    );
-
+    let bar = Bar::new(args.steps as u64, "steps");
+    let mut frames = 0usize;
+    let mut last: Option<StepReport> = None;
     let mut failure: Option<hodge::Error> = None;
     for _ in 0..args.steps {
         if interrupt::requested() {
@@ -161,20 +152,22 @@ pub fn run(args: Args) -> hodge::Result<()> {
         }
         match flow.step() {
             Ok(r) => {
-                bar.inc(1);
-                bar.set_message(format!("area {:.4e}", r.area));
+                bar.bar().inc(1);
+                bar.bar().set_message(format!("area {:.4e}", r.area));
                 if args.every > 0 && r.step % args.every == 0 {
                     let frame = frame_path(&args.output, r.step);
                     if let Err(e) = write_mesh(&frame, flow.mesh()) {
-                        failure = Some(e);
+                        failure = Some(named(e, &frame));
                         break;
                     }
+                    frames += 1;
                 }
                 // After the frame: a step in the log has its frame on disk.
                 if let Some(Err(e)) = log.as_mut().map(|l| l.row(&r)) {
                     failure = Some(e);
                     break;
                 }
+                last = Some(r);
             }
             Err(e) => {
                 failure = Some(e);
@@ -182,22 +175,34 @@ pub fn run(args: Args) -> hodge::Result<()> {
             }
         }
     }
-    bar.finish_and_clear();
-    // Whatever happened, the last completed step is a whole mesh: write it.
-    write_mesh(&args.output, flow.mesh())?;
+    drop(bar);
     let done = flow.steps_done();
+    // Whatever happened, the last completed step is a whole mesh: write it.
+    let written = write_mesh(&args.output, flow.mesh());
     if let Some(e) = failure {
-        eprintln!(
-            "hodge: step {} failed; {} holds step {done}{}",
-            done + 1,
-            args.output.display(),
-            if matches!(e, hodge::Error::DegenerateFaces { .. }) {
-                " (pass --degenerate clamp to continue through degenerate triangles)"
-            } else {
-                ""
+        let hint = match &e {
+            hodge::Error::DegenerateFaces { .. } => {
+                "; pass --degenerate clamp to continue through degenerate triangles"
             }
-        );
-        return Err(e);
+            hodge::Error::NotPositiveDefinite { .. } | hodge::Error::Numerical { .. } => {
+                "; try a smaller --dt, or --degenerate clamp"
+            }
+            _ => "",
+        };
+        let kept = match &written {
+            Ok(()) => format!("{} holds step {done}", args.output.display()),
+            Err(w) => format!("writing {} failed too: {w}", args.output.display()),
+        };
+        let reason = crate::report::cli_words(&e.to_string());
+        return Err(Failure::Line(format!(
+            "{source}: step {} failed: {reason}{hint}; {kept}",
+            done + 1
+        )));
+    }
+    written?;
+    summary.wrote(&args.output);
+    if let Some(l) = &args.log {
+        summary.wrote(l);
     }
     if interrupt::requested() {
         eprintln!(
@@ -207,7 +212,51 @@ pub fn run(args: Args) -> hodge::Result<()> {
         );
         interrupt::exit();
     }
+    summary.note(format!(
+        "{done} steps of {}{}",
+        opts.kind.name(),
+        if frames > 0 {
+            format!(", {frames} frames")
+        } else {
+            String::new()
+        }
+    ));
+    if args.json.json {
+        #[derive(serde::Serialize)]
+        struct Report<'a> {
+            flow: &'a str,
+            dt: f64,
+            steps: usize,
+            frames: usize,
+            output: String,
+            log: Option<String>,
+            time: Option<f64>,
+            area: Option<f64>,
+            volume: Option<f64>,
+        }
+        let r = Report {
+            flow: opts.kind.name(),
+            dt: args.dt,
+            steps: done,
+            frames,
+            output: args.output.display().to_string(),
+            log: args.log.as_ref().map(|l| l.display().to_string()),
+            time: last.as_ref().map(|r| r.time),
+            area: last.as_ref().map(|r| r.area),
+            volume: last.as_ref().map(|r| r.volume),
+        };
+        print_stdout(&(envelope(&source, &r) + "\n"))?;
+    }
+    summary.finish();
     Ok(())
+}
+
+/// An error of writing `path` names it (a full disk names the frame, not the output).
+fn named(e: hodge::Error, path: &Path) -> hodge::Error {
+    match e {
+        hodge::Error::Io { source, .. } => hodge::Error::io(path, source),
+        e => e,
+    }
 }
 
 /// Refuse existing frames `OUT_NNNNN.ext` that this run would write (without `force`; the
@@ -281,16 +330,22 @@ impl<'a> Log<'a> {
     fn row(&mut self, r: &StepReport) -> hodge::Result<()> {
         self.line(&format!(
             "{},{},{},{},{},{:.3}",
-            r.step, r.time, r.area, r.volume, r.max_displacement, r.solve_ms
+            r.step,
+            time_column(r.time),
+            r.area,
+            r.volume,
+            r.max_displacement,
+            r.solve_ms
         ))
     }
 }
 
-fn weights(w: WeightsArg) -> Weights {
-    match w {
-        WeightsArg::Cotan => Weights::Cotan,
-        WeightsArg::Uniform => Weights::Uniform,
-    }
+/// The log's time: rounded to 12 significant digits, then printed in the shortest form that
+/// reads back to that value (`0.009`, not `0.009000000000000001` from summing 0.001 nine
+/// times).
+fn time_column(t: f64) -> String {
+    let rounded: f64 = format!("{t:.11e}").parse().unwrap_or(t);
+    format!("{rounded}")
 }
 
 fn stem_ext(out: &Path) -> (String, String) {

@@ -1,8 +1,9 @@
-//! `hodge solve MESH (--t T | --poisson) (--rhs FILE.npy | --rhs-fn x|y|z) [--mass KIND] -o u.npy`.
+//! `hodge solve MESH (--t T | --poisson) (--rhs FILE.npy | --rhs-fn x|y|z) [--mass KIND]
+//! [--degenerate POLICY] [--json] -o u.npy`.
 
+use crate::report::{DegenerateArg, JsonArg, Summary, envelope, print_stdout, values};
 use hodge::Surface;
 use hodge::export::{DenseArray, read_npy_real, save_npy};
-use hodge::geometry::DegeneratePolicy;
 use hodge::operators::MassKind;
 use std::path::{Path, PathBuf};
 
@@ -19,7 +20,9 @@ pub struct Args {
         allow_negative_numbers = true
     )]
     pub t: Option<f64>,
-    /// Solve the Poisson problem L u = M (f − mean f) with u of zero mean per component.
+    /// Solve the Poisson problem L u = M (f − f̄) with u of zero mean per component; f̄ and the
+    /// mean of u are area-weighted (f̄ = Σ A_i f_i / Σ A_i with the chosen mass, per connected
+    /// component).
     #[arg(long, conflicts_with = "t")]
     pub poisson: bool,
     /// Right-hand side f (pointwise values): .npy of float64 or float32, shape (V,) or (V, k),
@@ -30,8 +33,12 @@ pub struct Args {
     #[arg(long = "rhs-fn")]
     pub rhs_fn: Option<String>,
     /// Diagonal mass: mixed (default), barycentric or circumcentric.
-    #[arg(long, default_value = "mixed")]
+    #[arg(long, default_value = "mixed", value_parser = values::<MassKind>(MassKind::NAMES))]
     pub mass: MassKind,
+    #[command(flatten)]
+    pub degenerate: DegenerateArg,
+    #[command(flatten)]
+    pub json: JsonArg,
     /// Output .npy (float64): shape (V,) for one right-hand side given as (V,) or by one
     /// coordinate, (V, k) otherwise.
     #[arg(short = 'o', long = "output")]
@@ -45,7 +52,8 @@ pub fn run(args: Args) -> hodge::Result<()> {
     let mut inputs = vec![Path::new(&args.mesh)];
     inputs.extend(args.rhs.as_deref());
     hodge::io::atomic::check_output(&args.output, args.force, &inputs)?;
-    let surface = Surface::load(&args.mesh, DegeneratePolicy::Error)?;
+    let mut summary = Summary::start("solve");
+    let surface = Surface::load(&args.mesh, args.degenerate.degenerate)?;
     let mesh = surface.mesh();
     let n = mesh.n_vertices();
     let (f, one_d) = match (&args.rhs, &args.rhs_fn) {
@@ -89,5 +97,43 @@ pub fn run(args: Args) -> hodge::Result<()> {
         let t = args.t.expect("clap requires --t without --poisson");
         surface.screened_poisson(t, args.mass)?.solve(f.as_ref())?
     };
-    save_npy(&args.output, &DenseArray::from_mat(u.as_ref(), one_d))
+    save_npy(&args.output, &DenseArray::from_mat(u.as_ref(), one_d))?;
+    summary.wrote(&args.output);
+    let problem = if args.poisson {
+        "L u = M (f − f̄)".to_string()
+    } else {
+        format!("(M + {}·L) u = M f", args.t.unwrap_or(f64::NAN))
+    };
+    summary.note(format!(
+        "{problem}, {} right-hand side(s), {} vertices",
+        u.ncols(),
+        n
+    ));
+    if args.json.json {
+        #[derive(serde::Serialize)]
+        struct Report<'a> {
+            problem: &'a str,
+            t: Option<f64>,
+            mass: &'a str,
+            degenerate: String,
+            vertices: usize,
+            right_hand_sides: usize,
+            output: String,
+            shape: Vec<usize>,
+        }
+        let shape = if one_d { vec![n] } else { vec![n, u.ncols()] };
+        let r = Report {
+            problem: if args.poisson { "poisson" } else { "screened" },
+            t: args.t,
+            mass: args.mass.name(),
+            degenerate: args.degenerate.degenerate.describe(),
+            vertices: n,
+            right_hand_sides: u.ncols(),
+            output: args.output.display().to_string(),
+            shape,
+        };
+        print_stdout(&(envelope(&surface.loaded().source, &r) + "\n"))?;
+    }
+    summary.finish();
+    Ok(())
 }

@@ -1,14 +1,20 @@
-//! `hodge spectrum MESH -k K [--mass KIND] [--json] [-o eig.npz]`.
+//! `hodge spectrum MESH -k K [--mass KIND] [--degenerate POLICY] [--json] [-o eig.npz]`.
 
+use crate::report::{Bar, DegenerateArg, JsonArg, Summary, envelope, print_stdout, values};
 use hodge::Surface;
 use hodge::export::{DenseArray, save_npz};
-use hodge::geometry::DegeneratePolicy;
 use hodge::operators::MassKind;
 use hodge::spectrum::SpectrumOptions;
 use std::path::{Path, PathBuf};
 
+/// What the residual column is, for `--help` and the table.
+const RESIDUAL_NOTE: &str = "residual ρ_j = ‖(L − σM)⁻¹(Lφ_j − λ_j Mφ_j)‖_M with φ_j M-normalised \
+(= ‖Tψ − θψ‖/θ of the shift-inverted operator T, θ = 1/(λ_j − σ)): relative to each pair's own \
+eigenvalue, dimensionless; every pair is iterated until ρ_j ≤ 1e-12.";
+
 /// Arguments of `hodge spectrum`.
 #[derive(clap::Args)]
+#[command(after_help = RESIDUAL_NOTE)]
 pub struct Args {
     /// Mesh file or built-in surface (see `hodge --help`).
     pub mesh: String,
@@ -16,11 +22,12 @@ pub struct Args {
     #[arg(short = 'k', default_value_t = 10)]
     pub k: usize,
     /// Diagonal mass: mixed (default), barycentric or circumcentric.
-    #[arg(long, default_value = "mixed")]
+    #[arg(long, default_value = "mixed", value_parser = values::<MassKind>(MassKind::NAMES))]
     pub mass: MassKind,
-    /// Print one JSON object: mesh, mass, shift, eigenvalues, residuals.
-    #[arg(long)]
-    pub json: bool,
+    #[command(flatten)]
+    pub degenerate: DegenerateArg,
+    #[command(flatten)]
+    pub json: JsonArg,
     /// Write eigenvalues (k,) and M-orthonormal eigenvectors (V, k) to an .npz.
     #[arg(short = 'o', long = "output")]
     pub output: Option<PathBuf>,
@@ -31,44 +38,71 @@ pub struct Args {
 
 #[derive(serde::Serialize)]
 struct Report<'a> {
-    mesh: &'a str,
     mass: &'a str,
+    degenerate: String,
     shift: f64,
     eigenvalues: &'a [f64],
-    /// ‖Lφ − λMφ‖₂ with Mφ-normalised φ.
+    /// ρ_j (see RESIDUAL_NOTE).
     residuals: &'a [f64],
+    /// ‖Lφ − λMφ‖₂ with M-normalised φ.
+    weak_residuals: &'a [f64],
+    tolerance: f64,
 }
 
 pub fn run(args: Args) -> hodge::Result<()> {
     if let Some(out) = &args.output {
         hodge::io::atomic::check_output(out, args.force, &[Path::new(&args.mesh)])?;
     }
-    let surface = Surface::load(&args.mesh, DegeneratePolicy::Error)?;
-    let s = surface.spectrum(args.k, args.mass, SpectrumOptions::default())?;
+    let mut summary = Summary::start("spectrum");
+    let policy = args.degenerate.degenerate;
+    let surface = Surface::load(&args.mesh, policy)?;
+    let opts = SpectrumOptions::default();
+    let bar = Bar::new(0, "restarts");
+    bar.bar().set_message("analysing");
+    let s = hodge::spectrum::eigenpairs_with(
+        surface.topology(),
+        surface.cotan_weights(),
+        surface.mass_diagonal(args.mass),
+        args.k,
+        opts,
+        Some(surface.symbolic()?.clone()),
+        &bar,
+    )?;
+    drop(bar);
     let source = &surface.loaded().source;
     if let Some(path) = &args.output {
         let vals = DenseArray::vector(s.eigenvalues.clone());
         let vecs = DenseArray::from_mat(s.eigenvectors.as_ref(), false);
         save_npz(path, &[("eigenvalues", &vals), ("eigenvectors", &vecs)])?;
+        summary.wrote(path);
     }
-    if args.json {
+    if args.json.json {
         let r = Report {
-            mesh: source,
             mass: args.mass.name(),
+            degenerate: policy.describe(),
             shift: s.shift,
             eigenvalues: &s.eigenvalues,
             residuals: &s.residuals,
+            weak_residuals: &s.weak_residuals,
+            tolerance: opts.tolerance,
         };
-        println!("{}", serde_json::to_string(&r).expect("report serialises"));
+        print_stdout(&(envelope(source, &r) + "\n"))?;
     } else {
-        println!(
+        use std::fmt::Write as _;
+        let mut t = String::new();
+        let _ = writeln!(
+            t,
             "# L φ = λ M φ on {} ({} mass), shift σ = {:e}",
             source, args.mass, s.shift
         );
-        println!("{:>5}  {:>22}  {:>10}", "j", "eigenvalue", "residual");
+        let _ = writeln!(t, "# {RESIDUAL_NOTE}");
+        let _ = writeln!(t, "{:>5}  {:>22}  {:>10}", "j", "eigenvalue", "residual");
         for (j, (l, r)) in s.eigenvalues.iter().zip(&s.residuals).enumerate() {
-            println!("{j:>5}  {l:>22.15e}  {r:>10.2e}");
+            let _ = writeln!(t, "{j:>5}  {l:>22.15e}  {r:>10.2e}");
         }
+        print_stdout(&t)?;
     }
+    summary.note(format!("{} eigenpairs", s.eigenvalues.len()));
+    summary.finish();
     Ok(())
 }

@@ -1,8 +1,8 @@
 //! `hodge steiner MESH [--eps E1,E2,...] [--samples N] [--seed S] [--json] [-o FILE.csv]`.
 
-use hodge::steiner::{DEFAULT_SAMPLES, SteinerReport, measure::Progress};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use std::io::{IsTerminal, Write};
+use crate::report::{Bar, JsonArg, Summary, envelope, print_stdout};
+use hodge::steiner::{DEFAULT_SAMPLES, SteinerReport};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `hodge steiner`.
@@ -20,9 +20,8 @@ pub struct Args {
     /// Seed of the sampler (same seed, same result).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Print one JSON object instead of tables.
-    #[arg(long)]
-    pub json: bool,
+    #[command(flatten)]
+    pub json: JsonArg,
     /// Write the per-ε table as CSV to this file.
     #[arg(short = 'o', long = "output", value_name = "FILE.csv")]
     pub output: Option<PathBuf>,
@@ -31,68 +30,37 @@ pub struct Args {
     pub force: bool,
 }
 
-/// An indicatif bar on stderr when it is a terminal, nothing otherwise.
-struct Bar(Option<ProgressBar>);
-
-impl Progress for Bar {
-    fn stage(&self, name: &str, total: u64) {
-        if let Some(b) = &self.0 {
-            b.set_message(name.to_string());
-            b.set_length(total);
-            b.set_position(0);
-        }
-    }
-    fn advance(&self, n: u64) {
-        if let Some(b) = &self.0 {
-            b.inc(n);
-        }
-    }
-    fn finish(&self) {
-        if let Some(b) = &self.0 {
-            b.finish_and_clear();
-        }
-    }
-}
-
 pub fn run(args: Args) -> hodge::Result<()> {
     if let Some(out) = &args.output {
         hodge::io::atomic::check_output(out, args.force, &[Path::new(&args.mesh)])?;
     }
+    let mut summary = Summary::start("steiner");
     let loaded = hodge::io::load(&args.mesh)?;
     let opts = hodge::steiner::SteinerOptions {
         eps: args.eps.clone(),
         samples: args.samples,
         seed: args.seed,
     };
-    let bar = Bar(std::io::stderr().is_terminal().then(|| {
-        let b = ProgressBar::with_draw_target(Some(0), ProgressDrawTarget::stderr());
-        b.set_style(
-            ProgressStyle::with_template("{msg:>16} [{bar:40}] {pos}/{len} cells ({elapsed})")
-                .expect("valid template")
-                .progress_chars("=> "),
-        );
-        b
-    }));
+    let bar = Bar::new(0, "cells");
     let start = std::time::Instant::now();
     let r = hodge::steiner::steiner(&loaded.mesh, &opts, &bar)?;
     let seconds = start.elapsed().as_secs_f64();
+    drop(bar);
     if let Some(path) = &args.output {
         hodge::io::atomic::write_atomic(path, |w| {
             write_csv(w, &r).map_err(|e| hodge::Error::io(path, e))
         })?;
+        summary.wrote(path);
     }
-    let text = if args.json {
-        serde_json::to_string(&r).expect("report serialises") + "\n"
+    let text = if args.json.json {
+        envelope(&loaded.source, &r) + "\n"
     } else {
         human(&loaded.source, loaded.mesh.n_faces(), &r, seconds)
     };
-    // A closed pipe (`| head`) is not an error of the check.
-    match std::io::stdout().lock().write_all(text.as_bytes()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-            Err(hodge::Error::io("<stdout>", e))
-        }
-        _ => Ok(()),
-    }
+    print_stdout(&text)?;
+    summary.note(format!("{} samples", r.samples));
+    summary.finish();
+    Ok(())
 }
 
 fn write_csv(w: &mut impl Write, r: &SteinerReport) -> std::io::Result<()> {
