@@ -338,18 +338,17 @@ fn smooth_log_time_is_rounded_and_failures_are_one_line() {
         .collect();
     assert_eq!(times[8], "0.009", "{text}");
     assert!(times.iter().all(|t| t.len() <= 6), "{times:?}");
-    // A flow that fails: one line, the step, the reason and what the output holds.
+    // A step whose matrix is not positive definite: one line, the step, the reason, what to
+    // change (no library option names) and what the output holds.
     let o = hodge(&[
         "smooth",
-        "cylinder:16x16",
+        "icosphere:2",
         "--flow",
         "mcf",
         "--dt",
-        "0.05",
+        "1",
         "--steps",
-        "50",
-        "--boundary",
-        "free",
+        "20",
         "-o",
         p(&out),
         "--force",
@@ -358,13 +357,13 @@ fn smooth_log_time_is_rounded_and_failures_are_one_line() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(
-        err.starts_with("hodge: error: cylinder:16x16: step 4 failed: ")
-            && err.contains("degenerate")
-            && err.contains("--degenerate clamp")
-            && err.ends_with(&format!("; {} holds step 3\n", p(&out))),
+        err.starts_with("hodge: error: icosphere:2: step ")
+            && err.contains("not positive definite")
+            && err.contains("try a smaller --dt, or --degenerate clamp")
+            && err.contains(" holds step "),
         "{err}"
     );
-    assert!(!err.contains("Options::"), "{err}");
+    assert!(!err.contains("Options"), "{err}");
 }
 
 #[test]

@@ -298,8 +298,12 @@ fn smooth_stopping_at_degenerate_triangles_keeps_what_it_has() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("degenerate"), "{err}");
+    // One line: the mesh, the step, the reason, the flag to pass and what the output holds.
+    assert_eq!(err.lines().count(), 1, "{err}");
     assert!(
-        err.contains("step 4 failed") && err.contains("holds step 3"),
+        err.starts_with("hodge: error: cylinder:16x16: step 4 failed: ")
+            && err.contains("--degenerate clamp")
+            && err.ends_with(&format!("; {} holds step 3\n", p(&out))),
         "{err}"
     );
     let rows = std::fs::read_to_string(&log).unwrap().lines().count() - 1;

@@ -17,98 +17,40 @@ fn pick<T: Copy>(arg: &str, s: &str, names: &[&str], values: &[T]) -> Result<T> 
     }
 }
 
-impl Weights {
-    /// `cotan`, `uniform`.
-    pub const NAMES: &'static [&'static str] = &["cotan", "uniform"];
+/// `NAMES`, `name()`, `FromStr` and `Display` for a fieldless enum, from its variants with
+/// their names.
+macro_rules! named {
+    ($t:ident, $arg:literal, $($v:ident => $n:literal),+) => {
+        impl $t {
+            #[doc = concat!("The names [`FromStr`] takes: ", $("`", $n, "` "),+)]
+            pub const NAMES: &'static [&'static str] = &[$($n),+];
 
-    /// The name [`FromStr`] takes.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Weights::Cotan => "cotan",
-            Weights::Uniform => "uniform",
+            /// The name [`FromStr`] takes.
+            pub fn name(&self) -> &'static str {
+                match self {
+                    $($t::$v => $n),+
+                }
+            }
         }
-    }
-}
 
-impl FromStr for Weights {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        pick(
-            "weights",
-            s,
-            Weights::NAMES,
-            &[Weights::Cotan, Weights::Uniform],
-        )
-    }
-}
-
-impl fmt::Display for Weights {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl Boundary {
-    /// `fixed`, `free`.
-    pub const NAMES: &'static [&'static str] = &["fixed", "free"];
-
-    /// The name [`FromStr`] takes.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Boundary::Fixed => "fixed",
-            Boundary::Free => "free",
+        impl FromStr for $t {
+            type Err = Error;
+            fn from_str(s: &str) -> Result<Self> {
+                pick($arg, s, $t::NAMES, &[$($t::$v),+])
+            }
         }
-    }
-}
 
-impl FromStr for Boundary {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        pick(
-            "boundary",
-            s,
-            Boundary::NAMES,
-            &[Boundary::Fixed, Boundary::Free],
-        )
-    }
-}
-
-impl fmt::Display for Boundary {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl DegenerateMode {
-    /// `stop`, `clamp`.
-    pub const NAMES: &'static [&'static str] = &["stop", "clamp"];
-
-    /// The name [`FromStr`] takes.
-    pub fn name(&self) -> &'static str {
-        match self {
-            DegenerateMode::Stop => "stop",
-            DegenerateMode::Clamp => "clamp",
+        impl fmt::Display for $t {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str(self.name())
+            }
         }
-    }
+    };
 }
 
-impl FromStr for DegenerateMode {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        pick(
-            "degenerate",
-            s,
-            DegenerateMode::NAMES,
-            &[DegenerateMode::Stop, DegenerateMode::Clamp],
-        )
-    }
-}
-
-impl fmt::Display for DegenerateMode {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
+named!(Weights, "weights", Cotan => "cotan", Uniform => "uniform");
+named!(Boundary, "boundary", Fixed => "fixed", Free => "free");
+named!(DegenerateMode, "degenerate", Stop => "stop", Clamp => "clamp");
 
 impl FlowKind {
     /// The names [`FromStr`] takes: `mcf`, `cmcf`, `laplacian` (implicit, cotan weights),

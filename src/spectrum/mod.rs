@@ -346,7 +346,8 @@ fn block_lanczos(
         // Each pair against its own θ (not the largest one).
         let relative = |c: usize| residual(c) / s[c].abs();
         let unconverged: Vec<usize> = (0..k)
-            .filter(|&j| !(relative(order[j]) <= options.tolerance))
+            // NaN counts as not converged.
+            .filter(|&j| relative(order[j]).is_nan() || relative(order[j]) > options.tolerance)
             .collect();
         progress.advance(1);
         if unconverged.is_empty() || restarts >= options.max_restarts {
