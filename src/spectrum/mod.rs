@@ -92,8 +92,11 @@ pub struct Spectrum {
     /// The relative residual of each pair,
     /// $\rho_j = \lVert (L - \sigma M)^{-1}(L\varphi_j - \lambda_j M\varphi_j)\rVert_M$
     /// with M-normalised $\varphi_j$: the Lanczos residual $\lVert T\psi_j -
-    /// \theta_j\psi_j\rVert/\theta_j$, recomputed from the returned pair. Dimensionless; at
-    /// most about [`SpectrumOptions::tolerance`] for every pair.
+    /// \theta_j\psi_j\rVert/\theta_j$, recomputed from the returned pair. Dimensionless. The
+    /// iteration stops when the Lanczos estimate of every $\rho_j$ is at most
+    /// [`SpectrumOptions::tolerance`]; recomputed, it is at the same rounding level but may exceed
+    /// it by a small factor (≤ 1e-12 on the torus and icosphere:5 with k = 20, up to 2.8e-12 on
+    /// the 43k-vertex armadillo).
     pub residuals: Vec<f64>,
     /// $\lVert L\varphi_j - \lambda_j M\varphi_j\rVert_2$ (Euclidean norm of the weak
     /// residual, with M-normalised $\varphi_j$); it scales with the units of the mesh.

@@ -10,7 +10,9 @@ use std::path::{Path, PathBuf};
 /// What the residual column is, for `--help` and the table.
 const RESIDUAL_NOTE: &str = "residual ρ_j = ‖(L − σM)⁻¹(Lφ_j − λ_j Mφ_j)‖_M with φ_j M-normalised \
 (= ‖Tψ − θψ‖/θ of the shift-inverted operator T, θ = 1/(λ_j − σ)): relative to each pair's own \
-eigenvalue, dimensionless; every pair is iterated until ρ_j ≤ 1e-12.";
+eigenvalue, dimensionless. Every pair is iterated until the Lanczos estimate of ρ_j is ≤ 1e-12; \
+the column is ρ_j recomputed from the returned pair, at the same rounding level (it may exceed \
+1e-12 by a small factor).";
 
 /// Arguments of `hodge spectrum`.
 #[derive(clap::Args)]
