@@ -418,16 +418,62 @@ impl Surface {
     }
 
     /// The Poisson problem $Lu = M(f - \bar f)$ with zero mean per component (pointwise
-    /// $-\Delta u = f - \bar f$): [`Poisson::new`] on the cotan weights and the mass `kind`.
-    /// (It pins one vertex per component and factors its own matrix.)
+    /// $-\Delta u = f - \bar f$) on the cotan weights and the mass `kind`, factored with
+    /// [`Surface::symbolic`] (it pins one vertex per component on L's pattern):
+    /// [`Poisson::with_symbolic`].
     ///
     /// # Errors
-    /// Those of [`Poisson::new`].
+    /// Those of [`Poisson::with_symbolic`].
     pub fn poisson(&self, kind: MassKind) -> Result<Poisson> {
-        Poisson::new(
+        Poisson::with_symbolic(
+            &self.topo,
+            self.symbolic()?.clone(),
+            self.cotan_weights(),
+            self.mass_diagonal(kind),
+        )
+    }
+
+    /// The Poisson problem with the vertices `fixed` given values at each solve
+    /// ([`Poisson::solve_fixed`]; [`Poisson::harmonic`] for harmonic interpolation), on the
+    /// cotan weights and the mass `kind`: [`Poisson::with_fixed`]. The reduced pattern gets its
+    /// own analysis (made once per `Poisson`). An empty `fixed` is [`Surface::poisson`].
+    ///
+    /// # Errors
+    /// Those of [`Poisson::with_fixed`].
+    pub fn poisson_fixed(&self, kind: MassKind, fixed: &[usize]) -> Result<Poisson> {
+        if fixed.is_empty() {
+            return self.poisson(kind);
+        }
+        Poisson::with_fixed(
             &self.topo,
             self.cotan_weights(),
             self.mass_diagonal(kind),
+            fixed,
+            CholeskyOptions::default(),
+        )
+    }
+
+    /// The screened Poisson problem with the vertices `fixed` given values at each solve
+    /// ([`ScreenedPoisson::solve_fixed`]): [`ScreenedPoisson::with_fixed`]. An empty `fixed`
+    /// is [`Surface::screened_poisson`].
+    ///
+    /// # Errors
+    /// Those of [`ScreenedPoisson::with_fixed`].
+    pub fn screened_poisson_fixed(
+        &self,
+        t: f64,
+        kind: MassKind,
+        fixed: &[usize],
+    ) -> Result<ScreenedPoisson> {
+        if fixed.is_empty() {
+            return self.screened_poisson(t, kind);
+        }
+        ScreenedPoisson::with_fixed(
+            &self.topo,
+            self.cotan_weights(),
+            self.mass_diagonal(kind),
+            t,
+            fixed,
             CholeskyOptions::default(),
         )
     }

@@ -7,6 +7,13 @@
 //! - [`ScreenedPoisson`]: $(M + tL)u = Mf$, $t > 0$ (backward Euler for the heat equation, one
 //!   step of implicit mean curvature flow).
 //! - [`Poisson`]: $Lu = M(f - \bar f)$, $u$ of zero mean per component.
+//! - Fixed values (Dirichlet conditions) for both, by elimination:
+//!   $A_{II}u_I = b_I - A_{IB}u_B$ with $A = M + tL$ or $L$ ([`ScreenedPoisson::with_fixed`],
+//!   [`Poisson::with_fixed`], harmonic interpolation [`Poisson::harmonic`]); the reduced
+//!   pattern is analysed once and reused for new values, new $t$ or new weights.
+//! - Your own operator: any symmetric sparse L (V×V) with a diagonal mass
+//!   ([`ScreenedPoisson::from_matrix`], [`Poisson::from_matrix`], checked by
+//!   [`check_operator`]: size, finiteness, symmetry to [`SYMMETRY_TOLERANCE`], mass).
 //!
 //! L itself is singular (constants per component), so no type here factors it: the typed
 //! systems need $t > 0$ and a positive mass, or pin one vertex per component. Handing L to
@@ -59,11 +66,13 @@
 //! ```
 
 mod cholesky;
+mod dirichlet;
 mod ordering;
 mod poisson;
 mod symbolic;
 
 pub(crate) use cholesky::Failure;
 pub use cholesky::{CholeskyOptions, FactorKind, Ordering, SpdCholesky, SymbolicAnalysis};
+pub use dirichlet::{SYMMETRY_TOLERANCE, check_operator};
 pub use ordering::nested_dissection;
 pub use poisson::{Poisson, ScreenedPoisson};

@@ -1,7 +1,9 @@
 //! The two typed systems built on the Laplacian: screened Poisson $(M + tL)u = Mf$ and the pure
-//! Poisson problem $Lu = M(f - \bar f)$ with $u$ of zero mean.
+//! Poisson problem $Lu = M(f - \bar f)$ with $u$ of zero mean, each with or without fixed
+//! values, on cotan edge weights or a user's matrix L.
 
 use super::cholesky::{CholeskyOptions, SpdCholesky, SymbolicAnalysis};
+use super::dirichlet::{Elimination, MatrixPattern, check_fixed, check_operator, check_values};
 use crate::error::{Error, Result};
 use crate::operators::{LaplacianPattern, SparseMatrix};
 use crate::topology::Topology;
@@ -73,10 +75,40 @@ fn check_rhs(n: usize, f: MatRef<'_, f64>) -> Result<()> {
     Ok(())
 }
 
+/// How the matrix $D + tL$ is assembled: from edge weights on the mesh's Laplacian pattern, or
+/// from a user's matrix L.
+#[derive(Debug)]
+enum Assembly {
+    Cotan(LaplacianPattern),
+    Matrix(MatrixPattern),
+}
+
+impl Assembly {
+    fn assemble(&self, diag: &[f64], t: f64, edge_weights: &[f64]) -> SparseMatrix {
+        match self {
+            Assembly::Cotan(p) => p.assemble_shifted(diag, t, edge_weights),
+            Assembly::Matrix(p) => p.assemble(diag, t),
+        }
+    }
+
+    fn refill(&self, diag: &[f64], t: f64, edge_weights: &[f64], m: &mut SparseMatrix) {
+        match self {
+            Assembly::Cotan(p) => p.refill_shifted(diag, t, edge_weights, m),
+            Assembly::Matrix(p) => p.refill(diag, t, m),
+        }
+    }
+}
+
+/// The inactive vertices of a user's operator (zero mass, zero row), checked.
+fn matrix_pins(l: &SparseMatrix, mass: &[f64]) -> Result<Vec<usize>> {
+    let inactive = check_operator(l, mass)?;
+    Ok((0..inactive.len()).filter(|&i| inactive[i]).collect())
+}
+
 /// The screened Poisson system $(M + tL)\,u = M f$, $t > 0$, for a positive diagonal mass $M$
-/// (V×V) and the Laplacian $L = d_0^\top \operatorname{diag}(w)\, d_0$ of the given edge weights
-/// (the cotan weights for the cotan Laplacian; any weights that make $L$ positive
-/// semidefinite).
+/// (V×V) and either the Laplacian $L = d_0^\top \operatorname{diag}(w)\, d_0$ of the given edge
+/// weights (the cotan weights for the cotan Laplacian; any weights that make $L$ positive
+/// semidefinite) or any symmetric sparse matrix $L$ ([`ScreenedPoisson::from_matrix`]).
 ///
 /// $M + tL$ is symmetric positive definite, so it is factored by sparse Cholesky once; the
 /// factorisation is reused for every right-hand side and [`ScreenedPoisson::update`] refills
@@ -86,11 +118,20 @@ fn check_rhs(n: usize, f: MatRef<'_, f64>) -> Result<()> {
 /// On the unit sphere a spherical harmonic of degree $l$ ($-\Delta Y_l = l(l+1)Y_l$) gives
 /// $u = f / (1 + t\,l(l+1))$.
 ///
-/// Unreferenced vertices (zero mass, no edge) get the equation $u_i = 0$.
+/// **Fixed values** ([`ScreenedPoisson::with_fixed`], or `fixed` of
+/// [`ScreenedPoisson::from_matrix`]): the unknowns of a vertex set $B$ are given; the others
+/// solve $(M + tL)_{II}u_I = (Mf)_I - tL_{IB}u_B$ ([`ScreenedPoisson::solve_fixed`]). The
+/// reduced pattern is analysed once; new values cost one solve, a new $t$ or new weights one
+/// numeric refactorisation. As $t \to 0$ the free values tend to $f_I$, and the problem to the
+/// interpolation of the data.
+///
+/// Unreferenced vertices (zero mass, no edge; for a matrix, zero mass and a zero row) get the
+/// equation $u_i = 0$ unless they are fixed.
 #[derive(Debug)]
 pub struct ScreenedPoisson {
-    pattern: LaplacianPattern,
+    assembly: Assembly,
     matrix: SparseMatrix,
+    elim: Option<Elimination>,
     chol: SpdCholesky,
     mass: Vec<f64>,
     diag: Vec<f64>,
@@ -111,6 +152,21 @@ fn check_t(t: f64) -> Result<()> {
     }
 }
 
+/// How to factor: with new options, or on a given symbolic analysis.
+enum Factor {
+    Options(CholeskyOptions),
+    Symbolic(SymbolicAnalysis),
+}
+
+impl Factor {
+    fn run(self, m: &SparseMatrix) -> Result<SpdCholesky> {
+        match self {
+            Factor::Options(o) => SpdCholesky::new(m, o),
+            Factor::Symbolic(s) => SpdCholesky::with_symbolic(s, m),
+        }
+    }
+}
+
 impl ScreenedPoisson {
     /// Assemble and factor $M + tL$.
     ///
@@ -126,13 +182,12 @@ impl ScreenedPoisson {
         t: f64,
         options: CholeskyOptions,
     ) -> Result<ScreenedPoisson> {
-        Self::build(topo, edge_weights, mass, t, |m| {
-            SpdCholesky::new(m, options)
-        })
+        Self::cotan(topo, edge_weights, mass, t, &[], Factor::Options(options))
     }
 
     /// Like [`ScreenedPoisson::new`] but reusing a symbolic analysis made for this topology's
-    /// pattern (e.g. from another `ScreenedPoisson` on the same mesh).
+    /// pattern (e.g. [`crate::Surface::symbolic`], or from another `ScreenedPoisson` on the
+    /// same mesh).
     ///
     /// # Errors
     /// As [`ScreenedPoisson::new`]; [`Error::InvalidArgument`] if `symbolic` is for another
@@ -144,29 +199,95 @@ impl ScreenedPoisson {
         mass: &[f64],
         t: f64,
     ) -> Result<ScreenedPoisson> {
-        Self::build(topo, edge_weights, mass, t, |m| {
-            SpdCholesky::with_symbolic(symbolic, m)
-        })
+        Self::cotan(topo, edge_weights, mass, t, &[], Factor::Symbolic(symbolic))
     }
 
-    /// Check the inputs, assemble $M + tL$ and factor it with `factor`.
-    fn build(
+    /// Like [`ScreenedPoisson::new`] with the vertices `fixed` given values at each solve
+    /// ([`ScreenedPoisson::solve_fixed`]): the reduced system $(M + tL)_{II}$ of the free
+    /// vertices is analysed and factored. An empty `fixed` is [`ScreenedPoisson::new`].
+    ///
+    /// # Errors
+    /// As [`ScreenedPoisson::new`]; [`Error::InvalidArgument`] for a fixed index out of range,
+    /// repeated, or when every vertex is fixed.
+    pub fn with_fixed(
         topo: &Topology,
         edge_weights: &[f64],
         mass: &[f64],
         t: f64,
-        factor: impl FnOnce(&SparseMatrix) -> Result<SpdCholesky>,
+        fixed: &[usize],
+        options: CholeskyOptions,
+    ) -> Result<ScreenedPoisson> {
+        Self::cotan(topo, edge_weights, mass, t, fixed, Factor::Options(options))
+    }
+
+    /// $(M + tL)u = Mf$ for a user's symmetric sparse `l` (V×V, both triangles stored, e.g. read
+    /// from an `.npz` or `.mtx`) and diagonal `mass` (length V), with the vertices `fixed`
+    /// (may be empty) given values at each solve. The checks are [`check_operator`]'s.
+    ///
+    /// # Errors
+    /// As [`check_operator`] (size, finiteness, symmetry, mass, naming the entry) and
+    /// [`ScreenedPoisson::with_fixed`]; [`Error::NotPositiveDefinite`] when $M + tL$ is not
+    /// positive definite (e.g. an indefinite `l`).
+    pub fn from_matrix(
+        l: &SparseMatrix,
+        mass: &[f64],
+        t: f64,
+        fixed: &[usize],
+        options: CholeskyOptions,
+    ) -> Result<ScreenedPoisson> {
+        check_t(t)?;
+        let pinned = matrix_pins(l, mass)?;
+        let assembly = Assembly::Matrix(MatrixPattern::new(l));
+        Self::build(
+            assembly,
+            &[],
+            mass,
+            pinned,
+            t,
+            fixed,
+            Factor::Options(options),
+        )
+    }
+
+    fn cotan(
+        topo: &Topology,
+        edge_weights: &[f64],
+        mass: &[f64],
+        t: f64,
+        fixed: &[usize],
+        factor: Factor,
     ) -> Result<ScreenedPoisson> {
         check_t(t)?;
         check_weights(topo.n_edges(), edge_weights)?;
         let pinned = check_mass(topo, mass)?;
-        let pattern = LaplacianPattern::new(topo);
+        let assembly = Assembly::Cotan(LaplacianPattern::new(topo));
+        Self::build(assembly, edge_weights, mass, pinned, t, fixed, factor)
+    }
+
+    /// Assemble $M + tL$, eliminate `fixed` and factor.
+    fn build(
+        assembly: Assembly,
+        edge_weights: &[f64],
+        mass: &[f64],
+        pinned: Vec<usize>,
+        t: f64,
+        fixed: &[usize],
+        factor: Factor,
+    ) -> Result<ScreenedPoisson> {
         let diag = pinned_diag(mass, &pinned);
-        let matrix = pattern.assemble_shifted(&diag, t, edge_weights);
-        let chol = factor(&matrix)?;
+        let matrix = assembly.assemble(&diag, t, edge_weights);
+        let (elim, chol) = if fixed.is_empty() {
+            (None, factor.run(&matrix)?)
+        } else {
+            let at = check_fixed(matrix.nrows(), fixed)?;
+            let mut e = Elimination::new(matrix.symbolic(), fixed, &at);
+            let chol = factor.run(e.gather(matrix.val()))?;
+            (Some(e), chol)
+        };
         Ok(ScreenedPoisson {
-            pattern,
+            assembly,
             matrix,
+            elim,
             chol,
             mass: mass.to_vec(),
             diag,
@@ -180,8 +301,16 @@ impl ScreenedPoisson {
     ///
     /// # Errors
     /// As [`ScreenedPoisson::new`]. The set of unreferenced vertices must stay the same.
+    /// [`Error::InvalidArgument`] for a system built from a matrix
+    /// ([`ScreenedPoisson::from_matrix`]: use [`ScreenedPoisson::set_t`]).
     pub fn update(&mut self, edge_weights: &[f64], mass: &[f64], t: f64) -> Result<()> {
         check_t(t)?;
+        if matches!(self.assembly, Assembly::Matrix(_)) {
+            return Err(Error::arg(
+                "edge_weights",
+                "this system was built from a matrix L, not from edge weights",
+            ));
+        }
         check_weights(self.pattern_edges(), edge_weights)?;
         if mass.len() != self.mass.len() {
             return Err(Error::arg("mass", "length changed"));
@@ -198,30 +327,97 @@ impl ScreenedPoisson {
         self.mass.copy_from_slice(mass);
         self.diag = pinned_diag(mass, &self.pinned);
         self.t = t;
-        self.pattern
-            .refill_shifted(&self.diag, t, edge_weights, &mut self.matrix);
-        self.chol.refactor(&self.matrix)
+        self.refactor(edge_weights)
+    }
+
+    /// A new screening `t` with the same L and mass: refill and refactor, reusing the symbolic
+    /// analysis (of the reduced system, with fixed values).
+    ///
+    /// # Errors
+    /// As [`ScreenedPoisson::new`] for `t` and the factorisation; [`Error::InvalidArgument`] for
+    /// a system built from edge weights (use [`ScreenedPoisson::update`], which needs them).
+    pub fn set_t(&mut self, t: f64) -> Result<()> {
+        check_t(t)?;
+        if matches!(self.assembly, Assembly::Cotan(_)) {
+            return Err(Error::arg(
+                "t",
+                "this system was built from edge weights: use update(weights, mass, t)",
+            ));
+        }
+        self.t = t;
+        self.refactor(&[])
+    }
+
+    fn refactor(&mut self, edge_weights: &[f64]) -> Result<()> {
+        self.assembly
+            .refill(&self.diag, self.t, edge_weights, &mut self.matrix);
+        match &mut self.elim {
+            None => self.chol.refactor(&self.matrix),
+            Some(e) => self.chol.refactor(e.gather(self.matrix.val())),
+        }
     }
 
     fn pattern_edges(&self) -> usize {
         // Each edge stores two off-diagonal entries.
-        (self.pattern.nnz() - self.pattern.dim()) / 2
+        (self.matrix.val().len() - self.matrix.nrows()) / 2
+    }
+
+    fn no_fixed(&self) -> Result<()> {
+        match &self.elim {
+            None => Ok(()),
+            Some(e) => Err(Error::arg(
+                "values",
+                format!(
+                    "this system has {} fixed vertices: give their values to solve_fixed",
+                    e.fixed().len()
+                ),
+            )),
+        }
     }
 
     /// Solve $(M + tL)u = Mf$ for every column of `f` (V×k, pointwise values) at once.
     ///
     /// # Errors
-    /// [`Error::InvalidArgument`] for a wrong number of rows or a non-finite entry.
+    /// [`Error::InvalidArgument`] for a wrong number of rows or a non-finite entry, or when the
+    /// system has fixed vertices (use [`ScreenedPoisson::solve_fixed`]).
     pub fn solve(&self, f: MatRef<'_, f64>) -> Result<Mat<f64>> {
+        self.no_fixed()?;
         check_rhs(self.mass.len(), f)?;
+        let mut b = self.weak_rhs(f);
+        self.chol.solve_in_place(b.as_mut());
+        Ok(b)
+    }
+
+    /// $Mf$, zero at unreferenced vertices.
+    fn weak_rhs(&self, f: MatRef<'_, f64>) -> Mat<f64> {
         let mut b = Mat::from_fn(f.nrows(), f.ncols(), |i, j| self.mass[i] * f[(i, j)]);
         for &p in &self.pinned {
             for j in 0..b.ncols() {
                 b[(p, j)] = 0.0;
             }
         }
-        self.chol.solve_in_place(b.as_mut());
-        Ok(b)
+        b
+    }
+
+    /// Solve with fixed values: $u_B$ = `values` (|B|×k, row r for the r-th vertex of
+    /// [`ScreenedPoisson::fixed`]) and $(M + tL)_{II}u_I = (Mf)_I - tL_{IB}u_B$ for every
+    /// column of `f` (V×k, pointwise). Returns u (V×k). Without fixed vertices `values` is
+    /// 0×k and this is [`ScreenedPoisson::solve`].
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] for a wrong shape or a non-finite entry of `f` or `values`
+    /// (naming the entry and its vertex).
+    pub fn solve_fixed(&self, f: MatRef<'_, f64>, values: MatRef<'_, f64>) -> Result<Mat<f64>> {
+        check_rhs(self.mass.len(), f)?;
+        let Some(e) = &self.elim else {
+            check_values(&[], values, f.ncols())?;
+            return self.solve(f);
+        };
+        check_values(e.fixed(), values, f.ncols())?;
+        let b = self.weak_rhs(f);
+        let mut r = e.reduced_rhs(b.as_ref(), self.matrix.val(), values);
+        self.chol.solve_in_place(r.as_mut());
+        Ok(e.scatter(self.mass.len(), r.as_ref(), values))
     }
 
     /// Heat diffusion by `steps` implicit (backward Euler) steps of length $t$:
@@ -232,6 +428,7 @@ impl ScreenedPoisson {
     /// # Errors
     /// As [`ScreenedPoisson::solve`].
     pub fn heat_diffusion(&self, f: MatRef<'_, f64>, steps: usize) -> Result<Mat<f64>> {
+        self.no_fixed()?;
         check_rhs(self.mass.len(), f)?;
         let mut u = f.to_owned();
         for _ in 0..steps {
@@ -246,18 +443,20 @@ impl ScreenedPoisson {
     /// # Errors
     /// As [`ScreenedPoisson::solve`].
     pub fn solve_weak(&self, b: MatRef<'_, f64>) -> Result<Mat<f64>> {
+        self.no_fixed()?;
         check_rhs(self.mass.len(), b)?;
         let mut x = b.to_owned();
         self.chol.solve_in_place(x.as_mut());
         Ok(x)
     }
 
-    /// The assembled matrix $M + tL$ (with unit diagonal at unreferenced vertices).
+    /// The assembled matrix $M + tL$ (with unit diagonal at unreferenced vertices), V×V, before
+    /// any elimination.
     pub fn matrix(&self) -> &SparseMatrix {
         &self.matrix
     }
 
-    /// The factorisation.
+    /// The factorisation (of the reduced system when vertices are fixed).
     pub fn cholesky(&self) -> &SpdCholesky {
         &self.chol
     }
@@ -276,6 +475,11 @@ impl ScreenedPoisson {
     pub fn pinned(&self) -> &[usize] {
         &self.pinned
     }
+
+    /// The fixed vertices, in the order of the rows of the values (empty without).
+    pub fn fixed(&self) -> &[usize] {
+        self.elim.as_ref().map_or(&[], |e| e.fixed())
+    }
 }
 
 fn pinned_diag(mass: &[f64], pinned: &[usize]) -> Vec<f64> {
@@ -287,7 +491,9 @@ fn pinned_diag(mass: &[f64], pinned: &[usize]) -> Vec<f64> {
 }
 
 /// The Poisson problem $L u = M(f - \bar f)$ with $\int u = \mathbf 1^\top M u = 0$ on every
-/// connected component, for a positive diagonal mass $M$ and $L = d_0^\top\operatorname{diag}(w)d_0$.
+/// connected component, for a positive diagonal mass $M$ and $L = d_0^\top\operatorname{diag}(w)d_0$
+/// (or any symmetric sparse L: [`Poisson::from_matrix`]); or, with fixed values, the Dirichlet
+/// problem $L_{II}u_I = (Mf)_I - L_{IB}u_B$.
 ///
 /// L is singular (constants on each component are its null space), so this type never
 /// factors it: one vertex per component is pinned (its row and column replaced by the
@@ -297,7 +503,14 @@ fn pinned_diag(mass: &[f64], pinned: &[usize]) -> Vec<f64> {
 /// is shifted to zero mass-weighted mean. Pointwise this is $-\Delta u = f - \bar f$ (Neumann
 /// conditions on a boundary).
 ///
-/// Unreferenced vertices get $u_i = 0$.
+/// **Fixed values** ([`Poisson::with_fixed`]): the fixed vertices $B$ set the constant, so
+/// there is no mean condition and $f$ is used as given: $L_{II}u_I = (Mf)_I - L_{IB}u_B$
+/// ([`Poisson::solve_fixed`]); with $f = 0$ this is harmonic interpolation of the values
+/// ([`Poisson::harmonic`]). Every connected component needs a fixed vertex. On a flat mesh with
+/// the boundary fixed to a linear function, $u$ is that function to rounding (the cotan
+/// Laplacian is exact on linear functions).
+///
+/// Unreferenced vertices get $u_i = 0$ unless fixed.
 #[derive(Debug)]
 pub struct Poisson {
     chol: SpdCholesky,
@@ -306,6 +519,9 @@ pub struct Poisson {
     component: Vec<usize>,
     pins: Vec<usize>,
     n_components: usize,
+    /// With fixed values: the elimination and the matrix L it reads (unit diagonal at
+    /// unreferenced vertices).
+    fixed: Option<(Elimination, SparseMatrix)>,
 }
 
 impl Poisson {
@@ -319,22 +535,161 @@ impl Poisson {
         mass: &[f64],
         options: CholeskyOptions,
     ) -> Result<Poisson> {
+        Self::cotan(topo, edge_weights, mass, &[], Factor::Options(options))
+    }
+
+    /// Like [`Poisson::new`] but reusing a symbolic analysis made for this topology's pattern
+    /// (e.g. [`crate::Surface::symbolic`]): the pinned rows keep the pattern.
+    ///
+    /// # Errors
+    /// As [`Poisson::new`]; [`Error::InvalidArgument`] if `symbolic` is for another pattern.
+    pub fn with_symbolic(
+        topo: &Topology,
+        symbolic: SymbolicAnalysis,
+        edge_weights: &[f64],
+        mass: &[f64],
+    ) -> Result<Poisson> {
+        Self::cotan(topo, edge_weights, mass, &[], Factor::Symbolic(symbolic))
+    }
+
+    /// The Dirichlet problem with the vertices `fixed` given values at each solve
+    /// ([`Poisson::solve_fixed`], [`Poisson::harmonic`]). An empty `fixed` is [`Poisson::new`].
+    ///
+    /// # Errors
+    /// As [`Poisson::new`]; [`Error::InvalidArgument`] for a fixed index out of range or
+    /// repeated, when every vertex is fixed, or when a connected component has no fixed vertex
+    /// (naming a vertex of it).
+    pub fn with_fixed(
+        topo: &Topology,
+        edge_weights: &[f64],
+        mass: &[f64],
+        fixed: &[usize],
+        options: CholeskyOptions,
+    ) -> Result<Poisson> {
+        Self::cotan(topo, edge_weights, mass, fixed, Factor::Options(options))
+    }
+
+    /// [`Poisson::with_fixed`] (or, with an empty `fixed`, [`Poisson::new`]) for a user's
+    /// symmetric sparse `l` (V×V, both triangles stored) and diagonal `mass`; the components
+    /// are those of the graph of L's non-zero off-diagonal entries.
+    ///
+    /// # Errors
+    /// As [`check_operator`] and [`Poisson::with_fixed`]; [`Error::NotPositiveDefinite`] when
+    /// the pinned or reduced L is not positive definite.
+    pub fn from_matrix(
+        l: &SparseMatrix,
+        mass: &[f64],
+        fixed: &[usize],
+        options: CholeskyOptions,
+    ) -> Result<Poisson> {
+        let pinned = matrix_pins(l, mass)?;
+        let pattern = MatrixPattern::new(l);
+        let (label, nc) = pattern.components();
+        // Inactive vertices are their own (isolated) components: drop those labels.
+        let mut renumber = vec![usize::MAX; nc];
+        let mut n_components = 0;
+        let component = (0..label.len())
+            .map(|v| {
+                if pinned.binary_search(&v).is_ok() {
+                    return usize::MAX;
+                }
+                let c = &mut renumber[label[v]];
+                if *c == usize::MAX {
+                    *c = n_components;
+                    n_components += 1;
+                }
+                *c
+            })
+            .collect();
+        let diag = pinned_diag(&vec![0.0; mass.len()], &pinned);
+        let matrix = pattern.assemble(&diag, 1.0);
+        Self::build(
+            matrix,
+            mass,
+            pinned,
+            component,
+            n_components,
+            fixed,
+            Factor::Options(options),
+        )
+    }
+
+    fn cotan(
+        topo: &Topology,
+        edge_weights: &[f64],
+        mass: &[f64],
+        fixed: &[usize],
+        factor: Factor,
+    ) -> Result<Poisson> {
         check_weights(topo.n_edges(), edge_weights)?;
         let unreferenced = check_mass(topo, mass)?;
-        let n = topo.n_vertices();
-        let nc = topo.n_components();
-        let mut component = vec![usize::MAX; n];
-        let mut pins = vec![usize::MAX; nc];
-        for (v, c) in component.iter_mut().enumerate() {
-            if let Some(k) = topo.vertex_component(v) {
-                *c = k;
-                if pins[k] == usize::MAX {
-                    pins[k] = v;
+        let component = (0..topo.n_vertices())
+            .map(|v| topo.vertex_component(v).unwrap_or(usize::MAX))
+            .collect();
+        let pattern = LaplacianPattern::new(topo);
+        let matrix = if fixed.is_empty() {
+            pattern.assemble(edge_weights)
+        } else {
+            let diag = pinned_diag(&vec![0.0; mass.len()], &unreferenced);
+            pattern.assemble_shifted(&diag, 1.0, edge_weights)
+        };
+        Self::build(
+            matrix,
+            mass,
+            unreferenced,
+            component,
+            topo.n_components(),
+            fixed,
+            factor,
+        )
+    }
+
+    /// Factor L with pins (no `fixed`) or eliminate `fixed` from it. `matrix` is L (with unit
+    /// diagonal at unreferenced vertices when `fixed` is not empty).
+    fn build(
+        mut matrix: SparseMatrix,
+        mass: &[f64],
+        unreferenced: Vec<usize>,
+        component: Vec<usize>,
+        nc: usize,
+        fixed: &[usize],
+        factor: Factor,
+    ) -> Result<Poisson> {
+        let n = matrix.nrows();
+        if !fixed.is_empty() {
+            let at = check_fixed(n, fixed)?;
+            let mut held = vec![false; nc];
+            for &v in fixed {
+                if component[v] != usize::MAX {
+                    held[component[v]] = true;
                 }
             }
+            if let Some(c) = held.iter().position(|&h| !h) {
+                let v = component.iter().position(|&k| k == c).expect("non-empty");
+                return Err(Error::arg(
+                    "fixed",
+                    format!(
+                        "the connected component of vertex {v} has no fixed vertex, so L is singular there (fix at least one vertex of every component)"
+                    ),
+                ));
+            }
+            let mut e = Elimination::new(matrix.symbolic(), fixed, &at);
+            let chol = factor.run(e.gather(matrix.val()))?;
+            return Ok(Poisson {
+                chol,
+                mass: mass.to_vec(),
+                component,
+                pins: unreferenced,
+                n_components: nc,
+                fixed: Some((e, matrix)),
+            });
         }
-        let pattern = LaplacianPattern::new(topo);
-        let mut matrix = pattern.assemble(edge_weights);
+        let mut pins = vec![usize::MAX; nc];
+        for (v, &c) in component.iter().enumerate() {
+            if c != usize::MAX && pins[c] == usize::MAX {
+                pins[c] = v;
+            }
+        }
         let mut identity_rows: Vec<usize> =
             pins.iter().copied().filter(|&p| p != usize::MAX).collect();
         identity_rows.extend(unreferenced);
@@ -359,13 +714,14 @@ impl Poisson {
                 }
             }
         }
-        let chol = SpdCholesky::new(&matrix, options)?;
+        let chol = factor.run(&matrix)?;
         Ok(Poisson {
             chol,
             mass: mass.to_vec(),
             component,
             pins: identity_rows,
             n_components: nc,
+            fixed: None,
         })
     }
 
@@ -387,8 +743,18 @@ impl Poisson {
     /// $Lu = M(f - \bar f)$ and zero mass-weighted mean per component.
     ///
     /// # Errors
-    /// [`Error::InvalidArgument`] for a wrong number of rows or a non-finite entry.
+    /// [`Error::InvalidArgument`] for a wrong number of rows or a non-finite entry, or when the
+    /// problem has fixed vertices (use [`Poisson::solve_fixed`]).
     pub fn solve(&self, f: MatRef<'_, f64>) -> Result<Mat<f64>> {
+        if let Some((e, _)) = &self.fixed {
+            return Err(Error::arg(
+                "values",
+                format!(
+                    "this problem has {} fixed vertices: give their values to solve_fixed",
+                    e.fixed().len()
+                ),
+            ));
+        }
         check_rhs(self.mass.len(), f)?;
         let n = f.nrows();
         let mut b = Mat::<f64>::zeros(n, f.ncols());
@@ -417,8 +783,58 @@ impl Poisson {
         Ok(b)
     }
 
-    /// The pinned vertices (one per component, and the unreferenced ones).
+    /// Solve with fixed values: $u_B$ = `values` (|B|×k, row r for the r-th vertex of
+    /// [`Poisson::fixed`]) and $L_{II}u_I = (Mf)_I - L_{IB}u_B$ for every column of `f` (V×k,
+    /// pointwise; no mean is removed). Returns u (V×k). Without fixed vertices `values` is 0×k
+    /// and this is [`Poisson::solve`].
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] for a wrong shape or a non-finite entry of `f` or `values`
+    /// (naming the entry and its vertex).
+    pub fn solve_fixed(&self, f: MatRef<'_, f64>, values: MatRef<'_, f64>) -> Result<Mat<f64>> {
+        check_rhs(self.mass.len(), f)?;
+        let Some((e, l)) = &self.fixed else {
+            check_values(&[], values, f.ncols())?;
+            return self.solve(f);
+        };
+        check_values(e.fixed(), values, f.ncols())?;
+        let mut b = Mat::from_fn(f.nrows(), f.ncols(), |i, j| {
+            if self.component[i] == usize::MAX {
+                0.0
+            } else {
+                self.mass[i] * f[(i, j)]
+            }
+        });
+        let mut r = e.reduced_rhs(b.as_ref(), l.val(), values);
+        self.chol.solve_in_place(r.as_mut());
+        b = e.scatter(self.mass.len(), r.as_ref(), values);
+        Ok(b)
+    }
+
+    /// Harmonic interpolation of the fixed values: $L_{II}u_I = -L_{IB}u_B$ (the discrete
+    /// Laplace equation, $f = 0$), for every column of `values` (|B|×k). Returns u (V×k).
+    ///
+    /// # Errors
+    /// As [`Poisson::solve_fixed`]; [`Error::InvalidArgument`] without fixed vertices.
+    pub fn harmonic(&self, values: MatRef<'_, f64>) -> Result<Mat<f64>> {
+        if self.fixed.is_none() {
+            return Err(Error::arg(
+                "fixed",
+                "harmonic interpolation needs fixed vertices (Poisson::with_fixed)",
+            ));
+        }
+        let f = Mat::zeros(self.mass.len(), values.ncols());
+        self.solve_fixed(f.as_ref(), values)
+    }
+
+    /// The pinned vertices (one per component and the unreferenced ones; with fixed values,
+    /// the unreferenced ones only).
     pub fn pinned(&self) -> &[usize] {
         &self.pins
+    }
+
+    /// The fixed vertices, in the order of the rows of the values (empty without).
+    pub fn fixed(&self) -> &[usize] {
+        self.fixed.as_ref().map_or(&[], |(e, _)| e.fixed())
     }
 }
