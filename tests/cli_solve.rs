@@ -402,3 +402,256 @@ fn smooth_ctrl_c_keeps_frames_and_writes_whole_files() {
     let leftovers = common::temporary_files(dir.path());
     assert!(leftovers.is_empty(), "{leftovers:?}");
 }
+
+fn index_npy(path: &Path, ix: &[i64]) {
+    save_npy(
+        path,
+        &DenseArray {
+            rows: ix.len(),
+            cols: 1,
+            vector: true,
+            data: hodge::export::DenseData::Index(ix.to_vec()),
+        },
+    )
+    .unwrap();
+}
+
+fn real_column(a: &DenseArray, j: usize) -> Vec<f64> {
+    let hodge::export::DenseData::Real(v) = &a.data else {
+        panic!("real data expected")
+    };
+    (0..a.rows).map(|i| v[i * a.cols + j]).collect()
+}
+
+#[test]
+fn solve_with_fixed_boundary_reproduces_linear_data() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = hodge::io::load("grid:8").unwrap().mesh;
+    // --fix boundary --values-fn x with --poisson and f = 0 (given as --rhs), and --laplace.
+    let zero = dir.path().join("zero.npy");
+    save_npy(&zero, &DenseArray::vector(vec![0.0; mesh.n_vertices()])).unwrap();
+    let out = dir.path().join("u.npy");
+    let o = solve(
+        "grid:8",
+        &[
+            "--poisson",
+            "--rhs",
+            p(&zero),
+            "--fix",
+            "boundary",
+            "--values-fn",
+            "x",
+        ],
+        &out,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let u = real_column(&read_npy(&out).unwrap(), 0);
+    for (i, q) in mesh.positions.iter().enumerate() {
+        assert!(
+            (u[i] - q.x).abs() < 1e-13,
+            "vertex {i}: {} vs {}",
+            u[i],
+            q.x
+        );
+    }
+    // --laplace with index and value files, two columns (x, y).
+    let topo = hodge::topology::Topology::new(&mesh);
+    let b = topo.boundary_vertices();
+    let idx: Vec<i64> = (0..b.len() as i64).filter(|&i| b[i as usize]).collect();
+    let fix = dir.path().join("fix.npy");
+    index_npy(&fix, &idx);
+    let vals = dir.path().join("vals.npy");
+    let rows: Vec<[f64; 2]> = idx
+        .iter()
+        .map(|&i| [mesh.positions[i as usize].x, mesh.positions[i as usize].y])
+        .collect();
+    save_npy(&vals, &DenseArray::from_rows(&rows)).unwrap();
+    let out2 = dir.path().join("u2.npy");
+    let o = solve(
+        "grid:8",
+        &["--laplace", "--fix", p(&fix), "--values", p(&vals)],
+        &out2,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let a = read_npy(&out2).unwrap();
+    assert_eq!((a.rows, a.cols), (mesh.n_vertices(), 2));
+    for j in 0..2 {
+        let u = real_column(&a, j);
+        for (i, q) in mesh.positions.iter().enumerate() {
+            assert!((u[i] - q[j]).abs() < 1e-13);
+        }
+    }
+}
+
+#[test]
+fn exported_operators_load_back_and_give_the_same_solution_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for fmt in ["npz", "mtx"] {
+        let ex = d.join(format!("ex-{fmt}"));
+        let o = hodge(&[
+            "export",
+            "torus:24x12",
+            "--ops",
+            "L,M,area",
+            "--format",
+            fmt,
+            "-o",
+            p(&ex),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let fix = d.join("fix.npy");
+    index_npy(&fix, &[0, 17, 100]);
+    for extra in [
+        vec!["--t", "0.1", "--rhs-fn", "x,z"],
+        vec!["--poisson", "--rhs-fn", "x"],
+        vec![
+            "--t",
+            "0.1",
+            "--rhs-fn",
+            "x",
+            "--fix",
+            p(&fix),
+            "--values-fn",
+            "y",
+        ],
+        vec![
+            "--poisson",
+            "--rhs-fn",
+            "z",
+            "--fix",
+            p(&fix),
+            "--values-fn",
+            "y",
+        ],
+    ] {
+        let builtin = d.join("builtin.npy");
+        let o = solve(
+            "torus:24x12",
+            &[&extra[..], &["--force"]].concat(),
+            &builtin,
+        );
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let want = std::fs::read(&builtin).unwrap();
+        for (l, m) in [
+            ("ex-npz/L.npz", "ex-npz/M.npz"),
+            ("ex-mtx/L.mtx", "ex-mtx/M.mtx"),
+            ("ex-npz/L.npz", "ex-npz/area.npy"),
+        ] {
+            let (l, m) = (d.join(l), d.join(m));
+            let own = d.join("own.npy");
+            let files = ["--laplacian-file", p(&l), "--mass-file", p(&m), "--force"];
+            let o = solve("torus:24x12", &[&extra[..], &files].concat(), &own);
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            assert_eq!(
+                std::fs::read(&own).unwrap(),
+                want,
+                "{extra:?} with {l:?}, {m:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn bad_fixed_and_operator_files_are_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let out = d.join("u.npy");
+    let n = hodge::io::load("grid:4").unwrap().mesh.n_vertices() as i64;
+    let far = d.join("far.npy");
+    index_npy(&far, &[0, n + 3]);
+    let twice = d.join("twice.npy");
+    index_npy(&twice, &[2, 5, 2]);
+    let neg = d.join("neg.npy");
+    index_npy(&neg, &[1, -4]);
+    let floats = d.join("floats.npy");
+    save_npy(&floats, &DenseArray::vector(vec![1.0, 2.0])).unwrap();
+    let two = d.join("two.npy");
+    index_npy(&two, &[3, 7]);
+    let vals3 = d.join("vals3.npy");
+    save_npy(&vals3, &DenseArray::vector(vec![1.0; 3])).unwrap();
+    let nan = d.join("nan.npy");
+    save_npy(&nan, &DenseArray::vector(vec![1.0, f64::NAN])).unwrap();
+    let all = d.join("all.npy");
+    index_npy(&all, &(0..n).collect::<Vec<_>>());
+    let ex = d.join("ex");
+    let o = hodge(&["export", "grid:4", "--ops", "L,M,F", "-o", p(&ex)]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let other = d.join("other");
+    let o = hodge(&["export", "grid:5", "--ops", "L,M", "-o", p(&other)]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (l, m) = (ex.join("L.npz"), ex.join("M.npz"));
+    let s = |x: &Path| p(x).to_string();
+    let cases: Vec<(Vec<String>, String)> = vec![
+        (
+            vec!["--fix".into(), s(&far), "--values-fn".into(), "x".into()],
+            format!(
+                "--fix {}: index 1 is vertex {}, out of range",
+                s(&far),
+                n + 3
+            ),
+        ),
+        (
+            vec!["--fix".into(), s(&twice), "--values-fn".into(), "x".into()],
+            format!(
+                "--fix {}: vertex 2 is repeated (at positions 0 and 2)",
+                s(&twice)
+            ),
+        ),
+        (
+            vec!["--fix".into(), s(&neg), "--values-fn".into(), "x".into()],
+            format!("--fix {}: index 1 is -4", s(&neg)),
+        ),
+        (
+            vec!["--fix".into(), s(&floats), "--values-fn".into(), "x".into()],
+            format!("--fix {}: holds floating-point values", s(&floats)),
+        ),
+        (
+            vec!["--fix".into(), s(&two), "--values".into(), s(&vals3)],
+            format!("--values {}: has 3 rows", s(&vals3)),
+        ),
+        (
+            vec!["--fix".into(), s(&two), "--values".into(), s(&nan)],
+            format!("--values {}: entry (1, 0) (vertex 7) is NaN", s(&nan)),
+        ),
+        (
+            vec!["--fix".into(), s(&all), "--values-fn".into(), "x".into()],
+            "all 25 vertices are fixed".into(),
+        ),
+        (
+            vec!["--laplacian-file".into(), s(&other.join("L.npz"))],
+            format!("--laplacian-file {}: ", s(&other.join("L.npz"))),
+        ),
+        (
+            vec![
+                "--laplacian-file".into(),
+                s(&l),
+                "--mass-file".into(),
+                s(&other.join("M.npz")),
+            ],
+            format!("--mass-file {}: has 36 entries", s(&other.join("M.npz"))),
+        ),
+        (
+            vec!["--laplacian-file".into(), s(&ex.join("F.npy"))],
+            format!("--laplacian-file {}: expected a .npz", s(&ex.join("F.npy"))),
+        ),
+        (
+            vec!["--mass-file".into(), s(&l)],
+            format!("--mass-file {}: has the off-diagonal entry", s(&l)),
+        ),
+    ];
+    let _ = m;
+    for (args, msg) in cases {
+        let mut a: Vec<&str> = vec!["--t", "0.1", "--rhs-fn", "x"];
+        a.extend(args.iter().map(|x| x.as_str()));
+        let o = solve("grid:4", &a, &out);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{a:?}: {err}");
+        assert!(err.contains(&msg), "{a:?}: {err}\nexpected: {msg}");
+    }
+    assert!(!out.exists());
+    // --laplace needs --fix (clap).
+    let o = solve("grid:4", &["--laplace"], &out);
+    assert_eq!(o.status.code(), Some(2));
+}

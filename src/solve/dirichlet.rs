@@ -121,8 +121,8 @@ pub fn check_operator(l: &SparseMatrix, mass: &[f64]) -> Result<Vec<bool>> {
 /// free. Returns the position of each vertex in `fixed` (`usize::MAX` for a free vertex).
 ///
 /// # Errors
-/// [`Error::InvalidArgument`] naming the position and the index.
-pub(crate) fn check_fixed(n: usize, fixed: &[usize]) -> Result<Vec<usize>> {
+/// [`Error::InvalidArgument`] (argument `fixed`) naming the position and the index.
+pub fn check_fixed(n: usize, fixed: &[usize]) -> Result<Vec<usize>> {
     let mut at = vec![NONE; n];
     for (k, &v) in fixed.iter().enumerate() {
         if v >= n {

@@ -1,5 +1,6 @@
 //! The `hodge` command line: a thin layer over the library (parsing and printing only).
 
+mod constraints;
 mod curvature;
 mod export;
 mod info;

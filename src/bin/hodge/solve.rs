@@ -1,4 +1,5 @@
-//! `hodge solve MESH (--t T | --poisson) (--rhs FILE.npy | --rhs-fn x|y|z) [--mass KIND] -o u.npy`.
+//! `hodge solve MESH (--t T | --poisson) (--rhs FILE.npy | --rhs-fn x|y|z) [--mass KIND] -o u.npy`,
+//! with fixed values, `--laplace` and users' operators from [`crate::constraints`].
 
 use hodge::Surface;
 use hodge::export::{DenseArray, read_npy_real, save_npy};
@@ -8,14 +9,14 @@ use std::path::{Path, PathBuf};
 
 /// Arguments of `hodge solve`.
 #[derive(clap::Args)]
-#[command(group(clap::ArgGroup::new("source").required(true).args(["rhs", "rhs_fn"])))]
+#[command(group(clap::ArgGroup::new("source").required(true).args(["rhs", "rhs_fn", "laplace"])))]
 pub struct Args {
     /// Mesh file or built-in surface (see `hodge --help`).
     pub mesh: String,
     /// Screening t > 0: solve the screened Poisson system (M + tL) u = M f.
     #[arg(
         long = "t",
-        required_unless_present = "poisson",
+        required_unless_present_any = ["poisson", "laplace"],
         allow_negative_numbers = true
     )]
     pub t: Option<f64>,
@@ -39,15 +40,22 @@ pub struct Args {
     /// Replace an existing output file (never the input mesh).
     #[arg(long)]
     pub force: bool,
+    #[command(flatten)]
+    pub fixed: crate::constraints::Fixed,
+    #[command(flatten)]
+    pub operator: crate::constraints::OperatorFiles,
 }
 
 pub fn run(args: Args) -> hodge::Result<()> {
     let mut inputs = vec![Path::new(&args.mesh)];
     inputs.extend(args.rhs.as_deref());
+    inputs.extend(args.fixed.inputs());
+    inputs.extend(args.operator.inputs());
     hodge::io::atomic::check_output(&args.output, args.force, &inputs)?;
     let surface = Surface::load(&args.mesh, DegeneratePolicy::Error)?;
     let mesh = surface.mesh();
     let n = mesh.n_vertices();
+    let fixed = args.fixed.load(&surface)?;
     let (f, one_d) = match (&args.rhs, &args.rhs_fn) {
         (Some(path), _) => {
             let a = read_npy_real(path)?;
@@ -81,13 +89,20 @@ pub fn run(args: Args) -> hodge::Result<()> {
             let m = faer::Mat::from_fn(n, axes.len(), |i, j| mesh.positions[i][axes[j]]);
             (m, axes.len() == 1)
         }
-        (None, None) => unreachable!("clap requires one source"),
+        (None, None) => crate::constraints::laplace_rhs(n, fixed.as_ref()),
     };
-    let u = if args.poisson {
-        surface.poisson(args.mass)?.solve(f.as_ref())?
+    let t = if args.poisson || args.fixed.laplace {
+        None
     } else {
-        let t = args.t.expect("clap requires --t without --poisson");
-        surface.screened_poisson(t, args.mass)?.solve(f.as_ref())?
+        Some(args.t.expect("clap requires --t without --poisson"))
     };
+    let u = crate::constraints::solve(
+        &surface,
+        t,
+        args.mass,
+        f.as_ref(),
+        fixed.as_ref(),
+        &args.operator,
+    )?;
     save_npy(&args.output, &DenseArray::from_mat(u.as_ref(), one_d))
 }
