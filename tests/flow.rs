@@ -318,3 +318,173 @@ fn cmcf_rounds_spot() {
         "roundness (area centroid) after 60 steps {at60}"
     );
 }
+
+/// The flow's implicit step as it was before it was built on `ScreenedPoisson`: the whole
+/// matrix D + τL with the fixed rows and columns replaced by the identity on the same
+/// pattern and their coupling moved to the right-hand side.
+fn old_mcf_step(mesh: &TriMesh, fixed: &[bool], dt: f64) -> TriMesh {
+    use hodge::geometry::{DegeneratePolicy, Measures};
+    use hodge::operators::{LaplacianPattern, MassKind, cotan_weights, mass_diagonal};
+    use hodge::solve::{CholeskyOptions, SpdCholesky};
+    let topo = hodge::topology::Topology::new(mesh);
+    let meas = Measures::new(mesh, DegeneratePolicy::Error).unwrap();
+    let w = cotan_weights(&topo, &meas);
+    let d = mass_diagonal(mesh, &meas, MassKind::Mixed);
+    let pattern = LaplacianPattern::new(&topo);
+    let mut a = pattern.assemble_shifted(&d, dt, &w);
+    let n = mesh.n_vertices();
+    let x = hodge::flow::positions_mat(&mesh.positions);
+    let mut rhs = faer::Mat::from_fn(n, 3, |i, j| d[i] * x[(i, j)]);
+    let (cp, ri) = (pattern.col_ptr(), pattern.row_idx());
+    let vals = a.val_mut();
+    for j in 0..n {
+        for p in cp[j]..cp[j + 1] {
+            let i = ri[p];
+            if fixed[j] && !fixed[i] {
+                for c in 0..3 {
+                    rhs[(i, c)] -= vals[p] * x[(j, c)];
+                }
+            }
+            if fixed[i] || fixed[j] {
+                vals[p] = if i == j { 1.0 } else { 0.0 };
+            }
+        }
+    }
+    for j in 0..n {
+        if fixed[j] {
+            for c in 0..3 {
+                rhs[(j, c)] = x[(j, c)];
+            }
+        }
+    }
+    let chol = SpdCholesky::new(&a, CholeskyOptions::default()).unwrap();
+    chol.solve_in_place(rhs.as_mut());
+    TriMesh {
+        positions: hodge::flow::mat_positions(&rhs),
+        triangles: mesh.triangles.clone(),
+    }
+}
+
+fn max_distance(a: &TriMesh, b: &TriMesh) -> f64 {
+    a.positions
+        .iter()
+        .zip(&b.positions)
+        .map(|(p, q)| p.distance(*q))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn flow_on_screened_poisson_follows_the_old_trajectory() {
+    // Torus (closed: nothing fixed) and open cylinder (boundary fixed, plus pins).
+    let torus = noisy(&Builtin::Torus { n: 32, m: 16 }.mesh(), 0.05);
+    let cylinder = noisy(&Builtin::Cylinder { n: 24, m: 8 }.mesh(), 0.02);
+    for (name, mesh, pins) in [
+        ("torus", torus, vec![]),
+        ("cylinder", cylinder, vec![40usize, 100, 7]),
+    ] {
+        let mut o = FlowOptions::new(FlowKind::Mcf);
+        o.dt = 2e-3;
+        let mut flow = Flow::with_pins(mesh.clone(), o, &pins).unwrap();
+        let topo = hodge::topology::Topology::new(&mesh);
+        let mut fixed = topo.boundary_vertices();
+        for &p in &pins {
+            fixed[p] = true;
+        }
+        let mut old = mesh.clone();
+        let mut worst = 0.0f64;
+        for _ in 0..5 {
+            flow.step().unwrap();
+            old = old_mcf_step(&old, &fixed, o.dt);
+            worst = worst.max(max_distance(flow.mesh(), &old));
+        }
+        eprintln!("{name}: old vs new MCF after 5 steps: max difference {worst:e}");
+        assert!(worst < 1e-13, "{name}: {worst:e}");
+        assert!(
+            max_distance(flow.mesh(), &mesh) > 1e-3,
+            "{name}: the flow moved"
+        );
+        for &p in &pins {
+            assert_eq!(flow.mesh().positions[p], mesh.positions[p]);
+        }
+    }
+}
+
+#[test]
+fn pinned_vertices_do_not_move_in_any_flow() {
+    let mesh = noisy(&Builtin::Icosphere { level: 2 }.mesh(), 0.1);
+    let pins = [0usize, 5, 77, 120];
+    for kind in [
+        FlowKind::Mcf,
+        FlowKind::Cmcf,
+        FlowKind::LaplacianImplicit(Weights::Uniform),
+        FlowKind::LaplacianExplicit(Weights::Cotan),
+        FlowKind::Taubin {
+            lambda: 0.33,
+            mu: -0.34,
+            weights: Weights::Uniform,
+        },
+    ] {
+        let mut o = FlowOptions::new(kind);
+        o.dt = 1e-3;
+        let mut f = Flow::with_pins(mesh.clone(), o, &pins).unwrap();
+        for _ in 0..3 {
+            f.step().unwrap();
+        }
+        for &p in &pins {
+            assert_eq!(f.mesh().positions[p], mesh.positions[p], "{}", kind.name());
+        }
+        assert!(max_distance(f.mesh(), &mesh) > 1e-4, "{}", kind.name());
+    }
+    let o = FlowOptions::new(FlowKind::Mcf);
+    let n = mesh.n_vertices();
+    for bad in [vec![n], vec![3, 3]] {
+        assert!(matches!(
+            Flow::with_pins(mesh.clone(), o, &bad),
+            Err(hodge::Error::InvalidArgument { .. })
+        ));
+    }
+}
+
+#[test]
+fn cmcf_displacement_does_not_count_the_recentring() {
+    // Far from the origin, the first cMCF step re-centres by about 100: the displacement
+    // reported is the shape's change, as for the same mesh at the origin.
+    let mesh = noisy(&Builtin::Icosphere { level: 2 }.mesh(), 0.1);
+    let mut far = mesh.clone();
+    for p in &mut far.positions {
+        *p += DVec3::new(100.0, -50.0, 30.0);
+    }
+    let mut o = FlowOptions::new(FlowKind::Cmcf);
+    o.dt = 1e-2;
+    let near = Flow::new(mesh, o).unwrap().step().unwrap().max_displacement;
+    let far = Flow::new(far, o).unwrap().step().unwrap().max_displacement;
+    eprintln!("cMCF first-step displacement: {near:e} at the origin, {far:e} far from it");
+    assert!(near > 1e-3 && near < 0.5, "{near}");
+    assert!((far - near).abs() < 1e-9 * 100.0, "{near} vs {far}");
+}
+
+#[test]
+fn drop_mode_goes_past_degenerate_triangles() {
+    // A grid with one triangle made collinear (a corner moved to the midpoint of the opposite
+    // edge). Stop refuses it; drop starts without it (zero area and cotangents) and the step
+    // runs (smoothing then moves the corner off the line).
+    let mut mesh = Builtin::Grid { n: 4 }.mesh();
+    let t = mesh.triangles[10];
+    let [a, b, c] = t.map(|i| i as usize);
+    mesh.positions[c] = (mesh.positions[a] + mesh.positions[b]) * 0.5;
+    let mut o = FlowOptions::new(FlowKind::LaplacianImplicit(Weights::Cotan));
+    o.dt = 1e-3;
+    assert!(matches!(
+        Flow::new(mesh.clone(), o),
+        Err(hodge::Error::DegenerateFaces { .. })
+    ));
+    o.degenerate = DegenerateMode::Drop;
+    match Flow::new(mesh, o) {
+        Ok(mut f) => match f.step() {
+            Ok(r) => assert!(r.max_displacement > 0.0 && r.area > 0.9, "{r:?}"),
+            // A vertex whose triangles are all dropped has no mass: refused, named.
+            Err(e) => assert!(e.to_string().contains("mass"), "{e}"),
+        },
+        Err(e) => panic!("drop mode refused the mesh: {e}"),
+    }
+}

@@ -17,19 +17,32 @@
 //! needs $\tau < 1$, while the cotan operator has units of 1/length², so explicit cotan
 //! smoothing needs $\tau$ below about the smallest squared edge length).
 //!
-//! The implicit flows reuse one symbolic Cholesky analysis for the whole run (the pattern never
-//! changes) and refill the matrix in place; uniform implicit smoothing factors once.
+//! Every implicit step is a [`ScreenedPoisson`] solve with fixed values,
+//! $(D + \tau L)_{II}X_I = (DX)_I - \tau L_{IB}X_B$: the flow keeps one `ScreenedPoisson`
+//! for the whole run and [`ScreenedPoisson::update`]s it (refill in place, numeric
+//! refactorisation on the one symbolic analysis of the reduced pattern); uniform implicit
+//! smoothing factors once.
 //!
-//! Boundary vertices are fixed by default ([`Boundary::Fixed`], a Dirichlet condition moved to
-//! the right-hand side); unreferenced vertices never move. cMCF re-scales about the centroid only
-//! when no boundary vertex is held fixed (re-scaling would move them).
+//! Boundary vertices are fixed by default ([`Boundary::Fixed`]); vertices given to
+//! [`Flow::with_pins`] (`hodge smooth --pin`) are fixed too; unreferenced vertices never move.
+//! Fixed vertices are eliminated from the system (Dirichlet conditions), in the explicit flows
+//! they are held. cMCF re-centres on the area-weighted centroid ([`surface_centroid`]) and
+//! re-scales to the initial area after **every** step, and only when no vertex is held fixed
+//! (re-centring and re-scaling would move them).
+//!
+//! [`StepReport::max_displacement`] is the largest distance a vertex moved in the step; for
+//! cMCF it is measured about the area centroids of the meshes before and after the step
+//! ($\max_i |(x_i' - c') - (x_i - c)|$), so the translation of the re-centring is not counted
+//! (the re-scaling, a real change of the shape's size relative to the flow's, is).
 //!
 //! Degenerate triangles appear in MCF (thin parts pinch) and late in cMCF. Each step computes
 //! the measures of its result: with [`DegenerateMode::Stop`] a step that produces a degenerate
 //! triangle returns [`Error::DegenerateFaces`] and the flow keeps the state of the last good
-//! step; with [`DegenerateMode::Clamp`] the cotangents are clamped to
-//! [`DegeneratePolicy::DEFAULT_CLAMP`] and the flow goes on (counting them in
-//! [`StepReport::degenerate_faces`]).
+//! step; with [`DegenerateMode::Drop`] degenerate triangles count as absent (zero area and
+//! cotangents, [`DegeneratePolicy::Drop`]) and with [`DegenerateMode::Clamp`] the cotangents
+//! are clamped to [`DegeneratePolicy::DEFAULT_CLAMP`]; both go on (counting them in
+//! [`StepReport::degenerate_faces`]). A vertex all of whose triangles are dropped has no mass,
+//! and the next implicit step refuses it.
 //!
 //! cMCF rounds a genus-0 mesh toward a sphere. Measured on spot (τ = 1, mixed mass,
 //! `tests/flow.rs`): the standard deviation of the vertex distances to the *vertex average*
@@ -44,8 +57,8 @@
 use crate::error::{Error, Result};
 use crate::geometry::{DegeneratePolicy, Measures, enclosed_volume};
 use crate::mesh::TriMesh;
-use crate::operators::{LaplacianPattern, MassKind, SparseMatrix, cotan_weights, mass_diagonal};
-use crate::solve::{CholeskyOptions, SpdCholesky, SymbolicAnalysis};
+use crate::operators::{LaplacianPattern, MassKind, cotan_weights, mass_diagonal};
+use crate::solve::{CholeskyOptions, ScreenedPoisson, SymbolicAnalysis};
 use crate::topology::Topology;
 use faer::Mat;
 use glam::DVec3;
@@ -128,6 +141,8 @@ pub enum DegenerateMode {
     Stop,
     /// Clamp cotangents (to ±[`DegeneratePolicy::DEFAULT_CLAMP`]) and go on.
     Clamp,
+    /// Treat degenerate triangles as absent ([`DegeneratePolicy::Drop`]) and go on.
+    Drop,
 }
 
 /// Options of a [`Flow`].
@@ -177,7 +192,8 @@ pub struct StepReport {
     pub area: f64,
     /// Signed enclosed volume after the step (meaningful on closed meshes).
     pub volume: f64,
-    /// Largest distance a vertex moved in the step.
+    /// Largest distance a vertex moved in the step (for cMCF about the area centroids, so
+    /// without the translation of the re-centring: see the module documentation).
     pub max_displacement: f64,
     /// Milliseconds in the linear algebra of the step: assembly, numeric factorisation and
     /// solve (implicit flows), or the operator products (explicit flows).
@@ -195,12 +211,13 @@ pub struct Flow {
     pattern: LaplacianPattern,
     measures: Measures,
     fixed: Vec<bool>,
+    /// The fixed vertices (boundary, pins, unreferenced), increasing.
+    fixed_list: Vec<usize>,
+    /// Whether a boundary or pinned vertex is held (cMCF then neither re-centres nor re-scales).
     any_fixed_boundary: bool,
     initial_weights: Option<Vec<f64>>,
     initial_area: f64,
-    matrix: Option<SparseMatrix>,
-    chol: Option<SpdCholesky>,
-    symbolic: Option<SymbolicAnalysis>,
+    solver: Option<ScreenedPoisson>,
     step: usize,
     time: f64,
 }
@@ -213,6 +230,17 @@ impl Flow {
     /// [`Error::DegenerateFaces`] if the initial mesh has degenerate triangles and the mode is
     /// [`DegenerateMode::Stop`].
     pub fn new(mesh: TriMesh, options: FlowOptions) -> Result<Flow> {
+        Flow::with_pins(mesh, options, &[])
+    }
+
+    /// Start a flow on `mesh` with the vertices `pins` held where they are (as fixed boundary
+    /// vertices are).
+    ///
+    /// # Errors
+    /// As [`Flow::new`]; [`Error::InvalidArgument`] (argument `fixed`) for a pin out of range,
+    /// repeated, or when every vertex would be pinned.
+    pub fn with_pins(mesh: TriMesh, options: FlowOptions, pins: &[usize]) -> Result<Flow> {
+        crate::solve::check_fixed(mesh.n_vertices(), pins)?;
         if let FlowKind::Taubin { lambda, mu, .. } = options.kind {
             if !(lambda > 0.0 && mu < -lambda && mu.is_finite() && lambda.is_finite()) {
                 return Err(Error::arg(
@@ -230,14 +258,18 @@ impl Flow {
         let pattern = LaplacianPattern::new(&topo);
         let measures = Measures::new(&mesh, policy(options.degenerate))?;
         let boundary = topo.boundary_vertices();
-        let mut any_fixed_boundary = false;
-        let fixed: Vec<bool> = (0..mesh.n_vertices())
+        let mut any_fixed_boundary = !pins.is_empty();
+        let mut fixed: Vec<bool> = (0..mesh.n_vertices())
             .map(|v| {
                 let b = options.boundary == Boundary::Fixed && boundary[v];
                 any_fixed_boundary |= b;
                 b || !topo.is_referenced(v)
             })
             .collect();
+        for &p in pins {
+            fixed[p] = true;
+        }
+        let fixed_list = (0..fixed.len()).filter(|&v| fixed[v]).collect();
         let initial_weights = match options.kind {
             FlowKind::Cmcf => Some(cotan_weights(&topo, &measures)),
             _ => None,
@@ -250,12 +282,11 @@ impl Flow {
             pattern,
             measures,
             fixed,
+            fixed_list,
             any_fixed_boundary,
             initial_weights,
             initial_area,
-            matrix: None,
-            chol: None,
-            symbolic: None,
+            solver: None,
             step: 0,
             time: 0.0,
         })
@@ -288,7 +319,13 @@ impl Flow {
 
     /// The symbolic analysis in use (after the first implicit step).
     pub fn symbolic(&self) -> Option<&SymbolicAnalysis> {
-        self.symbolic.as_ref()
+        self.solver.as_ref().map(|s| s.cholesky().symbolic())
+    }
+
+    /// The vertices held fixed (boundary under [`Boundary::Fixed`], pins, unreferenced
+    /// vertices), increasing.
+    pub fn fixed_vertices(&self) -> &[usize] {
+        &self.fixed_list
     }
 
     /// Edge weights and diagonal of the current Laplacian: cotan weights and the mass, or unit
@@ -387,6 +424,8 @@ impl Flow {
             triangles: self.mesh.triangles.clone(),
         };
         let mut measures = Measures::new(&mesh, pol)?;
+        // The translation not counted in the displacement (cMCF's re-centring).
+        let (mut c_old, mut c_new) = (DVec3::ZERO, DVec3::ZERO);
         if self.options.kind == FlowKind::Cmcf && !self.any_fixed_boundary {
             let area = measures.total_area();
             let c = surface_centroid(&mesh, &measures);
@@ -396,12 +435,14 @@ impl Flow {
             }
             mesh.positions = positions;
             measures = Measures::new(&mesh, pol)?;
+            c_old = surface_centroid(&self.mesh, &self.measures);
+            c_new = surface_centroid(&mesh, &measures);
         }
         let max_displacement = mesh
             .positions
             .iter()
             .zip(&self.mesh.positions)
-            .map(|(a, b)| a.distance(*b))
+            .map(|(a, b)| (*a - c_new).distance(*b - c_old))
             .fold(0.0, f64::max);
         self.mesh = mesh;
         self.measures = measures;
@@ -421,8 +462,8 @@ impl Flow {
         })
     }
 
-    /// Solve $(D + \tau L_w)X' = DX$ with fixed vertices held (Dirichlet, moved to the
-    /// right-hand side).
+    /// Solve $(D + \tau L_w)X' = DX$ with the fixed vertices held: a [`ScreenedPoisson`] with
+    /// fixed values, updated in place from step to step (`constant`: factored once).
     fn implicit(
         &mut self,
         w: &[f64],
@@ -431,65 +472,31 @@ impl Flow {
         x: &Mat<f64>,
         constant: bool,
     ) -> Result<Mat<f64>> {
-        let n = x.nrows();
-        let mut rhs = Mat::from_fn(n, 3, |i, j| diag[i] * x[(i, j)]);
-        let reuse_numeric = constant && self.chol.is_some();
-        // Refilled even when the factor is reused: the Dirichlet coupling below reads it.
-        match &mut self.matrix {
-            None => self.matrix = Some(self.pattern.assemble_shifted(diag, tau, w)),
-            Some(m) => self.pattern.refill_shifted(diag, tau, w, m),
+        let fixed = &self.fixed_list;
+        if fixed.len() == x.nrows() {
+            return Ok(x.clone());
         }
-        let matrix = self.matrix.as_mut().expect("assembled");
-        // Dirichlet rows and columns: move the coupling to the right-hand side, keep the
-        // pattern (zeros stay stored) so the symbolic analysis still applies.
-        let (col_ptr, row_idx) = (self.pattern.col_ptr(), self.pattern.row_idx());
-        let vals = matrix.val_mut();
-        for j in 0..n {
-            for p in col_ptr[j]..col_ptr[j + 1] {
-                let i = row_idx[p];
-                if self.fixed[j] && !self.fixed[i] {
-                    for c in 0..3 {
-                        rhs[(i, c)] -= vals[p] * x[(j, c)];
-                    }
-                }
-                if self.fixed[i] || self.fixed[j] {
-                    vals[p] = if i == j { 1.0 } else { 0.0 };
-                }
-            }
+        let values = Mat::from_fn(fixed.len(), 3, |r, c| x[(fixed[r], c)]);
+        let factored = match (&mut self.solver, self.options.reuse_symbolic) {
+            (Some(_), _) if constant => Ok(()),
+            (Some(s), true) => s.update_at(w, diag, tau),
+            _ => ScreenedPoisson::with_fixed_at(
+                &self.topo,
+                w,
+                diag,
+                tau,
+                fixed,
+                self.options.cholesky,
+            )
+            .map(|s| self.solver = Some(s)),
+        };
+        if let Err(failure) = factored {
+            // A later step must not reuse a failed factorisation.
+            self.solver = None;
+            return Err(self.explain_failure(failure));
         }
-        for j in 0..n {
-            if self.fixed[j] {
-                for c in 0..3 {
-                    rhs[(j, c)] = x[(j, c)];
-                }
-            }
-        }
-        let matrix = self.matrix.as_ref().expect("assembled");
-        if !reuse_numeric {
-            let factored = match (&mut self.chol, self.options.reuse_symbolic) {
-                (Some(ch), true) => ch.refactor_at(matrix),
-                _ => {
-                    let ch = match (&self.symbolic, self.options.reuse_symbolic) {
-                        (Some(s), true) => SpdCholesky::with_symbolic_at(s.clone(), matrix),
-                        _ => SpdCholesky::new_at(matrix, self.options.cholesky),
-                    };
-                    ch.map(|ch| {
-                        self.symbolic = Some(ch.symbolic().clone());
-                        self.chol = Some(ch);
-                    })
-                }
-            };
-            if let Err(failure) = factored {
-                // A later step must not reuse a failed factorisation.
-                self.chol = None;
-                return Err(self.explain_failure(failure));
-            }
-        }
-        self.chol
-            .as_ref()
-            .expect("factored")
-            .solve_in_place(rhs.as_mut());
-        Ok(rhs)
+        let solver = self.solver.as_ref().expect("factored");
+        solver.solve_fixed(x.as_ref(), values.as_ref())
     }
 
     /// The error of a failed factorisation of $M + \tau L$ at this step, saying which faces
@@ -591,6 +598,7 @@ fn policy(mode: DegenerateMode) -> DegeneratePolicy {
     match mode {
         DegenerateMode::Stop => DegeneratePolicy::Error,
         DegenerateMode::Clamp => DegeneratePolicy::Clamp(DegeneratePolicy::DEFAULT_CLAMP),
+        DegenerateMode::Drop => DegeneratePolicy::Drop,
     }
 }
 

@@ -252,6 +252,11 @@ impl Elimination {
         &self.fixed
     }
 
+    /// The vertex of reduced index `r`.
+    pub(crate) fn vertex(&self, r: usize) -> usize {
+        self.free[r]
+    }
+
     /// Gather $A_{II}$ from $A$'s stored values.
     pub(crate) fn gather(&mut self, a_values: &[f64]) -> &SparseMatrix {
         for (v, &p) in self.reduced.val_mut().iter_mut().zip(&self.src) {

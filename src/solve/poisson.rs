@@ -2,7 +2,7 @@
 //! Poisson problem $Lu = M(f - \bar f)$ with $u$ of zero mean, each with or without fixed
 //! values, on cotan edge weights or a user's matrix L.
 
-use super::cholesky::{CholeskyOptions, SpdCholesky, SymbolicAnalysis};
+use super::cholesky::{CholeskyOptions, Failure, SpdCholesky, SymbolicAnalysis};
 use super::dirichlet::{Elimination, MatrixPattern, check_fixed, check_operator, check_values};
 use crate::error::{Error, Result};
 use crate::operators::{LaplacianPattern, SparseMatrix};
@@ -160,11 +160,23 @@ enum Factor {
 
 impl Factor {
     fn run(self, m: &SparseMatrix) -> Result<SpdCholesky> {
+        self.run_at(m).map_err(|f| f.error)
+    }
+
+    fn run_at(self, m: &SparseMatrix) -> std::result::Result<SpdCholesky, Failure> {
         match self {
-            Factor::Options(o) => SpdCholesky::new(m, o),
-            Factor::Symbolic(s) => SpdCholesky::with_symbolic(s, m),
+            Factor::Options(o) => SpdCholesky::new_at(m, o),
+            Factor::Symbolic(s) => SpdCholesky::with_symbolic_at(s, m),
         }
     }
+}
+
+/// A failure on the reduced system, its column mapped back to the vertex.
+fn on_vertex(elim: Option<&Elimination>, mut f: Failure) -> Failure {
+    if let (Some(e), Some(c)) = (elim, f.column) {
+        f.column = Some(e.vertex(c));
+    }
+    f
 }
 
 impl ScreenedPoisson {
@@ -182,7 +194,7 @@ impl ScreenedPoisson {
         t: f64,
         options: CholeskyOptions,
     ) -> Result<ScreenedPoisson> {
-        Self::cotan(topo, edge_weights, mass, t, &[], Factor::Options(options))
+        Self::cotan(topo, edge_weights, mass, t, &[], Factor::Options(options)).map_err(|f| f.error)
     }
 
     /// Like [`ScreenedPoisson::new`] but reusing a symbolic analysis made for this topology's
@@ -200,6 +212,7 @@ impl ScreenedPoisson {
         t: f64,
     ) -> Result<ScreenedPoisson> {
         Self::cotan(topo, edge_weights, mass, t, &[], Factor::Symbolic(symbolic))
+            .map_err(|f| f.error)
     }
 
     /// Like [`ScreenedPoisson::new`] with the vertices `fixed` given values at each solve
@@ -217,6 +230,19 @@ impl ScreenedPoisson {
         fixed: &[usize],
         options: CholeskyOptions,
     ) -> Result<ScreenedPoisson> {
+        Self::cotan(topo, edge_weights, mass, t, fixed, Factor::Options(options))
+            .map_err(|f| f.error)
+    }
+
+    /// As [`ScreenedPoisson::with_fixed`], with the vertex of a failed pivot.
+    pub(crate) fn with_fixed_at(
+        topo: &Topology,
+        edge_weights: &[f64],
+        mass: &[f64],
+        t: f64,
+        fixed: &[usize],
+        options: CholeskyOptions,
+    ) -> std::result::Result<ScreenedPoisson, Failure> {
         Self::cotan(topo, edge_weights, mass, t, fixed, Factor::Options(options))
     }
 
@@ -247,6 +273,7 @@ impl ScreenedPoisson {
             fixed,
             Factor::Options(options),
         )
+        .map_err(|f| f.error)
     }
 
     fn cotan(
@@ -256,7 +283,7 @@ impl ScreenedPoisson {
         t: f64,
         fixed: &[usize],
         factor: Factor,
-    ) -> Result<ScreenedPoisson> {
+    ) -> std::result::Result<ScreenedPoisson, Failure> {
         check_t(t)?;
         check_weights(topo.n_edges(), edge_weights)?;
         let pinned = check_mass(topo, mass)?;
@@ -273,15 +300,17 @@ impl ScreenedPoisson {
         t: f64,
         fixed: &[usize],
         factor: Factor,
-    ) -> Result<ScreenedPoisson> {
+    ) -> std::result::Result<ScreenedPoisson, Failure> {
         let diag = pinned_diag(mass, &pinned);
         let matrix = assembly.assemble(&diag, t, edge_weights);
         let (elim, chol) = if fixed.is_empty() {
-            (None, factor.run(&matrix)?)
+            (None, factor.run_at(&matrix)?)
         } else {
             let at = check_fixed(matrix.nrows(), fixed)?;
             let mut e = Elimination::new(matrix.symbolic(), fixed, &at);
-            let chol = factor.run(e.gather(matrix.val()))?;
+            let chol = factor
+                .run_at(e.gather(matrix.val()))
+                .map_err(|f| on_vertex(Some(&e), f))?;
             (Some(e), chol)
         };
         Ok(ScreenedPoisson {
@@ -304,16 +333,27 @@ impl ScreenedPoisson {
     /// [`Error::InvalidArgument`] for a system built from a matrix
     /// ([`ScreenedPoisson::from_matrix`]: use [`ScreenedPoisson::set_t`]).
     pub fn update(&mut self, edge_weights: &[f64], mass: &[f64], t: f64) -> Result<()> {
+        self.update_at(edge_weights, mass, t).map_err(|f| f.error)
+    }
+
+    /// As [`ScreenedPoisson::update`], with the vertex of a failed pivot.
+    pub(crate) fn update_at(
+        &mut self,
+        edge_weights: &[f64],
+        mass: &[f64],
+        t: f64,
+    ) -> std::result::Result<(), Failure> {
         check_t(t)?;
         if matches!(self.assembly, Assembly::Matrix(_)) {
             return Err(Error::arg(
                 "edge_weights",
                 "this system was built from a matrix L, not from edge weights",
-            ));
+            )
+            .into());
         }
         check_weights(self.pattern_edges(), edge_weights)?;
         if mass.len() != self.mass.len() {
-            return Err(Error::arg("mass", "length changed"));
+            return Err(Error::arg("mass", "length changed").into());
         }
         for (i, &m) in mass.iter().enumerate() {
             let pinned = self.pinned.binary_search(&i).is_ok();
@@ -321,7 +361,8 @@ impl ScreenedPoisson {
                 return Err(Error::arg(
                     "mass",
                     format!("vertex {i} has mass {m}; a positive mass is needed"),
-                ));
+                )
+                .into());
             }
         }
         self.mass.copy_from_slice(mass);
@@ -345,15 +386,18 @@ impl ScreenedPoisson {
             ));
         }
         self.t = t;
-        self.refactor(&[])
+        self.refactor(&[]).map_err(|f| f.error)
     }
 
-    fn refactor(&mut self, edge_weights: &[f64]) -> Result<()> {
+    fn refactor(&mut self, edge_weights: &[f64]) -> std::result::Result<(), Failure> {
         self.assembly
             .refill(&self.diag, self.t, edge_weights, &mut self.matrix);
         match &mut self.elim {
-            None => self.chol.refactor(&self.matrix),
-            Some(e) => self.chol.refactor(e.gather(self.matrix.val())),
+            None => self.chol.refactor_at(&self.matrix),
+            Some(e) => {
+                let r = self.chol.refactor_at(e.gather(self.matrix.val()));
+                r.map_err(|f| on_vertex(Some(e), f))
+            }
         }
     }
 
