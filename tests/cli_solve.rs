@@ -655,3 +655,50 @@ fn bad_fixed_and_operator_files_are_named() {
     let o = solve("grid:4", &["--laplace"], &out);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn smooth_pin_holds_the_pinned_vertices() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let pins = d.join("pins.npy");
+    index_npy(&pins, &[0, 11, 100]);
+    let out = d.join("s.ply");
+    let base = [
+        "smooth",
+        "icosphere:3",
+        "--flow",
+        "mcf",
+        "--dt",
+        "1e-2",
+        "--steps",
+        "3",
+    ];
+    let o = hodge(&[&base[..], &["--pin", p(&pins), "-o", p(&out)]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let before = hodge::io::load("icosphere:3").unwrap().mesh;
+    let after = hodge::io::load(p(&out)).unwrap().mesh;
+    let moved = |i: usize| before.positions[i].distance(after.positions[i]);
+    for i in [0, 11, 100] {
+        assert!(
+            moved(i) < 1e-12,
+            "pinned vertex {i} moved by {:e}",
+            moved(i)
+        );
+    }
+    assert!(moved(50) > 1e-3, "the flow moved the others");
+    // A bad pin file is named.
+    let far = d.join("far.npy");
+    index_npy(&far, &[1, 1_000_000]);
+    let out2 = d.join("t.ply");
+    let o = hodge(&[&base[..], &["--pin", p(&far), "-o", p(&out2)]].concat());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(&format!(
+            "--pin {}: index 1 is vertex 1000000, out of range",
+            p(&far)
+        )),
+        "{err}"
+    );
+    assert!(!out2.exists());
+}

@@ -46,6 +46,28 @@ pub struct Pins {
     pub pin: Option<PathBuf>,
 }
 
+impl Pins {
+    /// The pinned vertices (empty without `--pin`), checked against `n` vertices.
+    pub fn load(&self, n: usize) -> hodge::Result<Vec<usize>> {
+        let Some(path) = &self.pin else {
+            return Ok(Vec::new());
+        };
+        let v = read_indices(path, "--pin")?;
+        hodge::solve::check_fixed(n, &v).map_err(|e| in_file(e, "--pin", path))?;
+        Ok(v)
+    }
+
+    /// Name the `--pin` file in the library's errors about the pinned set.
+    pub fn name_errors(&self, e: hodge::Error) -> hodge::Error {
+        match (&e, &self.pin) {
+            (hodge::Error::InvalidArgument { name, .. }, Some(p)) if name == "fixed" => {
+                in_file(e, "--pin", p)
+            }
+            _ => e,
+        }
+    }
+}
+
 /// Rewrite an `InvalidArgument` of the library about `what` as one naming the file.
 fn in_file(e: hodge::Error, flag: &str, path: &Path) -> hodge::Error {
     match e {

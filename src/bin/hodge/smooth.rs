@@ -90,6 +90,8 @@ pub struct Args {
     /// Replace existing output, frame and log files (never the input mesh).
     #[arg(long)]
     pub force: bool,
+    #[command(flatten)]
+    pub pins: crate::constraints::Pins,
 }
 
 pub fn run(args: Args) -> hodge::Result<()> {
@@ -101,7 +103,9 @@ pub fn run(args: Args) -> hodge::Result<()> {
     if let Some(log) = &args.log {
         outputs.push(log);
     }
-    check_outputs(&outputs, args.force, &[input])?;
+    let mut inputs = vec![input];
+    inputs.extend(args.pins.pin.as_deref());
+    check_outputs(&outputs, args.force, &inputs)?;
     if args.every > 0 {
         check_frames(&args.output, args.every, args.steps, args.force, input)?;
     }
@@ -134,7 +138,9 @@ pub fn run(args: Args) -> hodge::Result<()> {
         DegenerateArg::Stop => DegenerateMode::Stop,
         DegenerateArg::Clamp => DegenerateMode::Clamp,
     };
-    let mut flow = Flow::new(loaded.mesh, opts)?;
+    let pins = args.pins.load(loaded.mesh.n_vertices())?;
+    let mut flow =
+        Flow::with_pins(loaded.mesh, opts, &pins).map_err(|e| args.pins.name_errors(e))?;
     let mut log = args
         .log
         .as_deref()
