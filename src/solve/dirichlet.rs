@@ -217,8 +217,7 @@ impl Elimination {
         let mut coupling = Vec::new();
         col_ptr.push(0);
         for &j in &free {
-            for p in cp[j]..cp[j + 1] {
-                let i = ri[p];
+            for (p, &i) in (cp[j]..cp[j + 1]).zip(&ri[cp[j]..cp[j + 1]]) {
                 if slot[i] != NONE {
                     row_idx.push(slot[i]);
                     src.push(p);
@@ -228,8 +227,7 @@ impl Elimination {
         }
         // A_IB from the columns of the fixed vertices (A is symmetric).
         for (k, &j) in fixed.iter().enumerate() {
-            for p in cp[j]..cp[j + 1] {
-                let i = ri[p];
+            for (p, &i) in (cp[j]..cp[j + 1]).zip(&ri[cp[j]..cp[j + 1]]) {
                 if slot[i] != NONE {
                     coupling.push((slot[i], k, p));
                 }

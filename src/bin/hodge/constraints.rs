@@ -418,8 +418,8 @@ pub fn solve(
     let opts = CholeskyOptions::default();
     let solver = match (op.laplacian(surface)?, op.mass_file.is_some()) {
         (None, false) => match t {
-            None => Ready::Poisson(surface.poisson_fixed(kind, idx).map_err(named)?),
-            Some(t) => Ready::Screened(
+            None => Ready::poisson(surface.poisson_fixed(kind, idx).map_err(named)?),
+            Some(t) => Ready::screened(
                 surface
                     .screened_poisson_fixed(t, kind, idx)
                     .map_err(named)?,
@@ -431,9 +431,9 @@ pub fn solve(
             let (topo, w) = (surface.topology(), surface.cotan_weights());
             match t {
                 None => {
-                    Ready::Poisson(Poisson::with_fixed(topo, w, &mass, idx, opts).map_err(named)?)
+                    Ready::poisson(Poisson::with_fixed(topo, w, &mass, idx, opts).map_err(named)?)
                 }
-                Some(t) => Ready::Screened(
+                Some(t) => Ready::screened(
                     ScreenedPoisson::with_fixed(topo, w, &mass, t, idx, opts).map_err(named)?,
                 ),
             }
@@ -442,8 +442,8 @@ pub fn solve(
             let mass = op.mass(surface, kind)?;
             op.check(&l, &mass)?;
             match t {
-                None => Ready::Poisson(Poisson::from_matrix(&l, &mass, idx, opts).map_err(named)?),
-                Some(t) => Ready::Screened(
+                None => Ready::poisson(Poisson::from_matrix(&l, &mass, idx, opts).map_err(named)?),
+                Some(t) => Ready::screened(
                     ScreenedPoisson::from_matrix(&l, &mass, t, idx, opts).map_err(named)?,
                 ),
             }
@@ -460,6 +460,16 @@ pub fn solve(
 
 /// A built solver.
 enum Ready {
-    Poisson(hodge::solve::Poisson),
-    Screened(hodge::solve::ScreenedPoisson),
+    Poisson(Box<hodge::solve::Poisson>),
+    Screened(Box<hodge::solve::ScreenedPoisson>),
+}
+
+impl Ready {
+    fn poisson(p: hodge::solve::Poisson) -> Ready {
+        Ready::Poisson(Box::new(p))
+    }
+
+    fn screened(s: hodge::solve::ScreenedPoisson) -> Ready {
+        Ready::Screened(Box::new(s))
+    }
 }
