@@ -230,8 +230,7 @@ impl ScreenedPoisson {
         fixed: &[usize],
         options: CholeskyOptions,
     ) -> Result<ScreenedPoisson> {
-        Self::cotan(topo, edge_weights, mass, t, fixed, Factor::Options(options))
-            .map_err(|f| f.error)
+        Self::with_fixed_at(topo, edge_weights, mass, t, fixed, options).map_err(|f| f.error)
     }
 
     /// As [`ScreenedPoisson::with_fixed`], with the vertex of a failed pivot.
