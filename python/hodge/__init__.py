@@ -56,6 +56,8 @@ __all__ = [
     "cotan_laplacian",
     "mass",
     "read",
+    "solve_poisson",
+    "solve_screened_poisson",
     "write",
 ]
 
@@ -95,6 +97,29 @@ def _V(V: Any) -> np.ndarray:
 
 def _F(F: Any) -> np.ndarray:
     return _array(F, "F", np.int64, 3)
+
+
+def _indices(idx: Any, name: str) -> list:
+    a = np.asarray(idx)
+    if a.ndim != 1 or not (a.size == 0 or np.issubdtype(a.dtype, np.integer)):
+        raise HodgeError(f"{name}: expected a vector of integer vertex indices, got shape {a.shape}, dtype {a.dtype}")
+    if a.size and a.min() < 0:
+        raise HodgeError(f"{name}: index {int(np.argmin(a))} is {int(a.min())}, a negative vertex index")
+    return [int(i) for i in a]
+
+
+def _fixed(fixed: Any, k: int) -> Tuple[list, np.ndarray]:
+    try:
+        idx, values = fixed
+    except (TypeError, ValueError):
+        raise HodgeError("fixed: expected a pair (indices, values)") from None
+    idx = _indices(idx, "fixed")
+    v = np.asarray(values, dtype=np.float64)
+    if v.ndim == 1:
+        v = v.reshape(-1, 1)
+    if v.ndim != 2:
+        raise HodgeError(f"fixed values: expected shape ({len(idx)},) or ({len(idx)}, {k}), got {v.shape}")
+    return idx, np.ascontiguousarray(v)
 
 
 def _field(f: Any, n: int) -> Tuple[np.ndarray, bool]:
@@ -160,6 +185,48 @@ def cotan_laplacian(V: Any, F: Any, degenerate: str = "error") -> scipy.sparse.c
     matrix as ``Mesh(V, F).laplacian()``, bit for bit.
     """
     return _csc(_hodge.cotan_laplacian(_V(V), _F(F), degenerate))
+
+
+def _operator_solve(L: Any, M: Any, t: Optional[float], f: Any, fixed: Any) -> np.ndarray:
+    L = scipy.sparse.csc_array(L)
+    n = L.shape[0]
+    if L.shape != (n, n):
+        raise HodgeError(f"L: must be square, got {L.shape}")
+    if scipy.sparse.issparse(M):
+        Md = scipy.sparse.csc_array(M)
+        if Md.shape != (n, n) or (Md - scipy.sparse.diags_array(Md.diagonal())).count_nonzero():
+            raise HodgeError("M: expected a diagonal (lumped) mass, as a vector or a diagonal sparse matrix")
+        m = np.ascontiguousarray(Md.diagonal(), dtype=np.float64)
+    else:
+        m = np.ascontiguousarray(np.asarray(M, dtype=np.float64).reshape(-1))
+    a, vec = _field(f, n)
+    if fixed is None:
+        idx, vals = [], np.zeros((0, a.shape[1]))
+    else:
+        idx, vals = _fixed(fixed, a.shape[1])
+    u = _hodge.solve_with_operator(
+        n,
+        np.ascontiguousarray(L.data, dtype=np.float64),
+        np.ascontiguousarray(L.indices, dtype=np.int64),
+        np.ascontiguousarray(L.indptr, dtype=np.int64),
+        m, None if t is None else float(t), a, idx, vals,
+    )
+    return u[:, 0] if vec else u
+
+
+def solve_poisson(L: Any, M: Any, f: Any, fixed: Any = None) -> np.ndarray:
+    """Poisson with your own operator: any symmetric sparse ``L`` (n, n; SciPy sparse, PSD
+    convention as hodge's: igl.cotmatrix is -L) and diagonal mass ``M`` (vector (n,) or a
+    diagonal sparse matrix). Without ``fixed``: L u = M (f - mean f), zero mean per component
+    of L's graph; with ``fixed=(idx, values)``: L_II u_I = (M f)_I - L_IB u_B. L is checked
+    (finite, symmetric to 1e-10 x max|L|; the failing entry is named), M positive."""
+    return _operator_solve(L, M, None, f, fixed)
+
+
+def solve_screened_poisson(L: Any, M: Any, t: float, f: Any, fixed: Any = None) -> np.ndarray:
+    """Screened Poisson (M + t L) u = M f with your own ``L`` and ``M`` (see
+    :func:`solve_poisson`), optionally with ``fixed=(idx, values)``."""
+    return _operator_solve(L, M, t, f, fixed)
 
 
 def mass(V: Any, F: Any, kind: str = "mixed", degenerate: str = "error") -> scipy.sparse.csc_array:
@@ -371,11 +438,13 @@ class Mesh:
         mu: float = -0.34,
         boundary: str = "fixed",
         degenerate: str = "stop",
+        pin: Any = None,
     ) -> Iterator[Tuple[Dict[str, Any], np.ndarray]]:
         """A generator of ``(report, V)`` after each of ``steps`` steps of a smoothing flow
         (the mesh itself does not move; see :meth:`smooth` for the options). ``report`` has
         step, time, area, volume, max_displacement, solve_ms, degenerate_faces."""
-        f = self._m.flow(flow, float(dt), mass, bool(explicit), weights, float(lambda_), float(mu), boundary, degenerate)
+        pins = [] if pin is None else _indices(pin, "pin")
+        f = self._m.flow(flow, float(dt), mass, bool(explicit), weights, float(lambda_), float(mu), boundary, degenerate, pins)
         for _ in range(int(steps)):
             yield f.step()
 
@@ -393,21 +462,22 @@ class Mesh:
         boundary: str = "fixed",
         degenerate: str = "stop",
         callback: Optional[Callable[[Dict[str, Any], np.ndarray], Any]] = None,
+        pin: Any = None,
     ) -> Tuple[np.ndarray, list, list]:
         """Run a smoothing flow (``hodge smooth``) -> ``(V, frames, log)``.
 
         ``flow``: "mcf" (implicit mean curvature flow), "cmcf" (conformalized MCF), "laplacian"
         (implicit, or ``explicit=True``; ``weights`` "cotan" or "uniform") or "taubin"
         (``lambda_``, ``mu``; uniform weights unless ``weights``). ``dt`` is the time step,
-        ``boundary`` "fixed" or "free", ``degenerate`` "stop" (raise on a collapsed triangle)
-        or "clamp". ``frames`` holds V (n, 3) after every ``every``-th step (none if 0), ``log``
+        ``boundary`` "fixed" or "free", ``degenerate`` "stop" (raise on a collapsed triangle),
+        "drop" (treat it as absent) or "clamp"; ``pin`` vertex indices that do not move. ``frames`` holds V (n, 3) after every ``every``-th step (none if 0), ``log``
         one report dict per step, ``V`` the final positions. ``callback(report, V)`` is called
         after each step; returning ``False`` stops the flow. The Mesh itself is not moved
         (use ``set_positions``).
         """
         frames, log = [], []
         V = self.V
-        for report, V in self.smooth_steps(flow, dt, steps, mass, explicit, weights, lambda_, mu, boundary, degenerate):
+        for report, V in self.smooth_steps(flow, dt, steps, mass, explicit, weights, lambda_, mu, boundary, degenerate, pin):
             log.append(report)
             if every and report["step"] % every == 0:
                 frames.append(V)
@@ -422,20 +492,45 @@ class Mesh:
         Eigenvalues are pointwise (1/length^2): l(l+1) on the unit sphere."""
         return self._m.spectrum(int(k), mass)
 
-    def screened_poisson(self, t: float, f: Any, mass: str = "mixed") -> np.ndarray:
+    def screened_poisson(self, t: float, f: Any, mass: str = "mixed", fixed: Any = None) -> np.ndarray:
         """Solve (M + t L) u = M f (pointwise u - t Laplace u = f, one backward-Euler heat step
         of length t) for ``f`` of shape (n,) or (n, k); ``t > 0``. Reuses the symbolic
-        factorisation of L's pattern kept by the Mesh."""
+        factorisation of L's pattern kept by the Mesh.
+
+        ``fixed=(idx, values)``: u = values on the vertices idx (values (B,) or (B, k)), the
+        others solve (M + tL)_II u_I = (M f)_I - t L_IB u_B."""
         a, vec = _field(f, self._m.n_vertices())
-        u = self._m.screened_poisson(float(t), a, mass)
+        if fixed is None:
+            u = self._m.screened_poisson(float(t), a, mass)
+        else:
+            idx, vals = _fixed(fixed, a.shape[1])
+            u = self._m.screened_poisson_fixed(float(t), a, mass, idx, vals)
         return u[:, 0] if vec else u
 
-    def poisson(self, f: Any, mass: str = "mixed") -> np.ndarray:
+    def poisson(self, f: Any, mass: str = "mixed", fixed: Any = None) -> np.ndarray:
         """Solve L u = M (f - mean f) with zero mass-weighted mean per component (pointwise
-        -Laplace u = f - mean f, Neumann on a boundary) for ``f`` of shape (n,) or (n, k)."""
+        -Laplace u = f - mean f, Neumann on a boundary) for ``f`` of shape (n,) or (n, k).
+
+        ``fixed=(idx, values)``: u = values on the vertices idx (values (B,) or (B, k)) and
+        L_II u_I = (M f)_I - L_IB u_B, with no mean condition (the values set the constant);
+        every connected component needs a fixed vertex."""
         a, vec = _field(f, self._m.n_vertices())
-        u = self._m.poisson(a, mass)
+        if fixed is None:
+            u = self._m.poisson(a, mass)
+        else:
+            idx, vals = _fixed(fixed, a.shape[1])
+            u = self._m.poisson_fixed(a, mass, idx, vals)
         return u[:, 0] if vec else u
+
+    def harmonic(self, idx: Any, values: Any) -> np.ndarray:
+        """Harmonic interpolation: u = values on the vertices idx, L_II u_I = -L_IB u_B
+        elsewhere (the discrete Laplace equation). ``values`` (B,) or (B, k); returns (n,)
+        or (n, k)."""
+        v = np.asarray(values)
+        k = 1 if v.ndim == 1 else v.shape[1]
+        f = np.zeros((self._m.n_vertices(), k))
+        u = self.poisson(f, fixed=(idx, values))
+        return u[:, 0] if v.ndim == 1 else u
 
     # --- export
     def export(

@@ -25,6 +25,12 @@ def cotan_laplacian(V: ArrayLike, F: ArrayLike, degenerate: str = "error") -> sc
 def mass(
     V: ArrayLike, F: ArrayLike, kind: str = "mixed", degenerate: str = "error"
 ) -> scipy.sparse.csc_array: ...
+def solve_poisson(
+    L: Any, M: Any, f: ArrayLike, fixed: Optional[Tuple[ArrayLike, ArrayLike]] = None
+) -> npt.NDArray[np.float64]: ...
+def solve_screened_poisson(
+    L: Any, M: Any, t: float, f: ArrayLike, fixed: Optional[Tuple[ArrayLike, ArrayLike]] = None
+) -> npt.NDArray[np.float64]: ...
 
 class Curvature:
     HN: npt.NDArray[np.float64]
@@ -105,6 +111,7 @@ class Mesh:
         mu: float = -0.34,
         boundary: str = "fixed",
         degenerate: str = "stop",
+        pin: Optional[ArrayLike] = None,
     ) -> Iterator[Frame]: ...
     def smooth(
         self,
@@ -120,10 +127,16 @@ class Mesh:
         boundary: str = "fixed",
         degenerate: str = "stop",
         callback: Optional[Callable[[Dict[str, Any], npt.NDArray[np.float64]], Any]] = None,
+        pin: Optional[ArrayLike] = None,
     ) -> Tuple[npt.NDArray[np.float64], List[npt.NDArray[np.float64]], List[Dict[str, Any]]]: ...
     def spectrum(self, k: int, mass: str = "mixed") -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
-    def screened_poisson(self, t: float, f: ArrayLike, mass: str = "mixed") -> npt.NDArray[np.float64]: ...
-    def poisson(self, f: ArrayLike, mass: str = "mixed") -> npt.NDArray[np.float64]: ...
+    def screened_poisson(
+        self, t: float, f: ArrayLike, mass: str = "mixed", fixed: Optional[Tuple[ArrayLike, ArrayLike]] = None
+    ) -> npt.NDArray[np.float64]: ...
+    def poisson(
+        self, f: ArrayLike, mass: str = "mixed", fixed: Optional[Tuple[ArrayLike, ArrayLike]] = None
+    ) -> npt.NDArray[np.float64]: ...
+    def harmonic(self, idx: ArrayLike, values: ArrayLike) -> npt.NDArray[np.float64]: ...
     def export(
         self,
         dir: PathLike,

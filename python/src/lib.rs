@@ -21,7 +21,8 @@ use hodge::operators::{MassKind, SparseMatrix};
 use hodge::spectrum::SpectrumOptions;
 use hodge::steiner::SteinerOptions;
 use numpy::{
-    IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
+    IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
+    PyUntypedArrayMethods,
 };
 use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -248,6 +249,90 @@ fn read_field(f: &PyReadonlyArray2<'_, f64>, n: usize) -> PyResult<faer::Mat<f64
         return Err(err(format!("f[{}, {}] is {}", k / c, k % c, s[k])));
     }
     Ok(faer::Mat::from_fn(n, shape[1], |i, j| s[i * shape[1] + j]))
+}
+
+/// Fixed values: `rows` × k, C-contiguous, finite (checked again by the library).
+fn read_values(v: &PyReadonlyArray2<'_, f64>, rows: usize) -> PyResult<faer::Mat<f64>> {
+    let shape = v.shape();
+    if shape[0] != rows {
+        return Err(err(format!(
+            "values: expected {rows} rows (one per fixed vertex), got {}",
+            shape[0]
+        )));
+    }
+    let s = v.as_slice().map_err(|_| err("values: not C-contiguous"))?;
+    Ok(faer::Mat::from_fn(rows, shape[1], |i, j| s[i * shape[1] + j]))
+}
+
+/// A square CSC matrix from SciPy's arrays, its indices checked.
+fn csc_from_arrays(
+    n: usize,
+    data: &[f64],
+    indices: &[i64],
+    indptr: &[i64],
+) -> PyResult<SparseMatrix> {
+    if indptr.len() != n + 1 || indptr[0] != 0 || indptr[n] as usize != data.len() {
+        return Err(err(format!(
+            "L: indptr must have {} entries from 0 to nnz = {}",
+            n + 1,
+            data.len()
+        )));
+    }
+    if indices.len() != data.len() {
+        return Err(err("L: indices and data differ in length"));
+    }
+    let mut t = Vec::with_capacity(data.len());
+    for j in 0..n {
+        let (a, b) = (indptr[j], indptr[j + 1]);
+        if a > b || b as usize > data.len() {
+            return Err(err(format!("L: indptr decreases at column {j}")));
+        }
+        for p in a as usize..b as usize {
+            let i = indices[p];
+            if i < 0 || i as usize >= n {
+                return Err(err(format!("L: row index {i} of column {j} is out of range")));
+            }
+            t.push(faer::sparse::Triplet::new(i as usize, j, data[p]));
+        }
+    }
+    SparseMatrix::try_new_from_triplets(n, n, &t).map_err(|e| err(format!("L: {e:?}")))
+}
+
+/// solve_with_operator(n, data, indices, indptr, mass, t, f, fixed, values): screened Poisson
+/// (t given) or Poisson (t None) with a user's L (CSC arrays) and diagonal mass; u (n, k).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (n, data, indices, indptr, mass, t, f, fixed, values))]
+fn solve_with_operator<'py>(
+    py: Python<'py>,
+    n: usize,
+    data: PyReadonlyArray1<'py, f64>,
+    indices: PyReadonlyArray1<'py, i64>,
+    indptr: PyReadonlyArray1<'py, i64>,
+    mass: PyReadonlyArray1<'py, f64>,
+    t: Option<f64>,
+    f: PyReadonlyArray2<'py, f64>,
+    fixed: Vec<usize>,
+    values: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let sl = |name: &str, e| err(format!("{name}: not contiguous ({e:?})"));
+    let l = csc_from_arrays(
+        n,
+        data.as_slice().map_err(|e| sl("data", e))?,
+        indices.as_slice().map_err(|e| sl("indices", e))?,
+        indptr.as_slice().map_err(|e| sl("indptr", e))?,
+    )?;
+    let m = mass.as_slice().map_err(|e| sl("mass", e))?.to_vec();
+    let rhs = read_field(&f, n)?;
+    let vals = read_values(&values, fixed.len())?;
+    let o = hodge::solve::CholeskyOptions::default();
+    let u = run(py, || match t {
+        None => hodge::solve::Poisson::from_matrix(&l, &m, &fixed, o)?
+            .solve_fixed(rhs.as_ref(), vals.as_ref()),
+        Some(t) => hodge::solve::ScreenedPoisson::from_matrix(&l, &m, t, &fixed, o)?
+            .solve_fixed(rhs.as_ref(), vals.as_ref()),
+    })?;
+    dense(py, &u)
 }
 
 fn json<'py>(py: Python<'py>, v: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
@@ -645,6 +730,47 @@ impl Mesh {
         dense(py, &u)
     }
 
+    /// (M + tL)_II u_I = (M f)_I − t L_IB u_B with u = values on `fixed`.
+    fn screened_poisson_fixed<'py>(
+        &self,
+        py: Python<'py>,
+        t: f64,
+        f: PyReadonlyArray2<'py, f64>,
+        mass: &str,
+        fixed: Vec<usize>,
+        values: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let kind = mass_kind(mass)?;
+        let s = &self.surface;
+        let rhs = read_field(&f, s.mesh().n_vertices())?;
+        let vals = read_values(&values, fixed.len())?;
+        let u = run(py, || {
+            s.screened_poisson_fixed(t, kind, &fixed)?
+                .solve_fixed(rhs.as_ref(), vals.as_ref())
+        })?;
+        dense(py, &u)
+    }
+
+    /// L_II u_I = (M f)_I − L_IB u_B with u = values on `fixed` (f = 0: harmonic interpolation).
+    fn poisson_fixed<'py>(
+        &self,
+        py: Python<'py>,
+        f: PyReadonlyArray2<'py, f64>,
+        mass: &str,
+        fixed: Vec<usize>,
+        values: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let kind = mass_kind(mass)?;
+        let s = &self.surface;
+        let rhs = read_field(&f, s.mesh().n_vertices())?;
+        let vals = read_values(&values, fixed.len())?;
+        let u = run(py, || {
+            s.poisson_fixed(kind, &fixed)?
+                .solve_fixed(rhs.as_ref(), vals.as_ref())
+        })?;
+        dense(py, &u)
+    }
+
     #[allow(clippy::too_many_arguments)]
     fn flow(
         &self,
@@ -658,6 +784,7 @@ impl Mesh {
         mu: f64,
         boundary: &str,
         degenerate: &str,
+        pins: Vec<usize>,
     ) -> PyResult<Flow> {
         let w = |d: Weights| -> PyResult<Weights> {
             match weights {
@@ -700,14 +827,17 @@ impl Mesh {
         opts.degenerate = match degenerate {
             "stop" | "error" => DegenerateMode::Stop,
             "clamp" => DegenerateMode::Clamp,
+            "drop" => DegenerateMode::Drop,
             o => {
                 return Err(err(format!(
-                    "degenerate: expected 'stop' or 'clamp', got {o:?}"
+                    "degenerate: expected 'stop', 'drop' or 'clamp', got {o:?}"
                 )));
             }
         };
         let s = &self.surface;
-        let inner = run(py, || s.flow(opts))?;
+        let inner = run(py, || {
+            hodge::flow::Flow::with_pins(s.mesh().clone(), opts, &pins)
+        })?;
         Ok(Flow {
             inner: std::sync::Mutex::new(inner),
         })
@@ -801,6 +931,7 @@ fn _hodge(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(write, m)?)?;
     m.add_function(wrap_pyfunction!(cotan_laplacian, m)?)?;
     m.add_function(wrap_pyfunction!(mass, m)?)?;
+    m.add_function(wrap_pyfunction!(solve_with_operator, m)?)?;
     m.add_function(wrap_pyfunction!(_time_rust_job, m)?)?;
     m.add_class::<Mesh>()?;
     m.add_class::<Flow>()?;
