@@ -261,7 +261,9 @@ fn read_values(v: &PyReadonlyArray2<'_, f64>, rows: usize) -> PyResult<faer::Mat
         )));
     }
     let s = v.as_slice().map_err(|_| err("values: not C-contiguous"))?;
-    Ok(faer::Mat::from_fn(rows, shape[1], |i, j| s[i * shape[1] + j]))
+    Ok(faer::Mat::from_fn(rows, shape[1], |i, j| {
+        s[i * shape[1] + j]
+    }))
 }
 
 /// A square CSC matrix from SciPy's arrays, its indices checked.
@@ -290,7 +292,9 @@ fn csc_from_arrays(
         for p in a as usize..b as usize {
             let i = indices[p];
             if i < 0 || i as usize >= n {
-                return Err(err(format!("L: row index {i} of column {j} is out of range")));
+                return Err(err(format!(
+                    "L: row index {i} of column {j} is out of range"
+                )));
             }
             t.push(faer::sparse::Triplet::new(i as usize, j, data[p]));
         }
