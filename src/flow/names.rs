@@ -50,7 +50,7 @@ macro_rules! named {
 
 named!(Weights, "weights", Cotan => "cotan", Uniform => "uniform");
 named!(Boundary, "boundary", Fixed => "fixed", Free => "free");
-named!(DegenerateMode, "degenerate", Stop => "stop", Clamp => "clamp");
+named!(DegenerateMode, "degenerate", Stop => "stop", Clamp => "clamp", Drop => "drop");
 
 impl FlowKind {
     /// The names [`FromStr`] takes: `mcf`, `cmcf`, `laplacian` (implicit, cotan weights),

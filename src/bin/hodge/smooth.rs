@@ -68,19 +68,18 @@ pub struct Args {
     pub force: bool,
     #[command(flatten)]
     pub json: JsonArg,
+    #[command(flatten)]
+    pub pins: crate::constraints::Pins,
 }
 
 /// The flow's handling of degenerate triangles for the common `--degenerate` values: error →
-/// stop, clamp → clamp; drop has no meaning for the flows yet.
+/// stop, clamp → clamp, drop → drop.
 fn flow_mode(policy: DegeneratePolicy) -> hodge::Result<DegenerateMode> {
-    match policy {
-        DegeneratePolicy::Error => Ok(DegenerateMode::Stop),
-        DegeneratePolicy::Clamp(_) => Ok(DegenerateMode::Clamp),
-        DegeneratePolicy::Drop => Err(hodge::Error::arg(
-            "degenerate",
-            "smooth does not support --degenerate drop yet (use --degenerate error or --degenerate clamp)",
-        )),
-    }
+    Ok(match policy {
+        DegeneratePolicy::Error => DegenerateMode::Stop,
+        DegeneratePolicy::Clamp(_) => DegenerateMode::Clamp,
+        DegeneratePolicy::Drop => DegenerateMode::Drop,
+    })
 }
 
 /// The flow `--flow` names with `--explicit`, `--weights`, `--lambda` and `--mu` applied.
@@ -112,7 +111,9 @@ pub fn run(args: Args) -> Result<(), Failure> {
     if let Some(log) = &args.log {
         outputs.push(log);
     }
-    check_outputs(&outputs, args.force, &[input])?;
+    let mut inputs = vec![input];
+    inputs.extend(args.pins.pin.as_deref());
+    check_outputs(&outputs, args.force, &inputs)?;
     if args.every > 0 {
         check_frames(&args.output, args.every, args.steps, args.force, input)?;
     }
@@ -125,13 +126,10 @@ pub fn run(args: Args) -> Result<(), Failure> {
     opts.mass = args.mass;
     opts.boundary = args.boundary;
     opts.degenerate = mode;
-    let mut flow = Flow::new(loaded.mesh, opts).map_err(|e| {
-        // The flows take error and clamp, not drop.
-        let line = crate::report::error_line(&e, &args.mesh);
-        Failure::Line(line.replace(
-            "pass --degenerate drop or --degenerate clamp",
-            "pass --degenerate clamp",
-        ))
+    let pins = args.pins.load(loaded.mesh.n_vertices())?;
+    let mut flow = Flow::with_pins(loaded.mesh, opts, &pins).map_err(|e| {
+        let e = args.pins.name_errors(e);
+        Failure::Line(crate::report::error_line(&e, &args.mesh))
     })?;
     let mut log = args
         .log

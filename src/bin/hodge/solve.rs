@@ -1,5 +1,6 @@
-//! `hodge solve MESH (--t T | --poisson) (--rhs FILE.npy | --rhs-fn x|y|z) [--mass KIND]
-//! [--degenerate POLICY] [--json] -o u.npy`.
+//! `hodge solve MESH (--t T | --poisson | --laplace) (--rhs FILE.npy | --rhs-fn x|y|z)
+//! [--mass KIND] [--degenerate POLICY] [--json] -o u.npy`, with fixed values and users'
+//! operators from [`crate::constraints`].
 
 use crate::report::{DegenerateArg, JsonArg, Summary, envelope, print_stdout, values};
 use hodge::Surface;
@@ -9,14 +10,14 @@ use std::path::{Path, PathBuf};
 
 /// Arguments of `hodge solve`.
 #[derive(clap::Args)]
-#[command(group(clap::ArgGroup::new("source").required(true).args(["rhs", "rhs_fn"])))]
+#[command(group(clap::ArgGroup::new("source").required(true).args(["rhs", "rhs_fn", "laplace"])))]
 pub struct Args {
     /// Mesh file or built-in surface (see `hodge --help`).
     pub mesh: String,
     /// Screening t > 0: solve the screened Poisson system (M + tL) u = M f.
     #[arg(
         long = "t",
-        required_unless_present = "poisson",
+        required_unless_present_any = ["poisson", "laplace"],
         allow_negative_numbers = true
     )]
     pub t: Option<f64>,
@@ -46,16 +47,23 @@ pub struct Args {
     /// Replace an existing output file (never the input mesh).
     #[arg(long)]
     pub force: bool,
+    #[command(flatten)]
+    pub fixed: crate::constraints::Fixed,
+    #[command(flatten)]
+    pub operator: crate::constraints::OperatorFiles,
 }
 
 pub fn run(args: Args) -> hodge::Result<()> {
     let mut inputs = vec![Path::new(&args.mesh)];
     inputs.extend(args.rhs.as_deref());
+    inputs.extend(args.fixed.inputs());
+    inputs.extend(args.operator.inputs());
     hodge::io::atomic::check_output(&args.output, args.force, &inputs)?;
     let mut summary = Summary::start("solve");
     let surface = Surface::load(&args.mesh, args.degenerate.degenerate)?;
     let mesh = surface.mesh();
     let n = mesh.n_vertices();
+    let fixed = args.fixed.load(&surface)?;
     let (f, one_d) = match (&args.rhs, &args.rhs_fn) {
         (Some(path), _) => {
             let a = read_npy_real(path)?;
@@ -89,20 +97,29 @@ pub fn run(args: Args) -> hodge::Result<()> {
             let m = faer::Mat::from_fn(n, axes.len(), |i, j| mesh.positions[i][axes[j]]);
             (m, axes.len() == 1)
         }
-        (None, None) => unreachable!("clap requires one source"),
+        (None, None) => crate::constraints::laplace_rhs(n, fixed.as_ref()),
     };
-    let u = if args.poisson {
-        surface.poisson(args.mass)?.solve(f.as_ref())?
+    let t = if args.poisson || args.fixed.laplace {
+        None
     } else {
-        let t = args.t.expect("clap requires --t without --poisson");
-        surface.screened_poisson(t, args.mass)?.solve(f.as_ref())?
+        Some(args.t.expect("clap requires --t without --poisson"))
     };
+    let u = crate::constraints::solve(
+        &surface,
+        t,
+        args.mass,
+        f.as_ref(),
+        fixed.as_ref(),
+        &args.operator,
+    )?;
     save_npy(&args.output, &DenseArray::from_mat(u.as_ref(), one_d))?;
     summary.wrote(&args.output);
-    let problem = if args.poisson {
-        "L u = M (f − f̄)".to_string()
-    } else {
-        format!("(M + {}·L) u = M f", args.t.unwrap_or(f64::NAN))
+    let (problem, name) = match (t, fixed.is_some()) {
+        (Some(t), false) => (format!("(M + {t}·L) u = M f"), "screened"),
+        (Some(t), true) => (format!("(M + {t}·L) u = M f, fixed values"), "screened"),
+        (None, false) => ("L u = M (f − f̄)".to_string(), "poisson"),
+        (None, true) if args.fixed.laplace => ("L u = 0, fixed values".to_string(), "laplace"),
+        (None, true) => ("L u = M f, fixed values".to_string(), "poisson"),
     };
     summary.note(format!(
         "{problem}, {} right-hand side(s), {} vertices",
@@ -116,6 +133,7 @@ pub fn run(args: Args) -> hodge::Result<()> {
             t: Option<f64>,
             mass: &'a str,
             degenerate: String,
+            fixed_vertices: usize,
             vertices: usize,
             right_hand_sides: usize,
             output: String,
@@ -123,10 +141,11 @@ pub fn run(args: Args) -> hodge::Result<()> {
         }
         let shape = if one_d { vec![n] } else { vec![n, u.ncols()] };
         let r = Report {
-            problem: if args.poisson { "poisson" } else { "screened" },
-            t: args.t,
+            problem: name,
+            t,
             mass: args.mass.name(),
             degenerate: args.degenerate.degenerate.describe(),
+            fixed_vertices: fixed.as_ref().map_or(0, |f| f.vertices.len()),
             vertices: n,
             right_hand_sides: u.ncols(),
             output: args.output.display().to_string(),
