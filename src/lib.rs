@@ -4,8 +4,8 @@
 //! and the curvature, flows, spectra and exports built from them.
 //!
 //! The data flow, one way, is the module order: [`mesh`] and [`io`] (input) → [`topology`] →
-//! [`geometry`] → [`operators`] → [`curvature`], [`steiner`], [`solve`], [`flow`], [`spectrum`]
-//! → [`export`].
+//! [`geometry`] → [`operators`] → [`curvature`], [`steiner`], [`solve`], [`flow`], [`spectrum`],
+//! [`geodesic`] → [`export`].
 //!
 //! [`Surface`] holds one mesh with its topology and measures and computes every operator, mass,
 //! curvature and the symbolic Cholesky analysis of L's pattern on first use, once (it is what
@@ -44,6 +44,7 @@ pub mod curvature;
 pub mod error;
 pub mod export;
 pub mod flow;
+pub mod geodesic;
 pub mod geometry;
 pub mod io;
 pub mod mesh;

@@ -22,6 +22,7 @@
 use crate::curvature::{Curvature, CurvatureSummary};
 use crate::error::{Error, Location, Result};
 use crate::flow::{Flow, FlowOptions};
+use crate::geodesic::HeatGeodesic;
 use crate::geometry::{DegeneratePolicy, Measures};
 use crate::io::LoadedMesh;
 use crate::mesh::TriMesh;
@@ -49,6 +50,17 @@ struct Geometry {
     galerkin: OnceLock<SparseMatrix>,
     angle_defects: OnceLock<Vec<f64>>,
     curvature: [OnceLock<Curvature>; 3],
+    gradient: GradientOps,
+}
+
+/// The gradient, divergence and curl with their per-face data (see [`operators::gradient`]).
+#[derive(Debug, Default)]
+struct GradientOps {
+    gradient: OnceLock<SparseMatrix>,
+    divergence: OnceLock<SparseMatrix>,
+    curl: OnceLock<SparseMatrix>,
+    face_areas: OnceLock<Vec<f64>>,
+    face_normals: OnceLock<Vec<DVec3>>,
 }
 
 /// A triangle mesh with its topology, measures and lazily computed operators (see the
@@ -447,6 +459,57 @@ impl Surface {
             k,
             options,
         )
+    }
+
+    /// The gradient G (3F×V, pointwise; rows `3f..3f+2` are the x, y, z of face `f`):
+    /// [`operators::gradient`]. $G^\top AG = L$ with A the [`Surface::face_areas`].
+    pub fn gradient(&self) -> &SparseMatrix {
+        self.geom
+            .gradient
+            .gradient
+            .get_or_init(|| operators::gradient(&self.loaded.mesh, &self.measures))
+    }
+
+    /// The weak divergence $D = -G^\top A$ (V×3F; $DG = -L$): [`operators::divergence`].
+    pub fn divergence(&self) -> &SparseMatrix {
+        self.geom
+            .gradient
+            .divergence
+            .get_or_init(|| operators::divergence(&self.loaded.mesh, &self.measures))
+    }
+
+    /// The weak curl $C = G^\top AJ$ of a per-face vector field (V×3F; $CG = 0$ at interior
+    /// vertices): [`operators::curl`].
+    pub fn curl(&self) -> &SparseMatrix {
+        self.geom
+            .gradient
+            .curl
+            .get_or_init(|| operators::curl(&self.loaded.mesh, &self.measures))
+    }
+
+    /// Per-face areas (length F, weak; 0 on degenerate faces): [`operators::face_areas`].
+    pub fn face_areas(&self) -> &[f64] {
+        self.geom
+            .gradient
+            .face_areas
+            .get_or_init(|| operators::face_areas(&self.measures))
+    }
+
+    /// Per-face unit normals (length F; zero on degenerate faces): [`operators::face_normals`].
+    pub fn face_normals(&self) -> &[DVec3] {
+        self.geom
+            .gradient
+            .face_normals
+            .get_or_init(|| operators::face_normals(&self.loaded.mesh, &self.measures))
+    }
+
+    /// A heat-method geodesic distance solver with $t$ = `t_factor`·h² ([`HeatGeodesic::new`]):
+    /// both factorisations are made now, each [`HeatGeodesic::distance`] costs two solves.
+    ///
+    /// # Errors
+    /// Those of [`HeatGeodesic::new`].
+    pub fn heat_geodesic(&self, t_factor: f64) -> Result<HeatGeodesic> {
+        HeatGeodesic::new(self, t_factor)
     }
 
     /// A smoothing flow starting from the current positions ([`Flow::new`]; the flow owns a

@@ -1,0 +1,239 @@
+//! Geodesic distance by the heat method (Crane, Weischedel and Wardetzky 2013, "Geodesics in
+//! heat").
+//!
+//! [`HeatGeodesic`] factors two matrices once; [`HeatGeodesic::distance`] then costs two
+//! solves and two sparse products per set of sources:
+//!
+//! 1. **Heat**: $(M + tL)\,u = \delta_S$, with $M$ the Galerkin (linear-FEM) mass, L the cotan
+//!    Laplacian (positive semidefinite, weak) and $\delta_S$ **weak**: a unit of heat at each
+//!    source vertex (1 in the source's entry, no mass factor). $t = $ `t_factor`$\cdot h^2$ with
+//!    $h$ the mean edge length. $M + tL$ has L's pattern, so it is factored with the
+//!    [`Surface`]'s symbolic analysis ([`Surface::symbolic`]), no new ordering.
+//! 2. **Direction**: $X = -\nabla u/|\nabla u|$ per face ([`Surface::gradient`]), 0 where
+//!    $\nabla u$ is 0 (heat that underflowed far from the sources) or on a degenerate face.
+//! 3. **Poisson**: $L\varphi = G^\top A X = -DX$, i.e. $\Delta\varphi = \nabla\!\cdot X$ weakly
+//!    ($D$ the weak divergence, $\Delta \approx -M^{-1}L$), solved by [`crate::solve::Poisson`]
+//!    (one vertex pinned per component; the right-hand side sums to zero on each component,
+//!    as every face's contribution does).
+//! 4. **Shift**: on each connected component, $\varphi$ minus its minimum over the sources in
+//!    that component, so the nearest source is at 0 and every distance is measured from it.
+//!
+//! **Boundary**: natural (Neumann) conditions for both solves; the paper's average of the
+//! Neumann and Dirichlet heat solutions is not done. This is what geometry-central (potpourri3d's
+//! `MeshHeatMethodDistanceSolver`, `use_robust=False`) does too, with the same Galerkin mass,
+//! the same $t = $ `t_coef`$\cdot h^2$ and the same weak $\delta_S$; it shifts by the *mean*
+//! over the sources rather than the minimum (the same for one source).
+//!
+//! Vertices with no path to a source (another component, an unreferenced vertex) get
+//! $+\infty$.
+//!
+//! Accuracy: on the unit icosphere the error against the great-circle distance falls about
+//! linearly with h (`tests/geodesic.rs` records the figures).
+
+use crate::error::{Error, Result};
+use crate::operators::{self, MassKind};
+use crate::solve::{Poisson, SpdCholesky};
+use crate::surface::Surface;
+use faer::Mat;
+use rayon::prelude::*;
+
+/// The heat-method geodesic distance solver of one mesh (see the [module documentation](self)):
+/// $(M + tL)$ and the pinned L factored once, each [`HeatGeodesic::distance`] two solves.
+#[derive(Debug)]
+pub struct HeatGeodesic {
+    heat: SpdCholesky,
+    poisson: Poisson,
+    /// G (3F×V) column-compressed: applies Gᵀ by gathers.
+    gradient: operators::SparseMatrix,
+    /// Gᵀ (V×3F) column-compressed: applies G by gathers.
+    gradient_t: operators::SparseMatrix,
+    face_areas: Vec<f64>,
+    mass: Vec<f64>,
+    component: Vec<Option<usize>>,
+    n_components: usize,
+    t: f64,
+    mean_edge_length: f64,
+}
+
+/// The mean edge length $h$ of a surface (over its edges, each counted once).
+pub fn mean_edge_length(surface: &Surface) -> f64 {
+    let p = &surface.mesh().positions;
+    let edges = &surface.topology().edges;
+    let sum: f64 = edges
+        .par_iter()
+        .map(|&[a, b]| (p[b as usize] - p[a as usize]).length())
+        .sum();
+    sum / edges.len() as f64
+}
+
+impl HeatGeodesic {
+    /// Build the solver: $t = $ `t_factor`$\cdot h^2$, factor $M_{\text{Galerkin}} + tL$ (on the
+    /// surface's symbolic analysis) and the Poisson matrix.
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] when `t_factor` is not positive and finite or $t$ is not
+    /// (a mesh whose edges all have length 0); the factorisation errors of
+    /// [`SpdCholesky::with_symbolic`] and [`Poisson::new`] (e.g. a referenced vertex whose
+    /// faces were all dropped).
+    pub fn new(surface: &Surface, t_factor: f64) -> Result<HeatGeodesic> {
+        if !(t_factor > 0.0 && t_factor.is_finite()) {
+            return Err(Error::arg(
+                "t_factor",
+                format!("must be positive and finite, got {t_factor}"),
+            ));
+        }
+        let h = mean_edge_length(surface);
+        let t = t_factor * h * h;
+        if !(t > 0.0 && t.is_finite()) {
+            return Err(Error::arg(
+                "t_factor",
+                format!(
+                    "t = t_factor·h² = {t} with mean edge length h = {h}: not positive and finite"
+                ),
+            ));
+        }
+        let topo = surface.topology();
+        let l = surface.laplacian();
+        let mg = surface.galerkin_mass();
+        debug_assert_eq!(l.symbolic().col_ptr(), mg.symbolic().col_ptr());
+        debug_assert_eq!(l.symbolic().row_idx(), mg.symbolic().row_idx());
+        let mut vals: Vec<f64> = mg
+            .val()
+            .iter()
+            .zip(l.val())
+            .map(|(m, l)| m + t * l)
+            .collect();
+        // Unreferenced vertices (empty rows): u = 0 there, the identity on the diagonal.
+        let (col_ptr, row_idx) = (l.symbolic().col_ptr(), l.symbolic().row_idx());
+        for v in (0..topo.n_vertices()).filter(|&v| !topo.is_referenced(v)) {
+            for p in col_ptr[v]..col_ptr[v + 1] {
+                if row_idx[p] == v {
+                    vals[p] = 1.0;
+                }
+            }
+        }
+        let matrix =
+            faer::sparse::SparseColMat::new(l.symbolic().to_owned().expect("allocation"), vals);
+        let heat = SpdCholesky::with_symbolic(surface.symbolic()?.clone(), &matrix)?;
+        let poisson = surface.poisson(MassKind::Barycentric)?;
+        let gradient = surface.gradient().clone();
+        let gradient_t =
+            gradient
+                .as_ref()
+                .transpose()
+                .to_col_major()
+                .map_err(|_| Error::Numerical {
+                    operation: "gradient transpose".into(),
+                    message: "out of memory".into(),
+                })?;
+        Ok(HeatGeodesic {
+            heat,
+            poisson,
+            gradient,
+            gradient_t,
+            face_areas: surface.face_areas().to_vec(),
+            mass: surface.mass_diagonal(MassKind::Barycentric).to_vec(),
+            component: (0..topo.n_vertices())
+                .map(|v| topo.vertex_component(v))
+                .collect(),
+            n_components: topo.n_components(),
+            t,
+            mean_edge_length: h,
+        })
+    }
+
+    /// The heat time $t = $ `t_factor`$\cdot h^2$.
+    pub fn t(&self) -> f64 {
+        self.t
+    }
+
+    /// The mean edge length $h$.
+    pub fn mean_edge_length(&self) -> f64 {
+        self.mean_edge_length
+    }
+
+    /// Check a set of source vertices: non-empty, in range, referenced, no repeats.
+    fn check_sources(&self, sources: &[usize]) -> Result<()> {
+        let n = self.mass.len();
+        if sources.is_empty() {
+            return Err(Error::arg("sources", "no source vertex given"));
+        }
+        let mut seen = vec![false; n];
+        for (k, &s) in sources.iter().enumerate() {
+            if s >= n {
+                return Err(Error::arg(
+                    "sources",
+                    format!("source {k} is vertex {s}, out of range (the mesh has {n} vertices)"),
+                ));
+            }
+            if self.component[s].is_none() {
+                return Err(Error::arg(
+                    "sources",
+                    format!("source {k} is vertex {s}, which no face references"),
+                ));
+            }
+            if seen[s] {
+                return Err(Error::arg(
+                    "sources",
+                    format!("vertex {s} is repeated (source {k})"),
+                ));
+            }
+            seen[s] = true;
+        }
+        Ok(())
+    }
+
+    /// The geodesic distance (length V) from the nearest of `sources` (vertex indices): 0 at
+    /// the nearest source of each component, $+\infty$ on components with no source and at
+    /// unreferenced vertices. Two solves and two sparse products.
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] when `sources` is empty, holds an index out of range, an
+    /// unreferenced vertex or a repeated vertex (each naming it).
+    pub fn distance(&self, sources: &[usize]) -> Result<Vec<f64>> {
+        self.check_sources(sources)?;
+        let n = self.mass.len();
+        // 1. Heat: (M + tL) u = δ_S (weak unit heat).
+        let mut u = Mat::<f64>::zeros(n, 1);
+        for &s in sources {
+            u[(s, 0)] = 1.0;
+        }
+        self.heat.solve_in_place(u.as_mut());
+        let u: Vec<f64> = (0..n).map(|i| u[(i, 0)]).collect();
+        // 2. X = −∇u/|∇u| per face, weighted by the face area (A X, ready for Gᵀ).
+        let mut ax = operators::transpose_mul(&self.gradient_t, &u);
+        ax.par_chunks_mut(3)
+            .zip(self.face_areas.par_iter())
+            .for_each(|(g, &a)| {
+                let norm = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+                let s = if norm > 0.0 && norm.is_finite() {
+                    -a / norm
+                } else {
+                    0.0
+                };
+                g.iter_mut().for_each(|x| *x *= s);
+            });
+        // 3. L φ = Gᵀ A X, through Poisson's pointwise interface: f = b / M, so M f = b.
+        let b = operators::transpose_mul(&self.gradient, &ax);
+        let f = Mat::from_fn(n, 1, |i, _| {
+            if self.component[i].is_some() {
+                b[i] / self.mass[i]
+            } else {
+                0.0
+            }
+        });
+        let phi = self.poisson.solve(f.as_ref())?;
+        // 4. Shift each component so that its nearest source is at 0.
+        let mut shift = vec![f64::INFINITY; self.n_components];
+        for &s in sources {
+            let c = self.component[s].expect("checked");
+            shift[c] = shift[c].min(phi[(s, 0)]);
+        }
+        Ok((0..n)
+            .map(|i| match self.component[i] {
+                Some(c) if shift[c].is_finite() => phi[(i, 0)] - shift[c],
+                _ => f64::INFINITY,
+            })
+            .collect())
+    }
+}

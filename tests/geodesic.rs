@@ -1,0 +1,265 @@
+//! Heat-method geodesic distance (`hodge::geodesic::HeatGeodesic`) against analytic distances:
+//! the unit sphere (great circles, with refinement), the flat square (Euclidean), the cylinder
+//! (a surface with boundary: unrolled Euclidean), several sources, relabelling, bad input.
+
+use glam::DVec3;
+use hodge::Surface;
+use hodge::geometry::DegeneratePolicy;
+use hodge::mesh::TriMesh;
+use hodge::mesh::builtin::Builtin;
+
+fn surface(spec: &str) -> Surface {
+    Surface::new(
+        Builtin::parse(spec).unwrap().unwrap().mesh(),
+        DegeneratePolicy::Error,
+    )
+    .unwrap()
+}
+
+/// (max, mean) absolute error of `d` against `exact` over the vertices.
+fn errors(d: &[f64], exact: impl Fn(usize) -> f64) -> (f64, f64) {
+    let e: Vec<f64> = (0..d.len()).map(|i| (d[i] - exact(i)).abs()).collect();
+    (
+        e.iter().fold(0.0f64, |m, x| m.max(*x)),
+        e.iter().sum::<f64>() / e.len() as f64,
+    )
+}
+
+fn great_circle(a: DVec3, b: DVec3) -> f64 {
+    a.normalize().dot(b.normalize()).clamp(-1.0, 1.0).acos()
+}
+
+/// Observed on the unit icosphere, source vertex 0, t = h² (h the mean edge length):
+///
+/// | level | h | max error | mean error | observed order (mean) |
+/// |---|---|---|---|---|
+/// | 2 | 0.2993 | 9.794e-2 | 4.527e-2 | |
+/// | 3 | 0.1507 | 5.205e-2 | 2.335e-2 | 0.96 |
+/// | 4 | 0.0755 | 3.051e-2 | 1.357e-2 | 0.79 |
+/// | 5 | 0.0378 | 2.008e-2 | 9.011e-3 | 0.59 |
+/// | 6 | 0.0189 | 1.495e-2 | 6.848e-3 | 0.40 |
+///
+/// First order at coarse levels, slowing with refinement: with t = h² the method's error is
+/// dominated near the source (the point source's logarithmic singularity spans a few rings at
+/// every level) and by the smoothing of √t ~ h; the paper reports the same behaviour. The test
+/// asserts that both errors fall at every level and the figures of level 6.
+#[test]
+fn sphere_against_great_circles_converges() {
+    let mut last = (f64::INFINITY, f64::INFINITY);
+    for level in 2..=6 {
+        let s = surface(&format!("icosphere:{level}"));
+        let solver = s.heat_geodesic(1.0).unwrap();
+        let d = solver.distance(&[0]).unwrap();
+        let p = &s.mesh().positions;
+        let (max, mean) = errors(&d, |i| great_circle(p[0], p[i]));
+        eprintln!(
+            "| {level} | {:.4} | {max:.4e} | {mean:.4e} |",
+            solver.mean_edge_length()
+        );
+        assert_eq!(d[0], 0.0);
+        assert!(
+            max < last.0 && mean < last.1,
+            "level {level}: {max:e} {mean:e} after {last:?}"
+        );
+        last = (max, mean);
+    }
+    assert!(last.0 < 0.016 && last.1 < 0.0075, "{last:?}");
+}
+
+#[test]
+fn flat_grid_against_euclidean_distance() {
+    let mut last = f64::INFINITY;
+    for n in [16, 32, 64] {
+        let s = surface(&format!("grid:{n}"));
+        let p = s.mesh().positions.clone();
+        let centre = (0..p.len())
+            .min_by(|&a, &b| {
+                (p[a] - DVec3::new(0.5, 0.5, 0.0))
+                    .length()
+                    .total_cmp(&(p[b] - DVec3::new(0.5, 0.5, 0.0)).length())
+            })
+            .unwrap();
+        let d = s.heat_geodesic(1.0).unwrap().distance(&[centre]).unwrap();
+        let (max, mean) = errors(&d, |i| (p[i] - p[centre]).length());
+        eprintln!("grid:{n}: max {max:.4e} mean {mean:.4e}");
+        assert!(mean < last);
+        last = mean;
+        assert!(max < 0.05);
+    }
+    // Observed, source at the centre (max, mean): grid:16 4.27e-2, 1.49e-2; grid:32 3.01e-2,
+    // 1.21e-2; grid:64 2.36e-2, 1.11e-2. The mean error barely falls: the Neumann condition of
+    // both solves bends the level sets to meet the boundary at right angles (the paper's
+    // Neumann/Dirichlet average, not done here, would reduce it).
+    assert!(last < 0.012);
+}
+
+#[test]
+fn cylinder_with_boundary_against_unrolled_distance() {
+    let s = surface("cylinder:96x16");
+    let p = s.mesh().positions.clone();
+    // A vertex on the bottom rim (z = 0): distances reach the top rim, the other boundary.
+    let src = 0;
+    assert_eq!(p[src].z, 0.0);
+    let exact = |i: usize| {
+        let a = p[i].y.atan2(p[i].x) - p[src].y.atan2(p[src].x);
+        let a = a.rem_euclid(2.0 * std::f64::consts::PI);
+        let a = a.min(2.0 * std::f64::consts::PI - a);
+        (a * a + (p[i].z - p[src].z).powi(2)).sqrt()
+    };
+    let d = s.heat_geodesic(1.0).unwrap().distance(&[src]).unwrap();
+    let (max, mean) = errors(&d, exact);
+    eprintln!("cylinder:96x16: max {max:.4e} mean {mean:.4e}");
+    // Observed: max 1.185e-1 (near the source on the rim and on the far rim), mean 4.03e-2,
+    // for distances up to √(π² + 1) ≈ 3.3.
+    assert!(max < 0.13 && mean < 0.045, "{max:e} {mean:e}");
+    assert!(d.iter().all(|x| x.is_finite() && *x >= -1e-12));
+}
+
+#[test]
+fn several_sources_give_the_distance_to_the_nearest() {
+    let s = surface("icosphere:5");
+    let p = s.mesh().positions.clone();
+    let solver = s.heat_geodesic(1.0).unwrap();
+    // Three sources far apart.
+    let far = |q: DVec3| {
+        (0..p.len())
+            .min_by(|&a, &b| (p[a] - q).length().total_cmp(&(p[b] - q).length()))
+            .unwrap()
+    };
+    let sources = [
+        far(DVec3::Z),
+        far(DVec3::X),
+        far(-DVec3::new(1.0, 1.0, 0.0).normalize()),
+    ];
+    let d = solver.distance(&sources).unwrap();
+    let nearest = |i: usize| {
+        sources
+            .iter()
+            .map(|&s| great_circle(p[s], p[i]))
+            .fold(f64::INFINITY, f64::min)
+    };
+    let (max, mean) = errors(&d, nearest);
+    eprintln!("three sources: max {max:.4e} mean {mean:.4e}");
+    // Observed: max 4.72e-2 (on the cut loci, where the min has a kink the heat smooths) and
+    // mean 6.41e-3: the mean like one source at this level (2.0e-2, 9.0e-3).
+    assert!(max < 0.055 && mean < 0.0075, "{max:e} {mean:e}");
+    let at_sources = sources.iter().map(|&s| d[s]).fold(f64::INFINITY, f64::min);
+    assert_eq!(at_sources, 0.0);
+    // Against the minimum of the single-source distances.
+    let singles: Vec<Vec<f64>> = sources
+        .iter()
+        .map(|&s| solver.distance(&[s]).unwrap())
+        .collect();
+    let worst = (0..p.len())
+        .map(|i| (d[i] - singles.iter().map(|v| v[i]).fold(f64::INFINITY, f64::min)).abs())
+        .fold(0.0f64, f64::max);
+    // Observed 5.90e-2, on the cut loci: the single-source distances each err by up to 2e-2
+    // and the kink of their minimum is smoothed in the joint solve.
+    eprintln!("against the min of single sources: {worst:.4e}");
+    assert!(worst < 0.065, "{worst:e}");
+}
+
+#[test]
+fn relabelling_the_vertices_permutes_the_distance() {
+    let mesh = Builtin::parse("torus:32x16").unwrap().unwrap().mesh();
+    let n = mesh.n_vertices();
+    // A fixed pseudo-random permutation.
+    let mut perm: Vec<u32> = (0..n as u32).collect();
+    let mut x = 12345u64;
+    for i in (1..n).rev() {
+        x = x
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        perm.swap(i, (x >> 33) as usize % (i + 1));
+    }
+    let relabelled = mesh.relabel_vertices(&perm);
+    let a = Surface::new(mesh, DegeneratePolicy::Error).unwrap();
+    let b = Surface::new(relabelled, DegeneratePolicy::Error).unwrap();
+    let da = a.heat_geodesic(1.0).unwrap().distance(&[5, 300]).unwrap();
+    let db = b
+        .heat_geodesic(1.0)
+        .unwrap()
+        .distance(&[perm[5] as usize, perm[300] as usize])
+        .unwrap();
+    let worst = (0..n)
+        .map(|i| (da[i] - db[perm[i] as usize]).abs())
+        .fold(0.0f64, f64::max);
+    // Another ordering of the same sums: rounding only (distances up to ~6).
+    assert!(worst < 1e-10, "{worst:e}");
+}
+
+#[test]
+fn the_time_scales_with_the_factor() {
+    let s = surface("icosphere:3");
+    let one = s.heat_geodesic(1.0).unwrap();
+    let four = s.heat_geodesic(4.0).unwrap();
+    let h = one.mean_edge_length();
+    assert!((one.t() - h * h).abs() < 1e-15);
+    assert!((four.t() - 4.0 * h * h).abs() < 1e-15);
+    // A longer time smooths more: a different (here, worse) distance, still at 0 on the source.
+    let (d1, d4) = (one.distance(&[0]).unwrap(), four.distance(&[0]).unwrap());
+    assert_eq!(d4[0], 0.0);
+    assert!(d1.iter().zip(&d4).any(|(a, b)| (a - b).abs() > 1e-3));
+}
+
+#[test]
+fn bad_sources_and_times_are_refused_naming_them() {
+    let s = surface("icosphere:2");
+    let solver = s.heat_geodesic(1.0).unwrap();
+    let n = s.mesh().n_vertices();
+    let msg = |r: hodge::Result<Vec<f64>>| r.unwrap_err().to_string();
+    assert!(msg(solver.distance(&[])).contains("no source"));
+    let e = msg(solver.distance(&[1, n]));
+    assert!(
+        e.contains(&format!("vertex {n}")) && e.contains("out of range"),
+        "{e}"
+    );
+    let e = msg(solver.distance(&[3, 7, 3]));
+    assert!(e.contains("vertex 3 is repeated"), "{e}");
+    for t in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let e = s.heat_geodesic(t).unwrap_err().to_string();
+        assert!(e.contains("t_factor"), "{e}");
+    }
+    // An unreferenced vertex cannot be a source; its distance is +∞.
+    let mut mesh = Builtin::parse("icosphere:2").unwrap().unwrap().mesh();
+    mesh.positions.push(DVec3::new(5.0, 0.0, 0.0));
+    let s = Surface::new(mesh, DegeneratePolicy::Error).unwrap();
+    let solver = s.heat_geodesic(1.0).unwrap();
+    let e = msg(solver.distance(&[n]));
+    assert!(e.contains("no face references"), "{e}");
+    let d = solver.distance(&[0]).unwrap();
+    assert_eq!(d[n], f64::INFINITY);
+    assert!(d[..n].iter().all(|x| x.is_finite()));
+}
+
+#[test]
+fn a_component_without_a_source_is_unreachable() {
+    // Two spheres apart: sources on the first only, then on both.
+    let a = Builtin::parse("icosphere:3").unwrap().unwrap().mesh();
+    let n = a.n_vertices() as u32;
+    let mut both = TriMesh {
+        positions: a.positions.clone(),
+        triangles: a.triangles.clone(),
+    };
+    both.positions
+        .extend(a.positions.iter().map(|p| *p + DVec3::new(5.0, 0.0, 0.0)));
+    both.triangles
+        .extend(a.triangles.iter().map(|t| t.map(|v| v + n)));
+    let s = Surface::new(both, DegeneratePolicy::Error).unwrap();
+    let solver = s.heat_geodesic(1.0).unwrap();
+    let d = solver.distance(&[0]).unwrap();
+    let n = n as usize;
+    assert!(d[..n].iter().all(|x| x.is_finite()));
+    assert!(d[n..].iter().all(|x| *x == f64::INFINITY));
+    // With a source on each, each sphere has its own distance, equal to the one-sphere result.
+    let d2 = solver.distance(&[0, n]).unwrap();
+    let one = surface("icosphere:3")
+        .heat_geodesic(1.0)
+        .unwrap()
+        .distance(&[0])
+        .unwrap();
+    let worst = (0..n)
+        .map(|i| (d2[i] - one[i]).abs().max((d2[n + i] - one[i]).abs()))
+        .fold(0.0f64, f64::max);
+    assert!(worst < 1e-9, "{worst:e}");
+}
