@@ -30,10 +30,11 @@
 //! Accuracy: on the unit icosphere the error against the great-circle distance falls about
 //! linearly with h (`tests/geodesic.rs` records the figures).
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Location, Result};
 use crate::operators::{self, MassKind};
 use crate::solve::{Poisson, SpdCholesky};
 use crate::surface::Surface;
+use crate::topology::Topology;
 use faer::Mat;
 use rayon::prelude::*;
 
@@ -66,6 +67,49 @@ pub fn mean_edge_length(surface: &Surface) -> f64 {
     sum / edges.len() as f64
 }
 
+/// Check a set of source vertices for [`HeatGeodesic::distance`] on `topology`: non-empty, in
+/// range, referenced by a face, none repeated.
+///
+/// # Errors
+/// [`Error::InvalidArgument`] naming the first offending source (its position in `sources`
+/// and its vertex index).
+pub fn check_sources_on(topology: &Topology, sources: &[usize]) -> Result<()> {
+    let component: Vec<Option<usize>> = (0..topology.n_vertices())
+        .map(|v| topology.vertex_component(v))
+        .collect();
+    check_sources(&component, sources)
+}
+
+fn check_sources(component: &[Option<usize>], sources: &[usize]) -> Result<()> {
+    let n = component.len();
+    if sources.is_empty() {
+        return Err(Error::arg("sources", "no source vertex given"));
+    }
+    let mut seen = vec![false; n];
+    for (k, &s) in sources.iter().enumerate() {
+        if s >= n {
+            return Err(Error::arg(
+                "sources",
+                format!("source {k} is vertex {s}, out of range (the mesh has {n} vertices)"),
+            ));
+        }
+        if component[s].is_none() {
+            return Err(Error::arg(
+                "sources",
+                format!("source {k} is vertex {s}, which no face references"),
+            ));
+        }
+        if seen[s] {
+            return Err(Error::arg(
+                "sources",
+                format!("vertex {s} is repeated (source {k})"),
+            ));
+        }
+        seen[s] = true;
+    }
+    Ok(())
+}
+
 impl HeatGeodesic {
     /// Build the solver: $t = $ `t_factor`$\cdot h^2$, factor $M_{\text{Galerkin}} + tL$ (on the
     /// surface's symbolic analysis) and the Poisson matrix.
@@ -73,8 +117,8 @@ impl HeatGeodesic {
     /// # Errors
     /// [`Error::InvalidArgument`] when `t_factor` is not positive and finite or $t$ is not
     /// (a mesh whose edges all have length 0); the factorisation errors of
-    /// [`SpdCholesky::with_symbolic`] and [`Poisson::new`] (e.g. a referenced vertex whose
-    /// faces were all dropped).
+    /// [`SpdCholesky::with_symbolic`] and [`Poisson::new`]; [`Error::InvalidMesh`] naming a
+    /// vertex whose faces were all dropped as degenerate.
     pub fn new(surface: &Surface, t_factor: f64) -> Result<HeatGeodesic> {
         if !(t_factor > 0.0 && t_factor.is_finite()) {
             return Err(Error::arg(
@@ -93,6 +137,13 @@ impl HeatGeodesic {
             ));
         }
         let topo = surface.topology();
+        let mass = surface.mass_diagonal(MassKind::Barycentric);
+        if let Some(v) = (0..topo.n_vertices()).find(|&v| topo.is_referenced(v) && mass[v] <= 0.0) {
+            return Err(Error::invalid(
+                Location::Vertex(v),
+                "every face at this vertex is degenerate (dropped): no heat can reach it",
+            ));
+        }
         let l = surface.laplacian();
         let mg = surface.galerkin_mass();
         debug_assert_eq!(l.symbolic().col_ptr(), mg.symbolic().col_ptr());
@@ -152,37 +203,6 @@ impl HeatGeodesic {
         self.mean_edge_length
     }
 
-    /// Check a set of source vertices: non-empty, in range, referenced, no repeats.
-    fn check_sources(&self, sources: &[usize]) -> Result<()> {
-        let n = self.mass.len();
-        if sources.is_empty() {
-            return Err(Error::arg("sources", "no source vertex given"));
-        }
-        let mut seen = vec![false; n];
-        for (k, &s) in sources.iter().enumerate() {
-            if s >= n {
-                return Err(Error::arg(
-                    "sources",
-                    format!("source {k} is vertex {s}, out of range (the mesh has {n} vertices)"),
-                ));
-            }
-            if self.component[s].is_none() {
-                return Err(Error::arg(
-                    "sources",
-                    format!("source {k} is vertex {s}, which no face references"),
-                ));
-            }
-            if seen[s] {
-                return Err(Error::arg(
-                    "sources",
-                    format!("vertex {s} is repeated (source {k})"),
-                ));
-            }
-            seen[s] = true;
-        }
-        Ok(())
-    }
-
     /// The geodesic distance (length V) from the nearest of `sources` (vertex indices): 0 at
     /// the nearest source of each component, $+\infty$ on components with no source and at
     /// unreferenced vertices. Two solves and two sparse products.
@@ -191,7 +211,7 @@ impl HeatGeodesic {
     /// [`Error::InvalidArgument`] when `sources` is empty, holds an index out of range, an
     /// unreferenced vertex or a repeated vertex (each naming it).
     pub fn distance(&self, sources: &[usize]) -> Result<Vec<f64>> {
-        self.check_sources(sources)?;
+        check_sources(&self.component, sources)?;
         let n = self.mass.len();
         // 1. Heat: (M + tL) u = δ_S (weak unit heat).
         let mut u = Mat::<f64>::zeros(n, 1);

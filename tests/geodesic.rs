@@ -263,3 +263,154 @@ fn a_component_without_a_source_is_unreachable() {
         .fold(0.0f64, f64::max);
     assert!(worst < 1e-9, "{worst:e}");
 }
+
+mod common;
+
+#[test]
+fn cli_writes_npy_csv_and_ply_and_refuses_to_overwrite() {
+    let dir = tempfile::tempdir().unwrap();
+    let npy = dir.path().join("d.npy");
+    let csv = dir.path().join("d.csv");
+    let ply = dir.path().join("d.ply");
+    let lib = surface("icosphere:3")
+        .heat_geodesic(2.0)
+        .unwrap()
+        .distance(&[0, 17])
+        .unwrap();
+    for out in [&npy, &csv, &ply] {
+        let o = common::hodge(&[
+            "geodesic",
+            "icosphere:3",
+            "--source",
+            "0,17",
+            "--t-factor",
+            "2",
+            "-o",
+            out.to_str().unwrap(),
+            "--json",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(j["sources"], serde_json::json!([0, 17]));
+        assert_eq!(j["vertices"], 642);
+        assert_eq!(j["unreachable_vertices"], 0);
+        let max = lib.iter().cloned().fold(0.0, f64::max);
+        assert_eq!(j["max_distance"].as_f64().unwrap(), max);
+        // A second run refuses to replace the file, --force replaces it.
+        let o = common::hodge(&[
+            "geodesic",
+            "icosphere:3",
+            "--source",
+            "1",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains(out.to_str().unwrap()) && err.lines().count() == 1,
+            "{err}"
+        );
+    }
+    let d = hodge::export::read_npy_real(&npy)
+        .unwrap()
+        .to_mat()
+        .unwrap();
+    assert!((0..lib.len()).all(|i| d[(i, 0)] == lib[i]));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("x,y,z,distance"));
+    let col: Vec<f64> = lines
+        .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(col, lib);
+    let loaded = hodge::io::load(ply.to_str().unwrap()).unwrap();
+    assert_eq!(loaded.mesh.n_vertices(), 642);
+    let o = common::hodge(&[
+        "geodesic",
+        "icosphere:3",
+        "--source",
+        "1",
+        "-o",
+        npy.to_str().unwrap(),
+        "--force",
+    ]);
+    assert!(o.status.success());
+    assert!(common::temporary_files(dir.path()).is_empty());
+}
+
+#[test]
+fn cli_errors_are_one_line_naming_the_mesh_and_the_index() {
+    for (args, expect) in [
+        (
+            vec!["--source", "0,700"],
+            "icosphere:3: source 1 is vertex 700, out of range",
+        ),
+        (
+            vec!["--source", "3,5,3"],
+            "icosphere:3: vertex 3 is repeated",
+        ),
+        (
+            vec!["--source", "0,x"],
+            "entry 1 (\"x\") is not a vertex index",
+        ),
+        (vec!["--source", ""], "no source vertex given"),
+        (vec!["--source", "0", "--t-factor", "0"], "t_factor"),
+        (
+            vec!["--source", "0", "-o", "d.txt"],
+            "unknown output format",
+        ),
+    ] {
+        let mut a = vec!["geodesic", "icosphere:3"];
+        a.extend(args);
+        let o = common::hodge(&a);
+        assert_eq!(o.status.code(), Some(2), "{a:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains(expect) && err.lines().count() == 1,
+            "{a:?}: {err}"
+        );
+    }
+    // A degenerate face: refused by default, accepted with --degenerate drop.
+    let dir = tempfile::tempdir().unwrap();
+    let obj = dir.path().join("deg.obj");
+    std::fs::write(
+        &obj,
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 2 0 0\nf 1 2 3\nf 2 4 3\nf 2 5 4\nf 1 2 5\n",
+    )
+    .unwrap();
+    let o = common::hodge(&["geodesic", obj.to_str().unwrap(), "--source", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = common::hodge(&[
+        "geodesic",
+        obj.to_str().unwrap(),
+        "--source",
+        "0",
+        "--degenerate",
+        "drop",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["degenerate_policy"], "drop");
+    // A vertex whose only face is dropped cannot be reached: an error naming it.
+    std::fs::write(
+        &obj,
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nf 1 2 3\nf 1 2 4\n",
+    )
+    .unwrap();
+    let o = common::hodge(&[
+        "geodesic",
+        obj.to_str().unwrap(),
+        "--source",
+        "0",
+        "--degenerate",
+        "drop",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("vertex 3") && err.contains("dropped") && err.lines().count() == 1,
+        "{err}"
+    );
+}

@@ -2,6 +2,7 @@
 
 mod curvature;
 mod export;
+mod geodesic;
 mod info;
 mod interrupt;
 mod smooth;
@@ -49,6 +50,8 @@ enum Command {
     Smooth(smooth::Args),
     /// Smallest eigenpairs of L φ = λ M φ (shift-invert Lanczos).
     Spectrum(spectrum::Args),
+    /// Geodesic distance from source vertices by the heat method (Crane et al. 2013).
+    Geodesic(geodesic::Args),
 }
 
 fn main() -> ExitCode {
@@ -62,6 +65,7 @@ fn main() -> ExitCode {
         Command::Solve(a) => solve::run(a),
         Command::Smooth(a) => smooth::run(a),
         Command::Spectrum(a) => spectrum::run(a),
+        Command::Geodesic(a) => geodesic::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

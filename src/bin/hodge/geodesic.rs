@@ -1,0 +1,179 @@
+//! `hodge geodesic MESH --source 0,17 [--t-factor T] [-o dist.npy|.csv|.ply] [--json]
+//! [--degenerate POLICY] [--force]`: heat-method geodesic distance (`hodge::geodesic`).
+
+use crate::curvature::Degenerate;
+use hodge::Surface;
+use hodge::export::{DenseArray, save_npy};
+use hodge::geodesic::check_sources_on;
+use hodge::geometry::DegeneratePolicy;
+use hodge::io::atomic::{check_output, io_err, write_atomic};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `hodge geodesic`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Mesh file or built-in surface (see `hodge --help`).
+    pub mesh: String,
+    /// Source vertices (0-based), a comma list such as 0,17: the distance is to the nearest.
+    #[arg(long, required = true, value_name = "IDX,...")]
+    pub source: String,
+    /// Heat time t = T·h², h the mean edge length (potpourri3d's t_coef).
+    #[arg(
+        long = "t-factor",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
+    pub t_factor: f64,
+    /// Write the distance per vertex: `.npy` (float64, shape (V,)), `.csv` (x,y,z,distance) or
+    /// `.ply` (the mesh with a `distance` vertex property). Unreachable vertices get inf.
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Policy for degenerate (zero-area) triangles.
+    #[arg(long, value_enum, default_value = "error")]
+    pub degenerate: Degenerate,
+    /// Replace an existing output file (never the input mesh).
+    #[arg(long)]
+    pub force: bool,
+}
+
+#[derive(Clone, Copy)]
+enum OutputFormat {
+    Npy,
+    Csv,
+    Ply,
+}
+
+fn output_format(path: &Path) -> hodge::Result<OutputFormat> {
+    let ext = hodge::io::extension_lowercase(path);
+    match ext.as_str() {
+        "npy" => Ok(OutputFormat::Npy),
+        "csv" => Ok(OutputFormat::Csv),
+        "ply" => Ok(OutputFormat::Ply),
+        _ => Err(hodge::Error::arg(
+            "output",
+            format!(
+                "{}: unknown output format {ext:?} (expected .npy, .csv or .ply)",
+                path.display()
+            ),
+        )),
+    }
+}
+
+/// `0,17` → `[0, 17]`; an entry that is not a vertex index is named.
+fn parse_sources(spec: &str) -> hodge::Result<Vec<usize>> {
+    if spec.trim().is_empty() {
+        return Err(hodge::Error::arg("source", "no source vertex given"));
+    }
+    spec.split(',')
+        .enumerate()
+        .map(|(k, s)| {
+            s.trim().parse::<usize>().map_err(|_| {
+                hodge::Error::arg(
+                    "source",
+                    format!("entry {k} ({:?}) is not a vertex index", s.trim()),
+                )
+            })
+        })
+        .collect()
+}
+
+/// The summary printed by `--json`.
+#[derive(serde::Serialize)]
+struct Summary<'a> {
+    source: &'a str,
+    vertices: usize,
+    faces: usize,
+    sources: &'a [usize],
+    t_factor: f64,
+    t: f64,
+    mean_edge_length: f64,
+    max_distance: f64,
+    unreachable_vertices: usize,
+    degenerate_policy: String,
+    output: Option<String>,
+}
+
+pub fn run(args: Args) -> hodge::Result<()> {
+    let format = args.output.as_deref().map(output_format).transpose()?;
+    if let Some(out) = &args.output {
+        check_output(out, args.force, &[Path::new(&args.mesh)])?;
+    }
+    let sources = parse_sources(&args.source)?;
+    let policy = match args.degenerate {
+        Degenerate::Error => DegeneratePolicy::Error,
+        Degenerate::Drop => DegeneratePolicy::Drop,
+        Degenerate::Clamp => DegeneratePolicy::Clamp(DegeneratePolicy::DEFAULT_CLAMP),
+    };
+    let surface = Surface::load(&args.mesh, policy)?;
+    let name = surface.loaded().source.clone();
+    // Before the factorisations, with the mesh named.
+    check_sources_on(surface.topology(), &sources).map_err(|e| match e {
+        hodge::Error::InvalidArgument { message, .. } => {
+            hodge::Error::arg("source", format!("{name}: {message}"))
+        }
+        e => e,
+    })?;
+    let solver = surface.heat_geodesic(args.t_factor)?;
+    let d = solver.distance(&sources)?;
+    let mesh = surface.mesh();
+    if let (Some(path), Some(format)) = (&args.output, format) {
+        match format {
+            OutputFormat::Npy => save_npy(path, &DenseArray::vector(d.clone()))?,
+            OutputFormat::Ply => hodge::io::ply::write_ply(path, mesh, &[("distance", &d)])?,
+            OutputFormat::Csv => write_atomic(path, |w| {
+                let e = io_err(path);
+                writeln!(w, "x,y,z,distance").map_err(&e)?;
+                for (p, x) in mesh.positions.iter().zip(&d) {
+                    writeln!(w, "{},{},{},{x}", p.x, p.y, p.z).map_err(&e)?;
+                }
+                Ok(())
+            })?,
+        }
+    }
+    let finite = d.iter().filter(|x| x.is_finite());
+    let summary = Summary {
+        source: &name,
+        vertices: mesh.n_vertices(),
+        faces: mesh.n_faces(),
+        sources: &sources,
+        t_factor: args.t_factor,
+        t: solver.t(),
+        mean_edge_length: solver.mean_edge_length(),
+        max_distance: finite.clone().fold(0.0, |m: f64, x| m.max(*x)),
+        unreachable_vertices: d.len() - finite.count(),
+        degenerate_policy: policy.describe(),
+        output: args.output.as_ref().map(|p| p.display().to_string()),
+    };
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string(&summary).expect("summary serialises")
+        );
+    } else {
+        println!("mesh        {}", summary.source);
+        println!(
+            "            {} vertices, {} triangles",
+            summary.vertices, summary.faces
+        );
+        println!("sources     {:?}", summary.sources);
+        println!(
+            "heat time   t = {} · h² = {:.6e} (mean edge length h = {:.6e})",
+            summary.t_factor, summary.t, summary.mean_edge_length
+        );
+        println!("distance    max {:.6e}", summary.max_distance);
+        if summary.unreachable_vertices > 0 {
+            println!(
+                "            {} vertices unreachable (no source on their component; inf)",
+                summary.unreachable_vertices
+            );
+        }
+        if let Some(p) = &summary.output {
+            println!("wrote the distance per vertex to {p}");
+        }
+    }
+    Ok(())
+}
