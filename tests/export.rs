@@ -506,7 +506,7 @@ fn exported_arrays_are_the_mesh_and_the_defects() {
 
 #[test]
 fn parse_list_and_errors() {
-    assert_eq!(Quantity::parse_list("all").unwrap().len(), 20);
+    assert_eq!(Quantity::parse_list("all").unwrap().len(), 24);
     assert_eq!(
         Quantity::parse_list("L, M,L").unwrap(),
         [Quantity::L, Quantity::M]

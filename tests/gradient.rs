@@ -335,3 +335,46 @@ fn surface_caches_equal_the_free_functions() {
         operators::gradient(&mesh, &meas).symbolic().row_idx()
     );
 }
+
+#[test]
+fn export_writes_g_d_and_the_face_fields() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("ops");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_hodge"))
+        .args([
+            "export",
+            "icosphere:2",
+            "--ops",
+            "G,D,face_area,face_normal",
+            "--format",
+            "npz",
+            "-o",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = Surface::load("icosphere:2", DegeneratePolicy::Error).unwrap();
+    let g = hodge::export::read_npz(&out.join("G.npz")).unwrap();
+    let d = hodge::export::read_npz(&out.join("D.npz")).unwrap();
+    assert_eq!((g.nrows(), g.ncols()), (3 * 320, 162));
+    assert_eq!((d.nrows(), d.ncols()), (162, 3 * 320));
+    assert_eq!(dense(&g), dense(s.gradient()));
+    assert_eq!(dense(&d), dense(s.divergence()));
+    let a = hodge::export::read_npy_real(&out.join("face_area.npy"))
+        .unwrap()
+        .to_mat()
+        .unwrap();
+    assert!((0..320).all(|f| a[(f, 0)] == s.face_areas()[f]));
+    let n = hodge::export::read_npy_real(&out.join("face_normal.npy"))
+        .unwrap()
+        .to_mat()
+        .unwrap();
+    assert_eq!((n.nrows(), n.ncols()), (320, 3));
+    assert!((0..320).all(|f| (0..3).all(|c| n[(f, c)] == s.face_normals()[f][c])));
+    let manifest = std::fs::read_to_string(out.join("manifest.json")).unwrap();
+    assert!(
+        manifest.contains("D G = -L") && manifest.contains("rows 3f, 3f+1, 3f+2"),
+        "{manifest}"
+    );
+}

@@ -48,6 +48,14 @@ pub enum Quantity {
     Area,
     /// Integrated angle defects (V).
     AngleDefect,
+    /// The gradient G (3F×V, pointwise; rows `3f..3f+2` the x, y, z on face `f`).
+    G,
+    /// The weak divergence D = −GᵀA (V×3F).
+    D,
+    /// Per-face areas (F).
+    FaceArea,
+    /// Per-face unit normals (F×3).
+    FaceNormal,
 }
 
 /// What a [`Quantity`] is, as recorded in the files and the manifest.
@@ -76,7 +84,7 @@ pub struct QuantityInfo {
 impl Quantity {
     /// Every quantity, in the order `--ops all` writes them (those defined on the mesh; see
     /// [`Request`]).
-    pub const ALL: [Quantity; 20] = [
+    pub const ALL: [Quantity; 24] = [
         Quantity::L,
         Quantity::M,
         Quantity::MGalerkin,
@@ -97,6 +105,10 @@ impl Quantity {
         Quantity::Normals,
         Quantity::Area,
         Quantity::AngleDefect,
+        Quantity::G,
+        Quantity::D,
+        Quantity::FaceArea,
+        Quantity::FaceNormal,
     ];
 
     /// The facts recorded with it.
@@ -319,6 +331,50 @@ impl Quantity {
                 columns: "value",
                 convention: "sum_i D_i = 2 pi chi; equals igl.gaussian_curvature at interior vertices",
                 integration: "weak (integrated)",
+                uses_mass: false,
+                sparse: false,
+                symmetric: false,
+            },
+            Quantity::G => QuantityInfo {
+                name: "G",
+                description: "gradient of piecewise-linear vertex functions: (G u)_{3f+c} = component c of grad u on face f, grad phi_k = n_f x e_k / (2 A_f)",
+                rows: "3F: rows 3f, 3f+1, 3f+2 are the x, y, z components on face f",
+                columns: "vertices",
+                convention: "G 1 = 0; G^T A G = L with A the face areas (each repeated 3 times); 0 rows on degenerate faces",
+                integration: "pointwise (per-face vectors)",
+                uses_mass: false,
+                sparse: true,
+                symmetric: false,
+            },
+            Quantity::D => QuantityInfo {
+                name: "D",
+                description: "weak divergence of per-face vector fields D = -G^T A: (D X)_i = -sum_f A_f grad phi_i . X_f",
+                rows: "vertices",
+                columns: "3F: columns 3f, 3f+1, 3f+2 are the x, y, z components on face f",
+                convention: "D G = -L (L positive semidefinite): div grad is the weak Laplacian; no boundary term",
+                integration: "weak (integrated against the hat functions)",
+                uses_mass: false,
+                sparse: true,
+                symmetric: false,
+            },
+            Quantity::FaceArea => QuantityInfo {
+                name: "face_area",
+                description: "face areas A_f",
+                rows: "faces",
+                columns: "value",
+                convention: "0 on degenerate faces; the diagonal A of G^T A G = L (repeated 3 times)",
+                integration: "weak (integrated): the area of the face",
+                uses_mass: false,
+                sparse: false,
+                symmetric: false,
+            },
+            Quantity::FaceNormal => QuantityInfo {
+                name: "face_normal",
+                description: "unit face normals (p1 - p0) x (p2 - p0), normalised",
+                rows: "faces",
+                columns: "x, y, z",
+                convention: "right-hand rule on each face's corner order; 0 on degenerate faces",
+                integration: "pointwise",
                 uses_mass: false,
                 sparse: false,
                 symmetric: false,

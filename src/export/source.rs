@@ -108,6 +108,10 @@ impl<'a> Source<'a> {
                 &s.curvature(self.mass)?.mean_curvature_normal(),
             ))),
             Quantity::Normals => Ok(dense(rows3(&s.curvature(self.mass)?.normals))),
+            Quantity::G => Ok(sparse(s.gradient())),
+            Quantity::D => Ok(sparse(s.divergence())),
+            Quantity::FaceArea => Ok(dense(DenseArray::vector(s.face_areas().to_vec()))),
+            Quantity::FaceNormal => Ok(dense(rows3(s.face_normals()))),
         })
     }
 

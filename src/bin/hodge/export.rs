@@ -10,8 +10,8 @@ use std::path::PathBuf;
 #[derive(clap::Args)]
 #[command(after_help = "\
 OPS (comma-separated, or `all` for every one defined on the mesh):
-  L, M, M_galerkin, d0, d1, star0, star1, star2, star0_inv, star1_inv, star2_inv  (sparse)
-  V, F, E, H, K, HN, normals, area, angle_defect                                 (dense)
+  L, M, M_galerkin, d0, d1, star0, star1, star2, star0_inv, star1_inv, star2_inv, G, D  (sparse)
+  V, F, E, H, K, HN, normals, area, angle_defect, face_area, face_normal  (dense)
 Files are DIR/<op>.mtx, .npz (sparse) / .npy (dense), or .petsc, and DIR/manifest.json lists
 them with their shape, sign convention, mass kind, mesh and hodge version. L is positive
 semidefinite (libigl's cotmatrix = -L); F and E hold 0-based indices in every format.
