@@ -4,11 +4,12 @@
 //! [`HeatGeodesic`] factors two matrices once; [`HeatGeodesic::distance`] then costs two
 //! solves and two sparse products per set of sources:
 //!
-//! 1. **Heat**: $(M + tL)\,u = \delta_S$, with $M$ the Galerkin (linear-FEM) mass, L the cotan
-//!    Laplacian (positive semidefinite, weak) and $\delta_S$ **weak**: a unit of heat at each
-//!    source vertex (1 in the source's entry, no mass factor). $t = $ `t_factor`$\cdot h^2$ with
-//!    $h$ the mean edge length. $M + tL$ has L's pattern, so it is factored with the
-//!    [`Surface`]'s symbolic analysis ([`Surface::symbolic`]), no new ordering.
+//! 1. **Heat**: $(M + tL)\,u = \delta_S$, with $M$ the lumped barycentric mass (a third of each
+//!    face's area per corner), L the cotan Laplacian (positive semidefinite, weak) and
+//!    $\delta_S$ **weak**: a unit of heat at each source vertex (1 in the source's entry, no
+//!    mass factor). $t = $ `t_factor`$\cdot h^2$ with $h$ the mean edge length. Solved by
+//!    [`Surface::screened_poisson`] ([`ScreenedPoisson::solve_weak`]), factored on the
+//!    [`Surface`]'s symbolic analysis of L's pattern ([`Surface::symbolic`]): no new ordering.
 //! 2. **Direction**: $X = -\nabla u/|\nabla u|$ per face ([`Surface::gradient`]), 0 where
 //!    $\nabla u$ is 0 (heat that underflowed far from the sources) or on a degenerate face.
 //! 3. **Poisson**: $L\varphi = G^\top A X = -DX$, i.e. $\Delta\varphi = \nabla\!\cdot X$ weakly
@@ -19,10 +20,13 @@
 //!    that component, so the nearest source is at 0 and every distance is measured from it.
 //!
 //! **Boundary**: natural (Neumann) conditions for both solves; the paper's average of the
-//! Neumann and Dirichlet heat solutions is not done. This is what geometry-central (potpourri3d's
-//! `MeshHeatMethodDistanceSolver`, `use_robust=False`) does too, with the same Galerkin mass,
-//! the same $t = $ `t_coef`$\cdot h^2$ and the same weak $\delta_S$; it shifts by the *mean*
-//! over the sources rather than the minimum (the same for one source).
+//! Neumann and Dirichlet heat solutions is not done. This is what potpourri3d's
+//! `MeshHeatMethodDistanceSolver(V, F, t_coef, use_robust=False)` (1.4.0) does too, with the
+//! same lumped mass, the same $t = $ `t_coef`$\cdot h^2$ and the same weak $\delta_S$. Two
+//! differences: its Poisson matrix is $L + 10^{-6}I$ (regularised) where hodge pins one vertex
+//! (exact), which moves its distance by about $10^{-4}$ relative on icosphere:4
+//! (`tests/conformance/geodesic.py` reproduces potpourri3d to rounding with that shift); and it
+//! shifts by the *mean* over the sources rather than the minimum (the same for one source).
 //!
 //! Vertices with no path to a source (another component, an unreferenced vertex) get
 //! $+\infty$.
@@ -32,17 +36,17 @@
 
 use crate::error::{Error, Location, Result};
 use crate::operators::{self, MassKind};
-use crate::solve::{Poisson, SpdCholesky};
+use crate::solve::{Poisson, ScreenedPoisson};
 use crate::surface::Surface;
 use crate::topology::Topology;
 use faer::Mat;
 use rayon::prelude::*;
 
 /// The heat-method geodesic distance solver of one mesh (see the [module documentation](self)):
-/// $(M + tL)$ and the pinned L factored once, each [`HeatGeodesic::distance`] two solves.
+/// $M + tL$ and the pinned L factored once, each [`HeatGeodesic::distance`] two solves.
 #[derive(Debug)]
 pub struct HeatGeodesic {
-    heat: SpdCholesky,
+    heat: ScreenedPoisson,
     poisson: Poisson,
     /// G (3F×V) column-compressed: applies Gᵀ by gathers.
     gradient: operators::SparseMatrix,
@@ -111,13 +115,13 @@ fn check_sources(component: &[Option<usize>], sources: &[usize]) -> Result<()> {
 }
 
 impl HeatGeodesic {
-    /// Build the solver: $t = $ `t_factor`$\cdot h^2$, factor $M_{\text{Galerkin}} + tL$ (on the
-    /// surface's symbolic analysis) and the Poisson matrix.
+    /// Build the solver: $t = $ `t_factor`$\cdot h^2$, factor $M + tL$ (lumped barycentric M, on
+    /// the surface's symbolic analysis) and the pinned Poisson matrix.
     ///
     /// # Errors
     /// [`Error::InvalidArgument`] when `t_factor` is not positive and finite or $t$ is not
     /// (a mesh whose edges all have length 0); the factorisation errors of
-    /// [`SpdCholesky::with_symbolic`] and [`Poisson::new`]; [`Error::InvalidMesh`] naming a
+    /// [`Surface::screened_poisson`] and [`Poisson::new`]; [`Error::InvalidMesh`] naming a
     /// vertex whose faces were all dropped as degenerate.
     pub fn new(surface: &Surface, t_factor: f64) -> Result<HeatGeodesic> {
         if !(t_factor > 0.0 && t_factor.is_finite()) {
@@ -144,28 +148,7 @@ impl HeatGeodesic {
                 "every face at this vertex is degenerate (dropped): no heat can reach it",
             ));
         }
-        let l = surface.laplacian();
-        let mg = surface.galerkin_mass();
-        debug_assert_eq!(l.symbolic().col_ptr(), mg.symbolic().col_ptr());
-        debug_assert_eq!(l.symbolic().row_idx(), mg.symbolic().row_idx());
-        let mut vals: Vec<f64> = mg
-            .val()
-            .iter()
-            .zip(l.val())
-            .map(|(m, l)| m + t * l)
-            .collect();
-        // Unreferenced vertices (empty rows): u = 0 there, the identity on the diagonal.
-        let (col_ptr, row_idx) = (l.symbolic().col_ptr(), l.symbolic().row_idx());
-        for v in (0..topo.n_vertices()).filter(|&v| !topo.is_referenced(v)) {
-            for p in col_ptr[v]..col_ptr[v + 1] {
-                if row_idx[p] == v {
-                    vals[p] = 1.0;
-                }
-            }
-        }
-        let matrix =
-            faer::sparse::SparseColMat::new(l.symbolic().to_owned().expect("allocation"), vals);
-        let heat = SpdCholesky::with_symbolic(surface.symbolic()?.clone(), &matrix)?;
+        let heat = surface.screened_poisson(t, MassKind::Barycentric)?;
         let poisson = surface.poisson(MassKind::Barycentric)?;
         let gradient = surface.gradient().clone();
         let gradient_t =
@@ -214,11 +197,11 @@ impl HeatGeodesic {
         check_sources(&self.component, sources)?;
         let n = self.mass.len();
         // 1. Heat: (M + tL) u = δ_S (weak unit heat).
-        let mut u = Mat::<f64>::zeros(n, 1);
+        let mut delta = Mat::<f64>::zeros(n, 1);
         for &s in sources {
-            u[(s, 0)] = 1.0;
+            delta[(s, 0)] = 1.0;
         }
-        self.heat.solve_in_place(u.as_mut());
+        let u = self.heat.solve_weak(delta.as_ref())?;
         let u: Vec<f64> = (0..n).map(|i| u[(i, 0)]).collect();
         // 2. X = −∇u/|∇u| per face, weighted by the face area (A X, ready for Gᵀ).
         let mut ax = operators::transpose_mul(&self.gradient_t, &u);
