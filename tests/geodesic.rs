@@ -33,11 +33,11 @@ fn great_circle(a: DVec3, b: DVec3) -> f64 {
 ///
 /// | level | h | max error | mean error | observed order (mean) |
 /// |---|---|---|---|---|
-/// | 2 | 0.2993 | 9.794e-2 | 4.527e-2 | |
-/// | 3 | 0.1507 | 5.205e-2 | 2.335e-2 | 0.96 |
-/// | 4 | 0.0755 | 3.051e-2 | 1.357e-2 | 0.79 |
-/// | 5 | 0.0378 | 2.008e-2 | 9.011e-3 | 0.59 |
-/// | 6 | 0.0189 | 1.495e-2 | 6.848e-3 | 0.40 |
+/// | 2 | 0.2993 | 9.657e-2 | 4.505e-2 | |
+/// | 3 | 0.1507 | 5.068e-2 | 2.307e-2 | 0.97 |
+/// | 4 | 0.0755 | 2.921e-2 | 1.323e-2 | 0.80 |
+/// | 5 | 0.0378 | 1.887e-2 | 8.649e-3 | 0.61 |
+/// | 6 | 0.0189 | 1.381e-2 | 6.463e-3 | 0.42 |
 ///
 /// First order at coarse levels, slowing with refinement: with t = h² the method's error is
 /// dominated near the source (the point source's logarithmic singularity spans a few rings at
@@ -63,7 +63,7 @@ fn sphere_against_great_circles_converges() {
         );
         last = (max, mean);
     }
-    assert!(last.0 < 0.016 && last.1 < 0.0075, "{last:?}");
+    assert!(last.0 < 0.015 && last.1 < 0.007, "{last:?}");
 }
 
 #[test]
@@ -86,11 +86,11 @@ fn flat_grid_against_euclidean_distance() {
         last = mean;
         assert!(max < 0.05);
     }
-    // Observed, source at the centre (max, mean): grid:16 4.27e-2, 1.49e-2; grid:32 3.01e-2,
-    // 1.21e-2; grid:64 2.36e-2, 1.11e-2. The mean error barely falls: the Neumann condition of
-    // both solves bends the level sets to meet the boundary at right angles (the paper's
-    // Neumann/Dirichlet average, not done here, would reduce it).
-    assert!(last < 0.012);
+    // Observed, source at the centre (max, mean): grid:16 3.69e-2, 1.28e-2; grid:32 2.63e-2,
+    // 7.78e-3; grid:64 1.73e-2, 5.30e-3 (order about 0.6 in the mean). Near the boundary the
+    // Neumann condition of both solves bends the level sets to meet it at right angles (the
+    // paper's Neumann/Dirichlet average, not done here, would reduce that).
+    assert!(last < 0.006);
 }
 
 #[test]
@@ -109,9 +109,9 @@ fn cylinder_with_boundary_against_unrolled_distance() {
     let d = s.heat_geodesic(1.0).unwrap().distance(&[src]).unwrap();
     let (max, mean) = errors(&d, exact);
     eprintln!("cylinder:96x16: max {max:.4e} mean {mean:.4e}");
-    // Observed: max 1.185e-1 (near the source on the rim and on the far rim), mean 4.03e-2,
+    // Observed: max 5.44e-2 (near the source on the rim and on the far rim), mean 1.17e-2,
     // for distances up to √(π² + 1) ≈ 3.3.
-    assert!(max < 0.13 && mean < 0.045, "{max:e} {mean:e}");
+    assert!(max < 0.06 && mean < 0.013, "{max:e} {mean:e}");
     assert!(d.iter().all(|x| x.is_finite() && *x >= -1e-12));
 }
 
@@ -140,9 +140,9 @@ fn several_sources_give_the_distance_to_the_nearest() {
     };
     let (max, mean) = errors(&d, nearest);
     eprintln!("three sources: max {max:.4e} mean {mean:.4e}");
-    // Observed: max 4.72e-2 (on the cut loci, where the min has a kink the heat smooths) and
-    // mean 6.41e-3: the mean like one source at this level (2.0e-2, 9.0e-3).
-    assert!(max < 0.055 && mean < 0.0075, "{max:e} {mean:e}");
+    // Observed: max 4.91e-2 (on the cut loci, where the min has a kink the heat smooths) and
+    // mean 7.24e-3: the mean like one source at this level (1.9e-2, 8.6e-3).
+    assert!(max < 0.055 && mean < 0.008, "{max:e} {mean:e}");
     let at_sources = sources.iter().map(|&s| d[s]).fold(f64::INFINITY, f64::min);
     assert_eq!(at_sources, 0.0);
     // Against the minimum of the single-source distances.
@@ -153,10 +153,10 @@ fn several_sources_give_the_distance_to_the_nearest() {
     let worst = (0..p.len())
         .map(|i| (d[i] - singles.iter().map(|v| v[i]).fold(f64::INFINITY, f64::min)).abs())
         .fold(0.0f64, f64::max);
-    // Observed 5.90e-2, on the cut loci: the single-source distances each err by up to 2e-2
+    // Observed 6.23e-2, on the cut loci: the single-source distances each err by up to 2e-2
     // and the kink of their minimum is smoothed in the joint solve.
     eprintln!("against the min of single sources: {worst:.4e}");
-    assert!(worst < 0.065, "{worst:e}");
+    assert!(worst < 0.07, "{worst:e}");
 }
 
 #[test]

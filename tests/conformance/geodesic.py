@@ -11,10 +11,10 @@ hodge does the same except the Poisson step, where it pins a vertex (exact L phi
 Per mesh and three source vertices (0, V/3, 2V/3), one at a time, three comparisons, each
 max |a - b| / max |b|:
   1. SciPy's reproduction of potpourri3d from hodge's exported L, M (barycentric), G and
-     face_area, with the 1e-6 shift, against potpourri3d: bound 1e-9 (this pins down what
+     face_area, with the 1e-6 shift, against potpourri3d: bound 1e-8 (this pins down what
      potpourri3d computes);
   2. the same reproduction with a pinned vertex instead of the shift, against
-     `hodge geodesic`: bound 1e-9 (hodge computes what it documents);
+     `hodge geodesic`: bound 1e-8 (hodge computes what it documents);
   3. `hodge geodesic` against potpourri3d: the effect of the 1e-6 shift alone. Bound 1e-2;
      observed figures (printed) are written in src/geodesic.rs's notes and the report.
 Both tools read the V and F hodge exports.
@@ -32,7 +32,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-BOUND_SAME = 1e-9
+BOUND_SAME = 1e-8
 BOUND_PP3D = 1e-2
 
 

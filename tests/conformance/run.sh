@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Conformance of hodge's exports with SciPy, libigl and PETSc (not part of `cargo test`).
 #
-# Installs what it needs: numpy, scipy and libigl (pinned in requirements.txt) into a venv under
+# Installs what it needs: numpy, scipy, libigl and potpourri3d (pinned in requirements.txt) into a venv under
 # target/, and Debian's python3-petsc4py (which serves /usr/bin/python3 and brings Open MPI)
 # when it is missing. Then runs tests/conformance/conformance.py with the release hodge binary.
 #
@@ -21,7 +21,7 @@ fi
 
 venv="$root/target/conformance-venv"
 py="$venv/bin/python"
-if ! "$py" -c 'import numpy, scipy, igl' 2>/dev/null; then
+if ! "$py" -c 'import numpy, scipy, igl, potpourri3d' 2>/dev/null; then
     echo "conformance: installing numpy, scipy, libigl into $venv"
     python3 -m venv "$venv"
     "$py" -m pip install --quiet --disable-pip-version-check -r "$here/requirements.txt"
@@ -47,5 +47,9 @@ else
     export PETSC_DIR
 fi
 
-exec "$py" "$here/conformance.py" --hodge "$hodge" --meshes "$meshes" \
+# The heat-method geodesic distance against potpourri3d (its own pass/fail count).
+geodesic_status=0
+"$py" "$here/geodesic.py" --hodge "$hodge" --meshes "$meshes" || geodesic_status=$?
+"$py" "$here/conformance.py" --hodge "$hodge" --meshes "$meshes" \
     --work "$root/target/conformance" "${petsc_args[@]}"
+exit "$geodesic_status"
