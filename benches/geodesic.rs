@@ -2,7 +2,7 @@
 //! potpourri3d figures: 11.0 s to build its solver, 0.24 s for the first distance, 0.18 s per
 //! further source, one thread): building the solver from the mesh (measures, L, the symbolic
 //! analysis, both factorisations), one distance, and build plus first distance. One thread
-//! (a one-thread rayon pool; the Cholesky options' `threads: 0` follow it). Skips when the
+//! (rayon's global pool of one thread; the Cholesky options' `threads: 0` follow it). Skips when the
 //! shared meshes are absent.
 
 mod common;
@@ -21,11 +21,11 @@ fn bench(c: &mut Criterion) {
         mesh = midpoint_subdivide(&mesh, None);
     }
     let nf = mesh.n_faces();
-    let pool = rayon::ThreadPoolBuilder::new()
+    // One thread for everything (criterion's state cannot move into a pool's install).
+    let _ = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
-        .build()
-        .unwrap();
-    pool.install(|| {
+        .build_global();
+    {
         let mut g = c.benchmark_group(format!("geodesic_{nf}"));
         g.sample_size(10);
         g.warm_up_time(Duration::from_secs(1));
@@ -51,7 +51,7 @@ fn bench(c: &mut Criterion) {
             })
         });
         g.finish();
-    });
+    }
 }
 
 criterion_group!(benches, bench);

@@ -54,6 +54,7 @@ __all__ = [
     "Mesh",
     "builtin",
     "cotan_laplacian",
+    "geodesic",
     "mass",
     "read",
     "write",
@@ -160,6 +161,13 @@ def cotan_laplacian(V: Any, F: Any, degenerate: str = "error") -> scipy.sparse.c
     matrix as ``Mesh(V, F).laplacian()``, bit for bit.
     """
     return _csc(_hodge.cotan_laplacian(_V(V), _F(F), degenerate))
+
+
+def geodesic(V: Any, F: Any, sources: Any, t_factor: float = 1.0, degenerate: str = "error") -> np.ndarray:
+    """Geodesic distance (V,) from the nearest of ``sources`` by the heat method, one shot:
+    ``Mesh(V, F, degenerate).geodesic(sources, t_factor)`` (see :meth:`Mesh.geodesic`; keep
+    a Mesh to reuse the factorisations for further sources)."""
+    return Mesh(V, F, degenerate).geodesic(sources, t_factor)
 
 
 def mass(V: Any, F: Any, kind: str = "mixed", degenerate: str = "error") -> scipy.sparse.csc_array:
@@ -313,6 +321,44 @@ class Mesh:
         """The cotan Laplacian L = d0.T star1 d0 (V×V): positive semidefinite, weak; L @ 1 = 0;
         libigl's cotmatrix is -L. Pointwise: M^-1 L."""
         return _csc(self._m.laplacian())
+
+    def gradient(self) -> scipy.sparse.csc_array:
+        """The gradient G (3F×V, pointwise): rows 3f, 3f+1, 3f+2 are the x, y, z of the
+        gradient on face f of the piecewise-linear vertex function. G @ 1 = 0 and
+        G.T @ A @ G = L with A the face areas repeated three times (:meth:`face_areas`);
+        zero rows on degenerate faces."""
+        return _csc(self._m.gradient())
+
+    def divergence(self) -> scipy.sparse.csc_array:
+        """The weak divergence D = -G.T A (V×3F, integrated against the hat functions):
+        D @ G = -L (the divergence of a gradient is the weak Laplacian, L positive
+        semidefinite). Per-face fields are laid out as in :meth:`gradient`."""
+        return _csc(self._m.divergence())
+
+    def curl(self) -> scipy.sparse.csc_array:
+        """The weak curl C = G.T A J (V×3F), J the quarter turn n_f x in each face:
+        (C X)_i = 1/2 sum_f e_i . X_f; C @ G = 0 at interior vertices."""
+        return _csc(self._m.curl())
+
+    def face_areas(self) -> np.ndarray:
+        """Face areas A_f, float64 (F,) (0 on degenerate faces)."""
+        return self._m.face_areas()
+
+    def face_normals(self) -> np.ndarray:
+        """Unit face normals, float64 (F, 3), right-hand rule on the corner order."""
+        return self._m.face_normals()
+
+    def geodesic(self, sources: Any, t_factor: float = 1.0) -> np.ndarray:
+        """Geodesic distance (V,) from the nearest of ``sources`` (vertex indices) by the heat
+        method: (M + tL) u = delta (lumped M, weak unit heat), t = t_factor h^2 (h the mean
+        edge length), X = -grad u/|grad u|, L phi = div X, shifted so the nearest source is
+        at 0; Neumann boundary; inf on components without a source. The solver (both
+        factorisations) is cached on the Mesh per t_factor: a further call costs two solves.
+        Raises HodgeError for empty, out-of-range or repeated sources."""
+        src = np.atleast_1d(np.asarray(sources))
+        if src.ndim != 1 or (src.size and not np.issubdtype(src.dtype, np.integer)):
+            raise HodgeError("sources must be a sequence of integer vertex indices")
+        return self._m.geodesic([int(s) for s in src], float(t_factor))
 
     def mass(self, kind: str = "mixed") -> scipy.sparse.csc_array:
         """The diagonal mass M (V×V, weak) of ``kind``: "mixed" (libigl's VORONOI, default),

@@ -407,6 +407,8 @@ fn _time_rust_job(
 #[pyclass(module = "hodge._hodge", name = "Mesh")]
 struct Mesh {
     surface: Surface,
+    /// The heat-method solver of the last `geodesic` call, with its t_factor's bits.
+    geodesic: std::sync::Mutex<Option<(u64, std::sync::Arc<hodge::geodesic::HeatGeodesic>)>>,
 }
 
 #[pymethods]
@@ -422,7 +424,10 @@ impl Mesh {
         let pol = policy(degenerate)?;
         let mesh = read_mesh(&v, &f)?;
         let surface = run(py, move || Surface::new(mesh, pol))?;
-        Ok(Mesh { surface })
+        Ok(Mesh {
+            surface,
+            geodesic: Default::default(),
+        })
     }
 
     /// load(spec, degenerate) -> Mesh: a mesh file or a built-in surface, keeping its name.
@@ -431,13 +436,18 @@ impl Mesh {
     fn load(py: Python<'_>, spec: String, degenerate: &str) -> PyResult<Mesh> {
         let pol = policy(degenerate)?;
         let surface = run(py, move || Surface::load(&spec, pol))?;
-        Ok(Mesh { surface })
+        Ok(Mesh {
+            surface,
+            geodesic: Default::default(),
+        })
     }
 
     fn set_positions(&mut self, py: Python<'_>, v: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
         let p = read_positions(&v, "V")?;
         let s = &mut self.surface;
-        run(py, move || s.set_positions(p))
+        run(py, move || s.set_positions(p))?;
+        *self.geodesic.lock().unwrap_or_else(|e| e.into_inner()) = None;
+        Ok(())
     }
 
     fn source(&self) -> Option<String> {
@@ -529,6 +539,63 @@ impl Mesh {
     fn laplacian<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         let s = &self.surface;
         csc_parts(py, run(py, || Ok(s.laplacian().clone()))?)
+    }
+
+    fn gradient<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let s = &self.surface;
+        csc_parts(py, run(py, || Ok(s.gradient().clone()))?)
+    }
+
+    fn divergence<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let s = &self.surface;
+        csc_parts(py, run(py, || Ok(s.divergence().clone()))?)
+    }
+
+    fn curl<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let s = &self.surface;
+        csc_parts(py, run(py, || Ok(s.curl().clone()))?)
+    }
+
+    fn face_areas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(vector(py, self.surface.face_areas().to_vec()))
+    }
+
+    fn face_normals<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        points(py, self.surface.face_normals())
+    }
+
+    /// The distance from `sources` with t = t_factor·h², the solver cached per t_factor.
+    fn geodesic<'py>(
+        &self,
+        py: Python<'py>,
+        sources: Vec<i64>,
+        t_factor: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let sources: Vec<usize> = sources
+            .iter()
+            .enumerate()
+            .map(|(k, &v)| {
+                usize::try_from(v).map_err(|_| err(format!("source {k} is vertex {v}, negative")))
+            })
+            .collect::<PyResult<_>>()?;
+        let cached = self
+            .geodesic
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .as_ref()
+            .filter(|(bits, _)| *bits == t_factor.to_bits())
+            .map(|(_, g)| g.clone());
+        let s = &self.surface;
+        let solver = match cached {
+            Some(g) => g,
+            None => {
+                let g = std::sync::Arc::new(run(py, || s.heat_geodesic(t_factor))?);
+                *self.geodesic.lock().unwrap_or_else(|e| e.into_inner()) =
+                    Some((t_factor.to_bits(), g.clone()));
+                g
+            }
+        };
+        Ok(vector(py, run(py, || solver.distance(&sources))?))
     }
 
     fn galerkin_mass<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
