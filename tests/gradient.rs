@@ -24,7 +24,8 @@ fn noise(p: DVec3, k: f64) -> f64 {
 fn noisy_planar_grid(n: u32) -> TriMesh {
     let amp = 0.3 / n as f64;
     builtin(&format!("grid:{n}")).map_positions(|p| {
-        let interior = p.x > 1e-9 && p.x < 1.0 - 1e-9 && p.y > 1e-9 && p.y < 1.0 - 1e-9;
+        let inside = 1e-9..1.0 - 1e-9;
+        let interior = inside.contains(&p.x) && inside.contains(&p.y);
         if interior {
             p + amp * DVec3::new(noise(p, 1.0), noise(p, 2.0), 0.0)
         } else {
@@ -52,18 +53,18 @@ fn dense(a: &SparseMatrix) -> Vec<Vec<f64>> {
 
 /// a·b (a is n×k, b is k×m) densely.
 fn product(a: &[Vec<f64>], b: &[Vec<f64>]) -> Vec<Vec<f64>> {
-    let (n, k, m) = (a.len(), b.len(), b[0].len());
-    let mut c = vec![vec![0.0; m]; n];
-    for i in 0..n {
-        for l in 0..k {
-            if a[i][l] != 0.0 {
-                for j in 0..m {
-                    c[i][j] += a[i][l] * b[l][j];
+    let m = b[0].len();
+    a.iter()
+        .map(|row| {
+            let mut out = vec![0.0; m];
+            for (x, brow) in row.iter().zip(b) {
+                if *x != 0.0 {
+                    out.iter_mut().zip(brow).for_each(|(o, y)| *o += x * y);
                 }
             }
-        }
-    }
-    c
+            out
+        })
+        .collect()
 }
 
 fn max_abs(a: &[Vec<f64>]) -> f64 {

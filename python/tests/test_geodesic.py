@@ -40,8 +40,9 @@ def test_geodesic_against_great_circles(sphere):
     assert np.array_equal(hodge.geodesic(V, sphere.F, [0]), d)
     # Several sources: the nearest; t_factor changes the result.
     d2 = sphere.geodesic(np.array([0, 100]), t_factor=1.0)
-    assert d2[0] == 0.0 or d2[100] == 0.0
-    assert np.all(d2 <= np.maximum(d, 0) + 0.1)
+    assert min(d2[0], d2[100]) == 0.0
+    nearest = np.minimum(exact, np.arccos(np.clip(V @ V[100], -1, 1)))
+    assert np.abs(d2 - nearest).mean() < 0.014
     assert not np.array_equal(sphere.geodesic([0], t_factor=3.0), d)
 
 
