@@ -2,6 +2,8 @@
 //! identities GᵀAG = L, DG = −L, G1 = 0, CG = 0 at interior vertices; exactness on linear
 //! functions and fields of a plane; degenerate faces; the Surface caches.
 
+#![allow(clippy::needless_range_loop)] // dense test matrices indexed by row and column
+
 use glam::DVec3;
 use hodge::Surface;
 use hodge::geometry::{DegeneratePolicy, Measures};
