@@ -462,7 +462,7 @@ impl Surface {
     }
 
     /// The gradient G (3F×V, pointwise; rows `3f..3f+2` are the x, y, z of face `f`):
-    /// [`operators::gradient`]. $G^\top AG = L$ with A the [`Surface::face_areas`].
+    /// [`operators::gradient()`]. $G^\top AG = L$ with A the [`Surface::face_areas`].
     pub fn gradient(&self) -> &SparseMatrix {
         self.geom
             .gradient

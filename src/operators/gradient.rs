@@ -118,7 +118,7 @@ fn hat_gradient(k: usize, p: &[DVec3; 3], n: DVec3, a2: f64) -> DVec3 {
 /// face `f` of the piecewise-linear function with the given vertex values,
 /// $\sum_k u_{v_k}\,\hat n_f\times e_k/2A_f$. Three entries per row (the face's corners), zero
 /// rows on degenerate faces; $G\mathbf 1 = 0$ and $G^\top AG = L$ (see the
-/// [module documentation](crate::operators::gradient)).
+/// [module documentation](mod@crate::operators::gradient)).
 pub fn gradient(mesh: &TriMesh, measures: &Measures) -> SparseMatrix {
     per_corner_vxf(mesh, measures, hat_gradient)
         .into_transpose()

@@ -9,7 +9,7 @@
 //! | [`star2`] | F×F diagonal | $1/A_f$ (0 on a dropped or clamped degenerate face: the pseudo-inverse) |
 //! | [`laplacian`] | V×V | $L = d_0^\top \star_1 d_0$: $L_{ij} = -w_{ij}$, $L_{ii} = \sum_j w_{ij}$ |
 //! | [`cotan_laplacian`] | V×V | the same L, bit for bit, straight from positions (one-off assembly) |
-//! | [`gradient`] | 3F×V | per-face gradient, rows `3f..3f+2` the x, y, z of face `f`; $G^\top AG = L$ |
+//! | [`gradient()`] | 3F×V | per-face gradient, rows `3f..3f+2` the x, y, z of face `f`; $G^\top AG = L$ |
 //! | [`divergence`] | V×3F | weak divergence $-G^\top A$ ($DG = -L$) |
 //! | [`curl`] | V×3F | weak curl $G^\top AJ$ of a face vector field ($CG = 0$ at interior vertices) |
 //!
