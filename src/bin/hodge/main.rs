@@ -3,6 +3,7 @@
 mod constraints;
 mod curvature;
 mod export;
+mod geodesic;
 mod info;
 mod interrupt;
 mod report;
@@ -51,6 +52,8 @@ enum Command {
     Smooth(smooth::Args),
     /// Smallest eigenpairs of L φ = λ M φ (shift-invert Lanczos).
     Spectrum(spectrum::Args),
+    /// Geodesic distance from source vertices by the heat method (Crane et al. 2013).
+    Geodesic(geodesic::Args),
 }
 
 fn main() -> ExitCode {
@@ -75,6 +78,10 @@ fn main() -> ExitCode {
         Command::Spectrum(a) => (
             a.mesh.clone(),
             spectrum::run(a).map_err(report::Failure::from),
+        ),
+        Command::Geodesic(a) => (
+            a.mesh.clone(),
+            geodesic::run(a).map_err(report::Failure::from),
         ),
     };
     match result {
