@@ -4,7 +4,7 @@
 //! and the curvature, flows, spectra and exports built from them.
 //!
 //! The data flow, one way, is the module order: [`mesh`] and [`io`] (input) → [`topology`] →
-//! [`geometry`] → [`operators`] → [`curvature`], [`steiner`], [`solve`], [`flow`], [`spectrum`]
+//! [`geometry`] → [`operators`] → [`curvature`], [`steiner`], [`solve`], [`flow`], [`spectrum`], [`forms`]
 //! → [`export`].
 //!
 //! [`Surface`] holds one mesh with its topology and measures and computes every operator, mass,
@@ -44,6 +44,7 @@ pub mod curvature;
 pub mod error;
 pub mod export;
 pub mod flow;
+pub mod forms;
 pub mod geometry;
 pub mod io;
 pub mod mesh;

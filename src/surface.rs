@@ -22,6 +22,7 @@
 use crate::curvature::{Curvature, CurvatureSummary};
 use crate::error::{Error, Location, Result};
 use crate::flow::{Flow, FlowOptions};
+use crate::forms::{self, HarmonicBasis, HodgeDecomposer, WeightSigns};
 use crate::geometry::{DegeneratePolicy, Measures};
 use crate::io::LoadedMesh;
 use crate::mesh::TriMesh;
@@ -49,6 +50,8 @@ struct Geometry {
     galerkin: OnceLock<SparseMatrix>,
     angle_defects: OnceLock<Vec<f64>>,
     curvature: [OnceLock<Curvature>; 3],
+    delta1: [OnceLock<SparseMatrix>; 3],
+    delta2: OnceLock<SparseMatrix>,
 }
 
 /// A triangle mesh with its topology, measures and lazily computed operators (see the
@@ -447,6 +450,114 @@ impl Surface {
             k,
             options,
         )
+    }
+
+    /// How many cotan weights (⋆1 entries) are negative, zero and positive: where some is not
+    /// positive the ⋆1 inner product on 1-forms is indefinite or degenerate (see
+    /// [`WeightSigns`]).
+    pub fn weight_signs(&self) -> WeightSigns {
+        WeightSigns::of(self.cotan_weights())
+    }
+
+    /// The weak Hodge Laplacian on 1-forms $\Delta_1 = \star_1 d_0\star_0^{-1}d_0^\top\star_1 +
+    /// d_1^\top\star_2 d_1$ (E×E, symmetric; positive semidefinite where ⋆0 and ⋆1 are
+    /// positive, see [`Surface::weight_signs`]) with ⋆0 the mass `kind`:
+    /// [`forms::hodge_laplacian1`]. Weak (integrated); pointwise is
+    /// [`Surface::hodge_laplacian1_pointwise`].
+    ///
+    /// # Errors
+    /// [`Error::Numerical`] when ⋆0⁻¹ does not exist (a referenced vertex of zero mass).
+    pub fn hodge_laplacian1(&self, kind: MassKind) -> Result<&SparseMatrix> {
+        try_once(&self.geom.delta1[slot(kind)], || {
+            Ok(forms::hodge_laplacian1(
+                self.d0(),
+                self.d1(),
+                self.star0_inv(kind)?,
+                self.star1(),
+                self.star2()?,
+            ))
+        })
+    }
+
+    /// The pointwise Hodge Laplacian on 1-forms $\star_1^{-1}\Delta_1$ (E×E):
+    /// [`forms::hodge_laplacian1_pointwise`].
+    ///
+    /// # Errors
+    /// As [`Surface::hodge_laplacian1`], and [`Error::Numerical`] naming the first edge of
+    /// zero cotan weight (⋆1⁻¹ does not exist).
+    pub fn hodge_laplacian1_pointwise(&self, kind: MassKind) -> Result<SparseMatrix> {
+        let weak = self.hodge_laplacian1(kind)?;
+        Ok(forms::hodge_laplacian1_pointwise(self.star1_inv()?, weak))
+    }
+
+    /// The weak Hodge Laplacian on 2-forms $\Delta_2 = \star_2 d_1\star_1^{-1}d_1^\top\star_2$
+    /// (F×F, symmetric): [`forms::hodge_laplacian2`]. Weak; pointwise is
+    /// [`Surface::hodge_laplacian2_pointwise`].
+    ///
+    /// # Errors
+    /// [`Error::Numerical`] naming the first edge of zero cotan weight (⋆1⁻¹ does not exist).
+    pub fn hodge_laplacian2(&self) -> Result<&SparseMatrix> {
+        try_once(&self.geom.delta2, || {
+            Ok(forms::hodge_laplacian2(
+                self.d1(),
+                self.star1_inv()?,
+                self.star2()?,
+            ))
+        })
+    }
+
+    /// The pointwise Hodge Laplacian on 2-forms $\star_2^{-1}\Delta_2$ (F×F):
+    /// [`forms::hodge_laplacian2_pointwise`].
+    ///
+    /// # Errors
+    /// As [`Surface::hodge_laplacian2`].
+    pub fn hodge_laplacian2_pointwise(&self) -> Result<SparseMatrix> {
+        let weak = self.hodge_laplacian2()?;
+        Ok(forms::hodge_laplacian2_pointwise(self.star2_inv()?, weak))
+    }
+
+    /// The two factorisations of the Hodge decomposition of 1-forms ([`HodgeDecomposer`]),
+    /// made now; call [`HodgeDecomposer::decompose`] for each 1-form.
+    ///
+    /// # Errors
+    /// Those of [`HodgeDecomposer::new`] (a zero cotan weight, a system that is not positive
+    /// definite).
+    pub fn hodge_decomposer(&self, options: CholeskyOptions) -> Result<HodgeDecomposer> {
+        HodgeDecomposer::new(
+            &self.topo,
+            self.d0(),
+            self.d1(),
+            self.cotan_weights(),
+            options,
+        )
+    }
+
+    /// A basis of the harmonic 1-forms (E×2g, tree–cotree cocycles projected to their harmonic
+    /// parts): [`forms::harmonic_basis`].
+    ///
+    /// # Errors
+    /// Those of [`forms::harmonic_basis`] (a mesh with boundary or not a closed orientable
+    /// manifold, naming the first offending element).
+    pub fn harmonic_basis(&self, options: CholeskyOptions) -> Result<HarmonicBasis> {
+        forms::harmonic_basis(&self.topo, self.d0(), self.cotan_weights(), options)
+    }
+
+    /// The Whitney interpolation of the 1-form `omega` (length E) at each face's barycentre
+    /// (length F): [`forms::whitney_field`].
+    ///
+    /// # Errors
+    /// As [`forms::whitney_field`].
+    pub fn whitney_field(&self, omega: &[f64]) -> Result<Vec<DVec3>> {
+        forms::whitney_field(&self.loaded.mesh, &self.topo, omega)
+    }
+
+    /// A per-face vector field (length F) as a 1-form (length E), by integration along the
+    /// edges: [`forms::integrate_face_field`].
+    ///
+    /// # Errors
+    /// As [`forms::integrate_face_field`].
+    pub fn integrate_face_field(&self, field: &[DVec3]) -> Result<Vec<f64>> {
+        forms::integrate_face_field(&self.loaded.mesh, &self.topo, field)
     }
 
     /// A smoothing flow starting from the current positions ([`Flow::new`]; the flow owns a

@@ -48,6 +48,11 @@ pub enum Quantity {
     Area,
     /// Integrated angle defects (V).
     AngleDefect,
+    /// The weak Hodge Laplacian on 1-forms (E×E, symmetric; the chosen mass kind for ⋆0).
+    Delta1,
+    /// The weak Hodge Laplacian on 2-forms (F×F, symmetric; not defined if a cotan weight is
+    /// zero: an error when asked for by name, skipped by `all`).
+    Delta2,
 }
 
 /// What a [`Quantity`] is, as recorded in the files and the manifest.
@@ -76,7 +81,7 @@ pub struct QuantityInfo {
 impl Quantity {
     /// Every quantity, in the order `--ops all` writes them (those defined on the mesh; see
     /// [`Request`]).
-    pub const ALL: [Quantity; 20] = [
+    pub const ALL: [Quantity; 22] = [
         Quantity::L,
         Quantity::M,
         Quantity::MGalerkin,
@@ -97,6 +102,8 @@ impl Quantity {
         Quantity::Normals,
         Quantity::Area,
         Quantity::AngleDefect,
+        Quantity::Delta1,
+        Quantity::Delta2,
     ];
 
     /// The facts recorded with it.
@@ -322,6 +329,28 @@ impl Quantity {
                 uses_mass: false,
                 sparse: false,
                 symmetric: false,
+            },
+            Quantity::Delta1 => QuantityInfo {
+                name: "Delta1",
+                description: "Hodge Laplacian on 1-forms: *1 d0 *0^-1 d0^T *1 + d1^T *2 d1 (*0 the chosen mass kind)",
+                rows: "edges (oriented lower -> higher vertex index)",
+                columns: "edges",
+                convention: "positive semidefinite where every cotan weight (*1) and mass is positive; indefinite where *1 has negative entries (obtuse triangles: use a Delaunay mesh); null space the harmonic 1-forms (2g)",
+                integration: "weak (integrated): maps primal 1-forms to dual 1-forms; pointwise is *1^-1 Delta1",
+                uses_mass: true,
+                sparse: true,
+                symmetric: true,
+            },
+            Quantity::Delta2 => QuantityInfo {
+                name: "Delta2",
+                description: "Hodge Laplacian on 2-forms: *2 d1 *1^-1 d1^T *2",
+                rows: "faces",
+                columns: "faces",
+                convention: "positive semidefinite where every cotan weight (*1) is positive, indefinite otherwise; constants per closed component in the null space",
+                integration: "weak (integrated): maps integrated 2-forms to dual 0-forms; pointwise is *2^-1 Delta2",
+                uses_mass: false,
+                sparse: true,
+                symmetric: true,
             },
         }
     }

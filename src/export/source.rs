@@ -108,6 +108,14 @@ impl<'a> Source<'a> {
                 &s.curvature(self.mass)?.mean_curvature_normal(),
             ))),
             Quantity::Normals => Ok(dense(rows3(&s.curvature(self.mass)?.normals))),
+            Quantity::Delta1 => match s.star0_inv(self.mass) {
+                Err(e) => Err(e),
+                Ok(_) => Ok(sparse(s.hodge_laplacian1(self.mass)?)),
+            },
+            Quantity::Delta2 => match s.star1_inv() {
+                Err(e) => Err(e),
+                Ok(_) => Ok(sparse(s.hodge_laplacian2()?)),
+            },
         })
     }
 
