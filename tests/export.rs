@@ -506,7 +506,7 @@ fn exported_arrays_are_the_mesh_and_the_defects() {
 
 #[test]
 fn parse_list_and_errors() {
-    assert_eq!(Quantity::parse_list("all").unwrap().len(), 20);
+    assert_eq!(Quantity::parse_list("all").unwrap().len(), 22);
     assert_eq!(
         Quantity::parse_list("L, M,L").unwrap(),
         [Quantity::L, Quantity::M]
@@ -633,9 +633,12 @@ fn all_skips_an_inverse_star_that_does_not_exist_and_records_it() {
         &ExportOptions::default(),
     )
     .unwrap();
-    assert_eq!(m.files.len(), Quantity::ALL.len() - 1);
+    // Delta2 = *2 d1 *1^-1 d1^T *2 needs star1_inv too: skipped for the same edge.
+    assert_eq!(m.files.len(), Quantity::ALL.len() - 2);
     assert!(m.files.iter().all(|e| e.operator != "star1_inv"));
-    assert_eq!(m.skipped.len(), 1, "{:?}", m.skipped);
+    assert_eq!(m.skipped.len(), 2, "{:?}", m.skipped);
+    assert_eq!(m.skipped[1].operator, "Delta2");
+    assert_eq!(m.skipped[1].reason, m.skipped[0].reason);
     let s = &m.skipped[0];
     assert_eq!(
         (s.operator.as_str(), s.file.as_str()),
@@ -659,14 +662,17 @@ fn all_skips_an_inverse_star_that_does_not_exist_and_records_it() {
         ..Default::default()
     };
     let m = export::export_requests(&surface(&loaded), &all, dir.path(), &mtx).unwrap();
-    assert_eq!(m.skipped.len(), 2);
+    assert_eq!(m.skipped.len(), 4);
     let forced = ExportOptions {
         force: true,
         ..Default::default()
     };
     let m = export::export(&surface(&loaded), &[Quantity::L], dir.path(), &forced).unwrap();
     let files: Vec<&str> = m.skipped.iter().map(|s| s.file.as_str()).collect();
-    assert_eq!(files, ["star1_inv.npz", "star1_inv.mtx"]);
+    assert_eq!(
+        files,
+        ["star1_inv.npz", "Delta2.npz", "star1_inv.mtx", "Delta2.mtx"]
+    );
     // Named explicitly (alone or next to `all`) it is an error naming the edge.
     let again = tempfile::tempdir().unwrap();
     for list in ["star1_inv", "all,star1_inv", "star1_inv,all"] {
@@ -715,18 +721,18 @@ fn cli_export_all_notes_the_skip_and_explicit_star1_inv_fails() {
     let o = run("all", &out);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
-    assert_eq!(err.lines().count(), 1, "{err}");
+    assert_eq!(err.lines().count(), 2, "{err}"); // star1_inv and Delta2
     assert!(
         err.contains("star1_inv") && err.contains(&format!("edge {first} ")),
         "{err}"
     );
     let m: Manifest =
         serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
-    assert_eq!(m.files.len(), Quantity::ALL.len() - 1);
-    assert_eq!(m.skipped.len(), 1);
+    assert_eq!(m.files.len(), Quantity::ALL.len() - 2);
+    assert_eq!(m.skipped.len(), 2);
     assert!(!out.join("star1_inv.npz").exists());
     let stdout = String::from_utf8_lossy(&o.stdout);
-    assert_eq!(stdout.lines().count(), Quantity::ALL.len(), "{stdout}");
+    assert_eq!(stdout.lines().count(), Quantity::ALL.len() - 1, "{stdout}");
     // Named: exit 2, the edge named, nothing written.
     let out = dir.path().join("one");
     let o = run("L,star1_inv", &out);

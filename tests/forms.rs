@@ -215,7 +215,7 @@ fn delta1_is_its_definition_symmetric_and_semidefinite() {
         let dense = d1l.to_dense();
         for i in 0..ne {
             for j in 0..ne {
-                assert!((dense[(i, j)] - dense[(j, i)]).abs() <= 1e-13 * dense[(i, i)].abs());
+                assert_eq!(dense[(i, j)], dense[(j, i)], "exactly symmetric");
             }
         }
         let eig = eigenvalues(d1l);

@@ -23,6 +23,16 @@ pub(crate) fn sum(a: &SparseMatrix, b: &SparseMatrix) -> SparseMatrix {
     faer::sparse::ops::add(a.as_ref(), b.as_ref()).expect("allocation")
 }
 
+/// $(A + A^\top)/2$: exactly symmetric in floating point (the sparse products above round
+/// $(a_i m) a_j$ and $(a_j m) a_i$ differently), as the symmetric writers require.
+fn symmetrize(a: SparseMatrix) -> SparseMatrix {
+    let mut s = sum(&a, &transpose(&a));
+    for v in s.val_mut() {
+        *v *= 0.5;
+    }
+    s
+}
+
 /// How many cotan weights (entries of ⋆1) are negative, zero or positive.
 ///
 /// Where every weight is positive, ⋆1 is an inner product on 1-forms and the weak Hodge
@@ -77,7 +87,7 @@ impl WeightSigns {
     }
 }
 
-/// The weak Hodge Laplacian on 1-forms (E×E, symmetric):
+/// The weak Hodge Laplacian on 1-forms (E×E, exactly symmetric):
 /// $\Delta_1 = \star_1 d_0 \star_0^{-1} d_0^\top \star_1 + d_1^\top \star_2 d_1$.
 ///
 /// The first term is $\star_1 d\delta$, the second $\star_1\delta d$ (with $\delta_1 =
@@ -106,7 +116,7 @@ pub fn hodge_laplacian1(
     let s1d0 = product(star1, d0);
     let down = product(&product(&s1d0, star0_inv), &transpose(&s1d0));
     let up = product(&product(&transpose(d1), star2), d1);
-    sum(&down, &up)
+    symmetrize(sum(&down, &up))
 }
 
 /// The pointwise Hodge Laplacian on 1-forms, $\star_1^{-1}\Delta_1$ (E×E, not symmetric):
@@ -129,7 +139,7 @@ pub fn hodge_laplacian2(
     star2: &SparseMatrix,
 ) -> SparseMatrix {
     let s2d1 = product(star2, d1);
-    product(&product(&s2d1, star1_inv), &transpose(&s2d1))
+    symmetrize(product(&product(&s2d1, star1_inv), &transpose(&s2d1)))
 }
 
 /// The pointwise Hodge Laplacian on 2-forms, $\star_2^{-1}\Delta_2 = d_1\star_1^{-1}d_1^\top

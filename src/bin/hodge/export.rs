@@ -12,11 +12,12 @@ use std::path::PathBuf;
 OPS (comma-separated, or `all` for every one defined on the mesh):
   L, M, M_galerkin, d0, d1, star0, star1, star2, star0_inv, star1_inv, star2_inv  (sparse)
   V, F, E, H, K, HN, normals, area, angle_defect                                 (dense)
+  Delta1, Delta2 (Hodge Laplacians on 1- and 2-forms, weak)                      (sparse)
 Files are DIR/<op>.mtx, .npz (sparse) / .npy (dense), or .petsc, and DIR/manifest.json lists
 them with their shape, sign convention, mass kind, mesh and hodge version. L is positive
 semidefinite (libigl's cotmatrix = -L); F and E hold 0-based indices in every format.
-With `all`, an inverse star with a zero diagonal entry (star1_inv where a cotan weight is 0)
-is skipped with a note on stderr and listed under \"skipped\" in manifest.json; named
+With `all`, an inverse star with a zero diagonal entry (star1_inv where a cotan weight is 0,
+and Delta2, which needs it) is skipped with a note on stderr and listed under \"skipped\" in manifest.json; named
 explicitly it is an error.")]
 pub struct Args {
     /// Mesh file or built-in surface (see `hodge --help`).
