@@ -1,7 +1,9 @@
 //! The `hodge` command line: a thin layer over the library (parsing and printing only).
 
 mod curvature;
+mod decompose;
 mod export;
+mod harmonic;
 mod info;
 mod interrupt;
 mod smooth;
@@ -49,6 +51,10 @@ enum Command {
     Smooth(smooth::Args),
     /// Smallest eigenpairs of L φ = λ M φ (shift-invert Lanczos).
     Spectrum(spectrum::Args),
+    /// Hodge decomposition of a 1-form or per-face field: exact, coexact, harmonic parts.
+    Decompose(decompose::Args),
+    /// Basis of the harmonic 1-forms (2g per closed component), by tree-cotree.
+    Harmonic(harmonic::Args),
 }
 
 fn main() -> ExitCode {
@@ -62,6 +68,8 @@ fn main() -> ExitCode {
         Command::Solve(a) => solve::run(a),
         Command::Smooth(a) => smooth::run(a),
         Command::Spectrum(a) => spectrum::run(a),
+        Command::Decompose(a) => decompose::run(a),
+        Command::Harmonic(a) => harmonic::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

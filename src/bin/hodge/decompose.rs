@@ -1,0 +1,276 @@
+//! `hodge decompose MESH --field FIELD.npy -o DIR [--force] [--json] [--degenerate POLICY]`:
+//! the Hodge decomposition of a 1-form (or a per-face vector field) into exact, coexact and
+//! harmonic parts. Also the folder output shared with `hodge harmonic`.
+
+use hodge::Surface;
+use hodge::export::{DenseArray, ExportFormat, Manifest, ManifestEntry, read_npy_real, save_npy};
+use hodge::forms::WeightSigns;
+use hodge::geometry::DegeneratePolicy;
+use hodge::solve::CholeskyOptions;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `hodge decompose`.
+#[derive(clap::Args)]
+#[command(after_help = "\
+FIELD is a .npy of float64 or float32: shape (E,) for a 1-form (the integral along each edge,
+tail -> head, edges in the order of `hodge export --ops E`) or (F, 3) for a per-face vector
+field, turned into a 1-form by integrating along each edge the mean of its faces' vectors.
+omega = d0 alpha + *1^-1 d1^T beta + gamma: exact, coexact, harmonic. DIR receives exact.npy,
+coexact.npy, harmonic.npy (E,), alpha.npy (V,), beta.npy (F,) and manifest.json, which also
+holds the *1 norms. Needs every cotan weight non-zero; negative weights (obtuse triangles)
+make the *1 inner product indefinite (a warning on stderr): use a Delaunay mesh.")]
+pub struct Args {
+    /// Mesh file or built-in surface (see `hodge --help`).
+    pub mesh: String,
+    /// The 1-form (E,) or per-face vector field (F, 3), as .npy.
+    #[arg(long)]
+    pub field: PathBuf,
+    /// Output folder (created if absent).
+    #[arg(short = 'o', long = "output")]
+    pub output: PathBuf,
+    /// Replace existing output files (never the inputs).
+    #[arg(long)]
+    pub force: bool,
+    /// Print one JSON object (the files, norms and ⋆1 sign count) instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Degenerate (zero-area) faces: error, drop, or clamp (cotangents to ±1e5).
+    #[arg(long, default_value = "error")]
+    pub degenerate: String,
+}
+
+/// The degenerate-face policy named on the command line.
+pub(crate) fn policy(name: &str) -> hodge::Result<DegeneratePolicy> {
+    match name {
+        "error" => Ok(DegeneratePolicy::Error),
+        "drop" => Ok(DegeneratePolicy::Drop),
+        "clamp" => Ok(DegeneratePolicy::Clamp(DegeneratePolicy::DEFAULT_CLAMP)),
+        d => Err(hodge::Error::arg(
+            "degenerate",
+            format!("unknown policy {d:?} (expected error, drop or clamp)"),
+        )),
+    }
+}
+
+/// One array of a forms folder: file stem, data and what it is.
+pub(crate) struct Output {
+    pub name: &'static str,
+    pub data: DenseArray,
+    pub description: String,
+    pub rows: &'static str,
+    pub columns: &'static str,
+    pub convention: &'static str,
+    pub integration: &'static str,
+}
+
+/// The paths `dir` will hold (the arrays' files and the manifest), checked before any work:
+/// none exists unless `force`, none is an input.
+pub(crate) fn check_folder(
+    dir: &Path,
+    names: &[&str],
+    force: bool,
+    inputs: &[&Path],
+) -> hodge::Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(hodge::Error::io(
+            dir,
+            std::io::Error::new(std::io::ErrorKind::AlreadyExists, "exists and is not a folder"),
+        ));
+    }
+    if dir.is_dir() {
+        for n in names.iter().copied().chain([hodge::export::MANIFEST]) {
+            hodge::io::atomic::check_output(&dir.join(n), force, inputs)?;
+        }
+    }
+    Ok(())
+}
+
+/// The file name of an array.
+pub(crate) fn file_of(name: &str) -> String {
+    format!("{name}.npy")
+}
+
+/// Write the arrays (each atomically) and then the manifest (atomically, last), with `extra`
+/// fields beside the export manifest's. Returns the manifest's value.
+pub(crate) fn write_folder(
+    dir: &Path,
+    surface: &Surface,
+    outputs: &[Output],
+    extra: serde_json::Value,
+) -> hodge::Result<serde_json::Value> {
+    std::fs::create_dir_all(dir).map_err(|e| hodge::Error::io(dir, e))?;
+    let topo = surface.topology();
+    let mesh = format!(
+        "{} ({} vertices, {} edges, {} faces)",
+        surface.loaded().source,
+        topo.n_vertices(),
+        topo.n_edges(),
+        topo.n_faces()
+    );
+    let version = env!("CARGO_PKG_VERSION").to_string();
+    let mut files = Vec::new();
+    for o in outputs {
+        let file = file_of(o.name);
+        save_npy(&dir.join(&file), &o.data)?;
+        files.push(ManifestEntry {
+            file,
+            operator: o.name.into(),
+            format: ExportFormat::Npz,
+            storage: "dense".into(),
+            shape: [o.data.rows, o.data.cols],
+            nnz: o.data.rows * o.data.cols,
+            dtype: "float64".into(),
+            description: o.description.clone(),
+            rows: o.rows.into(),
+            columns: o.columns.into(),
+            convention: o.convention.into(),
+            integration: o.integration.into(),
+            mass_kind: None,
+            mesh: mesh.clone(),
+            hodge_version: version.clone(),
+        });
+    }
+    let manifest = Manifest {
+        hodge_version: version,
+        convention: "1-forms: one value per edge, the integral tail -> head (tail < head, the row order of d0); *1 = cotan weights; L = d0^T *1 d0 positive semidefinite".into(),
+        files,
+        skipped: Vec::new(),
+    };
+    let mut value = serde_json::to_value(&manifest).expect("manifest serialises");
+    if let (Some(m), serde_json::Value::Object(x)) = (value.as_object_mut(), extra) {
+        m.extend(x);
+    }
+    let path = dir.join(hodge::export::MANIFEST);
+    let text = serde_json::to_string_pretty(&value).expect("manifest serialises");
+    hodge::io::atomic::write_atomic(&path, |w| {
+        use std::io::Write as _;
+        writeln!(w, "{text}").map_err(|e| hodge::Error::io(&path, e))
+    })?;
+    Ok(value)
+}
+
+/// The ⋆1 sign count as JSON.
+pub(crate) fn signs_json(s: &WeightSigns) -> serde_json::Value {
+    serde_json::json!({"negative": s.negative, "zero": s.zero, "positive": s.positive})
+}
+
+/// Warn on stderr when ⋆1 is not positive.
+pub(crate) fn warn(s: &WeightSigns) {
+    if let Some(w) = s.warning() {
+        eprintln!("hodge: warning: {w}");
+    }
+}
+
+const NAMES: [&str; 5] = ["exact", "coexact", "harmonic", "alpha", "beta"];
+
+pub fn run(args: Args) -> hodge::Result<()> {
+    let inputs = [Path::new(&args.mesh), args.field.as_path()];
+    check_folder(&args.output, &NAMES, args.force, &inputs)?;
+    let field = read_npy_real(&args.field)?;
+    let surface = Surface::load(&args.mesh, policy(&args.degenerate)?)?;
+    let topo = surface.topology();
+    let (ne, nf) = (topo.n_edges(), topo.n_faces());
+    let values = field.to_mat().expect("read_npy_real gives real data");
+    let (omega, input) = if field.cols == 1 && field.rows == ne {
+        ((0..ne).map(|e| values[(e, 0)]).collect::<Vec<f64>>(), "1-form")
+    } else if field.cols == 3 && field.rows == nf && !field.vector {
+        let v: Vec<glam::DVec3> = (0..nf)
+            .map(|f| glam::DVec3::new(values[(f, 0)], values[(f, 1)], values[(f, 2)]))
+            .collect();
+        (
+            surface
+                .integrate_face_field(&v)
+                .map_err(|e| with_file(e, &args.field))?,
+            "per-face vector field",
+        )
+    } else {
+        return Err(hodge::Error::arg(
+            "field",
+            format!(
+                "{} has shape ({}, {}); the mesh {} needs ({ne},) for a 1-form or ({nf}, 3) for a per-face field",
+                args.field.display(),
+                field.rows,
+                field.cols,
+                surface.loaded().source
+            ),
+        ));
+    };
+    let r = surface
+        .hodge_decomposer(CholeskyOptions::default())?
+        .decompose(&omega)
+        .map_err(|e| with_file(e, &args.field))?;
+    let signs = r.weight_signs;
+    warn(&signs);
+    let part = |name: &'static str, data: &[f64], description: &str| Output {
+        name,
+        data: DenseArray::vector(data.to_vec()),
+        description: description.into(),
+        rows: "edges",
+        columns: "value",
+        convention: "1-form: integral along each edge, tail -> head",
+        integration: "integrated along edges",
+    };
+    let outputs = [
+        part("exact", &r.exact, "exact part d0 alpha"),
+        part("coexact", &r.coexact, "coexact part *1^-1 d1^T beta"),
+        part(
+            "harmonic",
+            &r.harmonic,
+            "harmonic part gamma = omega - exact - coexact (closed and co-closed)",
+        ),
+        Output {
+            name: "alpha",
+            data: DenseArray::vector(r.alpha.clone()),
+            description: "vertex potential: L alpha = d0^T *1 omega, zero mean per component".into(),
+            rows: "vertices",
+            columns: "value",
+            convention: "0-form (pointwise values)",
+            integration: "pointwise",
+        },
+        Output {
+            name: "beta",
+            data: DenseArray::vector(r.beta.clone()),
+            description: "face potential: d1 *1^-1 d1^T beta = d1 omega, 0 at one pinned face per closed component".into(),
+            rows: "faces",
+            columns: "value",
+            convention: "pointwise value per face of the 2-form (integrated: A_f beta_f)",
+            integration: "pointwise",
+        },
+    ];
+    let [total, exact, coexact, harmonic] = r.norms;
+    let extra = serde_json::json!({
+        "input": input,
+        "star1_norms": {"omega": total, "exact": exact, "coexact": coexact, "harmonic": harmonic},
+        "star1_weight_signs": signs_json(&signs),
+    });
+    let manifest = write_folder(&args.output, &surface, &outputs, extra)?;
+    if args.json {
+        println!("{}", serde_json::to_string(&manifest).expect("serialises"));
+    } else {
+        println!(
+            "# Hodge decomposition of the {input} {} on {}",
+            args.field.display(),
+            surface.loaded().source
+        );
+        println!("*1 norm  omega {total:.6e}  exact {exact:.6e}  coexact {coexact:.6e}  harmonic {harmonic:.6e}");
+        for n in NAMES.iter().copied().chain(["manifest"]) {
+            let f = if n == "manifest" {
+                hodge::export::MANIFEST.to_string()
+            } else {
+                file_of(n)
+            };
+            println!("{}", args.output.join(f).display());
+        }
+    }
+    Ok(())
+}
+
+/// Name the field file in an argument error about its values.
+fn with_file(e: hodge::Error, path: &Path) -> hodge::Error {
+    match e {
+        hodge::Error::InvalidArgument { message, .. } => {
+            hodge::Error::arg("field", format!("{}: {message}", path.display()))
+        }
+        e => e,
+    }
+}
