@@ -685,3 +685,139 @@ fn export_source_gives_the_surface_laplacians() {
     assert!(Quantity::Delta1.info().symmetric && Quantity::Delta1.info().uses_mass);
     assert_eq!("Delta2".parse::<Quantity>().unwrap(), Quantity::Delta2);
 }
+
+fn read(path: &std::path::Path) -> Mat<f64> {
+    hodge::export::read_npy_real(path).unwrap().to_mat().unwrap()
+}
+
+#[test]
+fn cli_decompose_writes_the_parts_and_a_manifest() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = load("icosphere:2");
+    let (ne, nf) = (s.topology().n_edges(), s.topology().n_faces());
+    let omega = random(ne, 21);
+    let field = dir.path().join("omega.npy");
+    hodge::export::save_npy(&field, &hodge::export::DenseArray::vector(omega.clone())).unwrap();
+    let out = dir.path().join("parts");
+    let args = |out: &std::path::Path, extra: &[&str]| {
+        let mut a = vec![
+            "decompose".to_string(),
+            "icosphere:2".into(),
+            "--field".into(),
+            field.to_str().unwrap().into(),
+            "-o".into(),
+            out.to_str().unwrap().into(),
+        ];
+        a.extend(extra.iter().map(|s| s.to_string()));
+        a
+    };
+    let run = |a: Vec<String>| common::hodge(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let o = run(args(&out, &["--json"]));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.stderr.is_empty(), "no warning on a Delaunay icosphere");
+    let m: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let want = s.hodge_decomposer(opts()).unwrap().decompose(&omega).unwrap();
+    for (name, part) in [
+        ("exact", &want.exact),
+        ("coexact", &want.coexact),
+        ("harmonic", &want.harmonic),
+        ("alpha", &want.alpha),
+        ("beta", &want.beta),
+    ] {
+        let got = read(&out.join(format!("{name}.npy")));
+        assert_eq!(column(&got, 0), *part, "{name}");
+    }
+    assert_eq!(m["star1_norms"]["exact"].as_f64().unwrap(), want.norms[1]);
+    assert_eq!(m["files"].as_array().unwrap().len(), 5);
+    let on_disk: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(on_disk, m);
+    // The export manifest reader accepts it.
+    let _: hodge::export::Manifest = serde_json::from_value(on_disk).unwrap();
+    // Again without --force: refused, one line naming the file, nothing changed.
+    let before = std::fs::read(out.join("exact.npy")).unwrap();
+    let o = run(args(&out, &[]));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("exact.npy") || err.contains("manifest.json"), "{err}");
+    assert_eq!(std::fs::read(out.join("exact.npy")).unwrap(), before);
+    assert!(run(args(&out, &["--force"])).status.success());
+    // A per-face field (F, 3): the 1-form of its edge integration.
+    let v: Vec<[f64; 3]> = (0..nf).map(|f| [f as f64 * 1e-3, 1.0, -0.5]).collect();
+    let ff = dir.path().join("field.npy");
+    hodge::export::save_npy(&ff, &hodge::export::DenseArray::from_rows(&v)).unwrap();
+    let out2 = dir.path().join("faces");
+    let o = common::hodge(&[
+        "decompose",
+        "icosphere:2",
+        "--field",
+        ff.to_str().unwrap(),
+        "-o",
+        out2.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let om = s
+        .integrate_face_field(&v.iter().map(|a| DVec3::from_array(*a)).collect::<Vec<_>>())
+        .unwrap();
+    let want = s.hodge_decomposer(opts()).unwrap().decompose(&om).unwrap();
+    assert_eq!(column(&read(&out2.join("exact.npy")), 0), want.exact);
+    // A field of the wrong shape: one line naming the file and the shapes, nothing written.
+    let bad = dir.path().join("bad.npy");
+    hodge::export::save_npy(&bad, &hodge::export::DenseArray::vector(vec![1.0; 7])).unwrap();
+    let out3 = dir.path().join("bad");
+    let o = common::hodge(&[
+        "decompose",
+        "icosphere:2",
+        "--field",
+        bad.to_str().unwrap(),
+        "-o",
+        out3.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("bad.npy") && err.contains(&format!("({ne},)")), "{err}");
+    assert!(!out3.exists());
+    // A mesh with zero cotan weights: the edge is named.
+    let torus_field = dir.path().join("t.npy");
+    let ne_t = load("torus:16x8").topology().n_edges();
+    hodge::export::save_npy(&torus_field, &hodge::export::DenseArray::vector(vec![1.0; ne_t]))
+        .unwrap();
+    let o = common::hodge(&[
+        "decompose",
+        "torus:16x8",
+        "--field",
+        torus_field.to_str().unwrap(),
+        "-o",
+        dir.path().join("t").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("edge "), "{err}");
+}
+
+#[test]
+fn cli_harmonic_writes_the_basis_and_the_genus() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("h");
+    let o = common::hodge(&["harmonic", "torus:32x16", "-o", out.to_str().unwrap(), "--json"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    // torus:32x16 has zero cotan weights: warned, one line.
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("warning") && err.contains("zero cotan weights"), "{err}");
+    let m: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(m["genus"], 1);
+    let basis = read(&out.join("harmonic_basis.npy"));
+    let s = load("torus:32x16");
+    let want = s.harmonic_basis(opts()).unwrap();
+    assert_eq!((basis.nrows(), basis.ncols()), (s.topology().n_edges(), 2));
+    assert_eq!(basis, want.forms);
+    let o = common::hodge(&["harmonic", "grid:4", "-o", dir.path().join("g").to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("boundary"), "{err}");
+}
