@@ -210,7 +210,11 @@ fn delta1_is_its_definition_symmetric_and_semidefinite() {
         let want: Vec<f64> = (0..ne).map(|e| down[e] + up[e]).collect();
         let got = mul(d1l, &om);
         let diff: Vec<f64> = (0..ne).map(|e| got[e] - want[e]).collect();
-        assert!(max_abs(&diff) <= 1e-12 * max_abs(&want), "{}", max_abs(&diff));
+        assert!(
+            max_abs(&diff) <= 1e-12 * max_abs(&want),
+            "{}",
+            max_abs(&diff)
+        );
         // Symmetric, semidefinite, and the pointwise form is ⋆1⁻¹ of it.
         let dense = d1l.to_dense();
         for i in 0..ne {
@@ -280,7 +284,10 @@ fn delta2_is_its_definition_with_the_constants_in_its_null_space() {
         assert!((pw[f] * 2.0 / a2[f] - got[f]).abs() <= 1e-10 * max_abs(&want));
     }
     // Not defined where a cotan weight is zero: the edge is named.
-    let e = load("torus:16x8").hodge_laplacian2().unwrap_err().to_string();
+    let e = load("torus:16x8")
+        .hodge_laplacian2()
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("edge") && e.contains("no inverse"), "{e}");
 }
 
@@ -305,14 +312,20 @@ fn check_decomposition(s: &Surface, omega: &[f64]) -> HodgeDecomposition {
         assert!((sum - omega[e]).abs() <= 1e-12 * max_abs(omega));
     }
     // d1 d0 α = 0 exactly, and the exact part is d0 α.
-    assert!(mul(s.d1(), &r.exact).iter().all(|&x| x == 0.0) || {
-        // exact in the integers of d1 applied to the floating d0 α: the three terms cancel
-        // exactly only up to rounding of their sum; require it at rounding level.
-        max_abs(&mul(s.d1(), &r.exact)) <= 1e-14 * max_abs(&r.exact)
-    });
+    assert!(
+        mul(s.d1(), &r.exact).iter().all(|&x| x == 0.0) || {
+            // exact in the integers of d1 applied to the floating d0 α: the three terms cancel
+            // exactly only up to rounding of their sum; require it at rounding level.
+            max_abs(&mul(s.d1(), &r.exact)) <= 1e-14 * max_abs(&r.exact)
+        }
+    );
     let da = mul(s.d0(), &r.alpha);
     assert_eq!(da, r.exact);
-    assert!(mul(s.d1(), &mul(s.d0(), &r.alpha)).iter().all(|&x| x.abs() <= 4.0 * f64::EPSILON * max_abs(&da)));
+    assert!(
+        mul(s.d1(), &mul(s.d0(), &r.alpha))
+            .iter()
+            .all(|&x| x.abs() <= 4.0 * f64::EPSILON * max_abs(&da))
+    );
     // γ closed and co-closed.
     let scale = max_abs(omega);
     assert!(max_abs(&mul(s.d1(), &r.harmonic)) <= 1e-10 * scale);
@@ -412,7 +425,11 @@ fn harmonic_basis_has_2g_closed_and_coclosed_forms() {
     let mut cases: Vec<(String, Surface, usize)> = vec![
         ("icosphere:3".into(), load("icosphere:3"), 0),
         ("torus:32x16".into(), load("torus:32x16"), 1),
-        ("staggered torus".into(), surface(staggered_torus(24, 12)), 1),
+        (
+            "staggered torus".into(),
+            surface(staggered_torus(24, 12)),
+            1,
+        ),
         ("genus-3 slab".into(), surface(genus3()), 3),
         (
             "two tori".into(),
@@ -431,7 +448,11 @@ fn harmonic_basis_has_2g_closed_and_coclosed_forms() {
         ),
     ];
     if let Some(dir) = common::shared_meshes("harmonic_basis_has_2g_closed_and_coclosed_forms") {
-        for (file, g) in [("fertility.off", 4), ("rocker-arm.obj", 1), ("bumpy.off", 0)] {
+        for (file, g) in [
+            ("fertility.off", 4),
+            ("rocker-arm.obj", 1),
+            ("bumpy.off", 0),
+        ] {
             let path = dir.join(file);
             cases.push((file.into(), load(path.to_str().unwrap()), g));
         }
@@ -447,7 +468,10 @@ fn harmonic_basis_has_2g_closed_and_coclosed_forms() {
             let gam = column(&basis.forms, j);
             let scale = max_abs(&gam);
             assert!(scale > 0.0, "{name}: column {j} vanished");
-            assert!(max_abs(&mul(s.d1(), &gam)) <= 1e-12 * scale, "{name}: closed");
+            assert!(
+                max_abs(&mul(s.d1(), &gam)) <= 1e-12 * scale,
+                "{name}: closed"
+            );
             let sg: Vec<f64> = (0..ne).map(|e| w[e] * gam[e]).collect();
             let cc = max_abs(&mul_t(s.d0(), &sg));
             assert!(cc <= 1e-10 * scale * max_abs(w), "{name}: co-closed {cc:e}");
@@ -461,13 +485,18 @@ fn harmonic_basis_has_2g_closed_and_coclosed_forms() {
             for j in 0..k {
                 let period: f64 = lp.iter().map(|&(e, sg)| sg * basis.forms[(e, j)]).sum();
                 let want = if j == kk { 1.0 } else { 0.0 };
-                assert!((period - want).abs() <= 1e-9, "{name}: period {j} on loop {kk}: {period}");
+                assert!(
+                    (period - want).abs() <= 1e-9,
+                    "{name}: period {j} on loop {kk}: {period}"
+                );
             }
         }
         // Independent: the plain Gram matrix has full rank.
         if k > 0 {
             let gram = Mat::from_fn(k, k, |a, b| {
-                (0..ne).map(|e| basis.forms[(e, a)] * basis.forms[(e, b)]).sum::<f64>()
+                (0..ne)
+                    .map(|e| basis.forms[(e, a)] * basis.forms[(e, b)])
+                    .sum::<f64>()
             });
             let eig = gram.self_adjoint_eigenvalues(Side::Lower).unwrap();
             assert!(eig[0] > 1e-8 * eig[k - 1], "{name}: {eig:?}");
@@ -517,7 +546,10 @@ fn tree_loop(topo: &Topology, in_tree: &[bool], g: usize) -> Vec<(usize, f64)> {
 
 #[test]
 fn harmonic_basis_refuses_a_boundary() {
-    let e = load("grid:4").harmonic_basis(opts()).unwrap_err().to_string();
+    let e = load("grid:4")
+        .harmonic_basis(opts())
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("boundary edges") && e.contains("edge "), "{e}");
 }
 
@@ -609,7 +641,11 @@ fn harmonic_forms_of_a_flat_torus_are_the_constant_ones() {
 
 #[test]
 fn whitney_field_of_an_exact_form_is_the_gradient() {
-    for s in [load("icosphere:2"), surface(staggered_torus(12, 6)), load("grid:5")] {
+    for s in [
+        load("icosphere:2"),
+        surface(staggered_torus(12, 6)),
+        load("grid:5"),
+    ] {
         let mesh = s.mesh();
         let u = random(mesh.n_vertices(), 17);
         let du = mul(s.d0(), &u);
@@ -626,7 +662,10 @@ fn whitney_field_of_an_exact_form_is_the_gradient() {
                 0.0,
             );
             let g = m.inverse() * rhs;
-            assert!((field[f] - g).length() <= 1e-10 * g.length().max(1.0), "face {f}");
+            assert!(
+                (field[f] - g).length() <= 1e-10 * g.length().max(1.0),
+                "face {f}"
+            );
         }
     }
 }
@@ -665,7 +704,14 @@ fn weight_signs_count_an_obtuse_pair() {
     .unwrap();
     let s = surface(mesh);
     let signs = s.weight_signs();
-    assert_eq!(signs, WeightSigns { negative: 1, zero: 0, positive: 4 });
+    assert_eq!(
+        signs,
+        WeightSigns {
+            negative: 1,
+            zero: 0,
+            positive: 4
+        }
+    );
     assert!(signs.warning().unwrap().contains("1 negative"));
     assert!(load("icosphere:2").weight_signs().warning().is_none());
 }
@@ -677,7 +723,10 @@ fn export_source_gives_the_surface_laplacians() {
     let Payload::Sparse(d1) = src.compute(Quantity::Delta1).unwrap() else {
         panic!("sparse")
     };
-    assert_eq!(d1.val(), s.hodge_laplacian1(MassKind::Barycentric).unwrap().val());
+    assert_eq!(
+        d1.val(),
+        s.hodge_laplacian1(MassKind::Barycentric).unwrap().val()
+    );
     let Payload::Sparse(d2) = src.compute(Quantity::Delta2).unwrap() else {
         panic!("sparse")
     };
@@ -687,7 +736,10 @@ fn export_source_gives_the_surface_laplacians() {
 }
 
 fn read(path: &std::path::Path) -> Mat<f64> {
-    hodge::export::read_npy_real(path).unwrap().to_mat().unwrap()
+    hodge::export::read_npy_real(path)
+        .unwrap()
+        .to_mat()
+        .unwrap()
 }
 
 #[test]
@@ -716,7 +768,11 @@ fn cli_decompose_writes_the_parts_and_a_manifest() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(o.stderr.is_empty(), "no warning on a Delaunay icosphere");
     let m: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let want = s.hodge_decomposer(opts()).unwrap().decompose(&omega).unwrap();
+    let want = s
+        .hodge_decomposer(opts())
+        .unwrap()
+        .decompose(&omega)
+        .unwrap();
     for (name, part) in [
         ("exact", &want.exact),
         ("coexact", &want.coexact),
@@ -740,7 +796,10 @@ fn cli_decompose_writes_the_parts_and_a_manifest() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(err.contains("exact.npy") || err.contains("manifest.json"), "{err}");
+    assert!(
+        err.contains("exact.npy") || err.contains("manifest.json"),
+        "{err}"
+    );
     assert_eq!(std::fs::read(out.join("exact.npy")).unwrap(), before);
     assert!(run(args(&out, &["--force"])).status.success());
     // A per-face field (F, 3): the 1-form of its edge integration.
@@ -777,13 +836,19 @@ fn cli_decompose_writes_the_parts_and_a_manifest() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(err.contains("bad.npy") && err.contains(&format!("({ne},)")), "{err}");
+    assert!(
+        err.contains("bad.npy") && err.contains(&format!("({ne},)")),
+        "{err}"
+    );
     assert!(!out3.exists());
     // A mesh with zero cotan weights: the edge is named.
     let torus_field = dir.path().join("t.npy");
     let ne_t = load("torus:16x8").topology().n_edges();
-    hodge::export::save_npy(&torus_field, &hodge::export::DenseArray::vector(vec![1.0; ne_t]))
-        .unwrap();
+    hodge::export::save_npy(
+        &torus_field,
+        &hodge::export::DenseArray::vector(vec![1.0; ne_t]),
+    )
+    .unwrap();
     let o = common::hodge(&[
         "decompose",
         "torus:16x8",
@@ -802,12 +867,21 @@ fn cli_decompose_writes_the_parts_and_a_manifest() {
 fn cli_harmonic_writes_the_basis_and_the_genus() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("h");
-    let o = common::hodge(&["harmonic", "torus:32x16", "-o", out.to_str().unwrap(), "--json"]);
+    let o = common::hodge(&[
+        "harmonic",
+        "torus:32x16",
+        "-o",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
     // torus:32x16 has zero cotan weights: warned, one line.
     assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(err.contains("warning") && err.contains("zero cotan weights"), "{err}");
+    assert!(
+        err.contains("warning") && err.contains("zero cotan weights"),
+        "{err}"
+    );
     let m: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(m["genus"], 1);
     let basis = read(&out.join("harmonic_basis.npy"));
@@ -815,7 +889,12 @@ fn cli_harmonic_writes_the_basis_and_the_genus() {
     let want = s.harmonic_basis(opts()).unwrap();
     assert_eq!((basis.nrows(), basis.ncols()), (s.topology().n_edges(), 2));
     assert_eq!(basis, want.forms);
-    let o = common::hodge(&["harmonic", "grid:4", "-o", dir.path().join("g").to_str().unwrap()]);
+    let o = common::hodge(&[
+        "harmonic",
+        "grid:4",
+        "-o",
+        dir.path().join("g").to_str().unwrap(),
+    ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");

@@ -136,7 +136,12 @@ pub fn star1_norm(weights: &[f64], x: &[f64]) -> f64 {
 /// The ⋆1 inner product $x^\top\star_1 y$ (an inner product only where every weight is
 /// positive).
 pub fn star1_dot(weights: &[f64], x: &[f64], y: &[f64]) -> f64 {
-    weights.iter().zip(x).zip(y).map(|((w, a), b)| w * a * b).sum()
+    weights
+        .iter()
+        .zip(x)
+        .zip(y)
+        .map(|((w, a), b)| w * a * b)
+        .sum()
 }
 
 /// The two factorisations of the Hodge decomposition of 1-forms, made once for a mesh and
@@ -233,9 +238,8 @@ impl HodgeDecomposer {
                 }
             }
         }
-        let faces = SpdCholesky::new(&matrix, options).map_err(|e| {
-            with_weights(e, signs, "coexact part (d1 *1^-1 d1^T beta = d1 omega)")
-        })?;
+        let faces = SpdCholesky::new(&matrix, options)
+            .map_err(|e| with_weights(e, signs, "coexact part (d1 *1^-1 d1^T beta = d1 omega)"))?;
         Ok(HodgeDecomposer {
             exact,
             d1: d1.clone(),
@@ -305,9 +309,7 @@ impl HodgeDecomposer {
             .map(|e| coexact[(e, 0)] * self.inv_weights[e])
             .collect();
         let exact: Vec<f64> = (0..ne).map(|e| exact[(e, 0)]).collect();
-        let harmonic: Vec<f64> = (0..ne)
-            .map(|e| omega[e] - exact[e] - coexact[e])
-            .collect();
+        let harmonic: Vec<f64> = (0..ne).map(|e| omega[e] - exact[e] - coexact[e]).collect();
         let w = &self.exact.weights;
         let norms = [
             star1_norm(w, omega),

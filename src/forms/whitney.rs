@@ -16,7 +16,11 @@ fn barycentric_gradients(mesh: &TriMesh, f: usize) -> Option<[DVec3; 3]> {
         return None;
     }
     // ∇φ_k = N × (edge opposite k, in face order) / 2A = n × e_k / |n|².
-    Some([n.cross(c - b) / n2, n.cross(a - c) / n2, n.cross(b - a) / n2])
+    Some([
+        n.cross(c - b) / n2,
+        n.cross(a - c) / n2,
+        n.cross(b - a) / n2,
+    ])
 }
 
 /// The Whitney interpolation of the 1-form `omega` (length E, the integral along each edge
@@ -98,11 +102,7 @@ pub fn integrate_face_field(mesh: &TriMesh, topo: &Topology, field: &[DVec3]) ->
             if hs.is_empty() {
                 return 0.0;
             }
-            let mean = hs
-                .iter()
-                .map(|&h| field[(h / 3) as usize])
-                .sum::<DVec3>()
-                / hs.len() as f64;
+            let mean = hs.iter().map(|&h| field[(h / 3) as usize]).sum::<DVec3>() / hs.len() as f64;
             let [a, b] = topo.edges[e];
             mean.dot(mesh.positions[b as usize] - mesh.positions[a as usize])
         })

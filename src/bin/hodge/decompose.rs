@@ -74,7 +74,10 @@ pub(crate) fn check_folder(
     if dir.exists() && !dir.is_dir() {
         return Err(hodge::Error::io(
             dir,
-            std::io::Error::new(std::io::ErrorKind::AlreadyExists, "exists and is not a folder"),
+            std::io::Error::new(
+                std::io::ErrorKind::AlreadyExists,
+                "exists and is not a folder",
+            ),
         ));
     }
     if dir.is_dir() {
@@ -172,7 +175,10 @@ pub fn run(args: Args) -> hodge::Result<()> {
     let (ne, nf) = (topo.n_edges(), topo.n_faces());
     let values = field.to_mat().expect("read_npy_real gives real data");
     let (omega, input) = if field.cols == 1 && field.rows == ne {
-        ((0..ne).map(|e| values[(e, 0)]).collect::<Vec<f64>>(), "1-form")
+        (
+            (0..ne).map(|e| values[(e, 0)]).collect::<Vec<f64>>(),
+            "1-form",
+        )
     } else if field.cols == 3 && field.rows == nf && !field.vector {
         let v: Vec<glam::DVec3> = (0..nf)
             .map(|f| glam::DVec3::new(values[(f, 0)], values[(f, 1)], values[(f, 2)]))
@@ -252,7 +258,9 @@ pub fn run(args: Args) -> hodge::Result<()> {
             args.field.display(),
             surface.loaded().source
         );
-        println!("*1 norm  omega {total:.6e}  exact {exact:.6e}  coexact {coexact:.6e}  harmonic {harmonic:.6e}");
+        println!(
+            "*1 norm  omega {total:.6e}  exact {exact:.6e}  coexact {coexact:.6e}  harmonic {harmonic:.6e}"
+        );
         for n in NAMES.iter().copied().chain(["manifest"]) {
             let f = if n == "manifest" {
                 hodge::export::MANIFEST.to_string()
