@@ -437,6 +437,66 @@ class Mesh:
         u = self._m.poisson(a, mass)
         return u[:, 0] if vec else u
 
+    # --- differential forms (1-forms: one value per edge, the integral tail -> head)
+    def hodge_laplacian1(self, mass: str = "mixed") -> scipy.sparse.csc_array:
+        """The weak Hodge Laplacian on 1-forms (E×E, symmetric):
+        star1 d0 star0^-1 d0.T star1 + d1.T star2 d1, with star0 the diagonal mass ``mass``.
+        Positive semidefinite where every cotan weight is positive (null space: the 2g
+        harmonic 1-forms); indefinite where star1 has negative entries (obtuse triangles: see
+        :meth:`weight_signs`; use a Delaunay mesh). Weak; pointwise is star1^-1 @ it."""
+        return _csc(self._m.hodge_laplacian1(mass))
+
+    def hodge_laplacian2(self) -> scipy.sparse.csc_array:
+        """The weak Hodge Laplacian on 2-forms (F×F, symmetric): star2 d1 star1^-1 d1.T star2.
+        Raises :class:`HodgeError` naming an edge of zero cotan weight (no star1^-1)."""
+        return _csc(self._m.hodge_laplacian2())
+
+    def weight_signs(self) -> Tuple[int, int, int]:
+        """``(negative, zero, positive)``: the counts of cotan weights (star1 entries). Any
+        negative or zero one makes the star1 inner product on 1-forms indefinite or degenerate."""
+        return self._m.weight_signs()
+
+    def _one_form(self, omega: Any) -> np.ndarray:
+        a = np.asarray(omega)
+        if a.ndim == 2:
+            a = _array(a, "field", np.float64, 3)
+            return self._m.integrate_face_field(a)
+        if a.ndim != 1:
+            raise HodgeError(f"omega: expected shape (E,) or (F, 3), got {a.shape}")
+        return _array(a, "omega", np.float64, None)
+
+    def integrate_face_field(self, field: Any) -> np.ndarray:
+        """A per-face vector field (F, 3) as a 1-form (E,): along each edge, the mean of its
+        faces' vectors dotted with the edge vector (head - tail)."""
+        return self._m.integrate_face_field(_array(np.asarray(field), "field", np.float64, 3))
+
+    def decompose(
+        self, omega: Any
+    ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Hodge decomposition of a 1-form ``omega`` (E,), or of a per-face vector field (F, 3)
+        integrated along the edges (:meth:`integrate_face_field`) ->
+        ``(exact, coexact, harmonic, alpha, beta)``: omega = exact + coexact + harmonic with
+        exact = d0 @ alpha (L alpha = d0.T star1 omega, alpha of zero mean per component),
+        coexact = star1^-1 d1.T beta (d1 star1^-1 d1.T beta = d1 omega, beta 0 at one face per
+        closed component), harmonic closed and co-closed. The parts are star1-orthogonal. Needs
+        every cotan weight non-zero; negative ones make the system indefinite (an error)."""
+        return self._m.decompose(self._one_form(omega))
+
+    def harmonic_basis(self) -> np.ndarray:
+        """A basis of the harmonic 1-forms (E, 2g) of a closed orientable mesh: the harmonic
+        parts of the tree-cotree cocycles (closed, co-closed; period 1 on their own generator
+        loop, 0 on the others). Raises :class:`HodgeError` on a mesh with boundary."""
+        return self._m.harmonic_basis()
+
+    def whitney(self, omega: Any) -> np.ndarray:
+        """The Whitney interpolation of the 1-form ``omega`` (E,) at each face's barycentre
+        (F, 3): (1/3) sum over the face's edges p->q of omega_pq (grad phi_q - grad phi_p).
+        For omega = d0 u it is the gradient of the linear interpolant of u."""
+        a = np.asarray(omega)
+        if a.ndim != 1:
+            raise HodgeError(f"omega: expected shape (E,), got {a.shape}")
+        return self._m.whitney(_array(a, "omega", np.float64, None))
+
     # --- export
     def export(
         self,

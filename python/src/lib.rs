@@ -618,6 +618,94 @@ impl Mesh {
         )
     }
 
+    fn hodge_laplacian1<'py>(&self, py: Python<'py>, mass: &str) -> PyResult<Bound<'py, PyTuple>> {
+        let k = mass_kind(mass)?;
+        let s = &self.surface;
+        csc_parts(py, run(py, || Ok(s.hodge_laplacian1(k)?.clone()))?)
+    }
+
+    fn hodge_laplacian2<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let s = &self.surface;
+        csc_parts(py, run(py, || Ok(s.hodge_laplacian2()?.clone()))?)
+    }
+
+    /// (negative, zero, positive) counts of the cotan weights.
+    fn weight_signs(&self) -> (usize, usize, usize) {
+        let w = self.surface.weight_signs();
+        (w.negative, w.zero, w.positive)
+    }
+
+    fn decompose<'py>(
+        &self,
+        py: Python<'py>,
+        omega: numpy::PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let s = &self.surface;
+        let om = omega
+            .as_slice()
+            .map_err(|_| err("omega: not contiguous"))?
+            .to_vec();
+        let r = run(py, || {
+            s.hodge_decomposer(hodge::solve::CholeskyOptions::default())?
+                .decompose(&om)
+        })?;
+        PyTuple::new(
+            py,
+            [
+                vector(py, r.exact).into_any(),
+                vector(py, r.coexact).into_any(),
+                vector(py, r.harmonic).into_any(),
+                vector(py, r.alpha).into_any(),
+                vector(py, r.beta).into_any(),
+            ],
+        )
+    }
+
+    fn harmonic_basis<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let s = &self.surface;
+        let b = run(py, || {
+            s.harmonic_basis(hodge::solve::CholeskyOptions::default())
+        })?;
+        dense(py, &b.forms)
+    }
+
+    fn whitney<'py>(
+        &self,
+        py: Python<'py>,
+        omega: numpy::PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let s = &self.surface;
+        let om = omega
+            .as_slice()
+            .map_err(|_| err("omega: not contiguous"))?
+            .to_vec();
+        let v = run(py, || s.whitney_field(&om))?;
+        points(py, &v)
+    }
+
+    fn integrate_face_field<'py>(
+        &self,
+        py: Python<'py>,
+        field: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let s = &self.surface;
+        let shape = field.shape();
+        if shape[1] != 3 {
+            return Err(err(format!(
+                "field: expected shape (F, 3), got ({}, {})",
+                shape[0], shape[1]
+            )));
+        }
+        let flat = field
+            .as_slice()
+            .map_err(|_| err("field: not C-contiguous"))?;
+        let v: Vec<DVec3> = flat
+            .chunks_exact(3)
+            .map(|c| DVec3::new(c[0], c[1], c[2]))
+            .collect();
+        Ok(vector(py, run(py, || s.integrate_face_field(&v))?))
+    }
+
     fn screened_poisson<'py>(
         &self,
         py: Python<'py>,

@@ -266,18 +266,7 @@ impl HodgeDecomposer {
     /// edge).
     pub fn decompose(&self, omega: &[f64]) -> Result<HodgeDecomposition> {
         let ne = self.inv_weights.len();
-        if omega.len() != ne {
-            return Err(Error::arg(
-                "omega",
-                format!("has length {}, the mesh has {ne} edges", omega.len()),
-            ));
-        }
-        if let Some(e) = omega.iter().position(|x| !x.is_finite()) {
-            return Err(Error::arg(
-                "omega",
-                format!("edge {e} has the non-finite value {}", omega[e]),
-            ));
-        }
+        super::check_one_form(omega, ne)?;
         let om = MatRef::from_column_major_slice(omega, ne, 1);
         let alpha = self.exact.potential(om)?;
         let exact = self.exact.exact(alpha.as_ref());

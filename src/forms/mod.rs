@@ -39,3 +39,21 @@ pub use hodge_laplacian::{
     hodge_laplacian2_pointwise,
 };
 pub use whitney::{integrate_face_field, whitney_field};
+
+/// Refuse a 1-form of a length other than `n_edges` or with a non-finite value (naming the
+/// edge).
+fn check_one_form(omega: &[f64], n_edges: usize) -> crate::Result<()> {
+    if omega.len() != n_edges {
+        return Err(crate::Error::arg(
+            "omega",
+            format!("has length {}, the mesh has {n_edges} edges", omega.len()),
+        ));
+    }
+    if let Some(e) = omega.iter().position(|x| !x.is_finite()) {
+        return Err(crate::Error::arg(
+            "omega",
+            format!("edge {e} has the non-finite value {}", omega[e]),
+        ));
+    }
+    Ok(())
+}

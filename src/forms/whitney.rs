@@ -41,18 +41,7 @@ fn barycentric_gradients(mesh: &TriMesh, f: usize) -> Option<[DVec3; 3]> {
 /// edge).
 pub fn whitney_field(mesh: &TriMesh, topo: &Topology, omega: &[f64]) -> Result<Vec<DVec3>> {
     let ne = topo.n_edges();
-    if omega.len() != ne {
-        return Err(Error::arg(
-            "omega",
-            format!("has length {}, the mesh has {ne} edges", omega.len()),
-        ));
-    }
-    if let Some(e) = omega.iter().position(|x| !x.is_finite()) {
-        return Err(Error::arg(
-            "omega",
-            format!("edge {e} has the non-finite value {}", omega[e]),
-        ));
-    }
+    super::check_one_form(omega, ne)?;
     Ok((0..topo.n_faces())
         .map(|f| {
             let Some(g) = barycentric_gradients(mesh, f) else {
