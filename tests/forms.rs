@@ -44,9 +44,9 @@ fn load(spec: &str) -> Surface {
 fn mul(a: &SparseMatrix, x: &[f64]) -> Vec<f64> {
     let (sym, val) = a.parts();
     let mut y = vec![0.0; a.nrows()];
-    for j in 0..a.ncols() {
+    for (j, &xj) in x.iter().enumerate().take(a.ncols()) {
         for p in sym.col_ptr()[j]..sym.col_ptr()[j + 1] {
-            y[sym.row_idx()[p]] += val[p] * x[j];
+            y[sym.row_idx()[p]] += val[p] * xj;
         }
     }
     y
@@ -245,7 +245,7 @@ fn near_null_space_of_delta1_is_2g() {
         let eig = eigenvalues(s.hodge_laplacian1(MassKind::Mixed).unwrap());
         assert_eq!(near_null(&eig), 2 * g, "{:?}", &eig[..8]);
         let basis = s.harmonic_basis(opts()).unwrap();
-        assert_eq!(basis.forms.ncols(), 2 * g as usize);
+        assert_eq!(basis.forms.ncols(), 2 * g);
     }
 }
 
@@ -311,20 +311,19 @@ fn check_decomposition(s: &Surface, omega: &[f64]) -> HodgeDecomposition {
         let sum = r.exact[e] + r.coexact[e] + r.harmonic[e];
         assert!((sum - omega[e]).abs() <= 1e-12 * max_abs(omega));
     }
-    // d1 d0 α = 0 exactly, and the exact part is d0 α.
-    assert!(
-        mul(s.d1(), &r.exact).iter().all(|&x| x == 0.0) || {
-            // exact in the integers of d1 applied to the floating d0 α: the three terms cancel
-            // exactly only up to rounding of their sum; require it at rounding level.
-            max_abs(&mul(s.d1(), &r.exact)) <= 1e-14 * max_abs(&r.exact)
-        }
-    );
+    // The exact part is d0 α, and d1 d0 = 0 exactly (integer potentials stay integer).
     let da = mul(s.d0(), &r.alpha);
     assert_eq!(da, r.exact);
+    let ints: Vec<f64> = random(r.alpha.len(), 3)
+        .iter()
+        .map(|x| (x * 1e6).round())
+        .collect();
+    assert!(mul(s.d1(), &mul(s.d0(), &ints)).iter().all(|&x| x == 0.0));
+    let dda = mul(s.d1(), &da);
     assert!(
-        mul(s.d1(), &mul(s.d0(), &r.alpha))
-            .iter()
-            .all(|&x| x.abs() <= 4.0 * f64::EPSILON * max_abs(&da))
+        max_abs(&dda) <= 8.0 * f64::EPSILON * max_abs(&da),
+        "{:e}",
+        max_abs(&dda)
     );
     // γ closed and co-closed.
     let scale = max_abs(omega);

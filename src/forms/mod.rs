@@ -25,7 +25,7 @@
 //! result here carries it; the CLI warns); the remedy is a Delaunay mesh, or the intrinsic
 //! Delaunay Laplacian, which hodge does not have yet (issue 18).
 
-mod cotree;
+pub mod cotree;
 mod decomposition;
 mod harmonic;
 mod hodge_laplacian;

@@ -26,13 +26,13 @@ fn barycentric_gradients(mesh: &TriMesh, f: usize) -> Option<[DVec3; 3]> {
 /// The Whitney interpolation of the 1-form `omega` (length E, the integral along each edge
 /// tail → head) evaluated at each face's barycentre (length F, vectors in the face's plane).
 ///
-/// The Whitney 1-form of the edge from corner p to corner q is $W_{pq} = \varphi_p\nabla\varphi_q
-/// - \varphi_q\nabla\varphi_p$ (barycentric coordinates $\varphi$); the field is $\sum
-/// \omega_{pq}W_{pq}$ over the face's three edges, with $\omega_{pq} = \pm\omega_e$ by the
-/// edge's orientation. At the barycentre ($\varphi = 1/3$) this is $\tfrac13\sum\omega_{pq}
-/// (\nabla\varphi_q - \nabla\varphi_p)$. Whitney forms commute with d, so the field of $d_0u$
-/// is the gradient of the linear interpolant of u (constant on the face), and a 1-form's
-/// field integrates back to it along each edge of the face.
+/// The Whitney 1-form of the edge from corner p to corner q is $W_{pq} =
+/// \varphi_p\nabla\varphi_q - \varphi_q\nabla\varphi_p$ (barycentric coordinates $\varphi$);
+/// the field is $\sum\omega_{pq}W_{pq}$ over the face's three edges, with $\omega_{pq} =
+/// \pm\omega_e$ by the edge's orientation. At the barycentre ($\varphi = 1/3$) this is
+/// $\tfrac13\sum\omega_{pq}(\nabla\varphi_q - \nabla\varphi_p)$. Whitney forms commute with
+/// d, so the field of $d_0u$ is the gradient of the linear interpolant of u (constant on the
+/// face).
 ///
 /// A face of zero area (kept by a degenerate-face policy) gets the zero vector.
 ///
