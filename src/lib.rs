@@ -5,7 +5,7 @@
 //!
 //! The data flow, one way, is the module order: [`mesh`] and [`io`] (input) → [`topology`] →
 //! [`geometry`] → [`operators`] → [`curvature`], [`steiner`], [`solve`], [`flow`], [`spectrum`],
-//! [`geodesic`] → [`export`].
+//! [`geodesic`], [`forms`] → [`export`].
 //!
 //! [`Surface`] holds one mesh with its topology and measures and computes every operator, mass,
 //! curvature and the symbolic Cholesky analysis of L's pattern on first use, once (it is what
@@ -45,6 +45,7 @@ pub mod error;
 pub mod export;
 pub mod flow;
 pub mod geodesic;
+pub mod forms;
 pub mod geometry;
 pub mod io;
 pub mod mesh;

@@ -112,6 +112,14 @@ impl<'a> Source<'a> {
             Quantity::D => Ok(sparse(s.divergence())),
             Quantity::FaceArea => Ok(dense(DenseArray::vector(s.face_areas().to_vec()))),
             Quantity::FaceNormal => Ok(dense(rows3(s.face_normals()))),
+            Quantity::Delta1 => match s.star0_inv(self.mass) {
+                Err(e) => Err(e),
+                Ok(_) => Ok(sparse(s.hodge_laplacian1(self.mass)?)),
+            },
+            Quantity::Delta2 => match s.star1_inv() {
+                Err(e) => Err(e),
+                Ok(_) => Ok(sparse(s.hodge_laplacian2()?)),
+            },
         })
     }
 

@@ -12,16 +12,18 @@ use std::path::PathBuf;
 #[command(after_help = "\
 OPS (comma-separated, or `all` for every one defined on the mesh):
   L, M, M_galerkin, d0, d1, star0, star1, star2, star0_inv, star1_inv, star2_inv, G, D  (sparse)
+  Delta1, Delta2 (Hodge Laplacians on 1- and 2-forms, weak)                         (sparse)
   V, F, E, H, K, HN, normals, area, angle_defect, face_area, face_normal  (dense)
 Files are DIR/<op>.mtx, .npz (sparse) / .npy (dense), or .petsc, and DIR/manifest.json lists
 them with their shape, sign convention, mass kind, mesh and hodge version. L is positive
 semidefinite (libigl's cotmatrix = -L); F and E hold 0-based indices in every format.
-With `all`, an inverse star with a zero diagonal entry (star1_inv where a cotan weight is 0)
-is skipped with a note on stderr and listed under \"skipped\" in manifest.json; named
-explicitly it is an error. star1_inv with cotan weights 0 < |w| < 1e-12·max|w| (inverses
-above 1e12 times the smallest) is written with a warning on stderr, and the count is recorded
-under \"near_zero_weights\" in its manifest entry. The manifest's \"shape\" is [n] for a
-vector, [rows, cols] otherwise; \"nnz\" is given for sparse files only.")]
+With `all`, an inverse star with a zero diagonal entry (star1_inv where a cotan weight is 0,
+and Delta2, which needs it) is skipped with a note on stderr and listed under \"skipped\" in
+manifest.json; named explicitly it is an error. star1_inv with cotan weights
+0 < |w| < 1e-12·max|w| (inverses above 1e12 times the smallest) is written with a warning on
+stderr, and the count is recorded under \"near_zero_weights\" in its manifest entry. The
+manifest's \"shape\" is [n] for a vector, [rows, cols] otherwise; \"nnz\" is given for sparse
+files only.")]
 pub struct Args {
     /// Mesh file or built-in surface (see `hodge --help`).
     pub mesh: String,

@@ -2,8 +2,10 @@
 
 mod constraints;
 mod curvature;
+mod decompose;
 mod export;
 mod geodesic;
+mod harmonic;
 mod info;
 mod interrupt;
 mod report;
@@ -54,6 +56,10 @@ enum Command {
     Spectrum(spectrum::Args),
     /// Geodesic distance from source vertices by the heat method (Crane et al. 2013).
     Geodesic(geodesic::Args),
+    /// Hodge decomposition of a 1-form or per-face field: exact, coexact, harmonic parts.
+    Decompose(decompose::Args),
+    /// Basis of the harmonic 1-forms (2g per closed component), by tree-cotree.
+    Harmonic(harmonic::Args),
 }
 
 fn main() -> ExitCode {
@@ -82,6 +88,14 @@ fn main() -> ExitCode {
         Command::Geodesic(a) => (
             a.mesh.clone(),
             geodesic::run(a).map_err(report::Failure::from),
+        ),
+        Command::Decompose(a) => (
+            a.mesh.clone(),
+            decompose::run(a).map_err(report::Failure::from),
+        ),
+        Command::Harmonic(a) => (
+            a.mesh.clone(),
+            harmonic::run(a).map_err(report::Failure::from),
         ),
     };
     match result {
