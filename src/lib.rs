@@ -45,6 +45,7 @@ pub mod error;
 pub mod export;
 pub mod flow;
 pub mod geometry;
+pub mod intrinsic;
 pub mod io;
 pub mod mesh;
 pub mod operators;

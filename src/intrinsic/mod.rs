@@ -1,0 +1,118 @@
+//! Intrinsic Laplacians: the Laplacian of the intrinsic Delaunay triangulation, and the robust
+//! (tufted, mollified) Laplacian of Sharp and Crane 2020, "A Laplacian for Nonmanifold Triangle
+//! Meshes" (robust-laplacian's `mesh_laplacian`).
+//!
+//! Both keep the vertex set and the metric of the mesh and change only the intrinsic
+//! connectivity, by edge flips on edge lengths ([`delaunay::flip_to_delaunay`]), so that every
+//! edge weight is nonnegative (up to [`DELAUNAY_TOLERANCE`]): the maximum principle holds.
+//!
+//! | function | triangulation | L, M |
+//! |---|---|---|
+//! | [`intrinsic_delaunay`] | the mesh's own gluing: edges with two consistently oriented faces flip; boundary, non-manifold and inconsistently oriented edges stay | cotan L and barycentric M of the result |
+//! | [`robust_laplacian`] | the tufted cover of the mollified mesh ([`tufted::tufted_cover`], [`mollify::mollify_epsilon`]): every edge flips | half the cover's L and M (the cover has every face twice) |
+//!
+//! Conventions as everywhere in hodge: L is weak and positive semidefinite, $L_{ij} = -w_{ij}$,
+//! $L_{ii} = \sum_j w_{ij}$, $w = \tfrac12(\cot\alpha + \cot\beta)$ (one cotangent on an unglued
+//! side); M is the diagonal of vertex areas, a third of each intrinsic triangle's area per
+//! corner; $M^{-1}L$ is pointwise.
+//!
+//! Formulas from lengths (see [`triangulation`]): the area by Kahan's stable Heron formula,
+//! $\cot\theta_k = (\ell_{k+1}^2+\ell_{k+2}^2-\ell_k^2)/(4A)$, the flipped diagonal by laying
+//! the two triangles out in the plane.
+
+pub mod delaunay;
+pub mod laplacian;
+pub mod mollify;
+pub mod triangulation;
+pub mod tufted;
+
+pub use mollify::DEFAULT_MOLLIFY_FACTOR;
+pub use triangulation::IntrinsicTriangulation;
+
+use crate::error::{Error, Result};
+use crate::mesh::TriMesh;
+use crate::operators::SparseMatrix;
+use crate::topology::Topology;
+
+/// An edge is flipped when its cotan weight is below minus this (geometry-central's
+/// `flipToDelaunay` default, so that hodge and robust-laplacian flip the same edges). Cotan
+/// weights are dimensionless, so the tolerance does not depend on the mesh's scale.
+pub const DELAUNAY_TOLERANCE: f64 = 1e-6;
+
+/// An intrinsic Laplacian with its mass and the triangulation it was built on.
+#[derive(Debug, Clone)]
+pub struct IntrinsicLaplacian {
+    /// L (V×V, weak, symmetric positive semidefinite, $L\mathbf 1 = 0$).
+    pub laplacian: SparseMatrix,
+    /// The barycentric mass (V), summing to the intrinsic area.
+    pub mass: Vec<f64>,
+    /// The flipped intrinsic triangulation (for [`robust_laplacian`], the tufted cover: 2F faces).
+    pub triangulation: IntrinsicTriangulation,
+    /// The number of edge flips made.
+    pub n_flips: usize,
+    /// The constant added to every edge length by mollification (0 without).
+    pub mollify_epsilon: f64,
+}
+
+/// The Laplacian of the intrinsic Delaunay triangulation of `mesh` (its own gluing; boundary,
+/// non-manifold and inconsistently oriented edges are kept), with the barycentric mass.
+///
+/// On an already Delaunay mesh no edge flips and L is the cotan L
+/// ([`crate::operators::laplacian`]) up to rounding: the cotangents come from lengths here and
+/// from positions there (a few ulps apart).
+///
+/// # Errors
+/// [`Error::DegenerateFaces`] when a face has zero area (its cotangents would be infinite);
+/// [`Error::Numerical`] if the flips do not end (see [`delaunay::flip_to_delaunay`]).
+pub fn intrinsic_delaunay(mesh: &TriMesh, topo: &Topology) -> Result<IntrinsicLaplacian> {
+    let lengths = tufted::edge_lengths(mesh, topo);
+    let mut tri = tufted::mesh_triangulation(mesh, topo, &lengths);
+    tri.check_faces()?;
+    let n_flips = delaunay::flip_to_delaunay(&mut tri, DELAUNAY_TOLERANCE)?;
+    Ok(IntrinsicLaplacian {
+        laplacian: laplacian::laplacian(&tri, 1.0),
+        mass: laplacian::barycentric_mass(&tri, 1.0),
+        triangulation: tri,
+        n_flips,
+        mollify_epsilon: 0.0,
+    })
+}
+
+/// The robust Laplacian of Sharp and Crane 2020, as robust-laplacian's
+/// `mesh_laplacian(V, F, mollify_factor)` defines it: mollify the edge lengths
+/// ([`mollify::mollify_epsilon`] with `mollify_factor`, [`DEFAULT_MOLLIFY_FACTOR`] there; 0
+/// turns it off), build the tufted cover, flip it to intrinsic Delaunay, and return half of the
+/// cover's cotan L and barycentric M. Defined on every mesh: non-manifold edges and vertices,
+/// non-orientable and degenerate input (with a positive factor).
+///
+/// # Errors
+/// [`Error::InvalidArgument`] for a negative or non-finite factor;
+/// [`Error::DegenerateFaces`] when, without mollification, a face has zero area;
+/// [`Error::Numerical`] if the flips do not end.
+pub fn robust_laplacian(
+    mesh: &TriMesh,
+    topo: &Topology,
+    mollify_factor: f64,
+) -> Result<IntrinsicLaplacian> {
+    if !(mollify_factor >= 0.0 && mollify_factor.is_finite()) {
+        return Err(Error::InvalidArgument {
+            name: "mollify_factor".into(),
+            message: format!("must be finite and nonnegative, got {mollify_factor}"),
+        });
+    }
+    let mut lengths = tufted::edge_lengths(mesh, topo);
+    let eps = mollify::mollify_epsilon(&lengths, &topo.face_edges, mollify_factor);
+    for l in &mut lengths {
+        *l += eps;
+    }
+    let mut tri = tufted::tufted_cover(mesh, topo, &lengths);
+    tri.check_faces()?;
+    let n_flips = delaunay::flip_to_delaunay(&mut tri, DELAUNAY_TOLERANCE)?;
+    Ok(IntrinsicLaplacian {
+        laplacian: laplacian::laplacian(&tri, 0.5),
+        mass: laplacian::barycentric_mass(&tri, 0.5),
+        triangulation: tri,
+        n_flips,
+        mollify_epsilon: eps,
+    })
+}
