@@ -23,6 +23,7 @@ use crate::curvature::{Curvature, CurvatureSummary};
 use crate::error::{Error, Location, Result};
 use crate::flow::{Flow, FlowOptions};
 use crate::geometry::{DegeneratePolicy, Measures};
+use crate::intrinsic::IntrinsicLaplacian;
 use crate::io::LoadedMesh;
 use crate::mesh::TriMesh;
 use crate::mesh::builtin::Builtin;
@@ -49,6 +50,7 @@ struct Geometry {
     galerkin: OnceLock<SparseMatrix>,
     angle_defects: OnceLock<Vec<f64>>,
     curvature: [OnceLock<Curvature>; 3],
+    intrinsic: [OnceLock<IntrinsicLaplacian>; 2],
 }
 
 /// A triangle mesh with its topology, measures and lazily computed operators (see the
@@ -447,6 +449,34 @@ impl Surface {
             k,
             options,
         )
+    }
+
+    /// The Laplacian of the intrinsic Delaunay triangulation with its barycentric mass
+    /// ([`crate::intrinsic::intrinsic_delaunay`]), computed once.
+    ///
+    /// # Errors
+    /// Those of [`crate::intrinsic::intrinsic_delaunay`] (a zero-area face).
+    pub fn intrinsic_delaunay(&self) -> Result<&IntrinsicLaplacian> {
+        try_once(&self.geom.intrinsic[0], || {
+            crate::intrinsic::intrinsic_delaunay(self.mesh(), &self.topo)
+        })
+    }
+
+    /// The robust (tufted, mollified) Laplacian of Sharp and Crane 2020 with its mass, at
+    /// robust-laplacian's default mollification
+    /// ([`crate::intrinsic::robust_laplacian`] with [`crate::intrinsic::DEFAULT_MOLLIFY_FACTOR`]),
+    /// computed once. For another factor call [`crate::intrinsic::robust_laplacian`].
+    ///
+    /// # Errors
+    /// Those of [`crate::intrinsic::robust_laplacian`].
+    pub fn robust_laplacian(&self) -> Result<&IntrinsicLaplacian> {
+        try_once(&self.geom.intrinsic[1], || {
+            crate::intrinsic::robust_laplacian(
+                self.mesh(),
+                &self.topo,
+                crate::intrinsic::DEFAULT_MOLLIFY_FACTOR,
+            )
+        })
     }
 
     /// A smoothing flow starting from the current positions ([`Flow::new`]; the flow owns a

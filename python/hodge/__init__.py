@@ -56,6 +56,7 @@ __all__ = [
     "cotan_laplacian",
     "mass",
     "read",
+    "robust_laplacian",
     "write",
 ]
 
@@ -167,6 +168,23 @@ def mass(V: Any, F: Any, kind: str = "mixed", degenerate: str = "error") -> scip
     ("mixed" = libigl's VORONOI, "barycentric", "circumcentric"), or the full linear-FEM
     mass for ``kind="galerkin"``. Equals ``igl.massmatrix``."""
     return _csc(_hodge.mass(_V(V), _F(F), kind, degenerate))
+
+
+def robust_laplacian(
+    V: Any, F: Any, mollify_factor: float = 1e-5
+) -> Tuple[scipy.sparse.csc_array, scipy.sparse.csc_array, int]:
+    """The robust Laplacian of Sharp and Crane 2020 (robust_laplacian.mesh_laplacian's L and M)
+    and the number of edge flips: ``(L, M, n_flips)``.
+
+    Mollify the edge lengths (every length + eps so that every triangle inequality holds with
+    a margin of ``mollify_factor`` times the mean edge length; 0 turns it off), build the
+    tufted cover, flip it to intrinsic Delaunay, and take half of the cover's cotan L and
+    barycentric M. Defined on every mesh (non-manifold, non-orientable, degenerate faces with
+    a positive factor). L is positive semidefinite and weak, L_ij = -w_ij <= 0 (up to 1e-6);
+    M is diagonal; the pointwise operator is M^-1 L.
+    """
+    L, M, n = _hodge.robust_laplacian(_V(V), _F(F), float(mollify_factor))
+    return _csc(L), _csc(M), n
 
 
 # ------------------------------------------------------------------------------- Mesh
@@ -320,6 +338,15 @@ class Mesh:
         if kind in ("galerkin", "full"):
             return self.galerkin_mass()
         return _csc(self._m.star0(kind, False))
+
+    def intrinsic_delaunay(self) -> Tuple[scipy.sparse.csc_array, scipy.sparse.csc_array, int]:
+        """The Laplacian of the intrinsic Delaunay triangulation, its barycentric mass and the
+        number of edge flips: ``(L, M, n_flips)``. Edges with two consistently oriented faces
+        are flipped (on lengths, the metric is unchanged) until every such edge's weight is
+        >= -1e-6; boundary and non-manifold edges stay. L is positive semidefinite and weak,
+        M diagonal (a third of every intrinsic triangle's area per corner)."""
+        L, M, n = self._m.intrinsic_delaunay()
+        return _csc(L), _csc(M), n
 
     def galerkin_mass(self) -> scipy.sparse.csc_array:
         """The linear-FEM mass (V×V, weak): M_ij = sum A_f/12, M_ii = sum A_f/6; its row sums

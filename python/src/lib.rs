@@ -362,6 +362,31 @@ fn mass<'py>(
     csc_parts(py, m)
 }
 
+/// robust_laplacian(V, F, mollify_factor) -> (csc parts of L, csc parts of M, n_flips): the
+/// robust Laplacian of Sharp and Crane 2020 (hodge::intrinsic::robust_laplacian).
+#[pyfunction]
+fn robust_laplacian<'py>(
+    py: Python<'py>,
+    v: PyReadonlyArray2<'py, f64>,
+    f: PyReadonlyArray2<'py, i64>,
+    mollify_factor: f64,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let mesh = read_mesh(&v, &f)?;
+    let r = run(py, move || {
+        let topo = hodge::topology::Topology::new(&mesh);
+        hodge::intrinsic::robust_laplacian(&mesh, &topo, mollify_factor)
+    })?;
+    let n = r.n_flips.into_pyobject(py)?.into_any();
+    PyTuple::new(
+        py,
+        [
+            csc_parts(py, r.laplacian)?.into_any(),
+            csc_parts(py, r.mass_matrix)?.into_any(),
+            n,
+        ],
+    )
+}
+
 /// _time_rust_job(V, F, job) -> seconds: for benches/python_anchors.py, the Rust side of a
 /// Python call timed inside Rust on the same arrays (the mesh is built before the clock
 /// starts): "laplacian" is Topology + operators::cotan_laplacian, "curvature" is Topology +
@@ -529,6 +554,24 @@ impl Mesh {
     fn laplacian<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         let s = &self.surface;
         csc_parts(py, run(py, || Ok(s.laplacian().clone()))?)
+    }
+
+    /// intrinsic_delaunay() -> (csc parts of L, csc parts of M, n_flips).
+    fn intrinsic_delaunay<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let s = &self.surface;
+        let (l, m, n) = run(py, || {
+            let r = s.intrinsic_delaunay()?;
+            Ok((r.laplacian.clone(), r.mass_matrix.clone(), r.n_flips))
+        })?;
+        let n = n.into_pyobject(py)?.into_any();
+        PyTuple::new(
+            py,
+            [
+                csc_parts(py, l)?.into_any(),
+                csc_parts(py, m)?.into_any(),
+                n,
+            ],
+        )
     }
 
     fn galerkin_mass<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
@@ -801,6 +844,7 @@ fn _hodge(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(write, m)?)?;
     m.add_function(wrap_pyfunction!(cotan_laplacian, m)?)?;
     m.add_function(wrap_pyfunction!(mass, m)?)?;
+    m.add_function(wrap_pyfunction!(robust_laplacian, m)?)?;
     m.add_function(wrap_pyfunction!(_time_rust_job, m)?)?;
     m.add_class::<Mesh>()?;
     m.add_class::<Flow>()?;

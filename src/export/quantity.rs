@@ -48,6 +48,14 @@ pub enum Quantity {
     Area,
     /// Integrated angle defects (V).
     AngleDefect,
+    /// The Laplacian of the intrinsic Delaunay triangulation (V×V; not in `all`).
+    LIdt,
+    /// The barycentric mass of the intrinsic Delaunay triangulation (V×V diagonal; not in `all`).
+    MIdt,
+    /// The robust (tufted, mollified) Laplacian of Sharp and Crane 2020 (V×V; not in `all`).
+    LRobust,
+    /// The mass of the robust Laplacian (V×V diagonal; not in `all`).
+    MRobust,
 }
 
 /// What a [`Quantity`] is, as recorded in the files and the manifest.
@@ -97,6 +105,15 @@ impl Quantity {
         Quantity::Normals,
         Quantity::Area,
         Quantity::AngleDefect,
+    ];
+
+    /// The intrinsic operators ([`crate::intrinsic`]): exported when named, not by `all`
+    /// (they cost edge flips, and `all` is the cotan set).
+    pub const INTRINSIC: [Quantity; 4] = [
+        Quantity::LIdt,
+        Quantity::MIdt,
+        Quantity::LRobust,
+        Quantity::MRobust,
     ];
 
     /// The facts recorded with it.
@@ -323,6 +340,50 @@ impl Quantity {
                 sparse: false,
                 symmetric: false,
             },
+            Quantity::LIdt => QuantityInfo {
+                name: "L_idt",
+                description: "Laplacian of the intrinsic Delaunay triangulation (edge flips on lengths; boundary and non-manifold edges kept)",
+                rows: "vertices",
+                columns: "vertices",
+                convention: PSD,
+                integration: "weak (integrated); the pointwise operator is M_idt^-1 L_idt",
+                uses_mass: false,
+                sparse: true,
+                symmetric: true,
+            },
+            Quantity::MIdt => QuantityInfo {
+                name: "M_idt",
+                description: "barycentric mass of the intrinsic Delaunay triangulation: A_f/3 per corner",
+                rows: "vertices",
+                columns: "vertices",
+                convention: "nonnegative diagonal, sums to the area",
+                integration: "weak (integrated)",
+                uses_mass: false,
+                sparse: true,
+                symmetric: true,
+            },
+            Quantity::LRobust => QuantityInfo {
+                name: "L_robust",
+                description: "robust Laplacian (Sharp and Crane 2020): tufted cover, mollification factor 1e-5, intrinsic Delaunay, half the cover's L; robust_laplacian.mesh_laplacian",
+                rows: "vertices",
+                columns: "vertices",
+                convention: PSD,
+                integration: "weak (integrated); the pointwise operator is M_robust^-1 L_robust",
+                uses_mass: false,
+                sparse: true,
+                symmetric: true,
+            },
+            Quantity::MRobust => QuantityInfo {
+                name: "M_robust",
+                description: "mass of the robust Laplacian: half the tufted cover's barycentric mass",
+                rows: "vertices",
+                columns: "vertices",
+                convention: "nonnegative diagonal, sums to the mollified area",
+                integration: "weak (integrated)",
+                uses_mass: false,
+                sparse: true,
+                symmetric: true,
+            },
         }
     }
 
@@ -388,15 +449,13 @@ pub struct Request {
 impl FromStr for Quantity {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
-        Quantity::ALL
-            .into_iter()
-            .find(|q| q.name() == s)
-            .ok_or_else(|| {
-                let known: Vec<&str> = Quantity::ALL.iter().map(|q| q.name()).collect();
-                Error::arg(
-                    "ops",
-                    format!("unknown operator {s:?} (known: {}, all)", known.join(", ")),
-                )
-            })
+        let every = || Quantity::ALL.into_iter().chain(Quantity::INTRINSIC);
+        every().find(|q| q.name() == s).ok_or_else(|| {
+            let known: Vec<&str> = every().map(|q| q.name()).collect();
+            Error::arg(
+                "ops",
+                format!("unknown operator {s:?} (known: {}, all)", known.join(", ")),
+            )
+        })
     }
 }

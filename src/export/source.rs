@@ -108,6 +108,10 @@ impl<'a> Source<'a> {
                 &s.curvature(self.mass)?.mean_curvature_normal(),
             ))),
             Quantity::Normals => Ok(dense(rows3(&s.curvature(self.mass)?.normals))),
+            Quantity::LIdt => Ok(sparse(&s.intrinsic_delaunay()?.laplacian)),
+            Quantity::MIdt => Ok(sparse(&s.intrinsic_delaunay()?.mass_matrix)),
+            Quantity::LRobust => Ok(sparse(&s.robust_laplacian()?.laplacian)),
+            Quantity::MRobust => Ok(sparse(&s.robust_laplacian()?.mass_matrix)),
         })
     }
 

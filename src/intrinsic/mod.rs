@@ -46,12 +46,28 @@ pub struct IntrinsicLaplacian {
     pub laplacian: SparseMatrix,
     /// The barycentric mass (V), summing to the intrinsic area.
     pub mass: Vec<f64>,
+    /// The same mass as a diagonal matrix (V×V).
+    pub mass_matrix: SparseMatrix,
     /// The flipped intrinsic triangulation (for [`robust_laplacian`], the tufted cover: 2F faces).
     pub triangulation: IntrinsicTriangulation,
     /// The number of edge flips made.
     pub n_flips: usize,
     /// The constant added to every edge length by mollification (0 without).
     pub mollify_epsilon: f64,
+}
+
+impl IntrinsicLaplacian {
+    fn new(tri: IntrinsicTriangulation, scale: f64, n_flips: usize, eps: f64) -> Self {
+        let mass = laplacian::barycentric_mass(&tri, scale);
+        IntrinsicLaplacian {
+            laplacian: laplacian::laplacian(&tri, scale),
+            mass_matrix: crate::operators::diagonal(&mass),
+            mass,
+            triangulation: tri,
+            n_flips,
+            mollify_epsilon: eps,
+        }
+    }
 }
 
 /// The Laplacian of the intrinsic Delaunay triangulation of `mesh` (its own gluing; boundary,
@@ -69,13 +85,7 @@ pub fn intrinsic_delaunay(mesh: &TriMesh, topo: &Topology) -> Result<IntrinsicLa
     let mut tri = tufted::mesh_triangulation(mesh, topo, &lengths);
     tri.check_faces()?;
     let n_flips = delaunay::flip_to_delaunay(&mut tri, DELAUNAY_TOLERANCE)?;
-    Ok(IntrinsicLaplacian {
-        laplacian: laplacian::laplacian(&tri, 1.0),
-        mass: laplacian::barycentric_mass(&tri, 1.0),
-        triangulation: tri,
-        n_flips,
-        mollify_epsilon: 0.0,
-    })
+    Ok(IntrinsicLaplacian::new(tri, 1.0, n_flips, 0.0))
 }
 
 /// The robust Laplacian of Sharp and Crane 2020, as robust-laplacian's
@@ -106,13 +116,14 @@ pub fn robust_laplacian(
         *l += eps;
     }
     let mut tri = tufted::tufted_cover(mesh, topo, &lengths);
-    tri.check_faces()?;
+    // Name the input's faces (the back copy of face f is face F + f of the cover).
+    let nf = mesh.n_faces();
+    let mut bad: Vec<usize> = tri.degenerate_faces().into_iter().map(|f| f % nf).collect();
+    if !bad.is_empty() {
+        bad.sort_unstable();
+        bad.dedup();
+        return Err(Error::DegenerateFaces { faces: bad });
+    }
     let n_flips = delaunay::flip_to_delaunay(&mut tri, DELAUNAY_TOLERANCE)?;
-    Ok(IntrinsicLaplacian {
-        laplacian: laplacian::laplacian(&tri, 0.5),
-        mass: laplacian::barycentric_mass(&tri, 0.5),
-        triangulation: tri,
-        n_flips,
-        mollify_epsilon: eps,
-    })
+    Ok(IntrinsicLaplacian::new(tri, 0.5, n_flips, eps))
 }

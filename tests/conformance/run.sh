@@ -3,7 +3,8 @@
 #
 # Installs what it needs: numpy, scipy and libigl (pinned in requirements.txt) into a venv under
 # target/, and Debian's python3-petsc4py (which serves /usr/bin/python3 and brings Open MPI)
-# when it is missing. Then runs tests/conformance/conformance.py with the release hodge binary.
+# when it is missing. Then runs tests/conformance/conformance.py with the release hodge binary,
+# and tests/conformance/robust_laplacian_check.py (robust-laplacian, pinned in requirements.txt).
 #
 # Environment: HODGE_MESHES (default ../shared/meshes beside the crate), HODGE_BIN (default
 # target/release/hodge, built if absent), CONFORMANCE_NO_PETSC=1 to skip the PETSc part.
@@ -21,7 +22,7 @@ fi
 
 venv="$root/target/conformance-venv"
 py="$venv/bin/python"
-if ! "$py" -c 'import numpy, scipy, igl' 2>/dev/null; then
+if ! "$py" -c 'import numpy, scipy, igl, robust_laplacian' 2>/dev/null; then
     echo "conformance: installing numpy, scipy, libigl into $venv"
     python3 -m venv "$venv"
     "$py" -m pip install --quiet --disable-pip-version-check -r "$here/requirements.txt"
@@ -47,5 +48,14 @@ else
     export PETSC_DIR
 fi
 
-exec "$py" "$here/conformance.py" --hodge "$hodge" --meshes "$meshes" \
-    --work "$root/target/conformance" "${petsc_args[@]}"
+rc=0
+"$py" "$here/conformance.py" --hodge "$hodge" --meshes "$meshes" \
+    --work "$root/target/conformance" "${petsc_args[@]}" || rc=$?
+
+# The intrinsic Laplacians against robust-laplacian (issue 18; pinned in requirements.txt).
+if ! "$py" -c 'import robust_laplacian' 2>/dev/null; then
+    "$py" -m pip install --quiet --disable-pip-version-check -r "$here/requirements.txt"
+fi
+"$py" "$here/robust_laplacian_check.py" --hodge "$hodge" --meshes "$meshes" \
+    --work "$root/target/conformance-robust" || rc=$?
+exit "$rc"

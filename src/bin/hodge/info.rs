@@ -54,6 +54,11 @@ pub fn run(args: Args) -> hodge::Result<()> {
         "bounding box    [{:.4}, {:.4}, {:.4}] .. [{:.4}, {:.4}, {:.4}]",
         lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]
     );
+    // The intrinsic Delaunay triangulation's flips (issue 18); refused on zero-area faces.
+    match hodge::intrinsic::intrinsic_delaunay(&loaded.mesh, &topo) {
+        Ok(idt) => println!("intrinsic Delaunay  {} edge flips", idt.n_flips),
+        Err(e) => println!("intrinsic Delaunay  - ({e})"),
+    }
     let problems = [
         ("non-manifold edges", r.non_manifold_edges),
         ("non-manifold vertices", r.non_manifold_vertices),

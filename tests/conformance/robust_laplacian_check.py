@@ -1,0 +1,106 @@
+#!/usr/bin/env python3
+"""Conformance of hodge's intrinsic Laplacians with robust-laplacian (Sharp and Crane 2020).
+
+For every mesh in the shared folder and two built-in surfaces, export V, F, L_idt, M_idt,
+L_robust, M_robust with the hodge binary (npz) and compare with
+robust_laplacian.mesh_laplacian(V, F, mollify_factor) given the V and F hodge exported:
+
+  - L_robust, M_robust against mesh_laplacian(V, F) (default mollify factor 1e-5);
+  - L_idt, M_idt against mesh_laplacian(V, F, mollify_factor=0) on the closed manifold meshes
+    (there the tufted cover is two copies of the mesh, so its Laplacian is the intrinsic
+    Delaunay one).
+
+Relative errors are max|a - b| / max|b| over the entries, bound TOL (the issue's 1e-10).
+Prints one line per check and `N passed, N failed, N skipped`; exits 1 on any failure.
+"""
+
+import argparse
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import scipy.sparse as sp
+
+import robust_laplacian
+
+TOL = 1e-10
+BUILTINS = ["torus", "icosphere:3"]
+OPS = ["L_idt", "M_idt", "L_robust", "M_robust"]
+
+
+def rel(a, b):
+    a, b = sp.csc_matrix(a), sp.csc_matrix(b)
+    if a.shape != b.shape:
+        return float("inf")
+    d = (a - b).tocoo()
+    scale = np.abs(b.data).max() if b.nnz else 0.0
+    err = np.abs(d.data).max() if d.nnz else 0.0
+    return err / scale if scale > 0 else err
+
+
+def closed_manifold(F, nv):
+    e = np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(e, axis=0, return_counts=True)
+    return bool(np.all(counts == 2))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--hodge", required=True)
+    ap.add_argument("--meshes", required=True)
+    ap.add_argument("--work", required=True)
+    a = ap.parse_args()
+    work = Path(a.work)
+    shutil.rmtree(work, ignore_errors=True)
+    work.mkdir(parents=True)
+    from importlib.metadata import version
+    print(f"robust-laplacian {version('robust-laplacian')}, numpy {np.__version__}")
+    specs = []
+    md = Path(a.meshes)
+    if md.is_dir():
+        specs = [str(p) for p in sorted(md.iterdir()) if p.suffix.lower() in (".obj", ".off")]
+    else:
+        print(f"SKIPPED shared meshes: no folder {md}")
+    specs += BUILTINS
+    passed = failed = 0
+    failures = []
+    for spec in specs:
+        label = Path(spec).name
+        d = work / label.replace(":", "_")
+        r = subprocess.run([a.hodge, "export", spec, "--ops", ",".join(["V", "F"] + OPS),
+                            "--format", "npz", "-o", str(d), "--force"],
+                           capture_output=True, text=True)
+        if r.returncode != 0:
+            failed += 1
+            failures.append(f"{label}: hodge export: {(r.stderr or r.stdout).strip()}")
+            print(f"  FAIL {label:<22} hodge export: {(r.stderr or r.stdout).strip()}")
+            continue
+        V = np.load(d / "V.npy")
+        F = np.load(d / "F.npy")
+        S = {o: sp.load_npz(d / f"{o}.npz") for o in OPS}
+        checks = []
+        L, M = robust_laplacian.mesh_laplacian(V, F)
+        checks.append(("L_robust", rel(S["L_robust"], L)))
+        checks.append(("M_robust", rel(S["M_robust"], M)))
+        if closed_manifold(F, len(V)):
+            L0, M0 = robust_laplacian.mesh_laplacian(V, F, mollify_factor=0.0)
+            checks.append(("L_idt vs factor 0", rel(S["L_idt"], L0)))
+            checks.append(("M_idt vs factor 0", rel(S["M_idt"], M0)))
+        for name, r in checks:
+            ok = r <= TOL
+            passed += ok
+            failed += not ok
+            print(f"  {'ok  ' if ok else 'FAIL'} {label:<22} {name:<20} rel {r:.2e} (tol {TOL:.0e})")
+            if not ok:
+                failures.append(f"{label}: {name} rel {r:.2e}")
+    print()
+    for f in failures:
+        print(f"FAILED {f}")
+    print(f"robust-laplacian conformance: {passed} passed, {failed} failed, 0 skipped")
+    sys.exit(1 if failed else 0)
+
+
+if __name__ == "__main__":
+    main()
