@@ -60,6 +60,31 @@ fn check_identities(name: &str, r: &IntrinsicLaplacian, area: f64) -> f64 {
             "{name}: L not symmetric at ({i}, {j})"
         );
     }
+    // Vertices in no intrinsic face: robust-laplacian's L_ii = 1, M_ii = 1e-3 min M (robust
+    // only); nothing for intrinsic Delaunay.
+    let t = &r.triangulation;
+    let mut referenced = vec![false; l.nrows()];
+    for c in t.faces() {
+        for &v in c {
+            referenced[v as usize] = true;
+        }
+    }
+    let min_mass = (0..l.nrows())
+        .filter(|&i| referenced[i])
+        .map(|i| r.mass[i])
+        .fold(f64::INFINITY, f64::min);
+    let mut isolated_mass = 0.0;
+    for i in (0..l.nrows()).filter(|&i| !referenced[i]) {
+        assert!(
+            row_abs[i] == row_sum[i].abs() && r.mass[i] == row_sum[i] * 1e-3 * min_mass
+                || r.mass[i] == 0.0 && row_abs[i] == 0.0,
+            "{name}: unreferenced vertex {i}: row sum {} mass {}",
+            row_sum[i],
+            r.mass[i]
+        );
+        row_sum[i] = 0.0;
+        isolated_mass += r.mass[i];
+    }
     for i in 0..l.nrows() {
         assert!(
             row_sum[i].abs() <= 1e-12 * row_abs[i].max(1.0),
@@ -67,7 +92,6 @@ fn check_identities(name: &str, r: &IntrinsicLaplacian, area: f64) -> f64 {
             row_sum[i]
         );
     }
-    let t = &r.triangulation;
     for side in 0..3 * t.n_faces() {
         if t.twin(side).is_some() {
             min_w = min_w.min(t.edge_weight(side));
@@ -77,7 +101,7 @@ fn check_identities(name: &str, r: &IntrinsicLaplacian, area: f64) -> f64 {
         min_w >= -DELAUNAY_TOLERANCE,
         "{name}: weight {min_w} below -{DELAUNAY_TOLERANCE}"
     );
-    let total: f64 = r.mass.iter().sum();
+    let total: f64 = r.mass.iter().sum::<f64>() - isolated_mass;
     assert!(
         (total - area).abs() <= 1e-12 * area,
         "{name}: sum M = {total}, area {area}"

@@ -50,7 +50,7 @@ pub fn flip_to_delaunay(tri: &mut IntrinsicTriangulation, tolerance: f64) -> Res
             continue;
         }
         let w = tri.side_weight(s) + tri.side_weight(t);
-        if !(w < -tolerance) {
+        if w >= -tolerance || w.is_nan() {
             continue;
         }
         let new_length = tri.flipped_length(s, t);

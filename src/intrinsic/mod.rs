@@ -56,6 +56,9 @@ pub struct IntrinsicLaplacian {
     pub mollify_epsilon: f64,
 }
 
+/// robust-laplacian's mass at a vertex in no face, relative to the smallest positive mass.
+pub const ISOLATED_MASS_FACTOR: f64 = 1e-3;
+
 impl IntrinsicLaplacian {
     fn new(tri: IntrinsicTriangulation, scale: f64, n_flips: usize, eps: f64) -> Self {
         let mass = laplacian::barycentric_mass(&tri, scale);
@@ -92,7 +95,8 @@ pub fn intrinsic_delaunay(mesh: &TriMesh, topo: &Topology) -> Result<IntrinsicLa
 /// `mesh_laplacian(V, F, mollify_factor)` defines it: mollify the edge lengths
 /// ([`mollify::mollify_epsilon`] with `mollify_factor`, [`DEFAULT_MOLLIFY_FACTOR`] there; 0
 /// turns it off), build the tufted cover, flip it to intrinsic Delaunay, and return half of the
-/// cover's cotan L and barycentric M. Defined on every mesh: non-manifold edges and vertices,
+/// cover's cotan L and barycentric M. A vertex in no face gets $L_{ii} = 1$ and
+/// $M_{ii} = $ [`ISOLATED_MASS_FACTOR`] × the smallest positive mass, as robust-laplacian does. Defined on every mesh: non-manifold edges and vertices,
 /// non-orientable and degenerate input (with a positive factor).
 ///
 /// # Errors
@@ -104,7 +108,7 @@ pub fn robust_laplacian(
     topo: &Topology,
     mollify_factor: f64,
 ) -> Result<IntrinsicLaplacian> {
-    if !(mollify_factor >= 0.0 && mollify_factor.is_finite()) {
+    if mollify_factor < 0.0 || !mollify_factor.is_finite() {
         return Err(Error::InvalidArgument {
             name: "mollify_factor".into(),
             message: format!("must be finite and nonnegative, got {mollify_factor}"),
@@ -125,5 +129,30 @@ pub fn robust_laplacian(
         return Err(Error::DegenerateFaces { faces: bad });
     }
     let n_flips = delaunay::flip_to_delaunay(&mut tri, DELAUNAY_TOLERANCE)?;
-    Ok(IntrinsicLaplacian::new(tri, 0.5, n_flips, eps))
+    let mut r = IntrinsicLaplacian::new(tri, 0.5, n_flips, eps);
+    // Vertices in no face (unreferenced): L_ii = 1 and M_ii = 1e-3 × the smallest positive
+    // mass, as robust-laplacian returns them (measured on stanford-bunny.obj's 1113 and on a
+    // one-triangle mesh with one extra vertex), so that M is invertible.
+    let min_mass = r
+        .mass
+        .iter()
+        .cloned()
+        .filter(|&m| m > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let isolated: Vec<usize> = (0..r.mass.len()).filter(|&i| r.mass[i] == 0.0).collect();
+    if !isolated.is_empty() && min_mass.is_finite() {
+        let (col_ptr, row_idx) = (
+            r.laplacian.symbolic().col_ptr().to_vec(),
+            r.laplacian.symbolic().row_idx().to_vec(),
+        );
+        let vals = r.laplacian.val_mut();
+        for &i in &isolated {
+            r.mass[i] = ISOLATED_MASS_FACTOR * min_mass;
+            if let Some(p) = (col_ptr[i]..col_ptr[i + 1]).find(|&p| row_idx[p] == i) {
+                vals[p] = 1.0;
+            }
+        }
+        r.mass_matrix = crate::operators::diagonal(&r.mass);
+    }
+    Ok(r)
 }

@@ -11,6 +11,14 @@ robust_laplacian.mesh_laplacian(V, F, mollify_factor) given the V and F hodge ex
     Delaunay one).
 
 Relative errors are max|a - b| / max|b| over the entries, bound TOL (the issue's 1e-10).
+
+Ties: both flip an edge only when its weight is below -1e-6 (geometry-central's tolerance), so an
+edge of a (nearly) co-circular quadrilateral, with weight in [-1e-6, 0), keeps whichever
+diagonal it has when the queue reaches it, and the two queues run in different orders. Where
+L_robust and M_robust differ beyond TOL, the pair is reported as a tie difference (not a
+failure) only if every L entry differs by at most 1e-6 (absolute: a weight left within the
+tolerance) and the two masses have the same total to 1e-12 relative (diagonals exchanged in a
+quadrilateral move area between its corners, never in or out); anything else fails.
 Prints one line per check and `N passed, N failed, N skipped`; exits 1 on any failure.
 """
 
@@ -64,7 +72,7 @@ def main():
     else:
         print(f"SKIPPED shared meshes: no folder {md}")
     specs += BUILTINS
-    passed = failed = 0
+    passed = failed = ties = 0
     failures = []
     for spec in specs:
         label = Path(spec).name
@@ -88,7 +96,19 @@ def main():
             L0, M0 = robust_laplacian.mesh_laplacian(V, F, mollify_factor=0.0)
             checks.append(("L_idt vs factor 0", rel(S["L_idt"], L0)))
             checks.append(("M_idt vs factor 0", rel(S["M_idt"], M0)))
+        tie = None
+        if rel(S["L_robust"], L) > TOL or rel(S["M_robust"], M) > TOL:
+            dl = abs(sp.csc_matrix(S["L_robust"]) - sp.csc_matrix(L)).max()
+            dm = abs(S["M_robust"].diagonal().sum() - M.diagonal().sum()) / M.diagonal().sum()
+            nv = int((abs(S["M_robust"].diagonal() - M.diagonal()) > TOL * M.diagonal().max()).sum())
+            if dl <= 1e-6 and dm <= 1e-12:
+                tie = (f"max |dL| {dl:.2e}, total mass rel {dm:.1e}, "
+                       f"{nv} vertices with different mass")
         for name, r in checks:
+            if tie and name in ("L_robust", "M_robust") and r > TOL:
+                print(f"  TIE  {label:<22} {name:<20} rel {r:.2e}: {tie}")
+                ties += 1
+                continue
             ok = r <= TOL
             passed += ok
             failed += not ok
@@ -98,7 +118,8 @@ def main():
     print()
     for f in failures:
         print(f"FAILED {f}")
-    print(f"robust-laplacian conformance: {passed} passed, {failed} failed, 0 skipped")
+    print(f"robust-laplacian conformance: {passed} passed, {failed} failed, "
+          f"{ties} tie differences, 0 skipped")
     sys.exit(1 if failed else 0)
 
 
