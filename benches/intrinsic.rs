@@ -40,28 +40,32 @@ fn bench(c: &mut Criterion) {
             mesh = midpoint_subdivide(&mesh, None);
         }
         let nf = mesh.n_faces();
-        pool.install(|| {
-            let base = reset_peak();
-            let r = robust_laplacian(&mesh, &Topology::new(&mesh), DEFAULT_MOLLIFY_FACTOR)
-                .expect("robust Laplacian");
-            eprintln!(
-                "intrinsic/robust/{nf}: {} flips, extra peak heap {:.1} MB",
-                r.n_flips,
-                peak_since(base) as f64 / 1e6
-            );
-            drop(r);
-            group.bench_with_input(BenchmarkId::new("robust/1t", nf), &mesh, |b, m| {
-                b.iter(|| {
+        let base = reset_peak();
+        let r = pool.install(|| {
+            robust_laplacian(&mesh, &Topology::new(&mesh), DEFAULT_MOLLIFY_FACTOR)
+                .expect("robust Laplacian")
+        });
+        eprintln!(
+            "intrinsic/robust/{nf}: {} flips, extra peak heap {:.1} MB",
+            r.n_flips,
+            peak_since(base) as f64 / 1e6
+        );
+        drop(r);
+        group.bench_with_input(BenchmarkId::new("robust/1t", nf), &mesh, |b, m| {
+            b.iter(|| {
+                pool.install(|| {
                     let topo = Topology::new(m);
                     black_box(robust_laplacian(m, &topo, DEFAULT_MOLLIFY_FACTOR).unwrap())
                 })
-            });
-            group.bench_with_input(BenchmarkId::new("idt/1t", nf), &mesh, |b, m| {
-                b.iter(|| {
+            })
+        });
+        group.bench_with_input(BenchmarkId::new("idt/1t", nf), &mesh, |b, m| {
+            b.iter(|| {
+                pool.install(|| {
                     let topo = Topology::new(m);
                     black_box(intrinsic_delaunay(m, &topo).unwrap())
                 })
-            });
+            })
         });
     }
     group.finish();
