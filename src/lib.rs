@@ -47,6 +47,7 @@ pub mod flow;
 pub mod geodesic;
 pub mod forms;
 pub mod geometry;
+pub mod intrinsic;
 pub mod io;
 pub mod mesh;
 pub mod operators;

@@ -25,6 +25,7 @@ use crate::flow::{Flow, FlowOptions};
 use crate::geodesic::HeatGeodesic;
 use crate::forms::{self, HarmonicBasis, HodgeDecomposer, WeightSigns};
 use crate::geometry::{DegeneratePolicy, Measures};
+use crate::intrinsic::IntrinsicLaplacian;
 use crate::io::LoadedMesh;
 use crate::mesh::TriMesh;
 use crate::mesh::builtin::Builtin;
@@ -51,6 +52,7 @@ struct Geometry {
     galerkin: OnceLock<SparseMatrix>,
     angle_defects: OnceLock<Vec<f64>>,
     curvature: [OnceLock<Curvature>; 3],
+    intrinsic: [OnceLock<IntrinsicLaplacian>; 2],
     delta1: [OnceLock<SparseMatrix>; 3],
     delta2: OnceLock<SparseMatrix>,
     gradient: GradientOps,
@@ -676,6 +678,35 @@ impl Surface {
     /// As [`forms::integrate_face_field`].
     pub fn integrate_face_field(&self, field: &[DVec3]) -> Result<Vec<f64>> {
         forms::integrate_face_field(&self.loaded.mesh, &self.topo, field)
+    }
+
+
+    /// The Laplacian of the intrinsic Delaunay triangulation with its barycentric mass
+    /// ([`crate::intrinsic::intrinsic_delaunay`]), computed once.
+    ///
+    /// # Errors
+    /// Those of [`crate::intrinsic::intrinsic_delaunay`] (a zero-area face).
+    pub fn intrinsic_delaunay(&self) -> Result<&IntrinsicLaplacian> {
+        try_once(&self.geom.intrinsic[0], || {
+            crate::intrinsic::intrinsic_delaunay(self.mesh(), &self.topo)
+        })
+    }
+
+    /// The robust (tufted, mollified) Laplacian of Sharp and Crane 2020 with its mass, at
+    /// robust-laplacian's default mollification
+    /// ([`crate::intrinsic::robust_laplacian`] with [`crate::intrinsic::DEFAULT_MOLLIFY_FACTOR`]),
+    /// computed once. For another factor call [`crate::intrinsic::robust_laplacian`].
+    ///
+    /// # Errors
+    /// Those of [`crate::intrinsic::robust_laplacian`].
+    pub fn robust_laplacian(&self) -> Result<&IntrinsicLaplacian> {
+        try_once(&self.geom.intrinsic[1], || {
+            crate::intrinsic::robust_laplacian(
+                self.mesh(),
+                &self.topo,
+                crate::intrinsic::DEFAULT_MOLLIFY_FACTOR,
+            )
+        })
     }
 
     /// A smoothing flow starting from the current positions ([`Flow::new`]; the flow owns a

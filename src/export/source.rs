@@ -120,6 +120,10 @@ impl<'a> Source<'a> {
                 Err(e) => Err(e),
                 Ok(_) => Ok(sparse(s.hodge_laplacian2()?)),
             },
+            Quantity::LIdt => Ok(sparse(&s.intrinsic_delaunay()?.laplacian)),
+            Quantity::MIdt => Ok(sparse(&s.intrinsic_delaunay()?.mass_matrix)),
+            Quantity::LRobust => Ok(sparse(&s.robust_laplacian()?.laplacian)),
+            Quantity::MRobust => Ok(sparse(&s.robust_laplacian()?.mass_matrix)),
         })
     }
 
