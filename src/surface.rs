@@ -22,8 +22,8 @@
 use crate::curvature::{Curvature, CurvatureSummary};
 use crate::error::{Error, Location, Result};
 use crate::flow::{Flow, FlowOptions};
-use crate::geodesic::HeatGeodesic;
 use crate::forms::{self, HarmonicBasis, HodgeDecomposer, WeightSigns};
+use crate::geodesic::HeatGeodesic;
 use crate::geometry::{DegeneratePolicy, Measures};
 use crate::intrinsic::IntrinsicLaplacian;
 use crate::io::LoadedMesh;
@@ -679,7 +679,6 @@ impl Surface {
     pub fn integrate_face_field(&self, field: &[DVec3]) -> Result<Vec<f64>> {
         forms::integrate_face_field(&self.loaded.mesh, &self.topo, field)
     }
-
 
     /// The Laplacian of the intrinsic Delaunay triangulation with its barycentric mass
     /// ([`crate::intrinsic::intrinsic_delaunay`]), computed once.

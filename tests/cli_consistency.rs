@@ -28,7 +28,7 @@ fn flat_mesh(dir: &Path) -> std::path::PathBuf {
     path
 }
 
-const COMMANDS: [&str; 7] = [
+const COMMANDS: [&str; 10] = [
     "info",
     "curvature",
     "export",
@@ -36,6 +36,9 @@ const COMMANDS: [&str; 7] = [
     "solve",
     "smooth",
     "spectrum",
+    "geodesic",
+    "decompose",
+    "harmonic",
 ];
 
 /// The long flags `hodge CMD --help` lists (without --help and --version), each with its short
@@ -253,7 +256,7 @@ fn degenerate_is_one_option_on_every_operator_command() {
             args[0]
         );
     }
-    // smooth: the same values; drop is refused in one line, clamp goes on.
+    // smooth: the same values; error stops in one line naming both remedies, drop and clamp go on.
     let s = d.join("s.obj");
     let base = [
         "smooth",
@@ -270,17 +273,15 @@ fn degenerate_is_one_option_on_every_operator_command() {
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(
-        err.starts_with(&format!("hodge: error: {f}: ")) && err.contains("--degenerate clamp"),
+        err.starts_with(&format!("hodge: error: {f}: "))
+            && err.contains("--degenerate drop")
+            && err.contains("--degenerate clamp"),
         "{err}"
     );
-    assert!(!err.contains("--degenerate drop"), "{err}");
     let mut a = base.to_vec();
     a.extend(["--degenerate", "drop"]);
     let o = hodge(&a);
-    let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(err.contains("--degenerate drop"), "{err}");
+    assert!(o.status.success(), "{a:?}: {}", stderr(&o));
     let mut a = base.to_vec();
     a.extend(["--degenerate", "clamp"]);
     let o = hodge(&a);

@@ -765,7 +765,11 @@ fn cli_decompose_writes_the_parts_and_a_manifest() {
     let run = |a: Vec<String>| common::hodge(&a.iter().map(String::as_str).collect::<Vec<_>>());
     let o = run(args(&out, &["--json"]));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(o.stderr.is_empty(), "no warning on a Delaunay icosphere");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.lines().all(|l| l.starts_with("hodge decompose: ")),
+        "no warning on a Delaunay icosphere, only the summary: {err}"
+    );
     let m: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let want = s
         .hodge_decomposer(opts())
@@ -786,7 +790,11 @@ fn cli_decompose_writes_the_parts_and_a_manifest() {
     assert_eq!(m["files"].as_array().unwrap().len(), 5);
     let on_disk: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
-    assert_eq!(on_disk, m);
+    // --json prints the manifest with the command's `input` and `hodge_version`.
+    assert_eq!(m["input"], "icosphere:2");
+    let mut printed = m.clone();
+    printed.as_object_mut().unwrap().remove("input");
+    assert_eq!(on_disk, printed);
     // The export manifest reader accepts it.
     let _: hodge::export::Manifest = serde_json::from_value(on_disk).unwrap();
     // Again without --force: refused, one line naming the file, nothing changed.
@@ -875,8 +883,12 @@ fn cli_harmonic_writes_the_basis_and_the_genus() {
     ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
-    // torus:32x16 has zero cotan weights: warned, one line.
-    assert_eq!(err.lines().count(), 1, "{err}");
+    // torus:32x16 has zero cotan weights: warned in one line, then the summary.
+    assert_eq!(err.lines().count(), 2, "{err}");
+    assert!(
+        err.lines().nth(1).unwrap().starts_with("hodge harmonic: "),
+        "{err}"
+    );
     assert!(
         err.contains("warning") && err.contains("zero cotan weights"),
         "{err}"

@@ -563,7 +563,13 @@ fn smooth_log_is_written_as_it_goes_and_huge_step_counts_allocate_nothing() {
         let frame = dir.path().join(format!("o_{last:05}.obj"));
         let m = hodge::io::read_mesh(&frame).unwrap();
         assert_eq!(m.mesh.n_faces(), 1280);
-        assert!(common::temporary_files(dir.path()).len() <= 1);
+        // At most the one file being written at the kill is left; remove it so that the next
+        // run's count is its own (the two runs share the folder).
+        let left = common::temporary_files(dir.path());
+        assert!(left.len() <= 1, "{left:?}");
+        for t in left {
+            let _ = std::fs::remove_file(dir.path().join(t));
+        }
     }
 }
 

@@ -41,8 +41,9 @@ fn symmetrize(a: SparseMatrix) -> SparseMatrix {
 /// indefinite, and with it the Hodge Laplacians and the decomposition's orthogonality; a zero
 /// weight (two right angles, as on the built-in `torus` whose quads split into right triangles)
 /// leaves ⋆1 singular, so that ⋆1⁻¹ (the pointwise Laplacians, the coexact solve) is not
-/// defined. The remedy is a Delaunay mesh (edge flips) or the intrinsic Delaunay Laplacian,
-/// which hodge does not build yet (issue 18).
+/// defined. The remedy is a Delaunay mesh (edge flips). hodge's intrinsic Delaunay
+/// triangulation ([`crate::intrinsic`]) gives nonnegative weights for functions, but forms on
+/// its intrinsic edges are not built.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct WeightSigns {
     /// Edges with a negative cotan weight.
@@ -78,7 +79,7 @@ impl WeightSigns {
     pub fn warning(&self) -> Option<String> {
         (!self.is_positive()).then(|| {
             format!(
-                "⋆1 has {} negative and {} zero cotan weights (obtuse or right triangles): the ⋆1 inner product on 1-forms is {}; use a Delaunay mesh (the intrinsic Delaunay Laplacian, issue 18, is not in hodge yet)",
+                "⋆1 has {} negative and {} zero cotan weights (obtuse or right triangles): the ⋆1 inner product on 1-forms is {}; use a Delaunay mesh (forms on the intrinsic Delaunay triangulation are not built)",
                 self.negative,
                 self.zero,
                 if self.negative > 0 { "indefinite" } else { "degenerate" }

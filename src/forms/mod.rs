@@ -22,8 +22,8 @@
 //! right angles. Then the ⋆1 "inner product" on 1-forms is indefinite (or degenerate), the
 //! weak Δ1 and Δ2 may have negative eigenvalues, the orthogonality of the decomposition holds
 //! for an indefinite form, and the solves may fail. [`WeightSigns`] counts the signs (every
-//! result here carries it; the CLI warns); the remedy is a Delaunay mesh, or the intrinsic
-//! Delaunay Laplacian, which hodge does not have yet (issue 18).
+//! result here carries it; the CLI warns); the remedy is a Delaunay mesh ([`crate::intrinsic`]
+//! has the intrinsic Delaunay Laplacian for functions; forms on its edges are not built).
 
 pub mod cotree;
 mod decomposition;

@@ -2,10 +2,10 @@
 //! the Hodge decomposition of a 1-form (or a per-face vector field) into exact, coexact and
 //! harmonic parts. Also the folder output shared with `hodge harmonic`.
 
+use crate::report::{DegenerateArg, JsonArg, Summary, envelope, print_stdout};
 use hodge::Surface;
 use hodge::export::{DenseArray, ExportFormat, Manifest, ManifestEntry, read_npy_real, save_npy};
 use hodge::forms::WeightSigns;
-use crate::report::{DegenerateArg, JsonArg, Summary, envelope, print_stdout};
 use hodge::solve::CholeskyOptions;
 use std::path::{Path, PathBuf};
 
