@@ -935,15 +935,7 @@ impl Mesh {
         fixed: Vec<usize>,
         values: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let kind = mass_kind(mass)?;
-        let s = &self.surface;
-        let rhs = read_field(&f, s.mesh().n_vertices())?;
-        let vals = read_values(&values, fixed.len())?;
-        let u = run(py, || {
-            s.screened_poisson_fixed(t, kind, &fixed)?
-                .solve_fixed(rhs.as_ref(), vals.as_ref())
-        })?;
-        dense(py, &u)
+        self.solve_fixed(py, Some(t), f, mass, fixed, values)
     }
 
     /// L_II u_I = (M f)_I − L_IB u_B with u = values on `fixed` (f = 0: harmonic interpolation).
@@ -955,15 +947,7 @@ impl Mesh {
         fixed: Vec<usize>,
         values: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let kind = mass_kind(mass)?;
-        let s = &self.surface;
-        let rhs = read_field(&f, s.mesh().n_vertices())?;
-        let vals = read_values(&values, fixed.len())?;
-        let u = run(py, || {
-            s.poisson_fixed(kind, &fixed)?
-                .solve_fixed(rhs.as_ref(), vals.as_ref())
-        })?;
-        dense(py, &u)
+        self.solve_fixed(py, None, f, mass, fixed, values)
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -1132,4 +1116,31 @@ fn _hodge(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Mesh>()?;
     m.add_class::<Flow>()?;
     Ok(())
+}
+
+impl Mesh {
+    /// The screened (`t`) or plain Poisson solve with values fixed on `fixed`.
+    fn solve_fixed<'py>(
+        &self,
+        py: Python<'py>,
+        t: Option<f64>,
+        f: PyReadonlyArray2<'py, f64>,
+        mass: &str,
+        fixed: Vec<usize>,
+        values: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let kind = mass_kind(mass)?;
+        let s = &self.surface;
+        let rhs = read_field(&f, s.mesh().n_vertices())?;
+        let vals = read_values(&values, fixed.len())?;
+        let u = run(py, || match t {
+            Some(t) => s
+                .screened_poisson_fixed(t, kind, &fixed)?
+                .solve_fixed(rhs.as_ref(), vals.as_ref()),
+            None => s
+                .poisson_fixed(kind, &fixed)?
+                .solve_fixed(rhs.as_ref(), vals.as_ref()),
+        })?;
+        dense(py, &u)
+    }
 }
