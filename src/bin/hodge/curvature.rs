@@ -38,10 +38,15 @@ pub fn run(args: Args) -> hodge::Result<()> {
         check_output(out, args.force, &[Path::new(&args.mesh)])?;
     }
     let mut report = Summary::start("curvature");
+    // A spinner on a terminal (hidden when piped) while the mesh is read and measured.
+    let bar = crate::report::Bar::new(0, "");
+    bar.bar().set_message(format!("reading {}", args.mesh));
     let surface = Surface::load(&args.mesh, args.degenerate.degenerate)?;
     let mesh = surface.mesh();
+    bar.bar().set_message("curvature");
     let curv = surface.curvature(args.mass)?;
     let summary = surface.curvature_summary(args.mass)?;
+    drop(bar);
     if let (Some(path), Some(format)) = (&args.output, format) {
         match format {
             OutputFormat::Csv => write_csv(path, mesh, curv)?,

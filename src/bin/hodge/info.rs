@@ -14,9 +14,14 @@ pub struct Args {
 
 pub fn run(args: Args) -> hodge::Result<()> {
     let summary = crate::report::Summary::start("info");
+    // A spinner on a terminal (hidden when piped) while the mesh is read and analysed.
+    let bar = crate::report::Bar::new(0, "");
+    bar.bar().set_message(format!("reading {}", args.mesh));
     let loaded = hodge::io::load(&args.mesh)?;
+    bar.bar().set_message("topology");
     let topo = Topology::new(&loaded.mesh);
     let r = MeshReport::new(&loaded, &topo)?;
+    drop(bar);
     if args.json.json {
         crate::report::print_stdout(&(crate::report::envelope(&loaded.source, &r) + "\n"))?;
         summary.finish();
