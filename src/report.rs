@@ -106,3 +106,25 @@ impl MeshReport {
         })
     }
 }
+
+/// The JSON object every `hodge … --json` prints (and Python's `Mesh.info()` and curvature
+/// `summary` return): `value`'s fields with `"input"` (the mesh as the user named it) and
+/// `"hodge_version"` in front. A `"source"` field of `value` is replaced by `"input"`; a value
+/// that is not an object goes under `"result"`.
+///
+/// # Errors
+/// None in practice: the error of `serde_json::to_value` for a value that cannot be written as
+/// JSON (a map with non-string keys).
+pub fn json_envelope(input: &str, value: &impl Serialize) -> serde_json::Result<serde_json::Value> {
+    let mut v = serde_json::to_value(value)?;
+    let mut out = serde_json::Map::new();
+    out.insert("input".into(), input.into());
+    out.insert("hodge_version".into(), env!("CARGO_PKG_VERSION").into());
+    if let serde_json::Value::Object(map) = &mut v {
+        map.remove("source");
+        out.extend(std::mem::take(map));
+    } else {
+        out.insert("result".into(), v);
+    }
+    Ok(serde_json::Value::Object(out))
+}

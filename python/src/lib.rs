@@ -332,6 +332,11 @@ fn solve_with_operator<'py>(
     dense(py, &u)
 }
 
+/// The `--json` object of the CLI: `value` with `input` and `hodge_version`.
+fn envelope(input: &str, value: &impl serde::Serialize) -> PyResult<serde_json::Value> {
+    hodge::report::json_envelope(input, value).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+}
+
 fn json<'py>(py: Python<'py>, v: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
     let text = serde_json::to_string(v).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     py.import("json")?.call_method1("loads", (text,))
@@ -588,7 +593,7 @@ impl Mesh {
     fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let s = &self.surface;
         let r = run(py, || s.report())?;
-        json(py, &r)
+        json(py, &envelope(&s.loaded().source, &r)?)
     }
 
     fn d0<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
@@ -776,7 +781,7 @@ impl Mesh {
         let k = mass_kind(mass)?;
         let s = &self.surface;
         let summary = run(py, || s.curvature_summary(k))?;
-        json(py, &summary)
+        json(py, &envelope(&summary.source, &summary)?)
     }
 
     fn steiner<'py>(

@@ -154,9 +154,11 @@ def test_info_and_curvature_json_match_the_cli():
         assert c.summary == cj
         assert c.total_angle_defect == cj["total_angle_defect"]
         assert c.negative_cotan_weights == cj["negative_cotan_weights"]
-    # From arrays the keys are the same; only the source differs.
+    # From arrays the keys are the same; only the input differs.
     a = hodge.Mesh(*hodge.read(path))
-    assert a.info() == info
+    ai = a.info()
+    assert set(ai) == set(info)
+    assert {k: v for k, v in ai.items() if k != "input"} == {k: v for k, v in info.items() if k != "input"}
     assert set(a.curvature().summary) == set(cj)
 
 

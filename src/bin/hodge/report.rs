@@ -48,17 +48,9 @@ pub struct JsonArg {
 /// The JSON object a command prints: `value`'s fields with `"input"` (the mesh as given) and
 /// `"hodge_version"`. A `"source"` field of a library report is replaced by `"input"`.
 pub fn envelope(input: &str, value: &impl serde::Serialize) -> String {
-    let mut v = serde_json::to_value(value).expect("reports serialise");
-    let mut out = serde_json::Map::new();
-    out.insert("input".into(), input.into());
-    out.insert("hodge_version".into(), env!("CARGO_PKG_VERSION").into());
-    if let serde_json::Value::Object(map) = &mut v {
-        map.remove("source");
-        out.extend(std::mem::take(map));
-    } else {
-        out.insert("result".into(), v);
-    }
-    serde_json::Value::Object(out).to_string()
+    hodge::report::json_envelope(input, value)
+        .expect("reports serialise")
+        .to_string()
 }
 
 /// Print `text` on stdout; a closed pipe (`| head`) is not an error.
