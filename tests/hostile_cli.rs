@@ -715,3 +715,30 @@ fn every_long_command_stops_on_sigint_and_sigterm_and_leaves_no_temporary_file()
     assert!(hodge::io::read_mesh(Path::new(&sm)).is_ok());
     eprintln!("signal to exit: {}", times.join(", "));
 }
+
+/// `hodge info … | head`: stdout closed before hodge writes. It ends quietly (SIGPIPE or
+/// success), never with a panic message.
+#[test]
+fn closed_stdout_ends_quietly_without_a_panic() {
+    use std::process::Stdio;
+    for args in [
+        &["info", "icosphere:6"][..],
+        &["curvature", "icosphere:6"][..],
+    ] {
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_hodge"))
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert!(
+            out.status.success() || out.status.code().is_none(),
+            "{args:?}: {:?} {err}",
+            out.status
+        );
+    }
+}

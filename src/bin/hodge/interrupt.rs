@@ -103,3 +103,17 @@ pub fn install() {
 pub fn install() {
     let _ = ctrlc::set_handler(|| on_signal(2));
 }
+
+/// Die quietly of SIGPIPE when stdout is closed early (`hodge info big.obj | head -3`), as
+/// `cat` does, instead of the Rust runtime's default of ignoring it, which makes `println!`
+/// panic with "failed printing to stdout". Files are written to temporary names and renamed
+/// into place, so the early end leaves no half-written output (at most a temporary file, as
+/// after kill -9).
+pub fn default_sigpipe() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: setting a signal's disposition to its default at the start of main, before
+    // any other thread exists, races with nothing.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}

@@ -63,6 +63,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    interrupt::default_sigpipe();
     interrupt::install();
     let cli = Cli::parse();
     let (input, result) = match cli.command {
