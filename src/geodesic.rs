@@ -60,14 +60,16 @@ pub struct HeatGeodesic {
     mean_edge_length: f64,
 }
 
-/// The mean edge length $h$ of a surface (over its edges, each counted once).
+/// The mean edge length $h$ of a surface (over its edges, each counted once), summed in a
+/// fixed order: the same bits on any number of threads and in every run (rayon's `sum` would
+/// round differently from run to run, and t = T·h² with it).
 pub fn mean_edge_length(surface: &Surface) -> f64 {
     let p = &surface.mesh().positions;
     let edges = &surface.topology().edges;
-    let sum: f64 = edges
-        .par_iter()
-        .map(|&[a, b]| (p[b as usize] - p[a as usize]).length())
-        .sum();
+    let sum = crate::geometry::scatter::sum_blocked(edges.len(), |e| {
+        let [a, b] = edges[e];
+        (p[b as usize] - p[a as usize]).length()
+    });
     sum / edges.len() as f64
 }
 

@@ -414,3 +414,27 @@ fn cli_errors_are_one_line_naming_the_mesh_and_the_index() {
         "{err}"
     );
 }
+
+/// The same bits on 1, 2 and 4 threads and in repeated runs: every sum behind t = T·h² and the
+/// distance is taken in a fixed order (rayon's `sum` of the edge lengths once made two runs
+/// differ in the last bits).
+#[test]
+fn distance_is_bit_for_bit_the_same_on_any_number_of_threads() {
+    let run = || {
+        let s = Surface::load("icosphere:4", DegeneratePolicy::Error).unwrap();
+        s.heat_geodesic(1.0).unwrap().distance(&[0, 900]).unwrap()
+    };
+    let reference = run();
+    for threads in [1, 2, 4, 4] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let d = pool.install(run);
+        let same = d
+            .iter()
+            .zip(&reference)
+            .all(|(a, b)| a.to_bits() == b.to_bits());
+        assert!(same, "{threads} threads: not the same bits");
+    }
+}
