@@ -2,6 +2,7 @@
 //! triangles, on 1 and 2 threads (explicit rayon pools):
 //! - `laplacian`: cotangents (Measures) and L assembly from a given topology;
 //! - `mass`: cotangents and the mixed mass diagonal;
+//! - `atan2`: the angle kernel alone, libm against hodge's (no mesh needed);
 //! - `job`: the whole curvature job from a loaded mesh (topology, measures, L, M, Lx, H, K,
 //!   principal curvatures, normals, hinge curvature, diagnostics).
 //!
@@ -92,5 +93,35 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+/// The angle kernel alone: libm's `atan2` against [`hodge::geometry::angle::atan2`] on a
+/// million corner-angle-like inputs (y > 0, x of either sign), summed.
+fn bench_atan2(c: &mut Criterion) {
+    let inputs: Vec<(f64, f64)> = (0..1_000_000u64)
+        .map(|i| {
+            let a = (i as f64 * 0.618_033_988_749_894_8).fract() * std::f64::consts::PI;
+            (a.sin() * 0.7, a.cos() * 0.7)
+        })
+        .collect();
+    let mut group = c.benchmark_group("atan2");
+    group.sample_size(20);
+    group.bench_function("libm", |b| {
+        b.iter(|| {
+            black_box(&inputs)
+                .iter()
+                .map(|&(y, x)| y.atan2(x))
+                .sum::<f64>()
+        })
+    });
+    group.bench_function("hodge", |b| {
+        b.iter(|| {
+            black_box(&inputs)
+                .iter()
+                .map(|&(y, x)| hodge::geometry::angle::atan2(y, x))
+                .sum::<f64>()
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_atan2, bench);
 criterion_main!(benches);

@@ -4,6 +4,7 @@
 //! [`Measures`] gathers the per-element quantities that depend on positions, rebuilt whenever
 //! positions move (it holds no cache that could go stale: it *is* the value for one geometry).
 
+pub mod angle;
 mod measures;
 pub(crate) mod scatter;
 pub(crate) use measures::{

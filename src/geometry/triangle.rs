@@ -165,7 +165,7 @@ pub fn corner_angles(p: &[DVec3; 3]) -> [f64; 3] {
 /// same result).
 #[inline]
 pub fn corner_angles_from(double_area: f64, dots: [f64; 3]) -> [f64; 3] {
-    dots.map(|d| double_area.atan2(d))
+    dots.map(|d| super::angle::atan2(double_area, d))
 }
 
 /// Relative threshold below which a triangle counts as degenerate: $2A \le \tau\,\ell_{\max}^2$.
@@ -237,7 +237,7 @@ pub fn turning_angle(n1: DVec3, n2: DVec3, edge: DVec3) -> f64 {
     if cos < 0.0 && sin.abs() <= FOLD_TOLERANCE {
         return std::f64::consts::PI;
     }
-    sin.atan2(cos)
+    super::angle::atan2(sin, cos)
 }
 
 /// The turning angle of the same edge once both faces are reversed: $-\psi$, except on an
