@@ -22,7 +22,9 @@
 use crate::curvature::{Curvature, CurvatureSummary};
 use crate::error::{Error, Location, Result};
 use crate::flow::{Flow, FlowOptions};
-use crate::forms::{self, HarmonicBasis, HodgeDecomposer, WeightSigns};
+use crate::forms::{
+    self, HarmonicBasis, HodgeDecomposer, OneFormMetric, OneFormProduct, WeightSigns,
+};
 use crate::geodesic::HeatGeodesic;
 use crate::geometry::{DegeneratePolicy, Measures};
 use crate::intrinsic::IntrinsicLaplacian;
@@ -599,6 +601,25 @@ impl Surface {
         })
     }
 
+    /// The weak Hodge Laplacian on 1-forms with the Whitney mass in place of ⋆1,
+    /// $M_1 d_0\star_0^{-1}d_0^\top M_1 + d_1^\top\star_2 d_1$ (E×E, symmetric, positive
+    /// semidefinite on every mesh, with null space the $M_1$-harmonic forms: 2g on a closed
+    /// surface); its eigenproblem is generalised with $M_1$: $\Delta_1 x = \lambda M_1 x$.
+    /// [`forms::hodge_laplacian1`] with `star1` = [`Surface::whitney_mass1`], assembled at each
+    /// call.
+    ///
+    /// # Errors
+    /// As [`Surface::hodge_laplacian1`].
+    pub fn hodge_laplacian1_whitney(&self, kind: MassKind) -> Result<SparseMatrix> {
+        Ok(forms::hodge_laplacian1(
+            self.d0(),
+            self.d1(),
+            self.star0_inv(kind)?,
+            &self.whitney_mass1(),
+            self.star2()?,
+        ))
+    }
+
     /// The pointwise Hodge Laplacian on 1-forms $\star_1^{-1}\Delta_1$ (E×E):
     /// [`forms::hodge_laplacian1_pointwise`].
     ///
@@ -636,30 +657,76 @@ impl Surface {
         Ok(forms::hodge_laplacian2_pointwise(self.star2_inv()?, weak))
     }
 
-    /// The two factorisations of the Hodge decomposition of 1-forms ([`HodgeDecomposer`]),
-    /// made now; call [`HodgeDecomposer::decompose`] for each 1-form.
+    /// The Whitney mass matrix of 1-forms $M_1$ (E×E, symmetric positive definite):
+    /// [`forms::whitney_mass1`], assembled at each call.
+    pub fn whitney_mass1(&self) -> SparseMatrix {
+        forms::whitney_mass1(&self.topo, &self.measures)
+    }
+
+    /// The inner product on 1-forms of `product`: $M_1$ or ⋆1's diagonal.
+    pub fn one_form_metric(&self, product: OneFormProduct) -> OneFormMetric {
+        match product {
+            OneFormProduct::Whitney => OneFormMetric::Whitney(self.whitney_mass1()),
+            OneFormProduct::Diagonal => OneFormMetric::Diagonal(self.cotan_weights().to_vec()),
+        }
+    }
+
+    /// The factorisations of the Hodge decomposition of 1-forms ([`HodgeDecomposer`]) in the
+    /// Whitney inner product (valid on every mesh), made now; call
+    /// [`HodgeDecomposer::decompose`] for each 1-form.
     ///
     /// # Errors
-    /// Those of [`HodgeDecomposer::new`] (a zero cotan weight, a system that is not positive
-    /// definite).
+    /// Those of [`HodgeDecomposer::new`] (a non-manifold or inconsistently oriented edge).
     pub fn hodge_decomposer(&self, options: CholeskyOptions) -> Result<HodgeDecomposer> {
+        self.hodge_decomposer_with(OneFormProduct::Whitney, options)
+    }
+
+    /// As [`Surface::hodge_decomposer`] in the inner product `product`.
+    ///
+    /// # Errors
+    /// Those of [`HodgeDecomposer::new`] (for the diagonal ⋆1: a zero cotan weight, a system
+    /// that is not positive definite).
+    pub fn hodge_decomposer_with(
+        &self,
+        product: OneFormProduct,
+        options: CholeskyOptions,
+    ) -> Result<HodgeDecomposer> {
         HodgeDecomposer::new(
             &self.topo,
             self.d0(),
             self.d1(),
             self.cotan_weights(),
+            self.one_form_metric(product),
             options,
         )
     }
 
     /// A basis of the harmonic 1-forms (E×2g, tree–cotree cocycles projected to their harmonic
-    /// parts): [`forms::harmonic_basis`].
+    /// parts) in the Whitney inner product: [`forms::harmonic_basis`].
     ///
     /// # Errors
     /// Those of [`forms::harmonic_basis`] (a mesh with boundary or not a closed orientable
     /// manifold, naming the first offending element).
     pub fn harmonic_basis(&self, options: CholeskyOptions) -> Result<HarmonicBasis> {
-        forms::harmonic_basis(&self.topo, self.d0(), self.cotan_weights(), options)
+        self.harmonic_basis_with(OneFormProduct::Whitney, options)
+    }
+
+    /// As [`Surface::harmonic_basis`] in the inner product `product`.
+    ///
+    /// # Errors
+    /// As [`Surface::harmonic_basis`].
+    pub fn harmonic_basis_with(
+        &self,
+        product: OneFormProduct,
+        options: CholeskyOptions,
+    ) -> Result<HarmonicBasis> {
+        forms::harmonic_basis(
+            &self.topo,
+            self.d0(),
+            self.cotan_weights(),
+            self.one_form_metric(product),
+            options,
+        )
     }
 
     /// The Whitney interpolation of the 1-form `omega` (length E) at each face's barycentre

@@ -7,7 +7,9 @@ use faer::{Mat, Side};
 use glam::DVec3;
 use hodge::Surface;
 use hodge::export::{Payload, Quantity, Source};
-use hodge::forms::{self, HodgeDecomposition, WeightSigns, star1_dot};
+use hodge::forms::{
+    self, HodgeDecomposition, OneFormMetric, OneFormProduct, WeightSigns, star1_dot,
+};
 use hodge::geometry::{DegeneratePolicy, Measures};
 use hodge::mesh::TriMesh;
 use hodge::operators::{self, MassKind, SparseMatrix};
@@ -291,18 +293,20 @@ fn delta2_is_its_definition_with_the_constants_in_its_null_space() {
     assert!(e.contains("edge") && e.contains("no inverse"), "{e}");
 }
 
-/// Check every identity of a decomposition of `omega` on `s`; returns its parts.
-fn check_decomposition(s: &Surface, omega: &[f64]) -> HodgeDecomposition {
-    let dec = s.hodge_decomposer(opts()).unwrap();
+/// Check every identity of a decomposition of `omega` on `s` in the inner product `product`;
+/// returns its parts.
+fn check_decomposition(s: &Surface, omega: &[f64], product: OneFormProduct) -> HodgeDecomposition {
+    let dec = s.hodge_decomposer_with(product, opts()).unwrap();
     let r = dec.decompose(omega).unwrap();
-    let w = s.cotan_weights();
+    assert_eq!(r.product, product);
+    let m = s.one_form_metric(product);
     let ne = omega.len();
-    let n2 = star1_dot(w, omega, omega);
+    let n2 = m.dot(omega, omega).abs();
     let parts = [&r.exact, &r.coexact, &r.harmonic];
-    // Orthogonal in ⋆1 to 1e-10 relative.
+    // Orthogonal in the inner product to 1e-10 relative.
     for a in 0..3 {
         for b in a + 1..3 {
-            let d = star1_dot(w, parts[a], parts[b]);
+            let d = m.dot(parts[a], parts[b]);
             assert!(d.abs() <= 1e-10 * n2, "parts {a}, {b}: {d:e} of {n2:e}");
         }
     }
@@ -325,14 +329,31 @@ fn check_decomposition(s: &Surface, omega: &[f64]) -> HodgeDecomposition {
         "{:e}",
         max_abs(&dda)
     );
-    // γ closed and co-closed.
+    // γ closed and co-closed (d0ᵀ M γ = 0), relative to d0ᵀ M applied to ω's scale.
     let scale = max_abs(omega);
     assert!(max_abs(&mul(s.d1(), &r.harmonic)) <= 1e-10 * scale);
-    let sg: Vec<f64> = (0..ne).map(|e| w[e] * r.harmonic[e]).collect();
-    assert!(max_abs(&mul_t(s.d0(), &sg)) <= 1e-10 * scale * max_abs(w));
-    // The coexact part is co-closed-free of exact content: d0ᵀ⋆1 δβ = 0, and d1 of it is d1 ω.
-    let sc: Vec<f64> = (0..ne).map(|e| w[e] * r.coexact[e]).collect();
-    assert!(max_abs(&mul_t(s.d0(), &sc)) <= 1e-10 * scale * max_abs(w));
+    let apply = |x: &[f64]| -> Vec<f64> {
+        let y = m.apply(faer::MatRef::from_column_major_slice(x, ne, 1));
+        (0..ne).map(|e| y[(e, 0)]).collect()
+    };
+    let mscale = max_abs(&mul_t(
+        s.d0(),
+        &apply(omega).iter().map(|x| x.abs()).collect::<Vec<_>>(),
+    ));
+    let cc = max_abs(&mul_t(s.d0(), &apply(&r.harmonic)));
+    assert!(cc <= 1e-10 * mscale, "co-closed: {cc:e} of {mscale:e}");
+    // The coexact part has no exact content (d0ᵀ M δβ = 0), d1 of it is d1 ω, and it is
+    // M δβ = d1ᵀ β̃.
+    let cc = max_abs(&mul_t(s.d0(), &apply(&r.coexact)));
+    assert!(cc <= 1e-10 * mscale, "coexact: {cc:e} of {mscale:e}");
+    let mc = apply(&r.coexact);
+    let d1tb = mul_t(s.d1(), &r.beta);
+    let diff: Vec<f64> = (0..ne).map(|e| mc[e] - d1tb[e]).collect();
+    assert!(
+        max_abs(&diff) <= 1e-9 * max_abs(&apply(omega)),
+        "M coexact = d1^T beta: {:e}",
+        max_abs(&diff)
+    );
     // Norms: squared parts add up.
     let [t, a, b, c] = r.norms;
     assert!((a * a + b * b + c * c - t * t).abs() <= 1e-10 * t * t);
@@ -344,10 +365,12 @@ fn random_one_form_on_a_torus_splits_into_orthogonal_parts_with_a_2d_harmonic_pa
     let s = surface(staggered_torus(24, 12));
     let ne = s.topology().n_edges();
     let omega = random(ne, 11);
-    let r = check_decomposition(&s, &omega);
+    let r = check_decomposition(&s, &omega, OneFormProduct::Diagonal);
     assert!(r.weight_signs.is_positive());
     // The harmonic part is not zero, and lies in the span of the 2 basis forms.
-    let basis = s.harmonic_basis(opts()).unwrap();
+    let basis = s
+        .harmonic_basis_with(OneFormProduct::Diagonal, opts())
+        .unwrap();
     assert_eq!(basis.forms.ncols(), 2);
     assert_eq!(basis.genus, vec![1]);
     let w = s.cotan_weights();
@@ -368,7 +391,7 @@ fn random_one_form_on_a_torus_splits_into_orthogonal_parts_with_a_2d_harmonic_pa
     let resid: Vec<f64> = (0..ne).map(|e| g[e] - c0 * b0[e] - c1 * b1[e]).collect();
     assert!(max_abs(&resid) <= 1e-9 * max_abs(&g), "{}", max_abs(&resid));
     // A basis form decomposes into itself.
-    let rb = check_decomposition(&s, &b0);
+    let rb = check_decomposition(&s, &b0, OneFormProduct::Diagonal);
     assert!(max_abs(&rb.exact) <= 1e-10 * max_abs(&b0));
     assert!(max_abs(&rb.coexact) <= 1e-10 * max_abs(&b0));
 }
@@ -382,7 +405,7 @@ fn exact_and_coexact_inputs_have_no_other_parts() {
             s.topology().n_faces(),
         );
         let exact = mul(s.d0(), &random(nv, 5));
-        let r = check_decomposition(&s, &exact);
+        let r = check_decomposition(&s, &exact, OneFormProduct::Diagonal);
         assert!(max_abs(&r.coexact) <= 1e-10 * max_abs(&exact));
         assert!(max_abs(&r.harmonic) <= 1e-10 * max_abs(&exact));
         let w = s.cotan_weights();
@@ -391,12 +414,12 @@ fn exact_and_coexact_inputs_have_no_other_parts() {
             .zip(w)
             .map(|(x, w)| x / w)
             .collect();
-        let r = check_decomposition(&s, &co);
+        let r = check_decomposition(&s, &co, OneFormProduct::Diagonal);
         assert!(max_abs(&r.exact) <= 1e-10 * max_abs(&co));
         assert!(max_abs(&r.harmonic) <= 1e-10 * max_abs(&co));
         // On the sphere nothing is harmonic.
         if s.topology().genus() == Some(0) {
-            let r = check_decomposition(&s, &random(ne, 13));
+            let r = check_decomposition(&s, &random(ne, 13), OneFormProduct::Diagonal);
             assert!(max_abs(&r.harmonic) <= 1e-10);
         }
     }
@@ -407,8 +430,17 @@ fn decomposition_refuses_zero_weights_and_bad_input_naming_the_edge() {
     let s = load("torus:16x8");
     let w = s.cotan_weights();
     let first = w.iter().position(|&x| x == 0.0).unwrap();
-    let e = s.hodge_decomposer(opts()).unwrap_err().to_string();
+    let e = s
+        .hodge_decomposer_with(OneFormProduct::Diagonal, opts())
+        .unwrap_err()
+        .to_string();
     assert!(e.contains(&format!("edge {first} ")), "{e}");
+    // The Whitney default takes it.
+    check_decomposition(
+        &s,
+        &random(s.topology().n_edges(), 2),
+        OneFormProduct::Whitney,
+    );
     let s = surface(staggered_torus(12, 6));
     let dec = s.hodge_decomposer(opts()).unwrap();
     let ne = s.topology().n_edges();
@@ -456,12 +488,21 @@ fn harmonic_basis_has_2g_closed_and_coclosed_forms() {
             cases.push((file.into(), load(path.to_str().unwrap()), g));
         }
     }
-    for (name, s, g) in cases {
-        let basis = s.harmonic_basis(opts()).unwrap();
+    for ((name, s, g), product) in cases
+        .iter()
+        .flat_map(|c| [OneFormProduct::Whitney, OneFormProduct::Diagonal].map(|p| (c, p)))
+    {
+        let (g, name) = (*g, format!("{name} {product:?}"));
+        let basis = s.harmonic_basis_with(product, opts()).unwrap();
+        assert_eq!(basis.product, product);
+        let m = s.one_form_metric(product);
+        let apply = |x: &[f64]| -> Vec<f64> {
+            let y = m.apply(faer::MatRef::from_column_major_slice(x, x.len(), 1));
+            (0..x.len()).map(|e| y[(e, 0)]).collect()
+        };
         let k = basis.forms.ncols();
         assert_eq!(k, 2 * g, "{name}");
         assert_eq!(basis.genus.iter().sum::<i64>() as usize, g, "{name}");
-        let w = s.cotan_weights();
         let ne = s.topology().n_edges();
         for j in 0..k {
             let gam = column(&basis.forms, j);
@@ -471,9 +512,11 @@ fn harmonic_basis_has_2g_closed_and_coclosed_forms() {
                 max_abs(&mul(s.d1(), &gam)) <= 1e-12 * scale,
                 "{name}: closed"
             );
-            let sg: Vec<f64> = (0..ne).map(|e| w[e] * gam[e]).collect();
-            let cc = max_abs(&mul_t(s.d0(), &sg));
-            assert!(cc <= 1e-10 * scale * max_abs(w), "{name}: co-closed {cc:e}");
+            let mg = apply(&gam);
+            let cc = max_abs(&mul_t(s.d0(), &mg));
+            let abs: Vec<f64> = mg.iter().map(|x| x.abs()).collect();
+            let ms = max_abs(&mul_t(s.d0(), &abs));
+            assert!(cc <= 1e-10 * ms, "{name}: co-closed {cc:e} of {ms:e}");
         }
         // Periods: γ_j integrates to δ_jk around the loop of generator k (its edge closed by
         // the primal tree), as the cocycle η_j does (exact parts integrate to 0 on loops).
@@ -613,7 +656,14 @@ fn harmonic_forms_of_a_flat_torus_are_the_constant_ones() {
     let (topo, measures, vec) = flat_torus(12, 9, 1.0, 0.7);
     assert_eq!(topo.genus(), Some(1));
     let w = operators::cotan_weights(&topo, &measures);
-    let basis = forms::harmonic_basis(&topo, &operators::d0(&topo), &w, opts()).unwrap();
+    let basis = forms::harmonic_basis(
+        &topo,
+        &operators::d0(&topo),
+        &w,
+        OneFormMetric::Diagonal(w.clone()),
+        opts(),
+    )
+    .unwrap();
     assert_eq!(basis.forms.ncols(), 2);
     for j in 0..2 {
         let g = column(&basis.forms, j);
@@ -786,7 +836,8 @@ fn cli_decompose_writes_the_parts_and_a_manifest() {
         let got = read(&out.join(format!("{name}.npy")));
         assert_eq!(column(&got, 0), *part, "{name}");
     }
-    assert_eq!(m["star1_norms"]["exact"].as_f64().unwrap(), want.norms[1]);
+    assert_eq!(m["norms"]["exact"].as_f64().unwrap(), want.norms[1]);
+    assert_eq!(m["inner_product"], "whitney");
     assert_eq!(m["files"].as_array().unwrap().len(), 5);
     let on_disk: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
@@ -848,7 +899,8 @@ fn cli_decompose_writes_the_parts_and_a_manifest() {
         "{err}"
     );
     assert!(!out3.exists());
-    // A mesh with zero cotan weights: the edge is named.
+    // A mesh with zero cotan weights: decomposed in the Whitney product without a warning;
+    // with the diagonal ⋆1 refused, naming the edge.
     let torus_field = dir.path().join("t.npy");
     let ne_t = load("torus:16x8").topology().n_edges();
     hodge::export::save_npy(
@@ -856,18 +908,129 @@ fn cli_decompose_writes_the_parts_and_a_manifest() {
         &hodge::export::DenseArray::vector(vec![1.0; ne_t]),
     )
     .unwrap();
-    let o = common::hodge(&[
-        "decompose",
-        "torus:16x8",
-        "--field",
-        torus_field.to_str().unwrap(),
-        "-o",
-        dir.path().join("t").to_str().unwrap(),
-    ]);
+    let torus = |product: &str, out: &str| {
+        common::hodge(&[
+            "decompose",
+            "torus:16x8",
+            "--field",
+            torus_field.to_str().unwrap(),
+            "-o",
+            dir.path().join(out).to_str().unwrap(),
+            "--inner-product",
+            product,
+        ])
+    };
+    let o = torus("whitney", "tw");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(!err.contains("warning"), "{err}");
+    let o = torus("diagonal", "td");
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(err.contains("edge "), "{err}");
+    assert!(err.contains("edge ") && err.contains("Whitney"), "{err}");
+    assert!(!dir.path().join("td").exists());
+}
+
+/// Every file of `dir` with its bytes.
+fn snapshot(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn cli_forms_folders_are_force_guarded_and_replaced_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let ne = load("torus:12x6").topology().n_edges();
+    let fields = [1, 2].map(|seed| {
+        let f = dir.path().join(format!("omega{seed}.npy"));
+        hodge::export::save_npy(&f, &hodge::export::DenseArray::vector(random(ne, seed))).unwrap();
+        f
+    });
+    for cmd in ["decompose", "harmonic"] {
+        let out = dir.path().join(cmd);
+        let run = |mesh: &str, extra: &[&str]| {
+            let mut a = vec![cmd, mesh, "-o", out.to_str().unwrap()];
+            if cmd == "decompose" {
+                // The second field for the torus:14x6 run (its length is not 14x6's: the
+                // decomposition runs on the same mesh).
+                let second = mesh == "torus:14x6";
+                a[1] = if second { "torus:12x6" } else { mesh };
+                a.extend(["--field", fields[second as usize].to_str().unwrap()]);
+            }
+            a.extend(extra);
+            common::hodge(&a)
+        };
+        assert!(run("torus:12x6", &[]).status.success());
+        // An unrelated file in the folder is kept by every later run.
+        std::fs::write(out.join("notes.txt"), "mine").unwrap();
+        let before = snapshot(&out);
+        // Without --force: refused in one line, the folder untouched.
+        let o = run("torus:12x6", &[]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{cmd}: {err}");
+        assert_eq!(err.lines().count(), 1, "{cmd}: {err}");
+        assert!(
+            err.contains("--force") || err.contains("exists"),
+            "{cmd}: {err}"
+        );
+        assert_eq!(snapshot(&out), before, "{cmd}");
+        // A run that fails after the checks (a mesh with boundary for harmonic, a field of
+        // the wrong length for decompose) with --force leaves it as it was too.
+        let o = run("grid:4", &["--force"]);
+        assert_eq!(o.status.code(), Some(2), "{cmd}");
+        assert_eq!(snapshot(&out), before, "{cmd}");
+        // With --force: replaced whole (a new manifest), the other file kept, nothing left
+        // beside the folder.
+        let o = run("torus:14x6", &["--force", "--json"]);
+        assert!(
+            o.status.success(),
+            "{cmd}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let after = snapshot(&out);
+        assert_eq!(
+            after.iter().map(|f| f.0.clone()).collect::<Vec<_>>(),
+            before.iter().map(|f| f.0.clone()).collect::<Vec<_>>(),
+            "{cmd}"
+        );
+        assert!(after.contains(&("notes.txt".into(), b"mine".to_vec())));
+        let m = after.iter().find(|f| f.0 == "manifest.json").unwrap();
+        let old = before.iter().find(|f| f.0 == "manifest.json").unwrap();
+        assert_ne!(m.1, old.1, "{cmd}: a new manifest");
+        let changed = after
+            .iter()
+            .zip(&before)
+            .filter(|(a, b)| a.1 != b.1)
+            .count();
+        assert_eq!(
+            changed,
+            after.len() - 1,
+            "{cmd}: every file but notes.txt is new"
+        );
+        let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.starts_with(".hodge"))
+            .collect();
+        assert!(leftovers.is_empty(), "{leftovers:?}");
+    }
+    // A file where the folder should be: refused before any work.
+    let file = dir.path().join("plain");
+    std::fs::write(&file, "x").unwrap();
+    let o = common::hodge(&["harmonic", "torus:12x6", "-o", file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(std::fs::read(&file).unwrap(), b"x");
 }
 
 #[test]
@@ -883,17 +1046,27 @@ fn cli_harmonic_writes_the_basis_and_the_genus() {
     ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
-    // torus:32x16 has zero cotan weights: warned in one line, then the summary.
+    // torus:32x16 has zero cotan weights: no matter for the Whitney product, only the summary.
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.starts_with("hodge harmonic: "), "{err}");
+    let m: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(m["inner_product"], "whitney");
+    // With the diagonal ⋆1: warned in one line, then the summary.
+    let o = common::hodge(&[
+        "harmonic",
+        "torus:32x16",
+        "-o",
+        dir.path().join("hd").to_str().unwrap(),
+        "--inner-product",
+        "diagonal",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
     assert_eq!(err.lines().count(), 2, "{err}");
-    assert!(
-        err.lines().nth(1).unwrap().starts_with("hodge harmonic: "),
-        "{err}"
-    );
     assert!(
         err.contains("warning") && err.contains("zero cotan weights"),
         "{err}"
     );
-    let m: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(m["genus"], 1);
     let basis = read(&out.join("harmonic_basis.npy"));
     let s = load("torus:32x16");
@@ -910,4 +1083,311 @@ fn cli_harmonic_writes_the_basis_and_the_genus() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(err.contains("boundary"), "{err}");
+}
+
+/// `mesh` with every vertex moved by up to `amount` (deterministic), which makes obtuse
+/// triangles and negative cotan weights.
+fn jitter(mesh: TriMesh, amount: f64, seed: u64) -> TriMesh {
+    let r = random(3 * mesh.positions.len(), seed);
+    let pos = mesh
+        .positions
+        .iter()
+        .enumerate()
+        .map(|(v, p)| *p + amount * DVec3::new(r[3 * v], r[3 * v + 1], r[3 * v + 2]))
+        .collect();
+    TriMesh::new(pos, mesh.triangles.clone()).unwrap()
+}
+
+#[test]
+fn whitney_mass1_is_the_galerkin_mass_and_gives_the_cotan_laplacian() {
+    let s = surface(jitter(genus3(), 0.2, 4));
+    assert!(s.weight_signs().negative > 0, "{:?}", s.weight_signs());
+    let m1 = s.whitney_mass1();
+    let topo = s.topology();
+    let ne = topo.n_edges();
+    // Against quadrature: the edge-midpoint rule is exact for the quadratic W_e·W_e', with the
+    // Whitney forms built from the 3D positions (independently of the cotangent formula).
+    let mut want = Mat::<f64>::zeros(ne, ne);
+    for f in 0..topo.n_faces() {
+        let [a, b, c] = s.mesh().corners(f);
+        let n = (b - a).cross(c - a);
+        let n2 = n.length_squared();
+        let grad = [
+            n.cross(c - b) / n2,
+            n.cross(a - c) / n2,
+            n.cross(b - a) / n2,
+        ];
+        let area = 0.5 * n2.sqrt();
+        for phi in [[0.5, 0.5, 0.0], [0.0, 0.5, 0.5], [0.5, 0.0, 0.5]] {
+            let w: Vec<(usize, DVec3)> = (0..3)
+                .map(|k| {
+                    let (p, q) = ((k + 1) % 3, (k + 2) % 3);
+                    let s = topo.face_edge_signs[f][k] as f64;
+                    (
+                        topo.face_edges[f][k] as usize,
+                        s * (phi[p] * grad[q] - phi[q] * grad[p]),
+                    )
+                })
+                .collect();
+            for &(e, x) in &w {
+                for &(g, y) in &w {
+                    want[(e, g)] += area / 3.0 * x.dot(y);
+                }
+            }
+        }
+    }
+    let got = m1.to_dense();
+    let top = (0..ne).map(|e| want[(e, e)]).fold(0.0, f64::max);
+    for e in 0..ne {
+        for g in 0..ne {
+            assert!(
+                (got[(e, g)] - want[(e, g)]).abs() <= 1e-12 * top,
+                "({e}, {g}): {} vs {}",
+                got[(e, g)],
+                want[(e, g)]
+            );
+        }
+    }
+    // Positive definite although some cotan weights are negative.
+    let eig = got.self_adjoint_eigenvalues(Side::Lower).unwrap();
+    assert!(eig[0] > 1e-6 * eig[ne - 1], "{:e}", eig[0]);
+    // d0ᵀ M1 d0 = L.
+    let l = s.laplacian().to_dense();
+    let d0 = s.d0().to_dense();
+    let dmd = d0.transpose() * &got * &d0;
+    let lmax = (0..l.nrows()).map(|i| l[(i, i)]).fold(0.0, f64::max);
+    for i in 0..l.nrows() {
+        for j in 0..l.ncols() {
+            assert!(
+                (dmd[(i, j)] - l[(i, j)]).abs() <= 1e-12 * lmax,
+                "({i}, {j})"
+            );
+        }
+    }
+}
+
+/// Random closed forms d0 u + Σ c_i η_i (η the tree–cotree cocycles).
+fn random_closed(s: &Surface, seed: u64) -> Vec<f64> {
+    let mut x = mul(s.d0(), &random(s.topology().n_vertices(), seed));
+    let trees = forms::TreeCotree::new(s.topology(), s.d0()).unwrap();
+    let eta = trees.cocycles(s.topology());
+    let c = random(eta.ncols(), seed + 1);
+    for (j, cj) in c.iter().enumerate() {
+        for (e, xe) in x.iter_mut().enumerate() {
+            *xe += cj * eta[(e, j)];
+        }
+    }
+    x
+}
+
+#[test]
+fn whitney_decomposition_works_on_obtuse_and_right_angled_meshes() {
+    let mut cases: Vec<(String, Surface, usize)> = vec![
+        ("torus".into(), load("torus"), 2),
+        ("icosphere:3".into(), load("icosphere:3"), 0),
+        ("genus-3 slab".into(), surface(genus3()), 6),
+        (
+            "jittered genus-3 slab".into(),
+            surface(jitter(genus3(), 0.2, 4)),
+            6,
+        ),
+        // Boundary: Neumann exact part, 2g + b − 1 harmonic forms.
+        ("grid:8".into(), load("grid:8"), 0),
+        ("cylinder:24x6".into(), load("cylinder:24x6"), 1),
+    ];
+    if let Some(dir) =
+        common::shared_meshes("whitney_decomposition_works_on_obtuse_and_right_angled_meshes")
+    {
+        for (file, k) in [
+            ("spot.obj", 0),
+            ("fertility.off", 8),
+            ("stanford-bunny.obj", 4),
+        ] {
+            let path = dir.join(file);
+            cases.push((file.into(), load(path.to_str().unwrap()), k));
+        }
+    }
+    for (name, s, k) in cases {
+        let signs = s.weight_signs();
+        let dec = s.hodge_decomposer(opts()).unwrap();
+        assert_eq!(dec.harmonic_dimension(), Some(k), "{name}");
+        let ne = s.topology().n_edges();
+        let omega = random(ne, 21);
+        let r = check_decomposition(&s, &omega, OneFormProduct::Whitney);
+        assert_eq!(r.weight_signs, signs);
+        let m = s.one_form_metric(OneFormProduct::Whitney);
+        let n2 = m.dot(&omega, &omega);
+        // The coexact part is M1-orthogonal to every closed form, the harmonic part is not
+        // zero exactly when k > 0.
+        if s.topology().boundary_edges().is_empty() || k > 0 {
+            let closed = random_closed(&s, 5);
+            let d = m.dot(&r.coexact, &closed);
+            let scale = (n2 * m.dot(&closed, &closed)).sqrt();
+            assert!(d.abs() <= 1e-10 * scale, "{name}: {d:e} of {scale:e}");
+        }
+        let h2 = m.dot(&r.harmonic, &r.harmonic);
+        if k > 0 {
+            assert!(h2 > 1e-8 * n2, "{name}: harmonic part vanished");
+        } else {
+            assert_eq!(h2, 0.0, "{name}");
+        }
+        // An exact input is all exact; a closed one has no coexact part.
+        let exact = mul(s.d0(), &random(s.topology().n_vertices(), 8));
+        let re = dec.decompose(&exact).unwrap();
+        assert!(max_abs(&re.coexact) <= 1e-9 * max_abs(&exact), "{name}");
+        assert!(max_abs(&re.harmonic) <= 1e-9 * max_abs(&exact), "{name}");
+        if s.topology().boundary_edges().is_empty() {
+            let closed = random_closed(&s, 9);
+            let rc = dec.decompose(&closed).unwrap();
+            assert!(
+                max_abs(&rc.coexact) <= 1e-9 * max_abs(&closed),
+                "{name}: {:e}",
+                max_abs(&rc.coexact)
+            );
+        }
+        // The coexact part decomposes into itself.
+        let rr = dec.decompose(&r.coexact).unwrap();
+        let scale = max_abs(&r.coexact);
+        assert!(max_abs(&rr.exact) <= 1e-9 * scale, "{name}");
+        assert!(max_abs(&rr.harmonic) <= 1e-9 * scale, "{name}");
+    }
+}
+
+#[test]
+fn the_two_inner_products_agree_on_closed_forms_and_differ_elsewhere() {
+    // On each triangle a closed form is the differential of a linear function, on which both
+    // products give L: d0ᵀ M1 η = d0ᵀ ⋆1 η for every closed η, on every mesh (obtuse ones
+    // too). So the harmonic bases (η − d0 a, L a = d0ᵀ M η) and the exact part of a closed
+    // form are the same for both products.
+    let mut cases = vec![
+        surface(jitter(staggered_torus(24, 12), 0.01, 7)),
+        surface(jitter(genus3(), 0.2, 4)),
+    ];
+    if let Some(dir) =
+        common::shared_meshes("the_two_inner_products_agree_on_closed_forms_and_differ_elsewhere")
+    {
+        cases.push(load(dir.join("fertility.off").to_str().unwrap()));
+    }
+    for s in &cases {
+        let ne = s.topology().n_edges();
+        let closed = random_closed(s, 3);
+        let mw = s.one_form_metric(OneFormProduct::Whitney);
+        let md = s.one_form_metric(OneFormProduct::Diagonal);
+        let col = |m: &OneFormMetric, x: &[f64]| -> Vec<f64> {
+            let y = m.apply(faer::MatRef::from_column_major_slice(x, ne, 1));
+            mul_t(s.d0(), &(0..ne).map(|e| y[(e, 0)]).collect::<Vec<_>>())
+        };
+        let (a, b) = (col(&mw, &closed), col(&md, &closed));
+        let d: Vec<f64> = a.iter().zip(&b).map(|(x, y)| x - y).collect();
+        assert!(max_abs(&d) <= 1e-12 * max_abs(&a), "{:e}", max_abs(&d));
+        let bw = s
+            .harmonic_basis_with(OneFormProduct::Whitney, opts())
+            .unwrap();
+        let bd = s
+            .harmonic_basis_with(OneFormProduct::Diagonal, opts())
+            .unwrap();
+        let diff = &bw.forms - &bd.forms;
+        assert!(
+            diff.norm_max() <= 1e-10 * bd.forms.norm_max(),
+            "{:e}",
+            diff.norm_max()
+        );
+        // A form that is not closed: d0ᵀ M differs, and so does the decomposition, even on
+        // the Delaunay torus (every weight positive).
+        let omega = random(ne, 5);
+        let (a, b) = (col(&mw, &omega), col(&md, &omega));
+        let d: Vec<f64> = a.iter().zip(&b).map(|(x, y)| x - y).collect();
+        assert!(max_abs(&d) > 1e-3 * max_abs(&a));
+    }
+    let s = &cases[0];
+    assert!(s.weight_signs().is_positive());
+    let omega = random(s.topology().n_edges(), 5);
+    let rw = check_decomposition(s, &omega, OneFormProduct::Whitney);
+    let rd = check_decomposition(s, &omega, OneFormProduct::Diagonal);
+    for (x, y) in [(&rw.exact, &rd.exact), (&rw.harmonic, &rd.harmonic)] {
+        let d: Vec<f64> = x.iter().zip(y).map(|(a, b)| a - b).collect();
+        assert!(max_abs(&d) > 1e-3 * max_abs(x));
+    }
+    // A flat torus: both harmonic spaces are the constant forms.
+    let (topo, measures, _) = flat_torus(12, 9, 1.0, 0.7);
+    let w = operators::cotan_weights(&topo, &measures);
+    let d0 = operators::d0(&topo);
+    let m1 = forms::whitney_mass1(&topo, &measures);
+    let bw = forms::harmonic_basis(&topo, &d0, &w, OneFormMetric::Whitney(m1), opts()).unwrap();
+    let bd =
+        forms::harmonic_basis(&topo, &d0, &w, OneFormMetric::Diagonal(w.clone()), opts()).unwrap();
+    let diff = &bw.forms - &bd.forms;
+    assert!(
+        diff.norm_max() <= 1e-10 * bd.forms.norm_max(),
+        "{:e}",
+        diff.norm_max()
+    );
+}
+
+/// The generalised eigenvalues of (a, b), b symmetric positive definite, ascending (dense).
+fn generalised_eigenvalues(a: &SparseMatrix, b: &SparseMatrix) -> Vec<f64> {
+    let l = b.to_dense().llt(Side::Lower).unwrap();
+    let lm = l.L().to_owned();
+    // L⁻¹ A L⁻ᵀ.
+    let n = lm.nrows();
+    let mut x = a.to_dense();
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+        lm.as_ref(),
+        x.as_mut(),
+        faer::Par::Seq,
+    );
+    let mut y = x.transpose().to_owned();
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+        lm.as_ref(),
+        y.as_mut(),
+        faer::Par::Seq,
+    );
+    let c = Mat::from_fn(n, n, |i, j| 0.5 * (y[(i, j)] + y[(j, i)]));
+    c.self_adjoint_eigenvalues(Side::Lower).unwrap()
+}
+
+#[test]
+fn near_null_space_of_the_whitney_delta1_is_2g_on_obtuse_meshes() {
+    // hodge's Lanczos (spectrum) takes the vertex Laplacian with a diagonal mass only, not an
+    // E×E operator with the Whitney mass: dense generalised eigenvalues of (Δ1, M1) here, on
+    // small meshes with negative cotan weights; fertility is checked by its harmonic basis.
+    for (name, s, g) in [
+        (
+            "jittered icosphere:2",
+            surface(jitter(load("icosphere:2").mesh().clone(), 0.15, 1)),
+            0,
+        ),
+        ("torus:16x8", load("torus:16x8"), 1),
+        (
+            "jittered genus-3 slab",
+            surface(jitter(genus3(), 0.2, 4)),
+            3,
+        ),
+    ] {
+        assert!(!s.weight_signs().is_positive(), "{name}");
+        let d1w = s.hodge_laplacian1_whitney(MassKind::Mixed).unwrap();
+        let eig = generalised_eigenvalues(&d1w, &s.whitney_mass1());
+        let top = eig[eig.len() - 1];
+        assert!(eig[0] >= -1e-10 * top, "{name}: semidefinite {:e}", eig[0]);
+        let small = eig.iter().filter(|&&x| x < 1e-9 * top).count();
+        assert_eq!(small, 2 * g, "{name}: {:?}", &eig[..2 * g + 2]);
+        // The gap: the next eigenvalue is far from zero.
+        assert!(eig[2 * g] > 1e-6 * top, "{name}");
+    }
+    if let Some(dir) =
+        common::shared_meshes("near_null_space_of_the_whitney_delta1_is_2g_on_obtuse_meshes")
+    {
+        // Fertility: its 8 harmonic forms are in the null space of Δ1 (Δ1 h = 0).
+        let s = load(dir.join("fertility.off").to_str().unwrap());
+        let basis = s.harmonic_basis(opts()).unwrap();
+        assert_eq!(basis.forms.ncols(), 8);
+        let d1w = s.hodge_laplacian1_whitney(MassKind::Mixed).unwrap();
+        let omega = random(s.topology().n_edges(), 4);
+        let ref_scale = max_abs(&mul(&d1w, &omega)) / max_abs(&omega);
+        for j in 0..8 {
+            let h = column(&basis.forms, j);
+            let r = max_abs(&mul(&d1w, &h));
+            assert!(r <= 1e-9 * ref_scale * max_abs(&h), "column {j}: {r:e}");
+        }
+    }
 }

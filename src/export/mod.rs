@@ -38,6 +38,7 @@ pub mod npy;
 pub mod petsc;
 mod quantity;
 mod replace;
+pub use replace::{check_replaceable, replace_folder};
 mod source;
 
 pub(crate) use array::CscParts;

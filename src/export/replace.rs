@@ -368,3 +368,41 @@ fn try_lock(path: &Path) -> Option<std::fs::File> {
 fn try_lock(path: &Path) -> Option<std::fs::File> {
     std::fs::File::open(path).ok()
 }
+
+/// Check, before any work, that `dir` can be replaced whole by [`replace_folder`]: it is a
+/// folder or does not exist (its parent may be missing too), it is not a symbolic link to a
+/// folder, and it neither is nor contains the current folder.
+///
+/// # Errors
+/// [`Error::Io`] naming `dir` for each of those.
+pub fn check_replaceable(dir: &Path) -> Result<()> {
+    Target::new(dir).map(|_| ())
+}
+
+/// Replace the folder `dir` whole, as an export does (see the module documentation): `write`
+/// fills a fresh staging folder beside `dir` (it is given its path), the files of the old
+/// `dir` whose names `replaced` does not match are carried over (hard-linked; the old
+/// `manifest.json` is never carried), everything is synced, and the staging folder is swapped
+/// in for `dir` in one step. At every moment, `kill -9` included, `dir` holds the old folder
+/// or the new one, whole. Staging folders that killed runs left beside `dir` are removed
+/// first. Checks on existing files (`--force`) are the caller's, before any work.
+///
+/// # Errors
+/// Those of [`check_replaceable`]; [`Error::Io`] for a sub-folder inside `dir` or a file that
+/// cannot be written; any error of `write`. On error `dir` is as it was (a `dir` that did not
+/// exist is not created).
+pub fn replace_folder(
+    dir: &Path,
+    replaced: &dyn Fn(&str) -> bool,
+    write: &mut dyn FnMut(&Path) -> Result<()>,
+) -> Result<()> {
+    let target = Target::new(dir)?;
+    target.clean_stale(&|_| false);
+    let carried = target.kept_entries(replaced, &|_| false)?;
+    let staging = target.stage()?;
+    for name in &carried {
+        crate::io::atomic::while_listed_paths_hold(|| staging.keep(&target.existing(name), name))?;
+    }
+    write(staging.path())?;
+    staging.commit(&target)
+}

@@ -5,11 +5,19 @@
 //! in T, and the edges in neither. Their number is $E - (V-1) - (F-1) = 2 - \chi = 2g$; each
 //! closes one loop of T (and one of C), and these loops generate the first homology.
 //!
+//! A component with boundary has one more node in its dual graph, outside it, joined to every
+//! face through its boundary edges; C is rooted there (entered through the first boundary edge
+//! not in T) and spans the F faces with F dual edges, which leaves $E - (V-1) - F = 1 - \chi =
+//! 2g + b - 1$ generators (b boundary loops): the dimension of the first cohomology, loops
+//! around all but one boundary included. Non-manifold vertices are allowed (each face-connected
+//! part gets its own dual tree); non-manifold edges and inconsistent orientation are not.
+//!
 //! For each generator edge g the *cocycle* $\eta_g$ is the 1-form with $\eta_g(g) = 1$, 0 on
 //! the tree edges and on the other generators, and on the cotree edges the values that make
 //! every face closed ($d_1\eta_g = 0$): the faces are visited leaves first along C, each
-//! setting the one unknown value on the edge to its parent (the root face is then closed too,
-//! as the sum of $d_1\eta$ over a closed oriented surface is zero). The $\eta_g$ are closed and
+//! setting the one unknown value on the edge to its parent (the root face of a closed part is
+//! then closed too, as the sum of $d_1\eta$ over a closed oriented surface is zero; the outer
+//! node of a part with boundary is not a face and needs nothing). The $\eta_g$ are closed and
 //! independent modulo exact forms (an exact form $d_0u$ that vanishes on T has u constant, so
 //! it is 0), hence a basis of the first cohomology.
 
@@ -34,12 +42,17 @@ pub struct TreeCotree {
     face_parent_edge: Vec<usize>,
 }
 
-/// Refuse a mesh that is not a union of closed orientable manifold components.
-fn check_closed(topo: &Topology, operation: &str) -> Result<()> {
+/// Refuse a mesh with a non-manifold edge or an inconsistently oriented one; with
+/// `closed`, also a boundary and non-manifold vertices.
+pub(crate) fn check_mesh(topo: &Topology, operation: &str, closed: bool) -> Result<()> {
     let p = topo.problems();
     let fail = |details: String| Error::Unsupported {
         operation: operation.into(),
-        requirement: "a closed orientable manifold mesh (every component)".into(),
+        requirement: if closed {
+            "a closed orientable manifold mesh (every component)".into()
+        } else {
+            "no non-manifold edge and a consistent orientation".into()
+        },
         details,
     };
     if let Some(&e) = p.non_manifold_edges.first() {
@@ -48,22 +61,25 @@ fn check_closed(topo: &Topology, operation: &str) -> Result<()> {
             p.non_manifold_edges.len()
         )));
     }
-    if let Some(&v) = p.non_manifold_vertices.first() {
-        return Err(fail(format!(
-            "{} non-manifold vertices, first: vertex {v}",
-            p.non_manifold_vertices.len()
-        )));
-    }
     if let Some(&e) = p.inconsistent_edges.first() {
         return Err(fail(format!(
             "{} inconsistently oriented edges, first: edge {e}",
             p.inconsistent_edges.len()
         )));
     }
+    if !closed {
+        return Ok(());
+    }
+    if let Some(&v) = p.non_manifold_vertices.first() {
+        return Err(fail(format!(
+            "{} non-manifold vertices, first: vertex {v}",
+            p.non_manifold_vertices.len()
+        )));
+    }
     let boundary = topo.boundary_edges();
     if let Some(&e) = boundary.first() {
         return Err(fail(format!(
-            "{} boundary edges in {} loops, first: edge {e} (the harmonic basis of a surface with boundary, absolute or relative, is not built)",
+            "{} boundary edges in {} loops, first: edge {e} (the harmonic basis of a surface with boundary is not built; the decomposition takes it)",
             boundary.len(),
             topo.boundary_loops().len()
         )));
@@ -75,10 +91,10 @@ impl TreeCotree {
     /// Build the trees. `d0` is the crate's d0 of `topo` (its columns list each vertex's edges).
     ///
     /// # Errors
-    /// [`Error::Unsupported`] when some component is not a closed orientable manifold (naming
-    /// the first boundary, non-manifold or inconsistent element).
+    /// [`Error::Unsupported`] for a non-manifold edge or an inconsistently oriented one
+    /// (naming the first).
     pub fn new(topo: &Topology, d0: &SparseMatrix) -> Result<TreeCotree> {
-        check_closed(topo, "tree-cotree (harmonic 1-forms)")?;
+        check_mesh(topo, "tree-cotree (harmonic 1-forms)", false)?;
         let (nv, ne, nf) = (topo.n_vertices(), topo.n_edges(), topo.n_faces());
         let col_ptr = d0.symbolic().col_ptr();
         let row_idx = d0.symbolic().row_idx();
@@ -109,11 +125,25 @@ impl TreeCotree {
         let mut face_seen = vec![false; nf];
         let mut face_parent_edge = vec![usize::MAX; nf];
         let mut face_order = Vec::with_capacity(nf);
-        for root in 0..nf {
+        // Parts with boundary first, rooted at their outer node through a boundary edge not
+        // in T (every boundary loop has one: T has no cycle); then the closed parts, rooted at
+        // a face.
+        let boundary_roots = (0..ne).filter_map(|e| match topo.edge_half_edges(e) {
+            [h] if !in_tree[e] => Some((e, (h / 3) as usize)),
+            _ => None,
+        });
+        let roots: Vec<(usize, usize)> = boundary_roots
+            .chain((0..nf).map(|f| (usize::MAX, f)))
+            .collect();
+        for (root_edge, root) in roots {
             if face_seen[root] {
                 continue;
             }
             face_seen[root] = true;
+            face_parent_edge[root] = root_edge;
+            if root_edge != usize::MAX {
+                in_cotree[root_edge] = true;
+            }
             queue.push_back(root);
             while let Some(f) = queue.pop_front() {
                 face_order.push(f);
@@ -142,6 +172,16 @@ impl TreeCotree {
             face_order,
             face_parent_edge,
         })
+    }
+
+    /// The root face of each closed face-connected part (where the cotree has no outer node):
+    /// the faces whose potentials a face-side system pins.
+    pub fn closed_roots(&self) -> Vec<usize> {
+        self.face_order
+            .iter()
+            .copied()
+            .filter(|&f| self.face_parent_edge[f] == usize::MAX)
+            .collect()
     }
 
     /// The closed cocycles $\eta_g$ of the generators (E×2g, one column per entry of

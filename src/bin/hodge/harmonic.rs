@@ -1,12 +1,13 @@
-//! `hodge harmonic MESH -o DIR [--force] [--json] [--degenerate POLICY]`: a basis of the
+//! `hodge harmonic MESH -o DIR [--force] [--inner-product PRODUCT] [--json] [--degenerate
+//! POLICY]`: a basis of the
 //! harmonic 1-forms (E×2g) of a closed orientable mesh.
 
-use crate::decompose::{Output, check_folder, signs_json, warn, write_folder};
-use crate::report::{DegenerateArg, JsonArg, Summary, envelope, print_stdout};
+use crate::decompose::{FolderArgs, Output, check_folder, signs_json, warn, write_folder};
+use crate::report::{Summary, envelope, print_stdout};
 use hodge::Surface;
 use hodge::export::DenseArray;
 use hodge::solve::CholeskyOptions;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Arguments of `hodge harmonic`.
 #[derive(clap::Args)]
@@ -14,34 +15,30 @@ use std::path::{Path, PathBuf};
 DIR receives harmonic_basis.npy (E, 2g): column j is the harmonic part of the tree-cotree
 cocycle of generator edge j (closed, co-closed, period 1 on its own generator loop and 0 on
 the others), and manifest.json with the genus of each component and the generator edges.
-The mesh must be closed, manifold and consistently oriented.")]
+The mesh must be closed, manifold and consistently oriented. Co-closed in the inner product
+PRODUCT: whitney (default, the Whitney mass matrix: every mesh) or diagonal (the DEC *1, with a
+warning where some cotan weight is not positive). DIR is replaced whole in one step (its other
+files are kept): existing output files need --force.")]
 pub struct Args {
     /// Mesh file or built-in surface (see `hodge --help`).
     pub mesh: String,
-    /// Output folder (created if absent).
-    #[arg(short = 'o', long = "output")]
-    pub output: PathBuf,
-    /// Replace existing output files (never the input mesh).
-    #[arg(long)]
-    pub force: bool,
     #[command(flatten)]
-    pub json: JsonArg,
-    #[command(flatten)]
-    pub degenerate: DegenerateArg,
+    pub folder: FolderArgs,
 }
 
 pub fn run(args: Args) -> hodge::Result<()> {
     let mut summary = Summary::start("harmonic");
+    let f = &args.folder;
     check_folder(
-        &args.output,
+        &f.output,
         &["harmonic_basis"],
-        args.force,
+        f.force,
         &[Path::new(&args.mesh)],
     )?;
-    let surface = Surface::load(&args.mesh, args.degenerate.degenerate)?;
-    let basis = surface.harmonic_basis(CholeskyOptions::default())?;
+    let surface = Surface::load(&args.mesh, f.degenerate.degenerate)?;
+    let basis = surface.harmonic_basis_with(f.inner_product, CholeskyOptions::default())?;
     let signs = basis.weight_signs;
-    warn(&signs);
+    warn(basis.product, &signs);
     let genus: i64 = basis.genus.iter().sum();
     let outputs = [Output {
         name: "harmonic_basis",
@@ -59,10 +56,11 @@ pub fn run(args: Args) -> hodge::Result<()> {
         "genus": genus,
         "component_genus": basis.genus,
         "generators": basis.generators,
+        "inner_product": basis.product.name(),
         "star1_weight_signs": signs_json(&signs),
     });
-    let manifest = write_folder(&args.output, &surface, &outputs, extra)?;
-    if args.json.json {
+    let manifest = write_folder(&f.output, &surface, &outputs, extra)?;
+    if f.json.json {
         print_stdout(&(envelope(&surface.loaded().source, &manifest) + "\n"))?;
     } else {
         println!(
@@ -70,10 +68,10 @@ pub fn run(args: Args) -> hodge::Result<()> {
             surface.loaded().source,
             basis.forms.ncols()
         );
-        println!("{}", args.output.join("harmonic_basis.npy").display());
-        println!("{}", args.output.join(hodge::export::MANIFEST).display());
+        println!("{}", f.output.join("harmonic_basis.npy").display());
+        println!("{}", f.output.join(hodge::export::MANIFEST).display());
     }
-    summary.wrote(&args.output);
+    summary.wrote(&f.output);
     summary.finish();
     Ok(())
 }
