@@ -2,6 +2,8 @@
 //! harmonic basis (tree–cotree) and Whitney interpolation, against their identities.
 
 mod common;
+mod forms_support;
+use forms_support::staggered_torus;
 
 use faer::{Mat, Side};
 use glam::DVec3;
@@ -72,35 +74,6 @@ fn max_abs(x: &[f64]) -> f64 {
 
 fn column(m: &Mat<f64>, j: usize) -> Vec<f64> {
     (0..m.nrows()).map(|i| m[(i, j)]).collect()
-}
-
-/// A torus (R = 2, r = 1) whose rows of vertices are staggered by half a cell, so that its
-/// triangles are acute (every cotan weight positive, checked where used).
-fn staggered_torus(n: u32, m: u32) -> TriMesh {
-    assert!(m % 2 == 0);
-    let id = |i: u32, j: u32| (i % n) + n * (j % m);
-    let mut pos = Vec::new();
-    for j in 0..m {
-        for i in 0..n {
-            let u = std::f64::consts::TAU * (i as f64 + 0.5 * (j % 2) as f64) / n as f64;
-            let v = std::f64::consts::TAU * j as f64 / m as f64;
-            let rho = 2.0 + v.cos();
-            pos.push(DVec3::new(rho * u.cos(), rho * u.sin(), v.sin()));
-        }
-    }
-    let mut tri = Vec::new();
-    for j in 0..m {
-        for i in 0..n {
-            if j % 2 == 0 {
-                tri.push([id(i, j), id(i + 1, j), id(i, j + 1)]);
-                tri.push([id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
-            } else {
-                tri.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-                tri.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            }
-        }
-    }
-    TriMesh::new(pos, tri).unwrap()
 }
 
 /// The boundary of a one-voxel-thick slab of `nx`×`ny` cells with the cells `holes` removed

@@ -637,23 +637,31 @@ class Mesh:
         faces' vectors dotted with the edge vector (head - tail)."""
         return self._m.integrate_face_field(_array(np.asarray(field), "field", np.float64, 3))
 
+    def whitney_mass1(self) -> scipy.sparse.csc_array:
+        """The Whitney (Galerkin) mass matrix of 1-forms M1 (E×E, symmetric positive definite
+        on every mesh): the integral of W_e . W_e' over the Whitney forms; d0.T M1 d0 = L."""
+        return _csc(self._m.whitney_mass1())
+
     def decompose(
-        self, omega: Any
+        self, omega: Any, inner_product: str = "whitney"
     ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Hodge decomposition of a 1-form ``omega`` (E,), or of a per-face vector field (F, 3)
         integrated along the edges (:meth:`integrate_face_field`) ->
         ``(exact, coexact, harmonic, alpha, beta)``: omega = exact + coexact + harmonic with
-        exact = d0 @ alpha (L alpha = d0.T star1 omega, alpha of zero mean per component),
-        coexact = star1^-1 d1.T beta (d1 star1^-1 d1.T beta = d1 omega, beta 0 at one face per
-        closed component), harmonic closed and co-closed. The parts are star1-orthogonal. Needs
-        every cotan weight non-zero; negative ones make the system indefinite (an error)."""
-        return self._m.decompose(self._one_form(omega))
+        exact = d0 @ alpha (L alpha = d0.T M omega, alpha of zero mean per component),
+        M coexact = d1.T beta (beta 0 at one face per closed component), harmonic closed and
+        co-closed; the parts are M-orthogonal. ``inner_product`` "whitney" (default): M = the
+        Whitney mass :meth:`whitney_mass1`, valid on every mesh; "diagonal": M = star1 (the
+        cotan weights), which needs every weight non-zero and raises :class:`HodgeError` where
+        negative ones make the face-side system indefinite."""
+        return self._m.decompose(self._one_form(omega), inner_product)
 
-    def harmonic_basis(self) -> np.ndarray:
+    def harmonic_basis(self, inner_product: str = "whitney") -> np.ndarray:
         """A basis of the harmonic 1-forms (E, 2g) of a closed orientable mesh: the harmonic
-        parts of the tree-cotree cocycles (closed, co-closed; period 1 on their own generator
-        loop, 0 on the others). Raises :class:`HodgeError` on a mesh with boundary."""
-        return self._m.harmonic_basis()
+        parts of the tree-cotree cocycles (closed, co-closed in ``inner_product``, "whitney"
+        or "diagonal", which give the same forms; period 1 on their own generator loop, 0 on
+        the others). Raises :class:`HodgeError` on a mesh with boundary."""
+        return self._m.harmonic_basis(inner_product)
 
     def whitney(self, omega: Any) -> np.ndarray:
         """The Whitney interpolation of the 1-form ``omega`` (E,) at each face's barycentre

@@ -832,10 +832,18 @@ impl Mesh {
         (w.negative, w.zero, w.positive)
     }
 
+    /// The Whitney mass matrix of 1-forms M1 (E×E).
+    fn whitney_mass1<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let s = &self.surface;
+        csc_parts(py, run(py, || Ok(s.whitney_mass1()))?)
+    }
+
+    #[pyo3(signature = (omega, inner_product = "whitney"))]
     fn decompose<'py>(
         &self,
         py: Python<'py>,
         omega: numpy::PyReadonlyArray1<'py, f64>,
+        inner_product: &str,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let s = &self.surface;
         let om = omega
@@ -843,8 +851,11 @@ impl Mesh {
             .map_err(|_| err("omega: not contiguous"))?
             .to_vec();
         let r = run(py, || {
-            s.hodge_decomposer(hodge::solve::CholeskyOptions::default())?
-                .decompose(&om)
+            s.hodge_decomposer_with(
+                inner_product.parse()?,
+                hodge::solve::CholeskyOptions::default(),
+            )?
+            .decompose(&om)
         })?;
         PyTuple::new(
             py,
@@ -858,10 +869,18 @@ impl Mesh {
         )
     }
 
-    fn harmonic_basis<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    #[pyo3(signature = (inner_product = "whitney"))]
+    fn harmonic_basis<'py>(
+        &self,
+        py: Python<'py>,
+        inner_product: &str,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let s = &self.surface;
         let b = run(py, || {
-            s.harmonic_basis(hodge::solve::CholeskyOptions::default())
+            s.harmonic_basis_with(
+                inner_product.parse()?,
+                hodge::solve::CholeskyOptions::default(),
+            )
         })?;
         dense(py, &b.forms)
     }

@@ -31,7 +31,7 @@ def test_decomposition_parts_are_orthogonal_and_add_up():
     w = m.cotan_weights()
     rng = np.random.default_rng(0)
     omega = rng.standard_normal(w.shape[0])
-    exact, coexact, harmonic, alpha, beta = m.decompose(omega)
+    exact, coexact, harmonic, alpha, beta = m.decompose(omega, inner_product="diagonal")
     assert np.allclose(exact + coexact + harmonic, omega, rtol=0, atol=1e-12)
     n2 = omega @ (w * omega)
     for a, b in [(exact, coexact), (exact, harmonic), (coexact, harmonic)]:
@@ -69,8 +69,37 @@ def test_errors_are_hodge_errors():
     with pytest.raises(hodge.HodgeError, match="boundary"):
         m.harmonic_basis()
     with pytest.raises(hodge.HodgeError, match="edge"):
-        mesh("torus:16x8").decompose(np.zeros(16 * 8 * 3))
+        mesh("torus:16x8").decompose(np.zeros(16 * 8 * 3), inner_product="diagonal")
+    with pytest.raises(hodge.HodgeError, match="whitney"):
+        mesh("torus:16x8").decompose(np.zeros(16 * 8 * 3), inner_product="lumped")
     with pytest.raises(hodge.HodgeError, match="omega"):
         mesh("icosphere:1").decompose(np.zeros(5))
     with pytest.raises(hodge.HodgeError):
         mesh("icosphere:1").whitney(np.zeros((3, 3)))
+
+
+def test_whitney_decomposition_on_a_mesh_with_zero_weights():
+    m = mesh("torus:16x8")
+    neg, zero, pos = m.weight_signs()
+    assert zero > 0
+    m1 = m.whitney_mass1()
+    assert isinstance(m1, sp.csc_array)
+    d0 = m.d0()
+    assert np.abs((d0.T @ m1 @ d0 - m.laplacian()).toarray()).max() <= 1e-12 * np.abs(
+        m.laplacian().diagonal()
+    ).max()
+    rng = np.random.default_rng(1)
+    omega = rng.standard_normal(m1.shape[0])
+    exact, coexact, harmonic, alpha, beta = m.decompose(omega)
+    assert np.allclose(exact + coexact + harmonic, omega, rtol=0, atol=1e-12)
+    n2 = omega @ (m1 @ omega)
+    for a, b in [(exact, coexact), (exact, harmonic), (coexact, harmonic)]:
+        assert abs(a @ (m1 @ b)) <= 1e-10 * n2
+    assert np.abs(m.d1() @ harmonic).max() <= 1e-10
+    assert harmonic @ (m1 @ harmonic) > 1e-6 * n2
+    assert np.allclose(m1 @ coexact, m.d1().T @ beta, rtol=0, atol=1e-9 * np.abs(m1 @ omega).max())
+    # The harmonic part lies in the span of the basis, the same for both products.
+    h = m.harmonic_basis()
+    assert np.allclose(h, m.harmonic_basis(inner_product="diagonal"), rtol=0, atol=1e-10)
+    c = np.linalg.lstsq(h, harmonic, rcond=None)[0]
+    assert np.abs(h @ c - harmonic).max() <= 1e-9 * np.abs(harmonic).max()
