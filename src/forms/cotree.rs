@@ -40,6 +40,11 @@ pub struct TreeCotree {
     face_order: Vec<usize>,
     /// The edge to each face's parent in the cotree (`usize::MAX` for a root).
     face_parent_edge: Vec<usize>,
+    /// Each face's parent face (`usize::MAX` for a root, or for a face entered from the outer
+    /// node of a part with boundary).
+    face_parent: Vec<usize>,
+    /// The orientations (±1) of the parent edge in the face and in its parent (0 if none).
+    parent_signs: Vec<[i8; 2]>,
 }
 
 /// Refuse a mesh with a non-manifold edge or an inconsistently oriented one; with
@@ -165,12 +170,37 @@ impl TreeCotree {
             }
         }
         let generators = (0..ne).filter(|&e| !in_tree[e] && !in_cotree[e]).collect();
+        let sign = |f: usize, e: usize| -> i8 {
+            (0..3)
+                .find(|&k| topo.face_edges[f][k] as usize == e)
+                .map_or(0, |k| topo.face_edge_signs[f][k])
+        };
+        let mut face_parent = vec![usize::MAX; nf];
+        let mut parent_signs = vec![[0i8; 2]; nf];
+        for f in 0..nf {
+            let p = face_parent_edge[f];
+            if p == usize::MAX {
+                continue;
+            }
+            parent_signs[f][0] = sign(f, p);
+            if let Some(g) = topo
+                .edge_half_edges(p)
+                .iter()
+                .map(|&h| (h / 3) as usize)
+                .find(|&g| g != f)
+            {
+                face_parent[f] = g;
+                parent_signs[f][1] = sign(g, p);
+            }
+        }
         Ok(TreeCotree {
             in_tree,
             in_cotree,
             generators,
             face_order,
             face_parent_edge,
+            face_parent,
+            parent_signs,
         })
     }
 
@@ -182,6 +212,31 @@ impl TreeCotree {
             .copied()
             .filter(|&f| self.face_parent_edge[f] == usize::MAX)
             .collect()
+    }
+
+    /// The face values β (length F) with $d_1^\top\beta = x$, for an `x` (length E) in the
+    /// image of $d_1^\top$, by one sweep down the cotree: each face's value from its parent's
+    /// across the edge between them ($x_e = \sigma_f\beta_f + \sigma_g\beta_g$, σ the faces'
+    /// orientations of e), the root of a closed part set to 0, the root of a part with
+    /// boundary from its boundary edge ($x_e = \sigma_f\beta_f$). O(F), no factorisation. The
+    /// equations of the cotree edges hold to rounding; the others as far as `x` is in the
+    /// image (the caller's residual).
+    pub fn integrate_dual(&self, x: &[f64]) -> Vec<f64> {
+        let nf = self.face_parent_edge.len();
+        let mut beta = vec![0.0; nf];
+        for &f in &self.face_order {
+            let p = self.face_parent_edge[f];
+            if p == usize::MAX {
+                continue;
+            }
+            let [own, parent] = self.parent_signs[f];
+            let other = match self.face_parent[f] {
+                usize::MAX => 0.0,
+                g => parent as f64 * beta[g],
+            };
+            beta[f] = (x[p] - other) / own as f64;
+        }
+        beta
     }
 
     /// The closed cocycles $\eta_g$ of the generators (E×2g, one column per entry of

@@ -287,15 +287,15 @@ enum Parts {
         faces: SpdCholesky,
     },
     /// $M_1$: γ is the $M_1$-orthogonal projection onto the co-closed representatives
-    /// `harmonic` (E×k) of the tree–cotree cocycles; $\tilde\beta$ from $d_1d_1^\top\tilde\beta
-    /// = d_1M_1\delta\beta$.
+    /// `harmonic` (E×k) of the tree–cotree cocycles; $\tilde\beta$ from $d_1^\top\tilde\beta
+    /// = M_1\delta\beta$ by a sweep down the cotree.
     Whitney {
+        trees: TreeCotree,
         harmonic: Mat<f64>,
         /// $M_1 H$ (E×k).
         mass_harmonic: Mat<f64>,
         /// Cholesky factor of the Gram matrix $H^\top M_1 H$ (k×k).
         gram: Option<faer::linalg::solvers::Llt<f64>>,
-        faces: SpdCholesky,
     },
 }
 
@@ -317,10 +317,10 @@ enum Parts {
 /// γ is the $M_1$-orthogonal projection of $\omega - d_0\alpha$ onto their span (a k×k Gram
 /// solve), and $\delta\beta = \omega - d_0\alpha - \gamma$, which is $M_1$-orthogonal to the
 /// exact forms and to the $h_i$, hence to every closed form, so that $M_1\delta\beta$ lies in
-/// the image of $d_1^\top$: $\tilde\beta$ solves $d_1d_1^\top\tilde\beta = d_1M_1\delta\beta$
-/// (the dual-graph Laplacian, positive definite after pinning one face per closed
-/// component). No $M_1^{-1}$ and no ⋆1⁻¹ is needed; both factorisations (L and
-/// $d_1d_1^\top$) are positive definite on every mesh, obtuse or not.
+/// the image of $d_1^\top$: $\tilde\beta$ solves $d_1^\top\tilde\beta = M_1\delta\beta$,
+/// found by one sweep down the cotree ([`TreeCotree::integrate_dual`], 0 at one face per
+/// closed component). No $M_1^{-1}$ and no ⋆1⁻¹ is needed, and only L is factored (positive
+/// semidefinite on every mesh, obtuse or not).
 ///
 /// **Diagonal** ($M = \star_1$): $\tilde\beta$ solves $d_1\star_1^{-1}d_1^\top\tilde\beta =
 /// d_1\omega$, an F×F system on the dual graph with edge weights $1/w_e$ (one face pinned per
@@ -429,15 +429,14 @@ impl HodgeDecomposer {
             None
         };
         let pinned_faces = trees.closed_roots();
-        let faces = SpdCholesky::new(&pin(product(d1, &transpose(d1)), &pinned_faces), options)?;
         Ok(HodgeDecomposer {
             exact,
             d1: d1.clone(),
             parts: Parts::Whitney {
+                trees,
                 harmonic,
                 mass_harmonic,
                 gram,
-                faces,
             },
             pinned_faces,
         })
@@ -559,10 +558,10 @@ impl HodgeDecomposer {
                 (coexact, harmonic, beta)
             }
             Parts::Whitney {
+                trees,
                 harmonic: h,
                 mass_harmonic,
                 gram,
-                faces,
             } => {
                 let rest: Vec<f64> = (0..ne).map(|e| omega[e] - exact[e]).collect();
                 let mut harmonic = vec![0.0; ne];
@@ -579,7 +578,9 @@ impl HodgeDecomposer {
                     .exact
                     .metric
                     .apply(MatRef::from_column_major_slice(&coexact, ne, 1));
-                let beta = self.face_potential(faces, mc.as_ref());
+                let x: Vec<f64> = (0..ne).map(|e| mc[(e, 0)]).collect();
+                let b = trees.integrate_dual(&x);
+                let beta = Mat::from_fn(b.len(), 1, |f, _| b[f]);
                 (coexact, harmonic, beta)
             }
         };
