@@ -1,14 +1,16 @@
 //! Differential forms, one thread: the Hodge decomposition of a random 1-form at 375k
-//! triangles in the Whitney inner product (the default; every factorisation included: L with
-//! one pinned vertex, the dual-graph system d1 d1ᵀ, and for genus > 0 the harmonic basis),
+//! triangles in the Whitney inner product (the default; the whole decomposer included: M1,
+//! the tree–cotree, the factorisation of L with one pinned vertex, ordering included, and for
+//! genus > 0 the harmonic basis and its Gram matrix; β by a sweep down the cotree),
 //! and the harmonic basis of fertility.off (genus 4: tree–cotree, 8 cocycles, one L
 //! factorisation and 8 solves).
 //!
 //! Meshes: spot.obj subdivided three times 1:4 (375k triangles, /tmp/am/spot_s3.obj, genus 0, obtuse triangles: 269
 //! negative cotan weights and more after subdivision, which the Whitney product does not
 //! mind), and the staggered torus of 750 × 250 cells (375k triangles, genus 1: two harmonic
-//! forms, so the tree–cotree and the projection are timed too). The diagonal ⋆1 product is
-//! timed on the torus, whose cotan weights are all positive.
+//! forms, so the projection is timed too). The diagonal ⋆1 product (L and the F×F face-side
+//! system d1 ⋆1⁻¹ d1ᵀ factored) is timed on the torus, whose cotan weights are all positive.
+//! The Surface (mesh, measures, d0, d1, weights) is built outside the timed loop.
 
 mod common;
 #[path = "../tests/forms_support/mod.rs"]

@@ -372,10 +372,11 @@ impl HodgeDecomposer {
     ///
     /// # Errors
     /// Whitney: [`Error::Unsupported`] for a non-manifold edge or an inconsistently oriented
-    /// one (named; the diagonal inner product takes such meshes). Diagonal:
-    /// [`Error::Numerical`] naming the first edge of zero cotan weight (⋆1⁻¹ does not exist),
-    /// or a system that is not positive definite (reported with the ⋆1 sign count). Both: the
-    /// errors of [`ExactSolver::new`] and [`SpdCholesky::new`].
+    /// one (named; the diagonal inner product takes such meshes), [`Error::Numerical`] for a
+    /// Gram matrix of the harmonic forms that is not positive definite (faces of zero area).
+    /// Diagonal: [`Error::Numerical`] naming the first edge of zero cotan weight (⋆1⁻¹ does
+    /// not exist), or a face-side system that is not positive definite (reported with the ⋆1
+    /// sign count; [`SpdCholesky::new`]). Both: the errors of [`ExactSolver::new`].
     pub fn new(
         topo: &Topology,
         d0: &SparseMatrix,

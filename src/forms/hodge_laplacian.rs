@@ -79,7 +79,7 @@ impl WeightSigns {
     pub fn warning(&self) -> Option<String> {
         (!self.is_positive()).then(|| {
             format!(
-                "⋆1 has {} negative and {} zero cotan weights (obtuse or right triangles): the ⋆1 inner product on 1-forms is {}; use a Delaunay mesh (forms on the intrinsic Delaunay triangulation are not built)",
+                "⋆1 has {} negative and {} zero cotan weights (obtuse or right triangles): the ⋆1 inner product on 1-forms is {}; use the Whitney inner product, or a Delaunay mesh (forms on the intrinsic Delaunay triangulation are not built)",
                 self.negative,
                 self.zero,
                 if self.negative > 0 { "indefinite" } else { "degenerate" }
