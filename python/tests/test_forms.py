@@ -103,3 +103,30 @@ def test_whitney_decomposition_on_a_mesh_with_zero_weights():
     assert np.allclose(h, m.harmonic_basis(inner_product="diagonal"), rtol=0, atol=1e-10)
     c = np.linalg.lstsq(h, harmonic, rcond=None)[0]
     assert np.abs(h @ c - harmonic).max() <= 1e-9 * np.abs(harmonic).max()
+
+
+def test_fertility_near_null_space_of_delta1_has_dimension_8():
+    """Issue 19: the near-null space of the Hodge Laplacian on 1-forms, counted from its
+    smallest eigenpairs, has the dimension 2g = 8 of fertility's harmonic forms (genus 4).
+    Δ1 = M1 d0 M0⁻¹ d0ᵀ M1 + d1ᵀ ⋆2 d1 with the Whitney mass M1 (positive definite on this mesh
+    with obtuse triangles, where the diagonal ⋆1 is indefinite), the generalised problem
+    Δ1 x = λ M1 x by shift-invert Lanczos (SciPy's ARPACK) from hodge's own operators."""
+    from scipy.sparse.linalg import eigsh
+
+    from conftest import shared_mesh
+
+    m = hodge.Mesh(*hodge.read(shared_mesh("fertility.off")))
+    d0, d1, m1 = m.d0(), m.d1(), m.whitney_mass1()
+    m0_inv, s2 = m.star0("mixed", inverse=True), m.star2()
+    delta1 = (m1 @ d0 @ m0_inv @ d0.T @ m1 + d1.T @ s2 @ d1).tocsc()
+    assert abs(delta1 - delta1.T).max() <= 1e-12 * abs(delta1).max()
+    lam = np.sort(eigsh(delta1, k=12, M=m1.tocsc(), sigma=-1e-6, which="LM", v0=np.ones(d0.shape[0]))[0])
+    assert lam[0] >= -1e-9 * lam[-1]
+    # Eight eigenvalues at zero to rounding, then a gap of many orders of magnitude.
+    assert np.all(np.abs(lam[:8]) <= 1e-9 * lam[8]), lam
+    assert lam[8] > 1e-3 * lam[-1], lam
+    # The same number as the tree-cotree basis, and those forms are in the null space.
+    h = m.harmonic_basis()
+    assert h.shape == (d0.shape[0], 8)
+    r = delta1 @ h
+    assert np.abs(r).max() <= 1e-9 * abs(delta1).max() * np.abs(h).max()
