@@ -35,12 +35,12 @@
 //! linearly with h (`tests/geodesic.rs` records the figures).
 
 use crate::error::{Error, Location, Result};
+use crate::geometry::scatter;
 use crate::operators::{self, MassKind};
 use crate::solve::{Poisson, ScreenedPoisson};
 use crate::surface::Surface;
 use crate::topology::Topology;
 use faer::Mat;
-use rayon::prelude::*;
 
 /// The heat-method geodesic distance solver of one mesh (see the [module documentation](self)):
 /// $M + tL$ and the pinned L factored once, each [`HeatGeodesic::distance`] two solves.
@@ -48,10 +48,9 @@ use rayon::prelude::*;
 pub struct HeatGeodesic {
     heat: ScreenedPoisson,
     poisson: Poisson,
-    /// G (3F×V) column-compressed: applies Gᵀ by gathers.
-    gradient: operators::SparseMatrix,
-    /// Gᵀ (V×3F) column-compressed: applies G by gathers.
-    gradient_t: operators::SparseMatrix,
+    /// The hat-function gradients of every face ([`operators::hat_gradients`], G's entries).
+    hats: Vec<[glam::DVec3; 3]>,
+    triangles: Vec<[u32; 3]>,
     face_areas: Vec<f64>,
     mass: Vec<f64>,
     component: Vec<Option<usize>>,
@@ -152,21 +151,11 @@ impl HeatGeodesic {
         }
         let heat = surface.screened_poisson(t, MassKind::Barycentric)?;
         let poisson = surface.poisson(MassKind::Barycentric)?;
-        let gradient = surface.gradient().clone();
-        let gradient_t =
-            gradient
-                .as_ref()
-                .transpose()
-                .to_col_major()
-                .map_err(|_| Error::Numerical {
-                    operation: "gradient transpose".into(),
-                    message: "out of memory".into(),
-                })?;
         Ok(HeatGeodesic {
             heat,
             poisson,
-            gradient,
-            gradient_t,
+            hats: operators::hat_gradients(surface.mesh(), surface.measures()),
+            triangles: surface.mesh().triangles.clone(),
             face_areas: surface.face_areas().to_vec(),
             mass: surface.mass_diagonal(MassKind::Barycentric).to_vec(),
             component: (0..topo.n_vertices())
@@ -204,22 +193,21 @@ impl HeatGeodesic {
             delta[(s, 0)] = 1.0;
         }
         let u = self.heat.solve_weak(delta.as_ref())?;
-        let u: Vec<f64> = (0..n).map(|i| u[(i, 0)]).collect();
-        // 2. X = −∇u/|∇u| per face, weighted by the face area (A X, ready for Gᵀ).
-        let mut ax = operators::transpose_mul(&self.gradient_t, &u);
-        ax.par_chunks_mut(3)
-            .zip(self.face_areas.par_iter())
-            .for_each(|(g, &a)| {
-                let norm = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
-                let s = if norm > 0.0 && norm.is_finite() {
-                    -a / norm
-                } else {
-                    0.0
-                };
-                g.iter_mut().for_each(|x| *x *= s);
-            });
+        let u = u.col(0).try_as_col_major().expect("a column").as_slice();
+        // 2. X = −∇u/|∇u| per face, and its weak divergence's negative Gᵀ A X: per face, the
+        // corners' A ∇φ_k · X, summed per vertex in face order (any thread count).
+        let (hats, tris, areas) = (&self.hats, &self.triangles, &self.face_areas);
+        let b = scatter::scatter_corners(n, tris, |f| {
+            let g = operators::face_gradient(hats, tris, u, f);
+            let norm = g.length();
+            if !(norm > 0.0 && norm.is_finite()) {
+                return [0.0; 3];
+            }
+            let ax = g * (-areas[f] / norm);
+            let h = &hats[f];
+            [h[0].dot(ax), h[1].dot(ax), h[2].dot(ax)]
+        });
         // 3. L φ = Gᵀ A X, through Poisson's pointwise interface: f = b / M, so M f = b.
-        let b = operators::transpose_mul(&self.gradient, &ax);
         let f = Mat::from_fn(n, 1, |i, _| {
             if self.component[i].is_some() {
                 b[i] / self.mass[i]

@@ -438,3 +438,86 @@ fn distance_is_bit_for_bit_the_same_on_any_number_of_threads() {
         assert!(same, "{threads} threads: not the same bits");
     }
 }
+
+/// The per-face hat gradients ([`hodge::operators::hat_gradients`]) are G's entries: G u from
+/// them equals the sparse G (3F×V) times u to rounding, zero on dropped faces included.
+#[test]
+fn hat_gradients_apply_the_sparse_gradient() {
+    use hodge::operators::{face_gradient, hat_gradients};
+    let mut flat = Builtin::Grid { n: 6 }.mesh();
+    // Two vertices on top of each other: their faces are degenerate and dropped.
+    flat.positions[8] = flat.positions[1];
+    for s in [
+        surface("icosphere:3"),
+        surface("torus:24x12"),
+        Surface::new(flat, DegeneratePolicy::Drop).unwrap(),
+    ] {
+        let m = s.mesh();
+        let hats = hat_gradients(m, s.measures());
+        let u: Vec<f64> = m
+            .positions
+            .iter()
+            .map(|p| (3.0 * p.x).sin() + p.y * p.z)
+            .collect();
+        let gu = s.gradient() * faer::Mat::from_fn(u.len(), 1, |i, _| u[i]);
+        let mut worst = 0.0f64;
+        for f in 0..m.n_faces() {
+            let g = face_gradient(&hats, &m.triangles, &u, f);
+            for c in 0..3 {
+                let e = (g[c] - gu[(3 * f + c, 0)]).abs();
+                worst = worst.max(e / gu.norm_max());
+            }
+        }
+        assert!(worst < 1e-14, "relative difference {worst:e}");
+    }
+}
+
+/// The distance equals the heat method written out with the library's sparse operators
+/// (G and Gᵀ as matrices, the screened Poisson and Poisson solvers): the per-face kernel and
+/// the hand-written supernodal solves change nothing beyond rounding.
+#[test]
+fn distance_equals_the_method_written_with_sparse_operators() {
+    use hodge::operators::MassKind;
+    for (spec, sources) in [("icosphere:4", vec![0usize, 900]), ("torus:60x30", vec![7])] {
+        let s = surface(spec);
+        let solver = s.heat_geodesic(1.0).unwrap();
+        let d = solver.distance(&sources).unwrap();
+        let n = s.mesh().n_vertices();
+        let mut delta = faer::Mat::<f64>::zeros(n, 1);
+        for &v in &sources {
+            delta[(v, 0)] = 1.0;
+        }
+        let heat = s
+            .screened_poisson(solver.t(), MassKind::Barycentric)
+            .unwrap();
+        let u = heat.solve_weak(delta.as_ref()).unwrap();
+        let mut x = s.gradient() * &u;
+        let areas = s.face_areas();
+        for (f, &a) in areas.iter().enumerate() {
+            let g = DVec3::new(x[(3 * f, 0)], x[(3 * f + 1, 0)], x[(3 * f + 2, 0)]);
+            for c in 0..3 {
+                x[(3 * f + c, 0)] = -a * g[c] / g.length();
+            }
+        }
+        let b = s.gradient().transpose() * &x;
+        let mass = s.mass_diagonal(MassKind::Barycentric);
+        let f = faer::Mat::from_fn(n, 1, |i, _| b[(i, 0)] / mass[i]);
+        let phi = s
+            .poisson(MassKind::Barycentric)
+            .unwrap()
+            .solve(f.as_ref())
+            .unwrap();
+        let shift = sources
+            .iter()
+            .map(|&v| phi[(v, 0)])
+            .fold(f64::INFINITY, f64::min);
+        let worst = (0..n)
+            .map(|i| (d[i] - (phi[(i, 0)] - shift)).abs())
+            .fold(0.0f64, f64::max);
+        let max = d.iter().cloned().fold(0.0f64, f64::max);
+        assert!(
+            worst < 1e-10 * max,
+            "{spec}: differs by {worst:e} (max distance {max:e})"
+        );
+    }
+}

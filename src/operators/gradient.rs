@@ -114,6 +114,34 @@ fn hat_gradient(k: usize, p: &[DVec3; 3], n: DVec3, a2: f64) -> DVec3 {
     n.cross(triangle::edge_vectors(p)[k]) / a2
 }
 
+/// The gradients of the three hat functions of every face (length F): entry `f` holds
+/// $\nabla\varphi_k = \hat n_f\times e_k / 2A_f$ for the corners `k` = 0, 1, 2 of face `f` in
+/// its own order, zero on degenerate faces. These are exactly the entries of [`gradient`] G
+/// (row `3f+c`, column `t_f[k]` holds component `c` of entry `f`'s `k`; the same function
+/// computes both), kept per face: applying G or $G^\top$ from them reads 72 bytes per face
+/// and needs no sparse matrix, so a caller that only applies G (the heat-method geodesic) does
+/// not assemble and transpose one.
+pub fn hat_gradients(mesh: &TriMesh, measures: &Measures) -> Vec<[DVec3; 3]> {
+    crate::slices::prefaulted_collect((0..mesh.n_faces()).into_par_iter().map(|f| {
+        if measures.is_degenerate(f) {
+            return [DVec3::ZERO; 3];
+        }
+        let p = mesh.corners(f);
+        let n = triangle::unit_normal(&p);
+        let a2 = measures.double_areas[f];
+        [0, 1, 2].map(|k| hat_gradient(k, &p, n, a2))
+    }))
+}
+
+/// $(Gu)_f = \sum_k u_{t_f[k]}\,\nabla\varphi_k$, the gradient on face `f` of the
+/// piecewise-linear function `u`, from [`hat_gradients`] `hats` (G's row triple `3f..3f+2`).
+#[inline]
+pub fn face_gradient(hats: &[[DVec3; 3]], triangles: &[[u32; 3]], u: &[f64], f: usize) -> DVec3 {
+    let t = triangles[f];
+    let h = &hats[f];
+    h[0] * u[t[0] as usize] + h[1] * u[t[1] as usize] + h[2] * u[t[2] as usize]
+}
+
 /// The gradient G (3F×V, pointwise): row `3f+c` is component `c` (x, y, z) of the gradient on
 /// face `f` of the piecewise-linear function with the given vertex values,
 /// $\sum_k u_{v_k}\,\hat n_f\times e_k/2A_f$. Three entries per row (the face's corners), zero

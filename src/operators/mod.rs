@@ -20,7 +20,10 @@ pub mod gradient;
 mod laplacian;
 mod mass;
 
-pub use gradient::{curl, divergence, face_areas, face_normals, gradient, transpose_mul};
+pub use gradient::{
+    curl, divergence, face_areas, face_gradient, face_normals, gradient, hat_gradients,
+    transpose_mul,
+};
 
 pub(crate) use laplacian::VertexEdges;
 pub use laplacian::{LaplacianPattern, cotan_laplacian, laplacian};

@@ -771,6 +771,22 @@ impl SpdCholesky {
     /// # Panics
     /// If `rhs` does not have [`SymbolicAnalysis::dim`] rows.
     pub fn solve_in_place(&self, rhs: MatMut<'_, f64>) {
+        self.solve_in_place_by(rhs, false);
+    }
+
+    /// The solution of $AX = B$, by hodge's supernodal triangular solves or (`faer`) by
+    /// faer's, to compare them.
+    #[cfg(test)]
+    pub(crate) fn solve_with(&self, b: faer::MatRef<'_, f64>, faer: bool) -> Mat<f64> {
+        let mut x = b.to_owned();
+        self.solve_in_place_by(x.as_mut(), faer);
+        x
+    }
+
+    /// [`SpdCholesky::solve_in_place`]; the 32-bit supernodal factor is solved by
+    /// `trisolve` (written out, several times faster than faer's per-supernode calls on one
+    /// right-hand side) unless `faer` is set.
+    fn solve_in_place_by(&self, rhs: MatMut<'_, f64>, faer: bool) {
         assert_eq!(
             rhs.nrows(),
             self.symbolic.dim(),
@@ -780,6 +796,26 @@ impl SpdCholesky {
         let (n, k) = (rhs.nrows(), rhs.ncols());
         let mut rhs = rhs;
         match &*self.symbolic.inner {
+            Analysis::Narrow {
+                factor: Factor32::Supernodal(s),
+                fwd,
+                inv,
+                ..
+            } if !faer => {
+                // Solve (P A Pᵀ)(P x) = P b on a permuted copy.
+                let mut x = vec![0.0; n * k];
+                for j in 0..k {
+                    for (i, &f) in fwd.iter().enumerate() {
+                        x[j * n + i] = rhs[(f, j)];
+                    }
+                }
+                super::trisolve::solve_llt_in_place(s, &self.values, &mut x, n);
+                for j in 0..k {
+                    for (i, &v) in inv.iter().enumerate() {
+                        rhs[(i, j)] = x[j * n + v];
+                    }
+                }
+            }
             Analysis::Narrow {
                 factor, fwd, inv, ..
             } => {

@@ -70,6 +70,7 @@ mod dirichlet;
 mod ordering;
 mod poisson;
 mod symbolic;
+mod trisolve;
 
 pub(crate) use cholesky::Failure;
 pub use cholesky::{CholeskyOptions, FactorKind, Ordering, SpdCholesky, SymbolicAnalysis};
