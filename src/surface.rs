@@ -709,12 +709,14 @@ impl Surface {
     }
 
     /// A smoothing flow starting from the current positions ([`Flow::new`]; the flow owns a
-    /// copy of the mesh and moves it step by step).
+    /// copy of the mesh and moves it step by step). An implicit flow with no fixed vertex
+    /// factors on [`Surface::symbolic`] (made now if not yet) instead of analysing the same
+    /// pattern again; its steps are the same to the bit.
     ///
     /// # Errors
-    /// Those of [`Flow::new`].
+    /// Those of [`Flow::new`] and [`Surface::symbolic`].
     pub fn flow(&self, options: FlowOptions) -> Result<Flow> {
-        Flow::new(self.loaded.mesh.clone(), options)
+        Flow::from_surface(self, options)
     }
 }
 

@@ -220,6 +220,9 @@ pub struct Flow {
     initial_weights: Option<Vec<f64>>,
     initial_area: f64,
     solver: Option<ScreenedPoisson>,
+    /// A symbolic analysis of L's pattern to factor the first implicit step on (a
+    /// [`crate::Surface`]'s, see [`Flow::from_surface`]).
+    seed: Option<SymbolicAnalysis>,
     step: usize,
     time: f64,
 }
@@ -289,9 +292,38 @@ impl Flow {
             initial_weights,
             initial_area,
             solver: None,
+            seed: None,
             step: 0,
             time: 0.0,
         })
+    }
+
+    /// [`Flow::new`] on `surface`'s mesh, reusing the surface's symbolic analysis
+    /// ([`crate::Surface::symbolic`]) when the flow's system has its pattern: an implicit flow
+    /// with no vertex fixed (a closed mesh, or [`Boundary::Free`], no unreferenced vertex),
+    /// the analysis reused across steps and the same Cholesky options. Otherwise the flow
+    /// analyses its own (reduced) pattern at its first implicit step. The steps are the same
+    /// to the bit either way: the analysis is of the same pattern with the same ordering.
+    ///
+    /// # Errors
+    /// As [`Flow::new`]; those of [`crate::Surface::symbolic`].
+    pub(crate) fn from_surface(surface: &crate::Surface, options: FlowOptions) -> Result<Flow> {
+        let mut flow = Flow::new(surface.mesh().clone(), options)?;
+        let implicit = matches!(
+            options.kind,
+            FlowKind::Mcf | FlowKind::Cmcf | FlowKind::LaplacianImplicit(_)
+        );
+        if implicit
+            && options.reuse_symbolic
+            && flow.fixed_list.is_empty()
+            && options.cholesky == CholeskyOptions::default()
+        {
+            let s = surface.symbolic()?;
+            if s.options() == options.cholesky {
+                flow.seed = Some(s.clone());
+            }
+        }
+        Ok(flow)
     }
 
     /// The current mesh.
@@ -482,14 +514,20 @@ impl Flow {
         let factored = match (&mut self.solver, self.options.reuse_symbolic) {
             (Some(_), _) if constant => Ok(()),
             (Some(s), true) => s.update_at(w, diag, tau),
-            _ => ScreenedPoisson::with_fixed_at(
-                &self.topo,
-                w,
-                diag,
-                tau,
-                fixed,
-                self.options.cholesky,
-            )
+            _ => match &self.seed {
+                // L's pattern: the seed's analysis (the surface's) instead of a new one.
+                Some(symbolic) if fixed.is_empty() => {
+                    ScreenedPoisson::with_symbolic_at(&self.topo, symbolic.clone(), w, diag, tau)
+                }
+                _ => ScreenedPoisson::with_fixed_at(
+                    &self.topo,
+                    w,
+                    diag,
+                    tau,
+                    fixed,
+                    self.options.cholesky,
+                ),
+            }
             .map(|s| self.solver = Some(s)),
         };
         if let Err(failure) = factored {
@@ -627,4 +665,78 @@ pub fn mat_positions(x: &Mat<f64>) -> Vec<DVec3> {
     (0..x.nrows())
         .map(|i| DVec3::new(x[(i, 0)], x[(i, 1)], x[(i, 2)]))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Surface;
+    use crate::mesh::builtin::Builtin;
+
+    fn same_bits(a: &Flow, b: &Flow) -> bool {
+        a.mesh()
+            .positions
+            .iter()
+            .zip(&b.mesh().positions)
+            .all(|(p, q)| {
+                p.to_array()
+                    .iter()
+                    .zip(q.to_array())
+                    .all(|(x, y)| x.to_bits() == y.to_bits())
+            })
+    }
+
+    /// [`Surface::flow`] factors on the surface's symbolic analysis when nothing is fixed, and
+    /// its steps equal those of a [`Flow::new`] that analyses the pattern itself, to the bit;
+    /// with the boundary fixed (a reduced pattern) it analyses its own, with the same result.
+    #[test]
+    fn surface_flow_reuses_the_surface_analysis_with_the_same_result() {
+        let closed = Builtin::Icosphere { level: 3 }.mesh();
+        let open = Builtin::Grid { n: 12 }.mesh();
+        let cases = [
+            (closed.clone(), FlowKind::Mcf, Boundary::Fixed, true),
+            (closed.clone(), FlowKind::Cmcf, Boundary::Fixed, true),
+            (
+                closed,
+                FlowKind::LaplacianImplicit(Weights::Uniform),
+                Boundary::Fixed,
+                true,
+            ),
+            (
+                open.clone(),
+                FlowKind::LaplacianImplicit(Weights::Cotan),
+                Boundary::Free,
+                true,
+            ),
+            (open, FlowKind::Mcf, Boundary::Fixed, false),
+        ];
+        for (mesh, kind, boundary, shared) in cases {
+            let s = Surface::new(mesh, DegeneratePolicy::Error).unwrap();
+            let mut options = FlowOptions::new(kind);
+            options.dt = 1e-3;
+            options.boundary = boundary;
+            let mut a = s.flow(options).unwrap();
+            let mut b = Flow::new(s.mesh().clone(), options).unwrap();
+            for _ in 0..3 {
+                a.step().unwrap();
+                b.step().unwrap();
+            }
+            let surface_analysis = s.symbolic().unwrap();
+            assert_eq!(
+                a.symbolic().unwrap().shares_analysis_with(surface_analysis),
+                shared,
+                "{kind:?} {boundary:?}"
+            );
+            assert!(!b.symbolic().unwrap().shares_analysis_with(surface_analysis));
+            assert!(same_bits(&a, &b), "{kind:?} {boundary:?}: the steps differ");
+            // And the flow moved the mesh (the comparison is not of two unmoved copies).
+            assert!(
+                a.mesh()
+                    .positions
+                    .iter()
+                    .zip(&s.mesh().positions)
+                    .any(|(p, q)| p != q)
+            );
+        }
+    }
 }

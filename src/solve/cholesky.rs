@@ -454,6 +454,12 @@ impl SymbolicAnalysis {
         }
     }
 
+    /// Whether `other` is this very analysis (a clone of it, sharing its storage), not merely
+    /// an equal one.
+    pub fn shares_analysis_with(&self, other: &SymbolicAnalysis) -> bool {
+        Arc::ptr_eq(&self.inner, &other.inner)
+    }
+
     /// The options the analysis was made with.
     pub fn options(&self) -> CholeskyOptions {
         self.options
@@ -606,7 +612,10 @@ impl SpdCholesky {
         };
         let factor_stack = workspace(req, "Cholesky factorisation")?;
         let mut c = SpdCholesky {
-            values: vec![0.0; symbolic.factor_len()],
+            // Mapped now, a run of pages per system call, rather than one page per fault as
+            // faer first zeroes it (those faults were half of the numeric factorisation of
+            // the 375k-triangle geodesic's two matrices).
+            values: crate::slices::prefaulted_filled(symbolic.factor_len(), 0.0),
             permuted: vec![0.0; permuted],
             symbolic,
             factor_stack,

@@ -215,6 +215,17 @@ impl ScreenedPoisson {
             .map_err(|f| f.error)
     }
 
+    /// As [`ScreenedPoisson::with_symbolic`], with the vertex of a failed pivot.
+    pub(crate) fn with_symbolic_at(
+        topo: &Topology,
+        symbolic: SymbolicAnalysis,
+        edge_weights: &[f64],
+        mass: &[f64],
+        t: f64,
+    ) -> std::result::Result<ScreenedPoisson, Failure> {
+        Self::cotan(topo, edge_weights, mass, t, &[], Factor::Symbolic(symbolic))
+    }
+
     /// Like [`ScreenedPoisson::new`] with the vertices `fixed` given values at each solve
     /// ([`ScreenedPoisson::solve_fixed`]): the reduced system $(M + tL)_{II}$ of the free
     /// vertices is analysed and factored. An empty `fixed` is [`ScreenedPoisson::new`].
