@@ -19,8 +19,17 @@
 //! 4. **Shift**: on each connected component, $\varphi$ minus its minimum over the sources in
 //!    that component, so the nearest source is at 0 and every distance is measured from it.
 //!
-//! **Boundary**: natural (Neumann) conditions for both solves; the paper's average of the
-//! Neumann and Dirichlet heat solutions is not done. This is what potpourri3d's
+//! **Boundary**: natural (Neumann) conditions for both solves by default
+//! ([`HeatBoundary::Neumann`]). [`HeatBoundary::Averaged`] is the paper's §3.2 choice for
+//! surfaces with boundary: the heat $u$ is the average $\tfrac12(u_N + u_D)$ of the Neumann
+//! solution and the Dirichlet one ($u_D = 0$ on the boundary, a third factorisation, of the
+//! reduced matrix of the interior vertices), which undoes the bending of the level sets that
+//! the Neumann condition makes meet the boundary at right angles. The Poisson step keeps its
+//! natural condition. Measured on the flat square against the Euclidean distance
+//! (`tests/geodesic.rs`): at t = h² the boundary hardly matters and the average is no better;
+//! at t = 10h² its mean error near the boundary is 4–10× smaller than Neumann's (and smaller
+//! than either at t = h²). The default is what
+//! potpourri3d's
 //! `MeshHeatMethodDistanceSolver(V, F, t_coef, use_robust=False)` (1.4.0) does too, with the
 //! same lumped mass, the same $t = $ `t_coef`$\cdot h^2$ and the same weak $\delta_S$. Two
 //! differences: its Poisson matrix is $L + 10^{-6}I$ (regularised) where hodge pins one vertex
@@ -42,11 +51,26 @@ use crate::surface::Surface;
 use crate::topology::Topology;
 use faer::Mat;
 
+/// The boundary condition of the heat step of [`HeatGeodesic`] (see the
+/// [module documentation](self)); without boundary both are the same.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum HeatBoundary {
+    /// Natural (Neumann) conditions, as potpourri3d (the default).
+    #[default]
+    Neumann,
+    /// The average of the Neumann and the Dirichlet ($u = 0$ on the boundary) heat solutions
+    /// (Crane et al. 2013, §3.2).
+    Averaged,
+}
+
 /// The heat-method geodesic distance solver of one mesh (see the [module documentation](self)):
 /// $M + tL$ and the pinned L factored once, each [`HeatGeodesic::distance`] two solves.
 #[derive(Debug)]
 pub struct HeatGeodesic {
     heat: ScreenedPoisson,
+    /// With [`HeatBoundary::Averaged`] on a surface with boundary: $M + tL$ with the boundary
+    /// vertices fixed (to 0).
+    dirichlet: Option<ScreenedPoisson>,
     poisson: Poisson,
     /// The hat-function gradients of every face ([`operators::hat_gradients`], G's entries).
     hats: Vec<[glam::DVec3; 3]>,
@@ -125,6 +149,20 @@ impl HeatGeodesic {
     /// [`Surface::screened_poisson`] and [`Poisson::new`]; [`Error::InvalidMesh`] naming a
     /// vertex whose faces were all dropped as degenerate.
     pub fn new(surface: &Surface, t_factor: f64) -> Result<HeatGeodesic> {
+        HeatGeodesic::with_boundary(surface, t_factor, HeatBoundary::Neumann)
+    }
+
+    /// As [`HeatGeodesic::new`] with the heat step's boundary condition `boundary`:
+    /// [`HeatBoundary::Averaged`] on a surface with boundary also factors $M + tL$ with the
+    /// boundary vertices fixed.
+    ///
+    /// # Errors
+    /// As [`HeatGeodesic::new`]; those of [`Surface::screened_poisson_fixed`].
+    pub fn with_boundary(
+        surface: &Surface,
+        t_factor: f64,
+        boundary: HeatBoundary,
+    ) -> Result<HeatGeodesic> {
         if !(t_factor > 0.0 && t_factor.is_finite()) {
             return Err(Error::arg(
                 "t_factor",
@@ -150,9 +188,18 @@ impl HeatGeodesic {
             ));
         }
         let heat = surface.screened_poisson(t, MassKind::Barycentric)?;
+        let on_boundary = topo.boundary_vertices();
+        let fixed: Vec<usize> = (0..on_boundary.len()).filter(|&v| on_boundary[v]).collect();
+        let dirichlet = match boundary {
+            HeatBoundary::Averaged if !fixed.is_empty() => {
+                Some(surface.screened_poisson_fixed(t, MassKind::Barycentric, &fixed)?)
+            }
+            _ => None,
+        };
         let poisson = surface.poisson(MassKind::Barycentric)?;
         Ok(HeatGeodesic {
             heat,
+            dirichlet,
             poisson,
             hats: operators::hat_gradients(surface.mesh(), surface.measures()),
             triangles: surface.mesh().triangles.clone(),
@@ -192,7 +239,22 @@ impl HeatGeodesic {
         for &s in sources {
             delta[(s, 0)] = 1.0;
         }
-        let u = self.heat.solve_weak(delta.as_ref())?;
+        let mut u = self.heat.solve_weak(delta.as_ref())?;
+        if let Some(d) = &self.dirichlet {
+            // u = (u_N + u_D)/2, u_D = 0 on the boundary: solve_fixed takes pointwise values
+            // (it multiplies by M), so δ/M gives the weak δ.
+            let f = Mat::from_fn(n, 1, |i, _| {
+                if self.mass[i] > 0.0 {
+                    delta[(i, 0)] / self.mass[i]
+                } else {
+                    0.0
+                }
+            });
+            let ud = d.solve_fixed(f.as_ref(), Mat::<f64>::zeros(d.fixed().len(), 1).as_ref())?;
+            for i in 0..n {
+                u[(i, 0)] = 0.5 * (u[(i, 0)] + ud[(i, 0)]);
+            }
+        }
         let u = u.col(0).try_as_col_major().expect("a column").as_slice();
         // 2. X = −∇u/|∇u| per face, and its weak divergence's negative Gᵀ A X: per face, the
         // corners' A ∇φ_k · X, summed per vertex in face order (any thread count).

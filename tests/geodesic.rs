@@ -521,3 +521,141 @@ fn distance_equals_the_method_written_with_sparse_operators() {
         );
     }
 }
+
+/// Crane et al.'s §3.2 boundary treatment on the flat square: the heat as the average of the
+/// Neumann and Dirichlet solutions, against the Euclidean distance. Error max / mean near the
+/// boundary (vertices within 0.1 of it) and over all vertices, observed:
+///
+/// | t/h² | grid | source | near, Neumann | near, averaged | all, Neumann | all, averaged |
+/// |---|---|---|---|---|---|---|
+/// | 1 | 32 | (0.5, 0.5) | 2.63e-2 / 1.12e-2 | 3.37e-2 / 8.86e-3 | 2.63e-2 / 7.78e-3 | 3.37e-2 / 6.83e-3 |
+/// | 1 | 32 | (0.3, 0.6) | 3.23e-2 / 1.01e-2 | 3.19e-2 / 9.43e-3 | 3.23e-2 / 7.21e-3 | 3.19e-2 / 8.42e-3 |
+/// | 1 | 32 | (0.1, 0.5) | 3.11e-2 / 1.10e-2 | 3.31e-2 / 1.07e-2 | 3.11e-2 / 8.32e-3 | 3.31e-2 / 9.97e-3 |
+/// | 1 | 64 | (0.5, 0.5) | 1.73e-2 / 7.45e-3 | 2.28e-2 / 7.26e-3 | 1.73e-2 / 5.30e-3 | 2.28e-2 / 5.38e-3 |
+/// | 1 | 64 | (0.3, 0.6) | 1.95e-2 / 6.70e-3 | 2.20e-2 / 7.65e-3 | 1.95e-2 / 5.27e-3 | 2.20e-2 / 6.81e-3 |
+/// | 1 | 64 | (0.1, 0.5) | 1.71e-2 / 6.21e-3 | 2.41e-2 / 8.80e-3 | 1.71e-2 / 4.69e-3 | 2.41e-2 / 8.30e-3 |
+/// | 10 | 32 | (0.5, 0.5) | 4.48e-2 / 2.01e-2 | 2.39e-2 / 4.56e-3 | 4.48e-2 / 1.25e-2 | 2.39e-2 / 4.15e-3 |
+/// | 10 | 32 | (0.3, 0.6) | 7.78e-2 / 2.17e-2 | 2.19e-2 / 4.43e-3 | 7.78e-2 / 1.80e-2 | 2.19e-2 / 4.02e-3 |
+/// | 10 | 32 | (0.1, 0.5) | 7.79e-2 / 3.52e-2 | 3.60e-2 / 9.19e-3 | 7.79e-2 / 3.59e-2 | 3.60e-2 / 7.45e-3 |
+/// | 10 | 64 | (0.5, 0.5) | 3.57e-2 / 1.29e-2 | 1.19e-2 / 2.43e-3 | 3.57e-2 / 7.38e-3 | 1.19e-2 / 2.18e-3 |
+/// | 10 | 64 | (0.3, 0.6) | 5.05e-2 / 1.26e-2 | 1.04e-2 / 2.51e-3 | 5.05e-2 / 9.31e-3 | 1.04e-2 / 2.37e-3 |
+/// | 10 | 64 | (0.1, 0.5) | 5.31e-2 / 2.10e-2 | 1.50e-2 / 1.96e-3 | 5.31e-2 / 2.07e-2 | 1.50e-2 / 1.35e-3 |
+///
+/// At t = h² the boundary hardly matters and the average is no better (slightly worse away
+/// from the centre); at t = 10h² (and 100h²: near-boundary means 2.7e-2 → 5.5e-3 at the
+/// centre of grid:32) the Neumann distance is bent by the boundary and the average is 4–10×
+/// better near it, and better than either at t = h². The test asserts the t = 10h² gain.
+#[test]
+fn averaged_boundary_condition_is_better_near_the_boundary() {
+    use hodge::geodesic::{HeatBoundary, HeatGeodesic};
+    for tf in [1.0, 10.0] {
+        for n in [32, 64] {
+            let s = surface(&format!("grid:{n}"));
+            let p = s.mesh().positions.clone();
+            let nearest = |q: DVec3| {
+                (0..p.len())
+                    .min_by(|&a, &b| (p[a] - q).length().total_cmp(&(p[b] - q).length()))
+                    .unwrap()
+            };
+            let near_boundary: Vec<usize> = (0..p.len())
+                .filter(|&i| p[i].x.min(p[i].y).min(1.0 - p[i].x).min(1.0 - p[i].y) < 0.1)
+                .collect();
+            let all: Vec<usize> = (0..p.len()).collect();
+            let neumann = HeatGeodesic::with_boundary(&s, tf, HeatBoundary::Neumann).unwrap();
+            let averaged = HeatGeodesic::with_boundary(&s, tf, HeatBoundary::Averaged).unwrap();
+            for q in [
+                DVec3::new(0.5, 0.5, 0.0),
+                DVec3::new(0.3, 0.6, 0.0),
+                DVec3::new(0.1, 0.5, 0.0),
+            ] {
+                let src = nearest(q);
+                let exact = |i: usize| (p[i] - p[src]).length();
+                let err = |d: &[f64], set: &[usize]| {
+                    let e: Vec<f64> = set.iter().map(|&i| (d[i] - exact(i)).abs()).collect();
+                    (
+                        e.iter().cloned().fold(0.0f64, f64::max),
+                        e.iter().sum::<f64>() / e.len() as f64,
+                    )
+                };
+                let dn = neumann.distance(&[src]).unwrap();
+                let da = averaged.distance(&[src]).unwrap();
+                let (nb, ab) = (err(&dn, &near_boundary), err(&da, &near_boundary));
+                let (na, aa) = (err(&dn, &all), err(&da, &all));
+                eprintln!(
+                    "| {tf} | {n} | ({:.1}, {:.1}) | {:.2e} / {:.2e} | {:.2e} / {:.2e} | {:.2e} / {:.2e} | {:.2e} / {:.2e} |",
+                    q.x, q.y, nb.0, nb.1, ab.0, ab.1, na.0, na.1, aa.0, aa.1
+                );
+                assert_eq!(da[src], 0.0);
+                assert!(da.iter().all(|x| x.is_finite() && *x >= -1e-12));
+                if tf == 10.0 {
+                    assert!(
+                        ab.1 < 0.5 * nb.1 && ab.0 < nb.0 && aa.1 < na.1,
+                        "t = {tf}h², grid:{n}, source {q}: averaged {ab:?} {aa:?}, Neumann {nb:?} {na:?}"
+                    );
+                }
+            }
+        }
+    }
+    // A closed surface has no boundary: the option changes nothing.
+    let s = surface("icosphere:3");
+    let a = HeatGeodesic::with_boundary(&s, 1.0, HeatBoundary::Averaged).unwrap();
+    assert_eq!(
+        a.distance(&[5]).unwrap(),
+        s.heat_geodesic(1.0).unwrap().distance(&[5]).unwrap()
+    );
+}
+
+/// `hodge geodesic --boundary averaged` gives the library's averaged distance and says so in
+/// its JSON; `neumann` is the default; another word is refused.
+#[test]
+fn cli_boundary_option() {
+    use hodge::geodesic::{HeatBoundary, HeatGeodesic};
+    let s = surface("grid:16");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "geodesic",
+            "grid:16",
+            "--source",
+            "140",
+            "--t-factor",
+            "10",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let o = common::hodge(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    for (extra, condition, name) in [
+        (&[][..], HeatBoundary::Neumann, "neumann"),
+        (
+            &["--boundary", "averaged"][..],
+            HeatBoundary::Averaged,
+            "averaged",
+        ),
+    ] {
+        let j = run(extra);
+        assert_eq!(j["boundary"], name);
+        let d = HeatGeodesic::with_boundary(&s, 10.0, condition)
+            .unwrap()
+            .distance(&[140])
+            .unwrap();
+        // serde_json's default float parser may be off by one unit in the last place.
+        let max = d.iter().cloned().fold(0.0, f64::max);
+        assert!((j["max_distance"].as_f64().unwrap() - max).abs() <= 4.0 * f64::EPSILON * max);
+    }
+    // The two differ (the option reaches the solver).
+    assert_ne!(
+        run(&[])["max_distance"],
+        run(&["--boundary", "averaged"])["max_distance"]
+    );
+    let o = common::hodge(&[
+        "geodesic",
+        "grid:16",
+        "--source",
+        "1",
+        "--boundary",
+        "dirichlet",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -1,10 +1,11 @@
-//! `hodge geodesic MESH --source 0,17 [--t-factor T] [-o dist.npy|.csv|.ply] [--json]
+//! `hodge geodesic MESH --source 0,17 [--t-factor T] [--boundary neumann|averaged]
+//! [-o dist.npy|.csv|.ply] [--json]
 //! [--degenerate POLICY] [--force]`: heat-method geodesic distance (`hodge::geodesic`).
 
 use crate::report::{DegenerateArg, JsonArg, Summary, envelope, print_stdout};
 use hodge::Surface;
 use hodge::export::{DenseArray, save_npy};
-use hodge::geodesic::check_sources_on;
+use hodge::geodesic::{HeatBoundary, HeatGeodesic, check_sources_on};
 use hodge::io::atomic::{check_output, io_err, write_atomic};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -24,6 +25,12 @@ pub struct Args {
         allow_negative_numbers = true
     )]
     pub t_factor: f64,
+    /// The heat step's boundary condition on a surface with boundary: `neumann` (natural, as
+    /// potpourri3d) or `averaged` (the mean of the Neumann and Dirichlet heat, Crane et al.
+    /// §3.2: straighter level sets near the boundary at larger --t-factor; one more
+    /// factorisation).
+    #[arg(long, value_enum, default_value_t = BoundaryArg::Neumann)]
+    pub boundary: BoundaryArg,
     /// Write the distance per vertex: `.npy` (float64, shape (V,)), `.csv` (x,y,z,distance) or
     /// `.ply` (the mesh with a `distance` vertex property). Unreachable vertices get inf.
     #[arg(short, long, value_name = "FILE")]
@@ -35,6 +42,31 @@ pub struct Args {
     /// Replace an existing output file (never the input mesh).
     #[arg(long)]
     pub force: bool,
+}
+
+/// `--boundary`.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum BoundaryArg {
+    /// Natural (Neumann) conditions.
+    Neumann,
+    /// The average of the Neumann and Dirichlet heat solutions.
+    Averaged,
+}
+
+impl BoundaryArg {
+    fn condition(self) -> HeatBoundary {
+        match self {
+            BoundaryArg::Neumann => HeatBoundary::Neumann,
+            BoundaryArg::Averaged => HeatBoundary::Averaged,
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            BoundaryArg::Neumann => "neumann",
+            BoundaryArg::Averaged => "averaged",
+        }
+    }
 }
 
 #[derive(Clone, Copy)]
@@ -86,6 +118,7 @@ struct Report<'a> {
     sources: &'a [usize],
     t_factor: f64,
     t: f64,
+    boundary: &'static str,
     mean_edge_length: f64,
     max_distance: f64,
     unreachable_vertices: usize,
@@ -110,7 +143,7 @@ pub fn run(args: Args) -> hodge::Result<()> {
         }
         e => e,
     })?;
-    let solver = surface.heat_geodesic(args.t_factor)?;
+    let solver = HeatGeodesic::with_boundary(&surface, args.t_factor, args.boundary.condition())?;
     let d = solver.distance(&sources)?;
     let mesh = surface.mesh();
     if let (Some(path), Some(format)) = (&args.output, format) {
@@ -137,6 +170,7 @@ pub fn run(args: Args) -> hodge::Result<()> {
         sources: &sources,
         t_factor: args.t_factor,
         t: solver.t(),
+        boundary: args.boundary.name(),
         mean_edge_length: solver.mean_edge_length(),
         max_distance: finite.clone().fold(0.0, |m: f64, x| m.max(*x)),
         unreachable_vertices: d.len() - finite.count(),
