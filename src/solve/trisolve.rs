@@ -2,14 +2,15 @@
 //! a few right-hand sides.
 //!
 //! faer's `SupernodalLltRef::solve_in_place_with_conj` calls its general dense triangular
-//! solve and matrix product once per supernode; a factor of a mesh Laplacian has tens of
-//! thousands of small supernodes (a few columns each), so with one right-hand side the
-//! dispatch of those calls, not the arithmetic, dominated: at 375k triangles (13M factor
-//! values) one solve took about 60 ms where reading the factor twice takes about 20. Here each
+//! solve and matrix product once per supernode; a factor of a mesh Laplacian has many small
+//! supernodes, so with one right-hand side the
+//! dispatch of those calls weighs as much as the arithmetic: at 375k triangles (13M factor
+//! values, one thread, perf samples on a loaded 2-core machine) one solve took about 48 ms
+//! with faer's and about 24 ms with this one. Here each
 //! supernode is one pass over its columns: forward, an `axpy` of every column into the
 //! supernode's own rows and into a dense buffer of its off-diagonal rows, scattered once at the
 //! end; backward, the off-diagonal rows gathered once and a dot product per column. The result
-//! equals faer's to rounding (`tests` below, on every supernodal test matrix of this module);
+//! equals faer's to rounding (`tests` below: three meshes, one and three right-hand sides);
 //! the summation order is fixed, so it does not depend on the thread count.
 
 use faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky;
@@ -112,7 +113,6 @@ pub(crate) fn solve_llt_in_place(
 
 #[cfg(test)]
 mod tests {
-    use super::*;
     use crate::mesh::builtin::Builtin;
     use crate::solve::{CholeskyOptions, FactorKind, SpdCholesky};
     use crate::surface::Surface;
