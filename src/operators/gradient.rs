@@ -133,7 +133,7 @@ pub fn hat_gradients(mesh: &TriMesh, measures: &Measures) -> Vec<[DVec3; 3]> {
     }))
 }
 
-/// $(Gu)_f = \sum_k u_{t_f[k]}\,\nabla\varphi_k$, the gradient on face `f` of the
+/// $(Gu)_f = \sum_k u_{t_f(k)}\,\nabla\varphi_k$, the gradient on face `f` of the
 /// piecewise-linear function `u`, from [`hat_gradients`] `hats` (G's row triple `3f..3f+2`).
 #[inline]
 pub fn face_gradient(hats: &[[DVec3; 3]], triangles: &[[u32; 3]], u: &[f64], f: usize) -> DVec3 {
