@@ -708,6 +708,37 @@ impl Surface {
         })
     }
 
+    /// L and the diagonal mass of the Laplacian `kind`: the cotan L with the mass `mass`, or an
+    /// intrinsic one ([`Surface::intrinsic_delaunay`], [`Surface::robust_laplacian`]) with the
+    /// barycentric mass of its triangles. Both cached.
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`](crate::Error::InvalidArgument) (argument `mass`) for an
+    /// intrinsic kind with a mass other than [`MassKind::Barycentric`]; those of the intrinsic
+    /// Laplacians.
+    pub fn laplacian_of(
+        &self,
+        kind: crate::intrinsic::LaplacianKind,
+        mass: MassKind,
+    ) -> Result<(&SparseMatrix, &[f64])> {
+        use crate::intrinsic::LaplacianKind as K;
+        if kind.is_intrinsic() && mass != MassKind::Barycentric {
+            return Err(crate::Error::arg(
+                "mass",
+                format!(
+                    "the {kind} Laplacian has the barycentric mass of its intrinsic triangles, not {}",
+                    mass.name()
+                ),
+            ));
+        }
+        let i = match kind {
+            K::Cotan => return Ok((self.laplacian(), self.mass_diagonal(mass))),
+            K::IntrinsicDelaunay => self.intrinsic_delaunay()?,
+            K::Robust => self.robust_laplacian()?,
+        };
+        Ok((&i.laplacian, &i.mass))
+    }
+
     /// A smoothing flow starting from the current positions ([`Flow::new`]; the flow owns a
     /// copy of the mesh and moves it step by step).
     ///

@@ -216,6 +216,14 @@ def _operator_solve(L: Any, M: Any, t: Optional[float], f: Any, fixed: Any) -> n
     return u[:, 0] if vec else u
 
 
+def _mass_for(laplacian: str, mass: Optional[str]) -> str:
+    """The mass kind: ``mass`` if given, else "mixed" with the cotan Laplacian and
+    "barycentric" (the only kind an intrinsic Laplacian has) with the others."""
+    if mass is not None:
+        return mass
+    return "mixed" if laplacian == "cotan" else "barycentric"
+
+
 def solve_poisson(L: Any, M: Any, f: Any, fixed: Any = None) -> np.ndarray:
     """Poisson with your own operator: any symmetric sparse ``L`` (n, n; SciPy sparse, PSD
     convention as hodge's: igl.cotmatrix is -L) and diagonal mass ``M`` (vector (n,) or a
@@ -504,7 +512,7 @@ class Mesh:
         flow: str = "mcf",
         dt: float = 1e-3,
         steps: int = 10,
-        mass: str = "mixed",
+        mass: Optional[str] = None,
         explicit: bool = False,
         weights: Optional[str] = None,
         lambda_: float = 0.33,
@@ -512,12 +520,15 @@ class Mesh:
         boundary: str = "fixed",
         degenerate: str = "stop",
         pin: Any = None,
+        laplacian: str = "cotan",
     ) -> Iterator[Tuple[Dict[str, Any], np.ndarray]]:
         """A generator of ``(report, V)`` after each of ``steps`` steps of a smoothing flow
         (the mesh itself does not move; see :meth:`smooth` for the options). ``report`` has
         step, time, area, volume, max_displacement, solve_ms, degenerate_faces."""
         pins = [] if pin is None else _indices(pin, "pin")
-        f = self._m.flow(flow, float(dt), mass, bool(explicit), weights, float(lambda_), float(mu), boundary, degenerate, pins)
+        f = self._m.flow(
+            flow, float(dt), _mass_for(laplacian, mass), bool(explicit), weights, float(lambda_), float(mu), boundary, degenerate, pins, laplacian
+        )
         for _ in range(int(steps)):
             yield f.step()
 
@@ -527,7 +538,7 @@ class Mesh:
         dt: float = 1e-3,
         steps: int = 10,
         every: int = 0,
-        mass: str = "mixed",
+        mass: Optional[str] = None,
         explicit: bool = False,
         weights: Optional[str] = None,
         lambda_: float = 0.33,
@@ -536,6 +547,7 @@ class Mesh:
         degenerate: str = "stop",
         callback: Optional[Callable[[Dict[str, Any], np.ndarray], Any]] = None,
         pin: Any = None,
+        laplacian: str = "cotan",
     ) -> Tuple[np.ndarray, list, list]:
         """Run a smoothing flow (``hodge smooth``) -> ``(V, frames, log)``.
 
@@ -546,11 +558,12 @@ class Mesh:
         "drop" (treat it as absent) or "clamp"; ``pin`` vertex indices that do not move. ``frames`` holds V (n, 3) after every ``every``-th step (none if 0), ``log``
         one report dict per step, ``V`` the final positions. ``callback(report, V)`` is called
         after each step; returning ``False`` stops the flow. The Mesh itself is not moved
-        (use ``set_positions``).
+        (use ``set_positions``). ``laplacian``: "cotan", "intrinsic-delaunay" or "robust" for
+        the cotan-weighted flows (rebuilt from the positions at every step; mass barycentric).
         """
         frames, log = [], []
         V = self.V
-        for report, V in self.smooth_steps(flow, dt, steps, mass, explicit, weights, lambda_, mu, boundary, degenerate, pin):
+        for report, V in self.smooth_steps(flow, dt, steps, mass, explicit, weights, lambda_, mu, boundary, degenerate, pin, laplacian):
             log.append(report)
             if every and report["step"] % every == 0:
                 frames.append(V)
@@ -559,19 +572,36 @@ class Mesh:
         return V, frames, log
 
     # --- spectra and solves
-    def spectrum(self, k: int, mass: str = "mixed") -> Tuple[np.ndarray, np.ndarray]:
+    def spectrum(self, k: int, mass: Optional[str] = None, laplacian: str = "cotan") -> Tuple[np.ndarray, np.ndarray]:
         """The ``k`` smallest eigenpairs of L phi = lambda M phi -> ``(eigenvalues (k,),
         eigenvectors (n, k))``, ascending, eigenvectors M-orthonormal (Phi.T M Phi = I).
-        Eigenvalues are pointwise (1/length^2): l(l+1) on the unit sphere."""
-        return self._m.spectrum(int(k), mass)
+        Eigenvalues are pointwise (1/length^2): l(l+1) on the unit sphere. ``laplacian``:
+        "cotan", "intrinsic-delaunay" or "robust" (see :meth:`laplacian_of`); ``mass``
+        defaults to "mixed" with cotan, "barycentric" otherwise."""
+        return self._m.spectrum(int(k), _mass_for(laplacian, mass), laplacian)
 
-    def screened_poisson(self, t: float, f: Any, mass: str = "mixed", fixed: Any = None) -> np.ndarray:
+    def laplacian_of(self, laplacian: str = "cotan", mass: Optional[str] = None) -> Tuple[scipy.sparse.csc_array, np.ndarray]:
+        """L and the mass diagonal of a Laplacian kind -> ``(L (n, n) csc, mass (n,))``:
+        "cotan" (the mesh's, with ``mass`` "mixed" by default), "intrinsic-delaunay" or
+        "robust" (with the barycentric mass of their intrinsic triangles, the only kind they
+        take)."""
+        L, m = self._m.laplacian_of(laplacian, _mass_for(laplacian, mass))
+        return _csc(L), m
+
+    def screened_poisson(
+        self, t: float, f: Any, mass: Optional[str] = None, fixed: Any = None, laplacian: str = "cotan"
+    ) -> np.ndarray:
         """Solve (M + t L) u = M f (pointwise u - t Laplace u = f, one backward-Euler heat step
         of length t) for ``f`` of shape (n,) or (n, k); ``t > 0``. Reuses the symbolic
         factorisation of L's pattern kept by the Mesh.
 
         ``fixed=(idx, values)``: u = values on the vertices idx (values (B,) or (B, k)), the
-        others solve (M + tL)_II u_I = (M f)_I - t L_IB u_B."""
+        others solve (M + tL)_II u_I = (M f)_I - t L_IB u_B. ``laplacian``: "cotan",
+        "intrinsic-delaunay" or "robust" (see :meth:`laplacian_of`)."""
+        mass = _mass_for(laplacian, mass)
+        if laplacian != "cotan":
+            L, m = self.laplacian_of(laplacian, mass)
+            return solve_screened_poisson(L, m, t, f, fixed)
         a, vec = _field(f, self._m.n_vertices())
         if fixed is None:
             u = self._m.screened_poisson(float(t), a, mass)
@@ -580,13 +610,18 @@ class Mesh:
             u = self._m.screened_poisson_fixed(float(t), a, mass, idx, vals)
         return u[:, 0] if vec else u
 
-    def poisson(self, f: Any, mass: str = "mixed", fixed: Any = None) -> np.ndarray:
+    def poisson(self, f: Any, mass: Optional[str] = None, fixed: Any = None, laplacian: str = "cotan") -> np.ndarray:
         """Solve L u = M (f - mean f) with zero mass-weighted mean per component (pointwise
         -Laplace u = f - mean f, Neumann on a boundary) for ``f`` of shape (n,) or (n, k).
 
         ``fixed=(idx, values)``: u = values on the vertices idx (values (B,) or (B, k)) and
         L_II u_I = (M f)_I - L_IB u_B, with no mean condition (the values set the constant);
-        every connected component needs a fixed vertex."""
+        every connected component needs a fixed vertex. ``laplacian`` as for
+        :meth:`screened_poisson`."""
+        mass = _mass_for(laplacian, mass)
+        if laplacian != "cotan":
+            L, m = self.laplacian_of(laplacian, mass)
+            return solve_poisson(L, m, f, fixed)
         a, vec = _field(f, self._m.n_vertices())
         if fixed is None:
             u = self._m.poisson(a, mass)
@@ -670,14 +705,16 @@ class Mesh:
         dir: PathLike,
         ops: Union[str, Sequence[str]] = "all",
         format: str = "npz",
-        mass: str = "mixed",
+        mass: Optional[str] = None,
         force: bool = False,
         compress: bool = False,
+        laplacian: str = "cotan",
     ) -> Dict[str, Any]:
         """Write operators and fields into ``dir`` as ``hodge export`` does (``format`` "npz",
         "mtx" or "petsc"; ``ops`` "all" or names such as "L,M,d0" or a list) with a
         ``manifest.json``; returns the manifest. Existing files are an error unless
-        ``force``; nothing is half-written."""
+        ``force``; nothing is half-written. ``laplacian`` "intrinsic-delaunay" or "robust":
+        L, M and star0 are that Laplacian's (``--laplacian``; ``mass`` then barycentric)."""
         if not isinstance(ops, str):
             ops = ",".join(ops)
-        return self._m.export(os.fspath(dir), ops, format, mass, bool(force), bool(compress))
+        return self._m.export(os.fspath(dir), ops, format, _mass_for(laplacian, mass), bool(force), bool(compress), laplacian)

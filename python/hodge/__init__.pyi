@@ -118,7 +118,7 @@ class Mesh:
         flow: str = "mcf",
         dt: float = 1e-3,
         steps: int = 10,
-        mass: str = "mixed",
+        mass: Optional[str] = None,
         explicit: bool = False,
         weights: Optional[str] = None,
         lambda_: float = 0.33,
@@ -126,6 +126,7 @@ class Mesh:
         boundary: str = "fixed",
         degenerate: str = "stop",
         pin: Optional[ArrayLike] = None,
+        laplacian: str = "cotan",
     ) -> Iterator[Frame]: ...
     def smooth(
         self,
@@ -133,7 +134,7 @@ class Mesh:
         dt: float = 1e-3,
         steps: int = 10,
         every: int = 0,
-        mass: str = "mixed",
+        mass: Optional[str] = None,
         explicit: bool = False,
         weights: Optional[str] = None,
         lambda_: float = 0.33,
@@ -142,13 +143,28 @@ class Mesh:
         degenerate: str = "stop",
         callback: Optional[Callable[[Dict[str, Any], npt.NDArray[np.float64]], Any]] = None,
         pin: Optional[ArrayLike] = None,
+        laplacian: str = "cotan",
     ) -> Tuple[npt.NDArray[np.float64], List[npt.NDArray[np.float64]], List[Dict[str, Any]]]: ...
-    def spectrum(self, k: int, mass: str = "mixed") -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+    def spectrum(
+        self, k: int, mass: Optional[str] = None, laplacian: str = "cotan"
+    ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+    def laplacian_of(
+        self, laplacian: str = "cotan", mass: Optional[str] = None
+    ) -> Tuple[scipy.sparse.csc_array, npt.NDArray[np.float64]]: ...
     def screened_poisson(
-        self, t: float, f: ArrayLike, mass: str = "mixed", fixed: Optional[Tuple[ArrayLike, ArrayLike]] = None
+        self,
+        t: float,
+        f: ArrayLike,
+        mass: Optional[str] = None,
+        fixed: Optional[Tuple[ArrayLike, ArrayLike]] = None,
+        laplacian: str = "cotan",
     ) -> npt.NDArray[np.float64]: ...
     def poisson(
-        self, f: ArrayLike, mass: str = "mixed", fixed: Optional[Tuple[ArrayLike, ArrayLike]] = None
+        self,
+        f: ArrayLike,
+        mass: Optional[str] = None,
+        fixed: Optional[Tuple[ArrayLike, ArrayLike]] = None,
+        laplacian: str = "cotan",
     ) -> npt.NDArray[np.float64]: ...
     def harmonic(self, idx: ArrayLike, values: ArrayLike) -> npt.NDArray[np.float64]: ...
     def hodge_laplacian1(self, mass: str = "mixed") -> scipy.sparse.csc_array: ...
@@ -163,7 +179,8 @@ class Mesh:
         dir: PathLike,
         ops: Union[str, Sequence[str]] = "all",
         format: str = "npz",
-        mass: str = "mixed",
+        mass: Optional[str] = None,
         force: bool = False,
         compress: bool = False,
+        laplacian: str = "cotan",
     ) -> Dict[str, Any]: ...

@@ -15,6 +15,7 @@ use hodge::Surface;
 use hodge::export::{ExportFormat, ExportOptions, Quantity};
 use hodge::flow::{Boundary, DegenerateMode, FlowKind, FlowOptions, Weights};
 use hodge::geometry::DegeneratePolicy;
+use hodge::intrinsic::LaplacianKind;
 use hodge::mesh::TriMesh;
 use hodge::mesh::builtin::Builtin;
 use hodge::operators::{MassKind, SparseMatrix};
@@ -132,6 +133,10 @@ fn read_mesh(v: &PyReadonlyArray2<'_, f64>, f: &PyReadonlyArray2<'_, i64>) -> Py
 
 fn policy(name: &str) -> PyResult<DegeneratePolicy> {
     name.parse().map_err(hodge_err)
+}
+
+fn laplacian_kind(name: &str) -> PyResult<LaplacianKind> {
+    name.parse::<LaplacianKind>().map_err(hodge_err)
 }
 
 fn mass_kind(name: &str) -> PyResult<MassKind> {
@@ -710,6 +715,22 @@ impl Mesh {
         Ok(vector(py, run(py, || solver.distance(&sources))?))
     }
 
+    /// laplacian_of(laplacian, mass) -> (csc parts of L, mass vector) of the Laplacian kind.
+    fn laplacian_of<'py>(
+        &self,
+        py: Python<'py>,
+        laplacian: &str,
+        mass: &str,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let (lk, kind) = (laplacian_kind(laplacian)?, mass_kind(mass)?);
+        let s = &self.surface;
+        let (l, m) = run(py, || {
+            let (l, m) = s.laplacian_of(lk, kind)?;
+            Ok((l.clone(), m.to_vec()))
+        })?;
+        PyTuple::new(py, [csc_parts(py, l)?.into_any(), vector(py, m).into_any()])
+    }
+
     /// intrinsic_delaunay() -> (csc parts of L, csc parts of M, n_flips).
     fn intrinsic_delaunay<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         let s = &self.surface;
@@ -802,10 +823,20 @@ impl Mesh {
         py: Python<'py>,
         k: usize,
         mass: &str,
+        laplacian: &str,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let kind = mass_kind(mass)?;
+        let lk = laplacian_kind(laplacian)?;
         let s = &self.surface;
-        let sp = run(py, || s.spectrum(k, kind, SpectrumOptions::default()))?;
+        let o = SpectrumOptions::default();
+        let sp = run(py, || {
+            if lk.is_intrinsic() {
+                let (l, m) = s.laplacian_of(lk, kind)?;
+                hodge::spectrum::eigenpairs_matrix(l, m, k, o, &())
+            } else {
+                s.spectrum(k, kind, o)
+            }
+        })?;
         PyTuple::new(
             py,
             [
@@ -969,6 +1000,7 @@ impl Mesh {
         boundary: &str,
         degenerate: &str,
         pins: Vec<usize>,
+        laplacian: &str,
     ) -> PyResult<Flow> {
         let w = |d: Weights| -> PyResult<Weights> {
             match weights {
@@ -999,6 +1031,7 @@ impl Mesh {
         let mut opts = FlowOptions::new(kind);
         opts.dt = dt;
         opts.mass = mass_kind(mass)?;
+        opts.laplacian = laplacian_kind(laplacian)?;
         opts.boundary = match boundary {
             "fixed" => Boundary::Fixed,
             "free" => Boundary::Free,
@@ -1037,6 +1070,7 @@ impl Mesh {
         mass: &str,
         force: bool,
         compress: bool,
+        laplacian: &str,
     ) -> PyResult<Bound<'py, PyAny>> {
         let requests = Quantity::parse_requests(ops).map_err(hodge_err)?;
         let opts = ExportOptions {
@@ -1044,6 +1078,7 @@ impl Mesh {
             mass: mass_kind(mass)?,
             force,
             compress,
+            laplacian: laplacian_kind(laplacian)?,
         };
         let s = &self.surface;
         let manifest = run(py, || {

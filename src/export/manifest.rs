@@ -37,6 +37,11 @@ pub struct ManifestEntry {
     pub integration: String,
     /// The mass kind, when the quantity depends on it.
     pub mass_kind: Option<String>,
+    /// Which Laplacian (`cotan`, `intrinsic-delaunay`, `robust`) L, M and ⋆0 were taken from
+    /// ([`crate::intrinsic::LaplacianKind`]); absent for the quantities that do not depend on
+    /// the choice and in manifests of older hodge versions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub laplacian: Option<String>,
     /// The degenerate-face policy of the measures (`error`, `drop`, `clamp(1e5)`; absent in
     /// manifests of older hodge versions).
     #[serde(default)]

@@ -64,6 +64,7 @@ pub use quantity::{Quantity, QuantityInfo, Request};
 pub use source::{Payload, Source};
 
 use crate::error::{Error, Result};
+use crate::intrinsic::LaplacianKind;
 use crate::operators::MassKind;
 use crate::surface::Surface;
 use serde::{Deserialize, Serialize};
@@ -149,6 +150,10 @@ pub struct ExportOptions {
     pub force: bool,
     /// Deflate `.npz` members (npz only).
     pub compress: bool,
+    /// The Laplacian that L, M and ⋆0 are taken from (see [`Quantity::under`]); an intrinsic
+    /// one has the barycentric mass of its triangles, so `mass` must then be
+    /// [`MassKind::Barycentric`].
+    pub laplacian: LaplacianKind,
 }
 
 impl Default for ExportOptions {
@@ -158,6 +163,7 @@ impl Default for ExportOptions {
             mass: MassKind::default(),
             force: false,
             compress: false,
+            laplacian: LaplacianKind::Cotan,
         }
     }
 }
@@ -291,6 +297,21 @@ fn plan(
             ),
         ));
     }
+    if opts.laplacian.is_intrinsic() {
+        if opts.mass != MassKind::Barycentric {
+            return Err(Error::arg(
+                "mass",
+                format!(
+                    "the {} Laplacian has the barycentric mass of its intrinsic triangles, not {}",
+                    opts.laplacian,
+                    opts.mass.name()
+                ),
+            ));
+        }
+        for r in requests.iter().filter(|r| r.required) {
+            r.quantity.under(opts.laplacian)?;
+        }
+    }
     let target = replace::Target::new(dir)?;
     target.clean_stale(&is_stale_temporary);
     let targets: Vec<(Request, String)> = requests
@@ -388,8 +409,35 @@ pub fn export_requests(
     let mut entries = Vec::new();
     let mut skipped = Vec::new();
     for (request, file) in &targets {
-        let info = request.quantity.info();
-        let payload = match source.try_compute(request.quantity)? {
+        let computed = match request.quantity.under(opts.laplacian) {
+            Ok(q) => q,
+            Err(_) => {
+                // Only quantities from `all` get here (plan refused the named ones).
+                skipped.push(SkippedEntry {
+                    file: file.clone(),
+                    operator: request.quantity.name().into(),
+                    format: opts.format,
+                    reason: format!(
+                        "built on the mesh's cotan weights or mass, not on the {} Laplacian",
+                        opts.laplacian
+                    ),
+                    mesh: mesh_line.clone(),
+                    hodge_version: HODGE_VERSION.into(),
+                });
+                continue;
+            }
+        };
+        // The file keeps the asked name (L), the facts are those of what was computed
+        // (L_robust's description).
+        let info = QuantityInfo {
+            name: request.quantity.name(),
+            ..computed.info()
+        };
+        let laplacian = request
+            .quantity
+            .follows_laplacian()
+            .then(|| opts.laplacian.name().to_string());
+        let payload = match source.try_compute(computed)? {
             Ok(p) => p,
             Err(undefined) if !request.required => {
                 skipped.push(SkippedEntry {
@@ -405,7 +453,8 @@ pub fn export_requests(
             Err(undefined) => return Err(undefined.into()),
         };
         let [r, c] = payload.shape();
-        let mass_kind = info.uses_mass.then(|| opts.mass.name().to_string());
+        let mass_kind = (info.uses_mass || computed != request.quantity && laplacian.is_some())
+            .then(|| opts.mass.name().to_string());
         let comments = vec![
             format!("hodge {HODGE_VERSION} export: {}", info.name),
             format!("operator: {}", info.description),
@@ -413,6 +462,7 @@ pub fn export_requests(
             format!("convention: {}", info.convention),
             format!("integration: {}", info.integration),
             format!("mass kind: {}", mass_kind.as_deref().unwrap_or("not used")),
+            format!("laplacian: {}", laplacian.as_deref().unwrap_or("not used")),
             format!("mesh: {mesh_line}"),
             "global conventions: L positive semidefinite; libigl's cotmatrix = -L; F and E indices are 0-based".into(),
         ];
@@ -461,6 +511,7 @@ pub fn export_requests(
             convention: info.convention.into(),
             integration: info.integration.into(),
             mass_kind,
+            laplacian,
             mesh: mesh_line.clone(),
             hodge_version: HODGE_VERSION.into(),
         });

@@ -2,6 +2,7 @@
 //! ([`QuantityInfo`]), as one table of named fields.
 
 use crate::error::{Error, Result};
+use crate::intrinsic::LaplacianKind;
 use std::str::FromStr;
 
 /// Everything [`export`](super::export()) can write.
@@ -470,6 +471,56 @@ impl Quantity {
                 symmetric: true,
             },
         }
+    }
+
+    /// The quantity computed for this one under the Laplacian `kind` of an export
+    /// ([`ExportOptions::laplacian`](super::ExportOptions::laplacian)): with
+    /// [`LaplacianKind::Cotan`] itself; with an intrinsic kind, L is that kind's L (`L_idt` or
+    /// `L_robust`), M and ⋆0 its mass, and the quantities of the mesh itself (d0, d1, ⋆2,
+    /// ⋆2⁻¹, V, F, E, the angle defects, face areas and normals, the named intrinsic
+    /// operators) are themselves.
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] (argument `laplacian`) for a quantity built on the mesh's
+    /// cotan weights or mass (⋆0⁻¹, ⋆1, ⋆1⁻¹, Δ1, Δ2, G, D, `M_galerkin`, `area`, the
+    /// curvatures) under an intrinsic kind.
+    pub fn under(&self, kind: LaplacianKind) -> Result<Quantity> {
+        use Quantity as Q;
+        let (l, m) = match kind {
+            LaplacianKind::Cotan => return Ok(*self),
+            LaplacianKind::IntrinsicDelaunay => (Q::LIdt, Q::MIdt),
+            LaplacianKind::Robust => (Q::LRobust, Q::MRobust),
+        };
+        match self {
+            Q::L => Ok(l),
+            Q::M | Q::Star0 => Ok(m),
+            Q::D0
+            | Q::D1
+            | Q::Star2
+            | Q::Star2Inv
+            | Q::V
+            | Q::F
+            | Q::E
+            | Q::AngleDefect
+            | Q::FaceArea
+            | Q::FaceNormal
+            | Q::LIdt
+            | Q::MIdt
+            | Q::LRobust
+            | Q::MRobust => Ok(*self),
+            _ => Err(Error::arg(
+                "laplacian",
+                format!(
+                    "{} is built on the mesh's cotan weights or mass; with the {kind} Laplacian an export writes L, M and star0 of that Laplacian and the mesh's own d0, d1, star2, star2_inv, V, F, E, angle_defect, face_area, face_normal",
+                    self.name()
+                ),
+            )),
+        }
+    }
+
+    /// Whether L's choice ([`Quantity::under`]) changes this quantity: L, M and ⋆0.
+    pub fn follows_laplacian(&self) -> bool {
+        matches!(self, Quantity::L | Quantity::M | Quantity::Star0)
     }
 
     /// The name on the command line (`L`, `M_galerkin`, `star1_inv`, `angle_defect`, ...).

@@ -54,11 +54,13 @@
 //! crowded regions rather than rounded out at this resolution: a quantity sampled per vertex
 //! there (texture coordinates, a conformal map) loses resolution.
 
-mod names;
+pub(crate) mod names;
 
 use crate::error::{Error, Result};
 use crate::geometry::{DegeneratePolicy, Measures, enclosed_volume};
+use crate::intrinsic::LaplacianKind;
 use crate::mesh::TriMesh;
+use crate::operators::SparseMatrix;
 use crate::operators::{LaplacianPattern, MassKind, cotan_weights, mass_diagonal};
 use crate::solve::{CholeskyOptions, ScreenedPoisson, SymbolicAnalysis};
 use crate::topology::Topology;
@@ -165,6 +167,13 @@ pub struct FlowOptions {
     pub reuse_symbolic: bool,
     /// Cholesky parameters.
     pub cholesky: CholeskyOptions,
+    /// The Laplacian of the cotan-weighted flows (MCF, cMCF, Laplacian and Taubin smoothing
+    /// with [`Weights::Cotan`]): the mesh's cotan L, or an intrinsic one
+    /// ([`crate::intrinsic`]) rebuilt from the current positions at every step (for cMCF once,
+    /// from the initial mesh), with the barycentric mass of its triangles (`mass` must then be
+    /// [`MassKind::Barycentric`]). Its pattern changes with the flips, so every implicit step
+    /// is analysed and factored anew. Uniform weights have no choice.
+    pub laplacian: LaplacianKind,
 }
 
 impl FlowOptions {
@@ -179,6 +188,7 @@ impl FlowOptions {
             degenerate: DegenerateMode::Stop,
             reuse_symbolic: true,
             cholesky: CholeskyOptions::default(),
+            laplacian: LaplacianKind::Cotan,
         }
     }
 }
@@ -218,6 +228,8 @@ pub struct Flow {
     /// Whether a boundary or pinned vertex is held (cMCF then neither re-centres nor re-scales).
     any_fixed_boundary: bool,
     initial_weights: Option<Vec<f64>>,
+    /// cMCF's initial intrinsic L (with an intrinsic [`FlowOptions::laplacian`]).
+    initial_matrix: Option<SparseMatrix>,
     initial_area: f64,
     solver: Option<ScreenedPoisson>,
     step: usize,
@@ -243,6 +255,28 @@ impl Flow {
     /// repeated, or when every vertex would be pinned.
     pub fn with_pins(mesh: TriMesh, options: FlowOptions, pins: &[usize]) -> Result<Flow> {
         crate::solve::check_fixed(mesh.n_vertices(), pins)?;
+        if options.laplacian.is_intrinsic() {
+            if options.kind.weights() != Weights::Cotan {
+                return Err(Error::arg(
+                    "laplacian",
+                    format!(
+                        "the {} Laplacian replaces the cotan weights; {} with uniform weights has no Laplacian to choose (use cotan weights)",
+                        options.laplacian,
+                        options.kind.name()
+                    ),
+                ));
+            }
+            if options.mass != MassKind::Barycentric {
+                return Err(Error::arg(
+                    "mass",
+                    format!(
+                        "the {} Laplacian has the barycentric mass of its intrinsic triangles, not {}",
+                        options.laplacian,
+                        options.mass.name()
+                    ),
+                ));
+            }
+        }
         if let FlowKind::Taubin { lambda, mu, .. } = options.kind {
             if !(lambda > 0.0 && mu < -lambda && mu.is_finite() && lambda.is_finite()) {
                 return Err(Error::arg(
@@ -273,7 +307,15 @@ impl Flow {
         }
         let fixed_list = (0..fixed.len()).filter(|&v| fixed[v]).collect();
         let initial_weights = match options.kind {
-            FlowKind::Cmcf => Some(cotan_weights(&topo, &measures)),
+            FlowKind::Cmcf if !options.laplacian.is_intrinsic() => {
+                Some(cotan_weights(&topo, &measures))
+            }
+            _ => None,
+        };
+        let initial_matrix = match options.kind {
+            FlowKind::Cmcf if options.laplacian.is_intrinsic() => {
+                Some(intrinsic_operator(&mesh, &topo, options.laplacian)?.0)
+            }
             _ => None,
         };
         let initial_area = measures.total_area();
@@ -287,6 +329,7 @@ impl Flow {
             fixed_list,
             any_fixed_boundary,
             initial_weights,
+            initial_matrix,
             initial_area,
             solver: None,
             step: 0,
@@ -365,6 +408,63 @@ impl Flow {
     pub fn step(&mut self) -> Result<StepReport> {
         let t0 = Instant::now();
         let x = positions_mat(&self.mesh.positions);
+        let new_x = if self.options.laplacian.is_intrinsic() {
+            self.intrinsic_step(&x)?
+        } else {
+            self.cotan_step(&x)?
+        };
+        self.finish_step(t0, new_x)
+    }
+
+    /// One step of a cotan-weighted flow on the intrinsic Laplacian of the current positions
+    /// (cMCF: of the initial mesh).
+    fn intrinsic_step(&mut self, x: &Mat<f64>) -> Result<Mat<f64>> {
+        let kind = self.options.laplacian;
+        let (l, m) = intrinsic_operator(&self.mesh, &self.topo, kind)?;
+        Ok(match self.options.kind {
+            FlowKind::Mcf | FlowKind::LaplacianImplicit(_) => {
+                self.implicit_matrix(&l, &m, self.options.dt, x)?
+            }
+            FlowKind::Cmcf => {
+                let l0 = self.initial_matrix.take().expect("cmcf keeps L0");
+                let r = self.implicit_matrix(&l0, &m, self.options.dt, x);
+                self.initial_matrix = Some(l0);
+                r?
+            }
+            FlowKind::LaplacianExplicit(_) => {
+                explicit_with(&self.fixed, &l, &m, self.options.dt, x)
+            }
+            FlowKind::Taubin { lambda, mu, .. } => {
+                let half = explicit_with(&self.fixed, &l, &m, lambda, x);
+                let mid = TriMesh {
+                    positions: mat_positions(&half),
+                    triangles: self.mesh.triangles.clone(),
+                };
+                let (l2, m2) = intrinsic_operator(&mid, &self.topo, kind)?;
+                explicit_with(&self.fixed, &l2, &m2, mu, &half)
+            }
+        })
+    }
+
+    /// $(M + \tau L)X' = MX$ for an intrinsic L (its own pattern: analysed at every step).
+    fn implicit_matrix(
+        &mut self,
+        l: &SparseMatrix,
+        m: &[f64],
+        tau: f64,
+        x: &Mat<f64>,
+    ) -> Result<Mat<f64>> {
+        let fixed = &self.fixed_list;
+        if fixed.len() == x.nrows() {
+            return Ok(x.clone());
+        }
+        let values = Mat::from_fn(fixed.len(), 3, |r, c| x[(fixed[r], c)]);
+        let s = ScreenedPoisson::from_matrix(l, m, tau, fixed, self.options.cholesky)?;
+        s.solve_fixed(x.as_ref(), values.as_ref())
+    }
+
+    /// One step of the flow on the mesh's own weights.
+    fn cotan_step(&mut self, x: &Mat<f64>) -> Result<Mat<f64>> {
         let new_x = match self.options.kind {
             FlowKind::Mcf => {
                 let (w, m) = self.operator(Weights::Cotan);
@@ -412,6 +512,11 @@ impl Flow {
                 self.explicit(&w2, &m2, mu, &half)
             }
         };
+        Ok(new_x)
+    }
+
+    /// Check and take the positions of a step.
+    fn finish_step(&mut self, t0: Instant, new_x: Mat<f64>) -> Result<StepReport> {
         let solve_ms = t0.elapsed().as_secs_f64() * 1e3;
         let mut positions = mat_positions(&new_x);
         if let Some(v) = positions.iter().position(|p| !p.is_finite()) {
@@ -538,31 +643,58 @@ impl Flow {
 
     /// $X - \tau D^{-1} L_w X$, fixed vertices held.
     fn explicit(&self, w: &[f64], diag: &[f64], tau: f64, x: &Mat<f64>) -> Mat<f64> {
-        let l = self.pattern.assemble(w);
-        let (cp, ri, v) = (l.symbolic().col_ptr(), l.symbolic().row_idx(), l.val());
-        let n = x.nrows();
-        let rows: Vec<[f64; 3]> = (0..n)
-            .into_par_iter()
-            .map(|i| {
-                let mut out = [x[(i, 0)], x[(i, 1)], x[(i, 2)]];
-                if self.fixed[i] || diag[i] == 0.0 {
-                    return out;
-                }
-                // L is symmetric: column i is row i.
-                let mut lx = [0.0; 3];
-                for p in cp[i]..cp[i + 1] {
-                    for (c, acc) in lx.iter_mut().enumerate() {
-                        *acc += v[p] * x[(ri[p], c)];
-                    }
-                }
-                for c in 0..3 {
-                    out[c] -= tau * lx[c] / diag[i];
-                }
-                out
-            })
-            .collect();
-        Mat::from_fn(n, 3, |i, j| rows[i][j])
+        explicit_with(&self.fixed, &self.pattern.assemble(w), diag, tau, x)
     }
+}
+
+/// L and the mass of an intrinsic Laplacian of `mesh`.
+fn intrinsic_operator(
+    mesh: &TriMesh,
+    topo: &Topology,
+    kind: LaplacianKind,
+) -> Result<(SparseMatrix, Vec<f64>)> {
+    let r = match kind {
+        LaplacianKind::Robust => crate::intrinsic::robust_laplacian(
+            mesh,
+            topo,
+            crate::intrinsic::DEFAULT_MOLLIFY_FACTOR,
+        )?,
+        _ => crate::intrinsic::intrinsic_delaunay(mesh, topo)?,
+    };
+    Ok((r.laplacian, r.mass))
+}
+
+/// $X - \tau D^{-1} L X$ for a symmetric L, the `fixed` vertices (and those with $D = 0$) held.
+fn explicit_with(
+    fixed: &[bool],
+    l: &SparseMatrix,
+    diag: &[f64],
+    tau: f64,
+    x: &Mat<f64>,
+) -> Mat<f64> {
+    let (cp, ri, v) = (l.symbolic().col_ptr(), l.symbolic().row_idx(), l.val());
+    let n = x.nrows();
+    let rows: Vec<[f64; 3]> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let mut out = [x[(i, 0)], x[(i, 1)], x[(i, 2)]];
+            if fixed[i] || diag[i] == 0.0 {
+                return out;
+            }
+            // L is symmetric: column i is row i.
+            let mut lx = [0.0; 3];
+            for p in cp[i]..cp[i + 1] {
+                for (c, acc) in lx.iter_mut().enumerate() {
+                    *acc += v[p] * x[(ri[p], c)];
+                }
+            }
+            for c in 0..3 {
+                out[c] -= tau * lx[c] / diag[i];
+            }
+            out
+        })
+        .collect();
+    Mat::from_fn(n, 3, |i, j| rows[i][j])
 }
 
 /// The degenerate faces of `measures` that have vertex `v` as a corner, or failing that a

@@ -7,7 +7,7 @@ use std::fmt;
 use std::str::FromStr;
 
 /// Match `s` against `names` (in the order of `values`), or an error naming the argument.
-fn pick<T: Copy>(arg: &str, s: &str, names: &[&str], values: &[T]) -> Result<T> {
+pub(crate) fn pick<T: Copy>(arg: &str, s: &str, names: &[&str], values: &[T]) -> Result<T> {
     match names.iter().position(|n| *n == s) {
         Some(i) => Ok(values[i]),
         None => Err(Error::arg(
@@ -22,10 +22,10 @@ fn pick<T: Copy>(arg: &str, s: &str, names: &[&str], values: &[T]) -> Result<T> 
 macro_rules! named {
     ($t:ident, $arg:literal, $($v:ident => $n:literal),+) => {
         impl $t {
-            #[doc = concat!("The names [`FromStr`] takes: ", $("`", $n, "` "),+)]
+            #[doc = concat!("The names [`FromStr`](std::str::FromStr) takes: ", $("`", $n, "` "),+)]
             pub const NAMES: &'static [&'static str] = &[$($n),+];
 
-            /// The name [`FromStr`] takes.
+            /// The name [`FromStr`](std::str::FromStr) takes.
             pub fn name(&self) -> &'static str {
                 match self {
                     $($t::$v => $n),+
@@ -33,20 +33,21 @@ macro_rules! named {
             }
         }
 
-        impl FromStr for $t {
-            type Err = Error;
-            fn from_str(s: &str) -> Result<Self> {
-                pick($arg, s, $t::NAMES, &[$($t::$v),+])
+        impl ::std::str::FromStr for $t {
+            type Err = $crate::error::Error;
+            fn from_str(s: &str) -> $crate::error::Result<Self> {
+                $crate::flow::names::pick($arg, s, $t::NAMES, &[$($t::$v),+])
             }
         }
 
-        impl fmt::Display for $t {
-            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        impl ::std::fmt::Display for $t {
+            fn fmt(&self, f: &mut ::std::fmt::Formatter<'_>) -> ::std::fmt::Result {
                 f.write_str(self.name())
             }
         }
     };
 }
+pub(crate) use named;
 
 named!(Weights, "weights", Cotan => "cotan", Uniform => "uniform");
 named!(Boundary, "boundary", Fixed => "fixed", Free => "free");

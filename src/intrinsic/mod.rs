@@ -34,6 +34,42 @@ use crate::mesh::TriMesh;
 use crate::operators::SparseMatrix;
 use crate::topology::Topology;
 
+/// Which Laplacian (and mass) a solver, the spectrum, a flow or an export uses.
+///
+/// | kind | L | M |
+/// |---|---|---|
+/// | [`LaplacianKind::Cotan`] | the mesh's cotan L ([`crate::operators::laplacian`]) | any [`crate::operators::MassKind`] |
+/// | [`LaplacianKind::IntrinsicDelaunay`] | [`intrinsic_delaunay`]'s L | barycentric on the intrinsic triangles |
+/// | [`LaplacianKind::Robust`] | [`robust_laplacian`]'s L ([`DEFAULT_MOLLIFY_FACTOR`]) | half the tufted cover's barycentric mass |
+///
+/// Names (`FromStr`, `Display`, [`LaplacianKind::NAMES`]): `cotan`, `intrinsic-delaunay`,
+/// `robust`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum LaplacianKind {
+    /// The cotan Laplacian of the mesh as it is.
+    #[default]
+    Cotan,
+    /// The Laplacian of the intrinsic Delaunay triangulation.
+    IntrinsicDelaunay,
+    /// The robust (tufted, mollified) Laplacian of Sharp and Crane 2020.
+    Robust,
+}
+
+crate::flow::names::named!(
+    LaplacianKind,
+    "laplacian",
+    Cotan => "cotan",
+    IntrinsicDelaunay => "intrinsic-delaunay",
+    Robust => "robust"
+);
+
+impl LaplacianKind {
+    /// Whether L and M come from an intrinsic triangulation (not the mesh's own cotan L).
+    pub fn is_intrinsic(&self) -> bool {
+        *self != LaplacianKind::Cotan
+    }
+}
+
 /// An edge is flipped when its cotan weight is below minus this (geometry-central's
 /// `flipToDelaunay` default, so that hodge and robust-laplacian flip the same edges). Cotan
 /// weights are dimensionless, so the tolerance does not depend on the mesh's scale.

@@ -73,6 +73,7 @@ mod symbolic;
 
 pub(crate) use cholesky::Failure;
 pub use cholesky::{CholeskyOptions, FactorKind, Ordering, SpdCholesky, SymbolicAnalysis};
+pub(crate) use dirichlet::MatrixPattern;
 pub use dirichlet::{SYMMETRY_TOLERANCE, check_fixed, check_operator};
 pub use ordering::nested_dissection;
 pub use poisson::{Poisson, ScreenedPoisson};

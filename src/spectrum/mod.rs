@@ -476,6 +476,73 @@ pub fn eigenpairs_with(
             active.push(i);
         }
     }
+    let referenced: Vec<bool> = (0..n).map(|i| topo.is_referenced(i)).collect();
+    let pattern = LaplacianPattern::new(topo);
+    let l = pattern.assemble(edge_weights);
+    let assemble = |diag: &[f64]| pattern.assemble_shifted(diag, 1.0, edge_weights);
+    pencil(
+        &l,
+        &assemble,
+        mass,
+        &referenced,
+        &active,
+        k,
+        options,
+        symbolic,
+        progress,
+    )
+}
+
+/// The `k` smallest eigenpairs of $L\varphi = \lambda M\varphi$ for any symmetric sparse `l`
+/// (V×V, both triangles stored: an intrinsic Laplacian, [`crate::intrinsic`], or a user's
+/// file) and diagonal `mass` (length V), by the same shift-invert Lanczos as [`eigenpairs`]. A
+/// vertex with zero mass and an all-zero row of L (an unreferenced vertex) is left out, as
+/// [`eigenpairs`] leaves out unreferenced vertices; its entries in the eigenvectors are 0.
+///
+/// # Errors
+/// Those of [`crate::solve::check_operator`] (size, finiteness, symmetry, mass, naming the
+/// entry or vertex), and those of [`eigenpairs`] (`k`, the shift, a matrix $L - \sigma M$ that
+/// cannot be factored because `l` is indefinite, pairs that do not converge).
+pub fn eigenpairs_matrix(
+    l: &crate::operators::SparseMatrix,
+    mass: &[f64],
+    k: usize,
+    options: SpectrumOptions,
+    progress: &dyn Progress,
+) -> Result<Spectrum> {
+    let inactive = crate::solve::check_operator(l, mass)?;
+    let referenced: Vec<bool> = inactive.iter().map(|&i| !i).collect();
+    let active: Vec<usize> = (0..mass.len()).filter(|&i| referenced[i]).collect();
+    let pattern = crate::solve::MatrixPattern::new(l);
+    let assemble = |diag: &[f64]| pattern.assemble(diag, 1.0);
+    pencil(
+        l,
+        &assemble,
+        mass,
+        &referenced,
+        &active,
+        k,
+        options,
+        None,
+        progress,
+    )
+}
+
+/// The eigenpairs of the pencil (L, M) on the `active` (referenced) vertices: `assemble`
+/// builds $\operatorname{diag}(d) + L$ (d = −σM on the referenced vertices, 1 elsewhere).
+#[allow(clippy::too_many_arguments)]
+fn pencil(
+    l: &crate::operators::SparseMatrix,
+    assemble: &dyn Fn(&[f64]) -> crate::operators::SparseMatrix,
+    mass: &[f64],
+    referenced: &[bool],
+    active: &[usize],
+    k: usize,
+    options: SpectrumOptions,
+    symbolic: Option<SymbolicAnalysis>,
+    progress: &dyn Progress,
+) -> Result<Spectrum> {
+    let n = mass.len();
     let nact = active.len();
     if k == 0 || k > nact {
         return Err(Error::arg(
@@ -494,26 +561,13 @@ pub fn eigenpairs_with(
         ));
     }
     let sqrt_m: Vec<f64> = (0..n)
-        .map(|i| {
-            if topo.is_referenced(i) {
-                mass[i].sqrt()
-            } else {
-                0.0
-            }
-        })
+        .map(|i| if referenced[i] { mass[i].sqrt() } else { 0.0 })
         .collect();
 
-    let pattern = LaplacianPattern::new(topo);
     let diag: Vec<f64> = (0..n)
-        .map(|i| {
-            if topo.is_referenced(i) {
-                -shift * mass[i]
-            } else {
-                1.0
-            }
-        })
+        .map(|i| if referenced[i] { -shift * mass[i] } else { 1.0 })
         .collect();
-    let a = pattern.assemble_shifted(&diag, 1.0, edge_weights);
+    let a = assemble(&diag);
     progress.stage("factorising", 0);
     // Factored on both paths: the residuals ρ_j need (L − σM)⁻¹.
     let chol = match symbolic {
@@ -522,7 +576,7 @@ pub fn eigenpairs_with(
     };
     let krylov = options.subspace.max(64).max(3 * k + 48);
     let (mut values, vectors) = if nact <= krylov {
-        dense_eigenpairs(&a, &sqrt_m, &active, k, shift)?
+        dense_eigenpairs(&a, &sqrt_m, active, k, shift)?
     } else {
         let op = ShiftInvert {
             chol: &chol,
@@ -550,10 +604,9 @@ pub fn eigenpairs_with(
     let eigenvectors = Mat::from_fn(n, k, |i, j| vectors[(i, order[j])]);
     values = order.iter().map(|&j| values[j]).collect();
     // The weak residuals r_j = Lφ_j − λ_j Mφ_j (on the referenced vertices) ...
-    let l = pattern.assemble(edge_weights);
     let (cp, ri, v) = (l.symbolic().col_ptr(), l.symbolic().row_idx(), l.val());
     let mut r = Mat::from_fn(n, k, |c, j| {
-        if !topo.is_referenced(c) {
+        if !referenced[c] {
             return 0.0;
         }
         let phi = eigenvectors.col(j);
@@ -566,7 +619,7 @@ pub fn eigenpairs_with(
     let residuals = (0..k)
         .map(|j| {
             (0..n)
-                .filter(|&i| topo.is_referenced(i))
+                .filter(|&i| referenced[i])
                 .map(|i| mass[i] * r[(i, j)] * r[(i, j)])
                 .sum::<f64>()
                 .sqrt()

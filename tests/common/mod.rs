@@ -48,3 +48,43 @@ pub fn on_threads<T: Send>(t: usize, f: impl FnOnce() -> T + Send) -> T {
         .unwrap()
         .install(f)
 }
+
+/// A planar n×n grid of the unit square with its interior vertices moved by up to 0.3 of a
+/// cell in a fixed pseudo-random pattern, and every quad split along the same diagonal: many
+/// strongly obtuse triangles, so that cotan weights are negative and intrinsic Delaunay flips
+/// (the tests that use it check both).
+pub fn jittered_grid(n: usize) -> hodge::mesh::TriMesh {
+    let h = 1.0 / n as f64;
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let mut positions = Vec::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            let (dx, dy) = (next(), next());
+            let inner = i > 0 && i < n && j > 0 && j < n;
+            let s = if inner { 0.6 * h } else { 0.0 };
+            positions.push(glam::DVec3::new(
+                i as f64 * h + s * dx,
+                j as f64 * h + s * dy,
+                0.0,
+            ));
+        }
+    }
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    let mut triangles = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    hodge::mesh::TriMesh {
+        positions,
+        triangles,
+    }
+}

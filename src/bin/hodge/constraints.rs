@@ -2,8 +2,10 @@
 //! (`--fix`, `--values`, `--values-fn`, `--pin`, `--laplacian-file`, `--mass-file`) and the
 //! loading of their files. Every error names the file (and the entry).
 
+use crate::report::values;
 use hodge::Surface;
 use hodge::export::{DenseData, read_mtx_array, read_npy, read_npy_real, read_npz};
+use hodge::intrinsic::LaplacianKind;
 use hodge::operators::{MassKind, SparseMatrix};
 use std::path::{Path, PathBuf};
 
@@ -36,6 +38,34 @@ pub struct OperatorFiles {
     /// sparse .npz / .mtx (as `hodge export` writes M).
     #[arg(long = "mass-file")]
     pub mass_file: Option<PathBuf>,
+}
+
+/// `--laplacian cotan|intrinsic-delaunay|robust`: which Laplacian a command uses.
+#[derive(clap::Args, Clone, Copy, Debug)]
+pub struct LaplacianArg {
+    /// The Laplacian: cotan (the mesh's), intrinsic-delaunay (the intrinsic Delaunay
+    /// triangulation's, nonnegative weights) or robust (Sharp and Crane's tufted, mollified
+    /// Laplacian, defined on every mesh). The intrinsic ones come with the barycentric mass of
+    /// their triangles.
+    #[arg(
+        long = "laplacian",
+        default_value = "cotan",
+        value_name = "KIND",
+        value_parser = values::<LaplacianKind>(LaplacianKind::NAMES)
+    )]
+    pub laplacian: LaplacianKind,
+}
+
+impl LaplacianArg {
+    /// The mass kind: `--mass` if given (an intrinsic Laplacian takes only barycentric, checked
+    /// by the library), else mixed for cotan and barycentric for the intrinsic ones.
+    pub fn mass(&self, given: Option<MassKind>) -> MassKind {
+        match (given, self.laplacian.is_intrinsic()) {
+            (Some(m), _) => m,
+            (None, false) => MassKind::Mixed,
+            (None, true) => MassKind::Barycentric,
+        }
+    }
 }
 
 /// Pinned vertices for `hodge smooth`.
@@ -333,6 +363,20 @@ impl OperatorFiles {
         Ok(m)
     }
 
+    /// Name the files in a library error about the operator (`laplacian` or `mass`
+    /// arguments, as [`hodge::solve::check_operator`] and the spectrum give them).
+    pub fn name_errors(&self, e: hodge::Error) -> hodge::Error {
+        match (&e, &self.laplacian_file, &self.mass_file) {
+            (hodge::Error::InvalidArgument { name, .. }, _, Some(m)) if name == "mass" => {
+                in_file(e, "--mass-file", m)
+            }
+            (hodge::Error::InvalidArgument { name, .. }, Some(l), _) if name == "laplacian" => {
+                in_file(e, "--laplacian-file", l)
+            }
+            _ => e,
+        }
+    }
+
     /// Check a user's (L, mass), naming the files in the error.
     pub fn check(&self, l: &SparseMatrix, mass: &[f64]) -> hodge::Result<()> {
         hodge::solve::check_operator(l, mass)
@@ -400,10 +444,13 @@ pub fn laplace_rhs(n: usize, fixed: Option<&FixedValues>) -> (faer::Mat<f64>, bo
 }
 
 /// Solve `hodge solve`'s system: Poisson (`t` = None) or screened Poisson, with or without
-/// fixed values, on the surface's cotan L and mass `kind` or on the user's files.
+/// fixed values, on the surface's cotan L and mass `kind`, an intrinsic Laplacian
+/// (`laplacian`) with its mass, or the user's files.
+#[allow(clippy::too_many_arguments)]
 pub fn solve(
     surface: &Surface,
     t: Option<f64>,
+    laplacian: LaplacianKind,
     kind: MassKind,
     f: faer::MatRef<'_, f64>,
     fixed: Option<&FixedValues>,
@@ -416,7 +463,22 @@ pub fn solve(
         None => e,
     };
     let opts = CholeskyOptions::default();
-    let solver = match (op.laplacian(surface)?, op.mass_file.is_some()) {
+    if laplacian.is_intrinsic() && op.laplacian_file.is_some() {
+        return Err(hodge::Error::arg(
+            "laplacian-file",
+            format!(
+                "replaces the mesh's Laplacian; it cannot be combined with --laplacian {laplacian}"
+            ),
+        ));
+    }
+    // An intrinsic Laplacian goes the way of a user's L (its pattern is not the mesh's).
+    let (user_l, intrinsic_mass) = if laplacian.is_intrinsic() {
+        let (l, m) = surface.laplacian_of(laplacian, kind)?;
+        (Some(l.clone()), Some(m))
+    } else {
+        (op.laplacian(surface)?, None)
+    };
+    let solver = match (user_l, op.mass_file.is_some()) {
         (None, false) => match t {
             None => Ready::poisson(surface.poisson_fixed(kind, idx).map_err(named)?),
             Some(t) => Ready::screened(
@@ -439,7 +501,10 @@ pub fn solve(
             }
         }
         (Some(l), _) => {
-            let mass = op.mass(surface, kind)?;
+            let mass = match (intrinsic_mass, &op.mass_file) {
+                (Some(m), None) => m.to_vec(),
+                _ => op.mass(surface, kind)?,
+            };
             op.check(&l, &mass)?;
             match t {
                 None => Ready::poisson(Poisson::from_matrix(&l, &mass, idx, opts).map_err(named)?),

@@ -118,6 +118,7 @@ pub(crate) fn write_folder(
             convention: o.convention.into(),
             integration: o.integration.into(),
             mass_kind: None,
+            laplacian: None,
             degenerate_policy: Some(surface.policy().describe()),
             near_zero_weights: None,
             mesh: mesh.clone(),

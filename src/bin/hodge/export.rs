@@ -1,5 +1,5 @@
 //! `hodge export MESH --ops LIST --format mtx|npz|petsc -o DIR [--mass KIND]
-//! [--degenerate POLICY] [--force] [--compress] [--json]`.
+//! [--laplacian KIND] [--degenerate POLICY] [--force] [--compress] [--json]`.
 
 use crate::report::{DegenerateArg, JsonArg, Summary, envelope, human_bytes, print_stdout, values};
 use hodge::Surface;
@@ -36,9 +36,16 @@ pub struct Args {
     /// Output folder (created if absent).
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Diagonal mass kind: mixed (libigl's VORONOI), barycentric or circumcentric.
-    #[arg(long, default_value = "mixed", value_parser = values::<MassKind>(MassKind::NAMES))]
-    pub mass: MassKind,
+    /// Diagonal mass kind: mixed (libigl's VORONOI; the default with the cotan Laplacian),
+    /// barycentric (the default and the only kind with an intrinsic --laplacian) or
+    /// circumcentric.
+    #[arg(long, value_parser = values::<MassKind>(MassKind::NAMES))]
+    pub mass: Option<MassKind>,
+    /// Which Laplacian L, M and star0 are: with intrinsic-delaunay or robust, L.npz and M.npz
+    /// hold that Laplacian and its mass (as L_idt/M_idt or L_robust/M_robust); operators built
+    /// on the mesh's cotan weights are refused (skipped by `all`).
+    #[command(flatten)]
+    pub laplacian: crate::constraints::LaplacianArg,
     /// Replace existing files.
     #[arg(long)]
     pub force: bool,
@@ -56,9 +63,10 @@ pub fn run(args: Args) -> hodge::Result<()> {
     let format = args.format;
     let opts = ExportOptions {
         format,
-        mass: args.mass,
+        mass: args.laplacian.mass(args.mass),
         force: args.force,
         compress: args.compress,
+        laplacian: args.laplacian.laplacian,
     };
     // Refuse an export that would be refused before reading and measuring the mesh.
     hodge::export::check_outputs(&requests, &args.output, &opts)?;
@@ -128,6 +136,8 @@ pub fn run(args: Args) -> hodge::Result<()> {
             output: String,
             manifest: String,
             degenerate: String,
+            laplacian: &'a str,
+            mass: &'a str,
             files: Vec<&'a hodge::export::ManifestEntry>,
             skipped: Vec<&'a hodge::export::SkippedEntry>,
         }
@@ -135,6 +145,8 @@ pub fn run(args: Args) -> hodge::Result<()> {
             output: args.output.display().to_string(),
             manifest: manifest_path.display().to_string(),
             degenerate: surface.policy().describe(),
+            laplacian: opts.laplacian.name(),
+            mass: opts.mass.name(),
             files: written,
             skipped: manifest
                 .skipped

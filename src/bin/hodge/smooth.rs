@@ -29,9 +29,15 @@ pub struct Args {
     /// Number of steps.
     #[arg(long, default_value_t = 10)]
     pub steps: usize,
-    /// Diagonal mass: mixed (default), barycentric or circumcentric.
-    #[arg(long, default_value = "mixed", value_parser = values::<MassKind>(MassKind::NAMES))]
-    pub mass: MassKind,
+    /// Diagonal mass: mixed (the default with the cotan Laplacian), barycentric (the default and
+    /// the only kind with an intrinsic --laplacian) or circumcentric.
+    #[arg(long, value_parser = values::<MassKind>(MassKind::NAMES))]
+    pub mass: Option<MassKind>,
+    /// The Laplacian of the cotan-weighted flows (mcf, cmcf, laplacian, taubin --weights
+    /// cotan), rebuilt from the positions at each step (cmcf: once); uniform weights refuse an
+    /// intrinsic one.
+    #[command(flatten)]
+    pub laplacian: crate::constraints::LaplacianArg,
     /// Laplacian smoothing: explicit (forward Euler) instead of implicit.
     #[arg(long)]
     pub explicit: bool,
@@ -123,7 +129,8 @@ pub fn run(args: Args) -> Result<(), Failure> {
     let source = loaded.source.clone();
     let mut opts = FlowOptions::new(flow_kind(&args));
     opts.dt = args.dt;
-    opts.mass = args.mass;
+    opts.mass = args.laplacian.mass(args.mass);
+    opts.laplacian = args.laplacian.laplacian;
     opts.boundary = args.boundary;
     opts.degenerate = mode;
     let pins = args.pins.load(loaded.mesh.n_vertices())?;
@@ -223,6 +230,8 @@ pub fn run(args: Args) -> Result<(), Failure> {
         #[derive(serde::Serialize)]
         struct Report<'a> {
             flow: &'a str,
+            laplacian: &'a str,
+            mass: &'a str,
             dt: f64,
             steps: usize,
             frames: usize,
@@ -234,6 +243,8 @@ pub fn run(args: Args) -> Result<(), Failure> {
         }
         let r = Report {
             flow: opts.kind.name(),
+            laplacian: opts.laplacian.name(),
+            mass: opts.mass.name(),
             dt: args.dt,
             steps: done,
             frames,

@@ -1,5 +1,5 @@
 //! `hodge solve MESH (--t T | --poisson | --laplace) (--rhs FILE.npy | --rhs-fn x|y|z)
-//! [--mass KIND] [--degenerate POLICY] [--json] -o u.npy`, with fixed values and users'
+//! [--mass KIND] [--laplacian KIND] [--degenerate POLICY] [--json] -o u.npy`, with fixed values and users'
 //! operators from [`crate::constraints`].
 
 use crate::report::{DegenerateArg, JsonArg, Summary, envelope, print_stdout, values};
@@ -33,9 +33,12 @@ pub struct Args {
     /// Right-hand side from the vertex coordinates: x, y, z, or a comma list such as x,y,z.
     #[arg(long = "rhs-fn")]
     pub rhs_fn: Option<String>,
-    /// Diagonal mass: mixed (default), barycentric or circumcentric.
-    #[arg(long, default_value = "mixed", value_parser = values::<MassKind>(MassKind::NAMES))]
-    pub mass: MassKind,
+    /// Diagonal mass: mixed (the default with the cotan Laplacian), barycentric (the default and
+    /// the only kind with an intrinsic --laplacian) or circumcentric.
+    #[arg(long, value_parser = values::<MassKind>(MassKind::NAMES))]
+    pub mass: Option<MassKind>,
+    #[command(flatten)]
+    pub laplacian: crate::constraints::LaplacianArg,
     #[command(flatten)]
     pub degenerate: DegenerateArg,
     #[command(flatten)]
@@ -104,10 +107,12 @@ pub fn run(args: Args) -> hodge::Result<()> {
     } else {
         Some(args.t.expect("clap requires --t without --poisson"))
     };
+    let mass_kind = args.laplacian.mass(args.mass);
     let u = crate::constraints::solve(
         &surface,
         t,
-        args.mass,
+        args.laplacian.laplacian,
+        mass_kind,
         f.as_ref(),
         fixed.as_ref(),
         &args.operator,
@@ -132,6 +137,7 @@ pub fn run(args: Args) -> hodge::Result<()> {
             problem: &'a str,
             t: Option<f64>,
             mass: &'a str,
+            laplacian: &'a str,
             degenerate: String,
             fixed_vertices: usize,
             vertices: usize,
@@ -143,7 +149,16 @@ pub fn run(args: Args) -> hodge::Result<()> {
         let r = Report {
             problem: name,
             t,
-            mass: args.mass.name(),
+            mass: if args.operator.mass_file.is_some() {
+                "file"
+            } else {
+                mass_kind.name()
+            },
+            laplacian: if args.operator.laplacian_file.is_some() {
+                "file"
+            } else {
+                args.laplacian.laplacian.name()
+            },
             degenerate: args.degenerate.degenerate.describe(),
             fixed_vertices: fixed.as_ref().map_or(0, |f| f.vertices.len()),
             vertices: n,

@@ -1,4 +1,5 @@
-//! `hodge spectrum MESH -k K [--mass KIND] [--degenerate POLICY] [--json] [-o eig.npz]`.
+//! `hodge spectrum MESH -k K [--mass KIND] [--laplacian KIND] [--laplacian-file L.npz|.mtx]
+//! [--mass-file M.npz|.npy] [--degenerate POLICY] [--json] [-o eig.npz]`.
 
 use crate::report::{Bar, DegenerateArg, JsonArg, Summary, envelope, print_stdout, values};
 use hodge::Surface;
@@ -23,9 +24,14 @@ pub struct Args {
     /// Number of eigenpairs (the smallest eigenvalues of L φ = λ M φ).
     #[arg(short = 'k', default_value_t = 10)]
     pub k: usize,
-    /// Diagonal mass: mixed (default), barycentric or circumcentric.
-    #[arg(long, default_value = "mixed", value_parser = values::<MassKind>(MassKind::NAMES))]
-    pub mass: MassKind,
+    /// Diagonal mass: mixed (the default with the cotan Laplacian), barycentric (the default and
+    /// the only kind with an intrinsic --laplacian) or circumcentric.
+    #[arg(long, value_parser = values::<MassKind>(MassKind::NAMES))]
+    pub mass: Option<MassKind>,
+    #[command(flatten)]
+    pub laplacian: crate::constraints::LaplacianArg,
+    #[command(flatten)]
+    pub operator: crate::constraints::OperatorFiles,
     #[command(flatten)]
     pub degenerate: DegenerateArg,
     #[command(flatten)]
@@ -41,6 +47,9 @@ pub struct Args {
 #[derive(serde::Serialize)]
 struct Report<'a> {
     mass: &'a str,
+    laplacian: &'a str,
+    laplacian_file: Option<String>,
+    mass_file: Option<String>,
     degenerate: String,
     shift: f64,
     eigenvalues: &'a [f64],
@@ -53,23 +62,60 @@ struct Report<'a> {
 
 pub fn run(args: Args) -> hodge::Result<()> {
     if let Some(out) = &args.output {
-        hodge::io::atomic::check_output(out, args.force, &[Path::new(&args.mesh)])?;
+        let mut inputs = vec![Path::new(&args.mesh)];
+        inputs.extend(args.operator.inputs());
+        hodge::io::atomic::check_output(out, args.force, &inputs)?;
     }
+    let kind = args.laplacian.laplacian;
+    if kind.is_intrinsic() && args.operator.laplacian_file.is_some() {
+        return Err(hodge::Error::arg(
+            "laplacian-file",
+            format!("replaces the mesh's Laplacian; it cannot be combined with --laplacian {kind}"),
+        ));
+    }
+    let mass_kind = args.laplacian.mass(args.mass);
     let mut summary = Summary::start("spectrum");
     let policy = args.degenerate.degenerate;
     let surface = Surface::load(&args.mesh, policy)?;
     let opts = SpectrumOptions::default();
     let bar = Bar::new(0, "restarts");
     bar.bar().set_message("analysing");
-    let s = hodge::spectrum::eigenpairs_with(
-        surface.topology(),
-        surface.cotan_weights(),
-        surface.mass_diagonal(args.mass),
-        args.k,
-        opts,
-        Some(surface.symbolic()?.clone()),
-        &bar,
-    )?;
+    let s = if kind.is_intrinsic() || args.operator.laplacian_file.is_some() {
+        // Any L other than the mesh's cotan L: the matrix path, checked (files named).
+        let user = args.operator.laplacian(&surface)?;
+        let (l, own_mass) = match &user {
+            Some(l) => (l, None),
+            None => {
+                let (l, m) = surface.laplacian_of(kind, mass_kind)?;
+                (l, Some(m))
+            }
+        };
+        let mass = match (&args.operator.mass_file, own_mass) {
+            (None, Some(m)) => m.to_vec(),
+            _ => args.operator.mass(&surface, mass_kind)?,
+        };
+        hodge::spectrum::eigenpairs_matrix(l, &mass, args.k, opts, &bar)
+            .map_err(|e| args.operator.name_errors(e))?
+    } else {
+        let own;
+        let mass = match &args.operator.mass_file {
+            Some(_) => {
+                own = args.operator.mass(&surface, mass_kind)?;
+                &own[..]
+            }
+            None => surface.mass_diagonal(mass_kind),
+        };
+        hodge::spectrum::eigenpairs_with(
+            surface.topology(),
+            surface.cotan_weights(),
+            mass,
+            args.k,
+            opts,
+            Some(surface.symbolic()?.clone()),
+            &bar,
+        )
+        .map_err(|e| args.operator.name_errors(e))?
+    };
     drop(bar);
     let source = &surface.loaded().source;
     if let Some(path) = &args.output {
@@ -80,7 +126,26 @@ pub fn run(args: Args) -> hodge::Result<()> {
     }
     if args.json.json {
         let r = Report {
-            mass: args.mass.name(),
+            mass: if args.operator.mass_file.is_some() {
+                "file"
+            } else {
+                mass_kind.name()
+            },
+            laplacian: if args.operator.laplacian_file.is_some() {
+                "file"
+            } else {
+                kind.name()
+            },
+            laplacian_file: args
+                .operator
+                .laplacian_file
+                .as_ref()
+                .map(|p| p.display().to_string()),
+            mass_file: args
+                .operator
+                .mass_file
+                .as_ref()
+                .map(|p| p.display().to_string()),
             degenerate: policy.describe(),
             shift: s.shift,
             eigenvalues: &s.eigenvalues,
@@ -94,8 +159,17 @@ pub fn run(args: Args) -> hodge::Result<()> {
         let mut t = String::new();
         let _ = writeln!(
             t,
-            "# L φ = λ M φ on {} ({} mass), shift σ = {:e}",
-            source, args.mass, s.shift
+            "# L φ = λ M φ on {} ({} L, {} mass), shift σ = {:e}",
+            source,
+            match &args.operator.laplacian_file {
+                Some(p) => p.display().to_string(),
+                None => kind.name().to_string(),
+            },
+            match &args.operator.mass_file {
+                Some(p) => p.display().to_string(),
+                None => mass_kind.name().to_string(),
+            },
+            s.shift
         );
         let _ = writeln!(t, "# {RESIDUAL_NOTE}");
         let _ = writeln!(t, "{:>5}  {:>22}  {:>10}", "j", "eigenvalue", "residual");
