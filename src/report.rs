@@ -49,6 +49,10 @@ pub struct MeshReport {
     pub area: f64,
     /// `[[xmin, ymin, zmin], [xmax, ymax, zmax]]` over referenced vertices.
     pub bounding_box: [[f64; 3]; 2],
+    /// The edge flips the intrinsic Delaunay triangulation needs
+    /// ([`crate::intrinsic::intrinsic_delaunay_flips`]); `None` (JSON `null`) where it is not
+    /// defined (a zero-area face).
+    pub intrinsic_delaunay_flips: Option<usize>,
 }
 
 impl MeshReport {
@@ -103,6 +107,39 @@ impl MeshReport {
             genus: topo.genus(),
             area,
             bounding_box: [lo.to_array(), hi.to_array()],
+            intrinsic_delaunay_flips: crate::intrinsic::intrinsic_delaunay_flips(mesh, topo).ok(),
+        })
+    }
+}
+
+/// What `hodge curvature --json` prints (and Python's curvature `summary` holds): the
+/// [`CurvatureSummary`](crate::curvature::CurvatureSummary)'s fields and the intrinsic Delaunay
+/// flip count.
+#[derive(Debug, Clone, Serialize)]
+pub struct CurvatureReport {
+    /// The summary.
+    #[serde(flatten)]
+    pub summary: crate::curvature::CurvatureSummary,
+    /// As [`MeshReport::intrinsic_delaunay_flips`].
+    pub intrinsic_delaunay_flips: Option<usize>,
+}
+
+impl CurvatureReport {
+    /// The report of `surface`'s curvature summary of the mass `mass` (computed once there).
+    ///
+    /// # Errors
+    /// Those of [`crate::Surface::curvature_summary`].
+    pub fn new(
+        surface: &crate::Surface,
+        mass: crate::operators::MassKind,
+    ) -> crate::Result<CurvatureReport> {
+        Ok(CurvatureReport {
+            summary: surface.curvature_summary(mass)?,
+            intrinsic_delaunay_flips: crate::intrinsic::intrinsic_delaunay_flips(
+                surface.mesh(),
+                surface.topology(),
+            )
+            .ok(),
         })
     }
 }

@@ -801,8 +801,8 @@ impl Mesh {
     fn curvature_summary<'py>(&self, py: Python<'py>, mass: &str) -> PyResult<Bound<'py, PyAny>> {
         let k = mass_kind(mass)?;
         let s = &self.surface;
-        let summary = run(py, || s.curvature_summary(k))?;
-        json(py, &envelope(&summary.source, &summary)?)
+        let r = run(py, || hodge::report::CurvatureReport::new(s, k))?;
+        json(py, &envelope(&r.summary.source, &r)?)
     }
 
     fn steiner<'py>(

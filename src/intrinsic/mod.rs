@@ -127,6 +127,18 @@ pub fn intrinsic_delaunay(mesh: &TriMesh, topo: &Topology) -> Result<IntrinsicLa
     Ok(IntrinsicLaplacian::new(tri, 1.0, n_flips, 0.0))
 }
 
+/// The number of edge flips [`intrinsic_delaunay`] makes on `mesh`, without building its L
+/// and M (what `hodge info` and `hodge curvature` report).
+///
+/// # Errors
+/// As [`intrinsic_delaunay`].
+pub fn intrinsic_delaunay_flips(mesh: &TriMesh, topo: &Topology) -> Result<usize> {
+    let lengths = tufted::edge_lengths(mesh, topo);
+    let mut tri = tufted::mesh_triangulation(mesh, topo, &lengths);
+    tri.check_faces()?;
+    delaunay::flip_to_delaunay(&mut tri, DELAUNAY_TOLERANCE)
+}
+
 /// The robust Laplacian of Sharp and Crane 2020, as robust-laplacian's
 /// `mesh_laplacian(V, F, mollify_factor)` defines it: mollify the edge lengths
 /// ([`mollify::mollify_epsilon`] with `mollify_factor`, [`DEFAULT_MOLLIFY_FACTOR`] there; 0

@@ -18,7 +18,21 @@ diagonal it has when the queue reaches it, and the two queues run in different o
 L_robust and M_robust differ beyond TOL, the pair is reported as a tie difference (not a
 failure) only if every L entry differs by at most 1e-6 (absolute: a weight left within the
 tolerance) and the two masses have the same total to 1e-12 relative (diagonals exchanged in a
-quadrilateral move area between its corners, never in or out); anything else fails.
+quadrilateral move area between its corners, never in or out) and, off the vertices of the
+quadrilaterals whose diagonal differs (the entries present in one pattern only), L and M agree
+to TOL; anything else fails.
+
+beast.obj is such a case (measured with robust-laplacian 1.0.0): three quadrilaterals of the
+tufted cover end with the other diagonal. Two are co-circular to rounding (mirror-symmetric
+quads: the diagonal weights are 2e-16 and 2e-15), one is nearly so (vertices 12322, 12480,
+12682, 12841: hodge keeps (12322, 12841) with weight +4.37e-8, robust-laplacian keeps
+(12480, 12682) with weight -4.37e-8, both inside the 1e-6 tolerance, so neither flips). That
+quad gives L's 3.5e-10 relative difference (a diagonal entry moves by 9.6e-8, max |L| is 275);
+the masses of the 14 vertices of the three quads move by up to 0.41 (2.2% of max M) with the
+same total. Off those 14 vertices L agrees to 9.5e-13 and M to 3.8e-16, so neither the
+mollification (its epsilon and summation order) nor the cotangent formulas differ: only the
+flip order, which decides ties (hodge: a FIFO of edges in order of first appearance in the
+faces; geometry-central: its own edge order).
 Prints one line per check and `N passed, N failed, N skipped`; exits 1 on any failure.
 """
 
@@ -101,9 +115,24 @@ def main():
             dl = abs(sp.csc_matrix(S["L_robust"]) - sp.csc_matrix(L)).max()
             dm = abs(S["M_robust"].diagonal().sum() - M.diagonal().sum()) / M.diagonal().sum()
             nv = int((abs(S["M_robust"].diagonal() - M.diagonal()) > TOL * M.diagonal().max()).sum())
-            if dl <= 1e-6 and dm <= 1e-12:
+            # The corners of the quadrilaterals whose diagonal differs: the two ends of an
+            # edge present in one pattern only and their common neighbours in that pattern.
+            ph = (sp.csr_matrix(S["L_robust"]) != 0).astype(np.int8)
+            pr = (sp.csr_matrix(L) != 0).astype(np.int8)
+            diff = (ph != pr).tocoo()
+            quad = np.zeros(len(V), bool)
+            for i, j in zip(diff.row, diff.col):
+                pat = ph if ph[i, j] else pr
+                common = np.intersect1d(pat[i].indices, pat[j].indices)
+                quad[[i, j]] = True
+                quad[common] = True
+            keep = ~quad
+            el = rel(sp.csr_matrix(S["L_robust"])[keep][:, keep], sp.csr_matrix(L)[keep][:, keep])
+            em = rel(sp.diags(S["M_robust"].diagonal()[keep]), sp.diags(M.diagonal()[keep]))
+            if dl <= 1e-6 and dm <= 1e-12 and el <= TOL and em <= TOL:
                 tie = (f"max |dL| {dl:.2e}, total mass rel {dm:.1e}, "
-                       f"{nv} vertices with different mass")
+                       f"{nv} vertices with different mass, {diff.nnz // 2} edges in one pattern only; off their "
+                       f"{int(quad.sum())} quad corners L {el:.1e}, M {em:.1e}")
         for name, r in checks:
             if tie and name in ("L_robust", "M_robust") and r > TOL:
                 print(f"  TIE  {label:<22} {name:<20} rel {r:.2e}: {tie}")

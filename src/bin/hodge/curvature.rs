@@ -55,7 +55,8 @@ pub fn run(args: Args) -> hodge::Result<()> {
         report.wrote(path);
     }
     if args.json.json {
-        print_stdout(&(envelope(&summary.source, &summary) + "\n"))?;
+        let r = hodge::report::CurvatureReport::new(&surface, args.mass)?;
+        print_stdout(&(envelope(&summary.source, &r) + "\n"))?;
     } else {
         print_human(
             &summary,

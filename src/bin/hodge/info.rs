@@ -60,10 +60,10 @@ pub fn run(args: Args) -> hodge::Result<()> {
         "bounding box    [{:.4}, {:.4}, {:.4}] .. [{:.4}, {:.4}, {:.4}]",
         lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]
     );
-    // The intrinsic Delaunay triangulation's flips (issue 18); refused on zero-area faces.
-    match hodge::intrinsic::intrinsic_delaunay(&loaded.mesh, &topo) {
-        Ok(idt) => println!("intrinsic Delaunay  {} edge flips", idt.n_flips),
-        Err(e) => println!("intrinsic Delaunay  - ({e})"),
+    // The intrinsic Delaunay triangulation's flips (issue 18); not defined with zero-area faces.
+    match r.intrinsic_delaunay_flips {
+        Some(n) => println!("intrinsic Delaunay  {n} edge flips"),
+        None => println!("intrinsic Delaunay  - (not defined: the mesh has zero-area faces)"),
     }
     let problems = [
         ("non-manifold edges", r.non_manifold_edges),
