@@ -25,7 +25,30 @@ pub fn laplacian(tri: &IntrinsicTriangulation, scale: f64) -> SparseMatrix {
             }
         }
     }
-    pairs.sort_by_key(|&(a, b, _)| (a, b));
+    // Sorted by (low, high) keeping face order among equal pairs (so that the sums below run
+    // in face order): a counting sort by the low vertex, then a stable sort of each bucket by
+    // the high one; the same order as a stable sort by (low, high), in linear time for the
+    // bulk (the buckets hold a vertex's few sides).
+    let pairs = {
+        let mut start = vec![0usize; n + 1];
+        for &(a, _, _) in &pairs {
+            start[a as usize + 1] += 1;
+        }
+        for v in 0..n {
+            start[v + 1] += start[v];
+        }
+        let mut cursor = start.clone();
+        let mut sorted = vec![(0u32, 0u32, 0.0f64); pairs.len()];
+        for &p in &pairs {
+            let c = &mut cursor[p.0 as usize];
+            sorted[*c] = p;
+            *c += 1;
+        }
+        for v in 0..n {
+            sorted[start[v]..start[v + 1]].sort_by_key(|p| p.1);
+        }
+        sorted
+    };
     let mut merged: Vec<(u32, u32, f64)> = Vec::with_capacity(pairs.len());
     for (a, b, w) in pairs {
         match merged.last_mut() {

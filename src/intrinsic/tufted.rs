@@ -84,15 +84,13 @@ pub fn tufted_cover(mesh: &TriMesh, topo: &Topology, lengths: &[f64]) -> Intrins
         if hs.is_empty() {
             continue;
         }
-        let p_tail = mesh.positions[ta as usize];
-        let (bx, by) = tangent_basis(mesh.positions[tb as usize] - p_tail);
         around.clear();
-        around.extend(hs.iter().map(|&h| {
-            let (f, k) = (h as usize / 3, h as usize % 3);
-            let out = (mesh.positions[mesh.triangles[f][k] as usize] - p_tail).normalize_or_zero();
-            (by.dot(out).atan2(bx.dot(out)), h)
-        }));
-        around.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        if hs.len() <= 2 {
+            // One or two faces: every cyclic order is the same gluing (no angles needed).
+            around.extend(hs.iter().map(|&h| (0.0, h)));
+        } else {
+            sort_around(mesh, [ta, tb], hs, &mut around);
+        }
         // The copies of front side h: the front runs tail → head when its sign is +1.
         let copy = |h: u32, tail_to_head: bool| -> u32 {
             let (f, k) = (h as usize / 3, h as usize % 3);
@@ -112,6 +110,20 @@ pub fn tufted_cover(mesh: &TriMesh, topo: &Topology, lengths: &[f64]) -> Intrins
         }
     }
     IntrinsicTriangulation::from_parts(mesh.n_vertices(), faces, side_lengths, twins)
+}
+
+/// The half-edges `hs` of the edge `[ta, tb]` with their faces' angles around it, sorted by
+/// the angle of their opposite corners in the tangent basis of the edge, decreasing (ties by
+/// half-edge).
+fn sort_around(mesh: &TriMesh, [ta, tb]: [u32; 2], hs: &[u32], around: &mut Vec<(f64, u32)>) {
+    let p_tail = mesh.positions[ta as usize];
+    let (bx, by) = tangent_basis(mesh.positions[tb as usize] - p_tail);
+    around.extend(hs.iter().map(|&h| {
+        let (f, k) = (h as usize / 3, h as usize % 3);
+        let out = (mesh.positions[mesh.triangles[f][k] as usize] - p_tail).normalize_or_zero();
+        (by.dot(out).atan2(bx.dot(out)), h)
+    }));
+    around.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
 }
 
 /// geometry-central's `Vector3::buildTangentBasis`: $x = t \times n / \lVert\cdot\rVert$ with
