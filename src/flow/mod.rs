@@ -468,12 +468,12 @@ impl Flow {
         let new_x = match self.options.kind {
             FlowKind::Mcf => {
                 let (w, m) = self.operator(Weights::Cotan);
-                self.implicit(&w, &m, self.options.dt, &x, false)?
+                self.implicit(&w, &m, self.options.dt, x, false)?
             }
             FlowKind::Cmcf => {
                 let (_, m) = self.operator(Weights::Cotan);
                 let w0 = self.initial_weights.take().expect("cmcf keeps L0");
-                let r = self.implicit(&w0, &m, self.options.dt, &x, false);
+                let r = self.implicit(&w0, &m, self.options.dt, x, false);
                 self.initial_weights = Some(w0);
                 r?
             }
@@ -481,11 +481,11 @@ impl Flow {
                 let (w, m) = self.operator(weights);
                 // Uniform weights do not depend on the positions: factor once.
                 let constant = weights == Weights::Uniform;
-                self.implicit(&w, &m, self.options.dt, &x, constant)?
+                self.implicit(&w, &m, self.options.dt, x, constant)?
             }
             FlowKind::LaplacianExplicit(weights) => {
                 let (w, m) = self.operator(weights);
-                self.explicit(&w, &m, self.options.dt, &x)
+                self.explicit(&w, &m, self.options.dt, x)
             }
             FlowKind::Taubin {
                 lambda,
@@ -493,7 +493,7 @@ impl Flow {
                 weights,
             } => {
                 let (w, m) = self.operator(weights);
-                let half = self.explicit(&w, &m, lambda, &x);
+                let half = self.explicit(&w, &m, lambda, x);
                 // The second pass uses the operator at the intermediate positions when it depends
                 // on them (cotan), as Taubin's two-pass filter on the current geometry.
                 let (w2, m2) = if weights == Weights::Cotan {
