@@ -713,7 +713,7 @@ impl Surface {
     /// barycentric mass of its triangles. Both cached.
     ///
     /// # Errors
-    /// [`Error::InvalidArgument`](crate::Error::InvalidArgument) (argument `mass`) for an
+    /// [`Error::InvalidArgument`] (argument `mass`) for an
     /// intrinsic kind with a mass other than [`MassKind::Barycentric`]; those of the intrinsic
     /// Laplacians.
     pub fn laplacian_of(
