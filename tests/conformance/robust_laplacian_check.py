@@ -22,7 +22,7 @@ quadrilateral move area between its corners, never in or out) and, off the verti
 quadrilaterals whose diagonal differs (the entries present in one pattern only), L and M agree
 to TOL; anything else fails.
 
-beast.obj is such a case (measured with robust-laplacian 1.0.0): three quadrilaterals of the
+beast.obj is such a case (measured with robust-laplacian 1.1.0): three quadrilaterals of the
 tufted cover end with the other diagonal. Two are co-circular to rounding (mirror-symmetric
 quads: the diagonal weights are 2e-16 and 2e-15), one is nearly so (vertices 12322, 12480,
 12682, 12841: hodge keeps (12322, 12841) with weight +4.37e-8, robust-laplacian keeps
