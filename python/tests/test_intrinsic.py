@@ -57,3 +57,58 @@ def test_robust_laplacian_matches_robust_laplacian_package():
         L0, M0 = rl.mesh_laplacian(V, F, mollify_factor=factor)
         assert abs(L - L0).max() <= 1e-10 * abs(L0).max()
         assert abs(M - M0).max() <= 1e-10 * abs(M0).max()
+
+
+def jittered():
+    """A torus with its vertices moved, so that intrinsic Delaunay flips."""
+    V, F = hodge.builtin("torus:24x12")
+    return V + 0.05 * np.sin(7 * V[:, [1, 2, 0]]), F
+
+
+def test_laplacian_keyword_on_spectrum_solves_smooth_and_export(tmp_path):
+    V, F = jittered()
+    m = hodge.Mesh(V, F)
+    L, M, n = m.intrinsic_delaunay()
+    assert n > 0
+    Li, mi = m.laplacian_of("intrinsic-delaunay")
+    assert abs(Li - L).max() == 0 and np.array_equal(mi, M.diagonal())
+    Lc, mc = m.laplacian_of()
+    assert abs(Lc - m.laplacian()).max() == 0
+    assert np.array_equal(mc, m.mass_diagonal("mixed"))
+    # The spectrum of L phi = lambda M phi with the chosen L: the pencil's equation holds.
+    for kind in ["intrinsic-delaunay", "robust"]:
+        Lk, mk = m.laplacian_of(kind)
+        w, phi = m.spectrum(6, laplacian=kind)
+        r = Lk @ phi - mk[:, None] * phi * w[None, :]
+        assert np.abs(r).max() <= 1e-8 * abs(Lk).max()
+        assert abs(w[0]) < 1e-9 * w[-1]
+        # Solves: (M + tL) u = M f, checked through the operator itself.
+        f = V[:, 0]
+        u = m.screened_poisson(0.1, f, laplacian=kind)
+        assert np.abs(mk * u + 0.1 * (Lk @ u) - mk * f).max() <= 1e-10 * np.abs(mk * f).max()
+        u = m.poisson(f, laplacian=kind)
+        g = f - (mk @ f) / mk.sum()
+        assert np.abs(Lk @ u - mk * g).max() <= 1e-9 * np.abs(mk * g).max()
+    # Export writes the robust L and M as L and M.
+    man = m.export(tmp_path / "r", ops="L,M", laplacian="robust")
+    assert {e["laplacian"] for e in man["files"]} == {"robust"}
+    Lr, Mr, _ = hodge.robust_laplacian(V, F)
+    assert abs(sp.load_npz(tmp_path / "r" / "L.npz") - Lr).max() == 0
+    assert abs(sp.load_npz(tmp_path / "r" / "M.npz") - Mr).max() == 0
+    # Smoothing with an intrinsic Laplacian runs; uniform weights refuse it.
+    Vs, _, log = m.smooth("laplacian", steps=2, laplacian="intrinsic-delaunay")
+    assert len(log) == 2 and np.isfinite(Vs).all()
+    with pytest.raises(hodge.HodgeError, match="uniform weights"):
+        m.smooth("taubin", steps=1, laplacian="robust")
+    with pytest.raises(hodge.HodgeError, match="barycentric"):
+        m.spectrum(3, mass="mixed", laplacian="robust")
+    with pytest.raises(hodge.HodgeError, match="intrinsic-delaunay"):
+        m.spectrum(3, laplacian="delaunay")
+
+
+def test_info_and_curvature_carry_the_flip_count():
+    V, F = jittered()
+    m = hodge.Mesh(V, F)
+    _, _, n = m.intrinsic_delaunay()
+    assert m.info()["intrinsic_delaunay_flips"] == n
+    assert m.curvature().summary["intrinsic_delaunay_flips"] == n
