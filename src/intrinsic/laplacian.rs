@@ -13,49 +13,57 @@ use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 /// in face order, so the result does not depend on threads; symmetric bit for bit.
 pub fn laplacian(tri: &IntrinsicTriangulation, scale: f64) -> SparseMatrix {
     let n = tri.n_vertices();
-    // (low, high, weight) per side between distinct vertices.
-    let mut pairs: Vec<(u32, u32, f64)> = Vec::with_capacity(3 * tri.n_faces());
-    for (f, c) in tri.faces().iter().enumerate() {
-        let l = tri.face_lengths(f);
-        let cot = cotangents_from_lengths(l, double_area_from_lengths(l));
+    // (low, high, weight) per side between distinct vertices, ordered by (low, high) and, among
+    // equal pairs, by face (so that the sums below run in face order): the sides are placed
+    // straight into buckets by their low vertex (counted first), in face order, and each
+    // bucket (a vertex's few sides) is sorted stably by the high vertex: the order of a stable
+    // sort by (low, high), in linear time and with no second copy of the sides.
+    let side_pair = |c: &[u32; 3], k: usize| {
+        let (a, b) = (c[(k + 1) % 3], c[(k + 2) % 3]);
+        (a != b).then(|| (a.min(b), a.max(b)))
+    };
+    let mut start = vec![0usize; n + 1];
+    for c in tri.faces() {
         for k in 0..3 {
-            let (a, b) = (c[(k + 1) % 3], c[(k + 2) % 3]);
-            if a != b {
-                pairs.push((a.min(b), a.max(b), 0.5 * cot[k]));
+            if let Some((a, _)) = side_pair(c, k) {
+                start[a as usize + 1] += 1;
             }
         }
     }
-    // Sorted by (low, high) keeping face order among equal pairs (so that the sums below run
-    // in face order): a counting sort by the low vertex, then a stable sort of each bucket by
-    // the high one; the same order as a stable sort by (low, high), in linear time for the
-    // bulk (the buckets hold a vertex's few sides).
-    let pairs = {
-        let mut start = vec![0usize; n + 1];
-        for &(a, _, _) in &pairs {
-            start[a as usize + 1] += 1;
-        }
-        for v in 0..n {
-            start[v + 1] += start[v];
-        }
-        let mut cursor = start.clone();
-        let mut sorted = vec![(0u32, 0u32, 0.0f64); pairs.len()];
-        for &p in &pairs {
-            let c = &mut cursor[p.0 as usize];
-            sorted[*c] = p;
-            *c += 1;
-        }
-        for v in 0..n {
-            sorted[start[v]..start[v + 1]].sort_by_key(|p| p.1);
-        }
-        sorted
-    };
-    let mut merged: Vec<(u32, u32, f64)> = Vec::with_capacity(pairs.len());
-    for (a, b, w) in pairs {
-        match merged.last_mut() {
-            Some(last) if last.0 == a && last.1 == b => last.2 += w,
-            _ => merged.push((a, b, w)),
+    for v in 0..n {
+        start[v + 1] += start[v];
+    }
+    let mut cursor = start[..n].to_vec();
+    let mut pairs = vec![(0u32, 0u32, 0.0f64); start[n]];
+    for (f, c) in tri.faces().iter().enumerate() {
+        let l = tri.face_lengths(f);
+        let cot = cotangents_from_lengths(l, double_area_from_lengths(l));
+        for (k, &ck) in cot.iter().enumerate() {
+            if let Some((a, b)) = side_pair(c, k) {
+                let at = &mut cursor[a as usize];
+                pairs[*at] = (a, b, 0.5 * ck);
+                *at += 1;
+            }
         }
     }
+    drop(cursor);
+    for v in 0..n {
+        pairs[start[v]..start[v + 1]].sort_by_key(|p| p.1);
+    }
+    drop(start);
+    // Merge equal pairs in place, summing in order.
+    let mut len = 0;
+    for r in 0..pairs.len() {
+        let p = pairs[r];
+        if len > 0 && pairs[len - 1].0 == p.0 && pairs[len - 1].1 == p.1 {
+            pairs[len - 1].2 += p.2;
+        } else {
+            pairs[len] = p;
+            len += 1;
+        }
+    }
+    pairs.truncate(len);
+    let mut merged = pairs;
     for m in &mut merged {
         m.2 *= scale;
     }
