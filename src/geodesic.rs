@@ -63,6 +63,8 @@ pub enum HeatBoundary {
     Averaged,
 }
 
+crate::flow::names::named!(HeatBoundary, "boundary", Neumann => "neumann", Averaged => "averaged");
+
 /// The heat-method geodesic distance solver of one mesh (see the [module documentation](self)):
 /// $M + tL$ and the pinned L factored once, each [`HeatGeodesic::distance`] two solves.
 #[derive(Debug)]

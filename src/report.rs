@@ -113,33 +113,37 @@ impl MeshReport {
 }
 
 /// What `hodge curvature --json` prints (and Python's curvature `summary` holds): the
-/// [`CurvatureSummary`](crate::curvature::CurvatureSummary)'s fields and the intrinsic Delaunay
-/// flip count.
+/// [`CurvatureSummary`](crate::curvature::CurvatureSummary)'s fields and, when asked for
+/// (`hodge curvature --flips`), the intrinsic Delaunay flip count.
 #[derive(Debug, Clone, Serialize)]
 pub struct CurvatureReport {
     /// The summary.
     #[serde(flatten)]
     pub summary: crate::curvature::CurvatureSummary,
-    /// As [`MeshReport::intrinsic_delaunay_flips`].
-    pub intrinsic_delaunay_flips: Option<usize>,
+    /// `None` (no JSON key) when not asked for; else as
+    /// [`MeshReport::intrinsic_delaunay_flips`] (`null` where it is not defined).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub intrinsic_delaunay_flips: Option<Option<usize>>,
 }
 
 impl CurvatureReport {
-    /// The report of `surface`'s curvature summary of the mass `mass` (computed once there).
+    /// The report of `surface`'s curvature summary of the mass `mass` (computed once there),
+    /// with the intrinsic Delaunay flip count if `flips`. The count runs the flips themselves:
+    /// at 1.5M triangles about half a second, a third of a whole `hodge curvature` process
+    /// (BENCHMARKS.md), which is why it is asked for, not always given.
     ///
     /// # Errors
     /// Those of [`crate::Surface::curvature_summary`].
     pub fn new(
         surface: &crate::Surface,
         mass: crate::operators::MassKind,
+        flips: bool,
     ) -> crate::Result<CurvatureReport> {
         Ok(CurvatureReport {
             summary: surface.curvature_summary(mass)?,
-            intrinsic_delaunay_flips: crate::intrinsic::intrinsic_delaunay_flips(
-                surface.mesh(),
-                surface.topology(),
-            )
-            .ok(),
+            intrinsic_delaunay_flips: flips.then(|| {
+                crate::intrinsic::intrinsic_delaunay_flips(surface.mesh(), surface.topology()).ok()
+            }),
         })
     }
 }

@@ -428,3 +428,36 @@ fn export_manifest_shapes_policy_and_near_zero_weights() {
     let l = files.iter().find(|f| f["file"] == "L.npz").unwrap();
     assert_eq!(l["degenerate_policy"], "clamp(1e5)");
 }
+
+/// `hodge curvature --flips` adds the intrinsic Delaunay flip count that `hodge info` always
+/// reports (the same number); without it the key is absent (the count runs the flips).
+#[test]
+fn curvature_flips_on_request_match_info() {
+    // spot.obj needs 281 flips (the built-in surfaces need none).
+    let Some(dir) = common::shared_meshes("curvature_flips_on_request_match_info") else {
+        return;
+    };
+    let path = dir.join("spot.obj");
+    let mesh = path.to_str().expect("utf-8 path");
+    let json = |args: &[&str]| -> serde_json::Value {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_hodge"))
+            .args(args)
+            .output()
+            .expect("run hodge");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).expect("json")
+    };
+    let info = json(&["info", mesh, "--json"]);
+    let n = info["intrinsic_delaunay_flips"]
+        .as_u64()
+        .expect("info has the count");
+    assert!(n > 0);
+    let with = json(&["curvature", mesh, "--json", "--flips"]);
+    assert_eq!(with["intrinsic_delaunay_flips"].as_u64(), Some(n));
+    let without = json(&["curvature", mesh, "--json"]);
+    assert!(without.get("intrinsic_delaunay_flips").is_none());
+}

@@ -239,11 +239,13 @@ def solve_screened_poisson(L: Any, M: Any, t: float, f: Any, fixed: Any = None) 
     return _operator_solve(L, M, t, f, fixed)
 
 
-def geodesic(V: Any, F: Any, sources: Any, t_factor: float = 1.0, degenerate: str = "error") -> np.ndarray:
+def geodesic(
+    V: Any, F: Any, sources: Any, t_factor: float = 1.0, degenerate: str = "error", boundary: str = "neumann"
+) -> np.ndarray:
     """Geodesic distance (V,) from the nearest of ``sources`` by the heat method, one shot:
-    ``Mesh(V, F, degenerate).geodesic(sources, t_factor)`` (see :meth:`Mesh.geodesic`; keep
-    a Mesh to reuse the factorisations for further sources)."""
-    return Mesh(V, F, degenerate).geodesic(sources, t_factor)
+    ``Mesh(V, F, degenerate).geodesic(sources, t_factor, boundary)`` (see
+    :meth:`Mesh.geodesic`; keep a Mesh to reuse the factorisations for further sources)."""
+    return Mesh(V, F, degenerate).geodesic(sources, t_factor, boundary)
 
 
 def mass(V: Any, F: Any, kind: str = "mixed", degenerate: str = "error") -> scipy.sparse.csc_array:
@@ -441,17 +443,20 @@ class Mesh:
         """Unit face normals, float64 (F, 3), right-hand rule on the corner order."""
         return self._m.face_normals()
 
-    def geodesic(self, sources: Any, t_factor: float = 1.0) -> np.ndarray:
+    def geodesic(self, sources: Any, t_factor: float = 1.0, boundary: str = "neumann") -> np.ndarray:
         """Geodesic distance (V,) from the nearest of ``sources`` (vertex indices) by the heat
         method: (M + tL) u = delta (lumped M, weak unit heat), t = t_factor h^2 (h the mean
         edge length), X = -grad u/|grad u|, L phi = div X, shifted so the nearest source is
-        at 0; Neumann boundary; inf on components without a source. The solver (both
-        factorisations) is cached on the Mesh per t_factor: a further call costs two solves.
-        Raises HodgeError for empty, out-of-range or repeated sources."""
+        at 0; inf on components without a source. ``boundary``: the heat step's condition on
+        a surface with boundary, "neumann" (natural, as potpourri3d) or "averaged" (the mean of
+        the Neumann and Dirichlet heat, Crane et al. 2013 §3.2: better near the boundary at
+        larger t_factor; one more factorisation). The solver is cached on the Mesh per
+        (t_factor, boundary): a further call costs two solves (three when averaged).
+        Raises HodgeError for empty, out-of-range or repeated sources or an unknown boundary."""
         src = np.atleast_1d(np.asarray(sources))
         if src.ndim != 1 or (src.size and not np.issubdtype(src.dtype, np.integer)):
             raise HodgeError("sources must be a sequence of integer vertex indices")
-        return self._m.geodesic([int(s) for s in src], float(t_factor))
+        return self._m.geodesic([int(s) for s in src], float(t_factor), str(boundary))
 
     def mass(self, kind: str = "mixed") -> scipy.sparse.csc_array:
         """The diagonal mass M (V×V, weak) of ``kind``: "mixed" (libigl's VORONOI, default),

@@ -524,8 +524,16 @@ fn _time_rust_job(
 #[pyclass(module = "hodge._hodge", name = "Mesh")]
 struct Mesh {
     surface: Surface,
-    /// The heat-method solver of the last `geodesic` call, with its t_factor's bits.
-    geodesic: std::sync::Mutex<Option<(u64, std::sync::Arc<hodge::geodesic::HeatGeodesic>)>>,
+    /// The heat-method solver of the last `geodesic` call, with its t_factor's bits and its
+    /// boundary condition.
+    #[allow(clippy::type_complexity)]
+    geodesic: std::sync::Mutex<
+        Option<(
+            u64,
+            hodge::geodesic::HeatBoundary,
+            std::sync::Arc<hodge::geodesic::HeatGeodesic>,
+        )>,
+    >,
 }
 
 #[pymethods]
@@ -681,13 +689,18 @@ impl Mesh {
         points(py, self.surface.face_normals())
     }
 
-    /// The distance from `sources` with t = t_factor·h², the solver cached per t_factor.
+    /// The distance from `sources` with t = t_factor·h² and the heat step's `boundary`
+    /// ("neumann" or "averaged"), the solver cached per (t_factor, boundary).
     fn geodesic<'py>(
         &self,
         py: Python<'py>,
         sources: Vec<i64>,
         t_factor: f64,
+        boundary: &str,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let boundary: hodge::geodesic::HeatBoundary = boundary
+            .parse()
+            .map_err(|e: hodge::Error| err(e.to_string()))?;
         let sources: Vec<usize> = sources
             .iter()
             .enumerate()
@@ -700,15 +713,17 @@ impl Mesh {
             .lock()
             .unwrap_or_else(|e| e.into_inner())
             .as_ref()
-            .filter(|(bits, _)| *bits == t_factor.to_bits())
-            .map(|(_, g)| g.clone());
+            .filter(|(bits, b, _)| *bits == t_factor.to_bits() && *b == boundary)
+            .map(|(_, _, g)| g.clone());
         let s = &self.surface;
         let solver = match cached {
             Some(g) => g,
             None => {
-                let g = std::sync::Arc::new(run(py, || s.heat_geodesic(t_factor))?);
+                let g = std::sync::Arc::new(run(py, || {
+                    hodge::geodesic::HeatGeodesic::with_boundary(s, t_factor, boundary)
+                })?);
                 *self.geodesic.lock().unwrap_or_else(|e| e.into_inner()) =
-                    Some((t_factor.to_bits(), g.clone()));
+                    Some((t_factor.to_bits(), boundary, g.clone()));
                 g
             }
         };
@@ -797,11 +812,11 @@ impl Mesh {
         Ok(d)
     }
 
-    /// The summary of `hodge curvature --json` (a dict).
+    /// The summary of `hodge curvature --json` (a dict; the flip count is in `info()`).
     fn curvature_summary<'py>(&self, py: Python<'py>, mass: &str) -> PyResult<Bound<'py, PyAny>> {
         let k = mass_kind(mass)?;
         let s = &self.surface;
-        let r = run(py, || hodge::report::CurvatureReport::new(s, k))?;
+        let r = run(py, || hodge::report::CurvatureReport::new(s, k, false))?;
         json(py, &envelope(&r.summary.source, &r)?)
     }
 

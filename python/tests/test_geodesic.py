@@ -71,3 +71,27 @@ def test_geodesic_matches_potpourri3d():
     d = hodge.geodesic(V, F, [0])
     # potpourri3d's Poisson matrix is L + 1e-6 I (hodge pins a vertex): 8.0e-5 observed.
     assert np.abs(d - ref).max() / ref.max() < 2e-4
+
+
+def test_geodesic_averaged_boundary_on_a_flat_square():
+    """boundary="averaged" (Crane et al. 2013 §3.2) from Python: at t = 10 h² on the flat grid,
+    closer to the Euclidean distance near the boundary than Neumann (the Rust test records the
+    figures), cached separately from the Neumann solver, and bad names raise HodgeError."""
+    V, F = hodge.builtin("grid:40")
+    m = hodge.Mesh(V, F)
+    c = int(np.argmin(np.linalg.norm(V[:, :2] - V[:, :2].mean(axis=0), axis=1)))
+    exact = np.linalg.norm(V - V[c], axis=1)
+    neumann = m.geodesic([c], t_factor=10.0)
+    averaged = m.geodesic([c], t_factor=10.0, boundary="averaged")
+    assert np.all(np.isfinite(averaged)) and averaged[c] == 0.0
+    # The cache is per (t_factor, boundary): asking for Neumann again gives Neumann's answer.
+    assert np.array_equal(m.geodesic([c], t_factor=10.0), neumann)
+    lo, hi = V[:, :2].min(axis=0), V[:, :2].max(axis=0)
+    margin = np.minimum(V[:, :2] - lo, hi - V[:, :2]).min(axis=1)
+    near = margin <= 0.1 * (hi - lo).max()
+    err_n = np.abs(neumann - exact)[near].mean()
+    err_a = np.abs(averaged - exact)[near].mean()
+    assert err_a < err_n, (err_a, err_n)
+    assert np.array_equal(hodge.geodesic(V, F, [c], 10.0, boundary="averaged"), averaged)
+    with pytest.raises(hodge.HodgeError, match="boundary"):
+        m.geodesic([c], boundary="dirichlet")

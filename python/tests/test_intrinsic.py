@@ -111,4 +111,6 @@ def test_info_and_curvature_carry_the_flip_count():
     m = hodge.Mesh(V, F)
     _, _, n = m.intrinsic_delaunay()
     assert m.info()["intrinsic_delaunay_flips"] == n
-    assert m.curvature().summary["intrinsic_delaunay_flips"] == n
+    # The curvature summary is `hodge curvature --json` without --flips: no count (it costs a
+    # third of the job at 1.5M triangles); info() has it.
+    assert "intrinsic_delaunay_flips" not in m.curvature().summary

@@ -1,4 +1,4 @@
-//! `hodge curvature MESH [--mass KIND] [--degenerate POLICY] [-o FILE.csv|.ply] [--json]`.
+//! `hodge curvature MESH [--mass KIND] [--degenerate POLICY] [-o FILE.csv|.ply] [--json] [--flips]`.
 
 use crate::report::{DegenerateArg, JsonArg, Summary, envelope, print_stdout, values};
 use hodge::Surface;
@@ -26,6 +26,12 @@ pub struct Args {
     pub output: Option<PathBuf>,
     #[command(flatten)]
     pub json: JsonArg,
+    /// Also count the edge flips the intrinsic Delaunay triangulation needs
+    /// (`intrinsic_delaunay_flips` in --json, a line in the text): the flips themselves are
+    /// run, about a third of the whole command's time, so only when asked (`hodge info` always
+    /// reports them).
+    #[arg(long)]
+    pub flips: bool,
     /// Replace an existing output file (never the input mesh).
     #[arg(long)]
     pub force: bool,
@@ -55,7 +61,7 @@ pub fn run(args: Args) -> hodge::Result<()> {
         report.wrote(path);
     }
     if args.json.json {
-        let r = hodge::report::CurvatureReport::new(&surface, args.mass)?;
+        let r = hodge::report::CurvatureReport::new(&surface, args.mass, args.flips)?;
         print_stdout(&(envelope(&summary.source, &r) + "\n"))?;
     } else {
         print_human(
@@ -64,6 +70,15 @@ pub fn run(args: Args) -> hodge::Result<()> {
             surface.builtin().is_some(),
             args.output.as_deref(),
         );
+        if args.flips {
+            // Not defined with zero-area faces (as in `hodge info`).
+            match hodge::intrinsic::intrinsic_delaunay_flips(mesh, surface.topology()) {
+                Ok(n) => println!("intrinsic Delaunay  {n} edge flips"),
+                Err(_) => {
+                    println!("intrinsic Delaunay  - (not defined: the mesh has zero-area faces)")
+                }
+            }
+        }
     }
     report.finish();
     Ok(())

@@ -2,7 +2,7 @@
 //! [-o dist.npy|.csv|.ply] [--json]
 //! [--degenerate POLICY] [--force]`: heat-method geodesic distance (`hodge::geodesic`).
 
-use crate::report::{DegenerateArg, JsonArg, Summary, envelope, print_stdout};
+use crate::report::{DegenerateArg, JsonArg, Summary, envelope, print_stdout, values};
 use hodge::Surface;
 use hodge::export::{DenseArray, save_npy};
 use hodge::geodesic::{HeatBoundary, HeatGeodesic, check_sources_on};
@@ -29,8 +29,8 @@ pub struct Args {
     /// potpourri3d) or `averaged` (the mean of the Neumann and Dirichlet heat, Crane et al.
     /// §3.2: straighter level sets near the boundary at larger --t-factor; one more
     /// factorisation).
-    #[arg(long, value_enum, default_value_t = BoundaryArg::Neumann)]
-    pub boundary: BoundaryArg,
+    #[arg(long, default_value = "neumann", value_parser = values::<HeatBoundary>(HeatBoundary::NAMES))]
+    pub boundary: HeatBoundary,
     /// Write the distance per vertex: `.npy` (float64, shape (V,)), `.csv` (x,y,z,distance) or
     /// `.ply` (the mesh with a `distance` vertex property). Unreachable vertices get inf.
     #[arg(short, long, value_name = "FILE")]
@@ -42,31 +42,6 @@ pub struct Args {
     /// Replace an existing output file (never the input mesh).
     #[arg(long)]
     pub force: bool,
-}
-
-/// `--boundary`.
-#[derive(Clone, Copy, clap::ValueEnum)]
-pub enum BoundaryArg {
-    /// Natural (Neumann) conditions.
-    Neumann,
-    /// The average of the Neumann and Dirichlet heat solutions.
-    Averaged,
-}
-
-impl BoundaryArg {
-    fn condition(self) -> HeatBoundary {
-        match self {
-            BoundaryArg::Neumann => HeatBoundary::Neumann,
-            BoundaryArg::Averaged => HeatBoundary::Averaged,
-        }
-    }
-
-    fn name(self) -> &'static str {
-        match self {
-            BoundaryArg::Neumann => "neumann",
-            BoundaryArg::Averaged => "averaged",
-        }
-    }
 }
 
 #[derive(Clone, Copy)]
@@ -143,7 +118,7 @@ pub fn run(args: Args) -> hodge::Result<()> {
         }
         e => e,
     })?;
-    let solver = HeatGeodesic::with_boundary(&surface, args.t_factor, args.boundary.condition())?;
+    let solver = HeatGeodesic::with_boundary(&surface, args.t_factor, args.boundary)?;
     let d = solver.distance(&sources)?;
     let mesh = surface.mesh();
     if let (Some(path), Some(format)) = (&args.output, format) {
