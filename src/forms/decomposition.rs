@@ -345,24 +345,10 @@ pub struct HodgeDecomposer {
     pinned_faces: Vec<usize>,
 }
 
-/// `matrix` with the rows and columns of `pinned` replaced by the identity's.
+/// `matrix` with the rows and columns of `pinned` replaced by the identity's
+/// ([`crate::solve::pin_identity`]).
 fn pin(mut matrix: SparseMatrix, pinned: &[usize]) -> SparseMatrix {
-    let n = matrix.ncols();
-    let mut is_pinned = vec![false; n];
-    for &f in pinned {
-        is_pinned[f] = true;
-    }
-    let col_ptr = matrix.symbolic().col_ptr().to_vec();
-    let row_idx = matrix.symbolic().row_idx().to_vec();
-    let vals = matrix.val_mut();
-    for j in 0..n {
-        for p in col_ptr[j]..col_ptr[j + 1] {
-            let i = row_idx[p];
-            if is_pinned[i] || is_pinned[j] {
-                vals[p] = if i == j { 1.0 } else { 0.0 };
-            }
-        }
-    }
+    crate::solve::pin_identity(&mut matrix, pinned);
     matrix
 }
 

@@ -69,6 +69,7 @@ mod cholesky;
 mod dirichlet;
 mod ordering;
 mod poisson;
+pub(crate) use poisson::pin_identity;
 mod symbolic;
 mod trisolve;
 

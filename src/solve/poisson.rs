@@ -748,26 +748,7 @@ impl Poisson {
             pins.iter().copied().filter(|&p| p != usize::MAX).collect();
         identity_rows.extend(unreferenced);
         identity_rows.sort_unstable();
-        let is_pinned = {
-            let mut b = vec![false; n];
-            for &p in &identity_rows {
-                b[p] = true;
-            }
-            b
-        };
-        // Replace pinned rows and columns by the identity, keeping the pattern (zeros stay
-        // stored): column j's entries in pinned rows, and every entry of a pinned column.
-        let col_ptr = matrix.symbolic().col_ptr().to_vec();
-        let row_idx = matrix.symbolic().row_idx().to_vec();
-        let vals = matrix.val_mut();
-        for j in 0..n {
-            for p in col_ptr[j]..col_ptr[j + 1] {
-                let i = row_idx[p];
-                if is_pinned[j] || is_pinned[i] {
-                    vals[p] = if i == j { 1.0 } else { 0.0 };
-                }
-            }
-        }
+        pin_identity(&mut matrix, &identity_rows);
         let chol = factor.run(&matrix)?;
         Ok(Poisson {
             chol,
@@ -890,5 +871,29 @@ impl Poisson {
     /// The fixed vertices, in the order of the rows of the values (empty without).
     pub fn fixed(&self) -> &[usize] {
         self.fixed.as_ref().map_or(&[], |(e, _)| e.fixed())
+    }
+}
+
+/// Replace the rows and columns of `pinned` in the square `matrix` by the identity's, keeping
+/// the pattern (zeros stay stored, so a symbolic analysis of the pattern still applies):
+/// column j's entries in pinned rows, and every entry of a pinned column. Used to pin one
+/// unknown per component of a singular Laplacian (here) and one face per component of the
+/// face-side system of the Hodge decomposition ([`crate::forms`]).
+pub(crate) fn pin_identity(matrix: &mut SparseMatrix, pinned: &[usize]) {
+    let n = matrix.ncols();
+    let mut is_pinned = vec![false; n];
+    for &p in pinned {
+        is_pinned[p] = true;
+    }
+    let col_ptr = matrix.symbolic().col_ptr().to_vec();
+    let row_idx = matrix.symbolic().row_idx().to_vec();
+    let vals = matrix.val_mut();
+    for j in 0..n {
+        for p in col_ptr[j]..col_ptr[j + 1] {
+            let i = row_idx[p];
+            if is_pinned[j] || is_pinned[i] {
+                vals[p] = if i == j { 1.0 } else { 0.0 };
+            }
+        }
     }
 }

@@ -40,6 +40,29 @@ pub struct OperatorFiles {
     pub mass_file: Option<PathBuf>,
 }
 
+impl OperatorFiles {
+    /// What `--json` calls the mass and the Laplacian: `"file"` for one read from a file, else
+    /// the given names.
+    pub fn labels(
+        &self,
+        mass: &'static str,
+        laplacian: &'static str,
+    ) -> (&'static str, &'static str) {
+        (
+            if self.mass_file.is_some() {
+                "file"
+            } else {
+                mass
+            },
+            if self.laplacian_file.is_some() {
+                "file"
+            } else {
+                laplacian
+            },
+        )
+    }
+}
+
 /// `--laplacian cotan|intrinsic-delaunay|robust`: which Laplacian a command uses.
 #[derive(clap::Args, Clone, Copy, Debug)]
 pub struct LaplacianArg {

@@ -146,19 +146,14 @@ pub fn run(args: Args) -> hodge::Result<()> {
             shape: Vec<usize>,
         }
         let shape = if one_d { vec![n] } else { vec![n, u.ncols()] };
+        let (mass, laplacian) = args
+            .operator
+            .labels(mass_kind.name(), args.laplacian.laplacian.name());
         let r = Report {
             problem: name,
             t,
-            mass: if args.operator.mass_file.is_some() {
-                "file"
-            } else {
-                mass_kind.name()
-            },
-            laplacian: if args.operator.laplacian_file.is_some() {
-                "file"
-            } else {
-                args.laplacian.laplacian.name()
-            },
+            mass,
+            laplacian,
             degenerate: args.degenerate.degenerate.describe(),
             fixed_vertices: fixed.as_ref().map_or(0, |f| f.vertices.len()),
             vertices: n,

@@ -125,17 +125,10 @@ pub fn run(args: Args) -> hodge::Result<()> {
         summary.wrote(path);
     }
     if args.json.json {
+        let (mass, laplacian) = args.operator.labels(mass_kind.name(), kind.name());
         let r = Report {
-            mass: if args.operator.mass_file.is_some() {
-                "file"
-            } else {
-                mass_kind.name()
-            },
-            laplacian: if args.operator.laplacian_file.is_some() {
-                "file"
-            } else {
-                kind.name()
-            },
+            mass,
+            laplacian,
             laplacian_file: args
                 .operator
                 .laplacian_file
