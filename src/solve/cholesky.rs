@@ -792,9 +792,12 @@ impl SpdCholesky {
         x
     }
 
-    /// [`SpdCholesky::solve_in_place`]; the 32-bit supernodal factor is solved by
-    /// `trisolve` (written out, several times faster than faer's per-supernode calls on one
-    /// right-hand side) unless `faer` is set.
+    /// [`SpdCholesky::solve_in_place`]; one right-hand side on the 32-bit supernodal factor is
+    /// solved by `trisolve` (written out; faster than faer's per-supernode calls there) unless
+    /// `faer` is set. Several right-hand sides go to faer, whose blocked calls are faster for
+    /// them: at 375k triangles, one thread, quiet, 20 solves each, `trisolve` took 36–62 ms
+    /// against faer's 48–69 ms for one right-hand side (faster in every pair) and 107–132 ms
+    /// against 66–108 ms for three.
     fn solve_in_place_by(&self, rhs: MatMut<'_, f64>, faer: bool) {
         assert_eq!(
             rhs.nrows(),
@@ -810,7 +813,7 @@ impl SpdCholesky {
                 fwd,
                 inv,
                 ..
-            } if !faer => {
+            } if !faer && k == 1 => {
                 // Solve (P A Pᵀ)(P x) = P b on a permuted copy.
                 let mut x = vec![0.0; n * k];
                 for j in 0..k {

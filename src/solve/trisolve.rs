@@ -1,5 +1,7 @@
 //! The two triangular solves $LL^\top x = b$ of a supernodal Cholesky factor, written out for
-//! a few right-hand sides.
+//! one right-hand side (the heat method's per-source solves). With several right-hand sides
+//! (a flow's three coordinates) faer's blocked calls are faster, and
+//! [`SpdCholesky::solve_in_place`](super::SpdCholesky::solve_in_place) uses those.
 //!
 //! faer's `SupernodalLltRef::solve_in_place_with_conj` calls its general dense triangular
 //! solve and matrix product once per supernode; a factor of a mesh Laplacian has many small
@@ -119,7 +121,8 @@ mod tests {
     use faer::Mat;
 
     /// On the screened Laplacians of several meshes (supernodal forced), the written-out solve
-    /// equals faer's to rounding for 1 and 3 right-hand sides, and solves the system.
+    /// equals faer's to rounding and solves the system; with three right-hand sides both
+    /// calls take faer's path, and the result still solves the system.
     #[test]
     fn equals_faers_supernodal_solve() {
         for mesh in [
