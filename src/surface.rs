@@ -789,15 +789,7 @@ impl Surface {
         mass: MassKind,
     ) -> Result<(&SparseMatrix, &[f64])> {
         use crate::intrinsic::LaplacianKind as K;
-        if kind.is_intrinsic() && mass != MassKind::Barycentric {
-            return Err(crate::Error::arg(
-                "mass",
-                format!(
-                    "the {kind} Laplacian has the barycentric mass of its intrinsic triangles, not {}",
-                    mass.name()
-                ),
-            ));
-        }
+        kind.check_mass(mass)?;
         let i = match kind {
             K::Cotan => return Ok((self.laplacian(), self.mass_diagonal(mass))),
             K::IntrinsicDelaunay => self.intrinsic_delaunay()?,

@@ -299,16 +299,7 @@ fn plan(
         ));
     }
     if opts.laplacian.is_intrinsic() {
-        if opts.mass != MassKind::Barycentric {
-            return Err(Error::arg(
-                "mass",
-                format!(
-                    "the {} Laplacian has the barycentric mass of its intrinsic triangles, not {}",
-                    opts.laplacian,
-                    opts.mass.name()
-                ),
-            ));
-        }
+        opts.laplacian.check_mass(opts.mass)?;
         for r in requests.iter().filter(|r| r.required) {
             r.quantity.under(opts.laplacian)?;
         }

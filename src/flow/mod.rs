@@ -269,16 +269,7 @@ impl Flow {
                     ),
                 ));
             }
-            if options.mass != MassKind::Barycentric {
-                return Err(Error::arg(
-                    "mass",
-                    format!(
-                        "the {} Laplacian has the barycentric mass of its intrinsic triangles, not {}",
-                        options.laplacian,
-                        options.mass.name()
-                    ),
-                ));
-            }
+            options.laplacian.check_mass(options.mass)?;
         }
         if let FlowKind::Taubin { lambda, mu, .. } = options.kind {
             if !(lambda > 0.0 && mu < -lambda && mu.is_finite() && lambda.is_finite()) {

@@ -68,6 +68,26 @@ impl LaplacianKind {
     pub fn is_intrinsic(&self) -> bool {
         *self != LaplacianKind::Cotan
     }
+
+    /// Check that `mass` goes with this Laplacian: any kind with the cotan L, only
+    /// [`MassKind::Barycentric`](crate::operators::MassKind::Barycentric) with an intrinsic one
+    /// (the mass of its intrinsic triangles).
+    ///
+    /// # Errors
+    /// [`crate::Error::InvalidArgument`] (argument `mass`) for an intrinsic kind with another
+    /// mass.
+    pub fn check_mass(&self, mass: crate::operators::MassKind) -> crate::Result<()> {
+        if self.is_intrinsic() && mass != crate::operators::MassKind::Barycentric {
+            return Err(crate::Error::arg(
+                "mass",
+                format!(
+                    "the {self} Laplacian has the barycentric mass of its intrinsic triangles, not {}",
+                    mass.name()
+                ),
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// An edge is flipped when its cotan weight is below minus this (geometry-central's

@@ -41,6 +41,19 @@ pub struct OperatorFiles {
 }
 
 impl OperatorFiles {
+    /// Refuse `--laplacian-file` beside an intrinsic `--laplacian`: both replace the mesh's L.
+    pub fn check_laplacian(&self, laplacian: LaplacianKind) -> hodge::Result<()> {
+        if laplacian.is_intrinsic() && self.laplacian_file.is_some() {
+            return Err(hodge::Error::arg(
+                "laplacian-file",
+                format!(
+                    "replaces the mesh's Laplacian; it cannot be combined with --laplacian {laplacian}"
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// What `--json` calls the mass and the Laplacian: `"file"` for one read from a file, else
     /// the given names.
     pub fn labels(
@@ -486,14 +499,7 @@ pub fn solve(
         None => e,
     };
     let opts = CholeskyOptions::default();
-    if laplacian.is_intrinsic() && op.laplacian_file.is_some() {
-        return Err(hodge::Error::arg(
-            "laplacian-file",
-            format!(
-                "replaces the mesh's Laplacian; it cannot be combined with --laplacian {laplacian}"
-            ),
-        ));
-    }
+    op.check_laplacian(laplacian)?;
     // An intrinsic Laplacian goes the way of a user's L (its pattern is not the mesh's).
     let (user_l, intrinsic_mass) = if laplacian.is_intrinsic() {
         let (l, m) = surface.laplacian_of(laplacian, kind)?;

@@ -67,12 +67,7 @@ pub fn run(args: Args) -> hodge::Result<()> {
         hodge::io::atomic::check_output(out, args.force, &inputs)?;
     }
     let kind = args.laplacian.laplacian;
-    if kind.is_intrinsic() && args.operator.laplacian_file.is_some() {
-        return Err(hodge::Error::arg(
-            "laplacian-file",
-            format!("replaces the mesh's Laplacian; it cannot be combined with --laplacian {kind}"),
-        ));
-    }
+    args.operator.check_laplacian(kind)?;
     let mass_kind = args.laplacian.mass(args.mass);
     let mut summary = Summary::start("spectrum");
     let policy = args.degenerate.degenerate;
