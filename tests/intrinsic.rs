@@ -203,9 +203,9 @@ fn shared_meshes_flip_to_nonnegative_weights() {
         }
         let r = robust_laplacian(&mesh, &topo, DEFAULT_MOLLIFY_FACTOR).unwrap();
         // Mollification lengthens every edge by epsilon: the area grows; check against the
-        // intrinsic area of the cover instead.
+        // intrinsic area of the cover (or its sheet) times the scale instead.
         let cover_area: f64 = (0..r.triangulation.n_faces())
-            .map(|f| r.triangulation.double_area(f) / 4.0)
+            .map(|f| r.triangulation.double_area(f) / 2.0 * r.scale)
             .sum();
         let w = check_identities(&format!("{name} robust"), &r, cover_area);
         eprintln!(
@@ -252,5 +252,64 @@ fn spot_flip_count_is_stable_across_threads_and_relabelling() {
             (x.2 - y.2).abs() <= 1e-12 * x.2.abs().max(1.0),
             "{x:?} {y:?}"
         );
+    }
+}
+
+/// The robust Laplacian the long way: half the L and M of the whole flipped tufted cover.
+fn robust_on_the_whole_cover(mesh: &TriMesh, topo: &Topology) -> (SparseMatrix, Vec<f64>) {
+    use hodge::intrinsic::{delaunay, laplacian, mollify, tufted};
+    let mut lengths = tufted::edge_lengths(mesh, topo);
+    let eps = mollify::mollify_epsilon(&lengths, &topo.face_edges, DEFAULT_MOLLIFY_FACTOR);
+    for l in &mut lengths {
+        *l += eps;
+    }
+    let mut cover = tufted::tufted_cover(mesh, topo, &lengths);
+    assert_eq!(cover.n_faces(), 2 * mesh.n_faces());
+    delaunay::flip_to_delaunay(&mut cover, DELAUNAY_TOLERANCE).unwrap();
+    (
+        laplacian::laplacian(&cover, 0.5),
+        laplacian::barycentric_mass(&cover, 0.5),
+    )
+}
+
+#[test]
+fn robust_flips_one_sheet_where_the_cover_is_two_and_agrees_with_the_whole_cover() {
+    // Closed and oriented: one sheet (scale 1, F faces); with a boundary: the whole cover.
+    let mut cases: Vec<(String, TriMesh, bool)> = vec![
+        ("torus".into(), load("torus"), true),
+        ("icosphere".into(), load("icosphere"), true),
+        ("grid".into(), load("grid"), false),
+    ];
+    if let Some(dir) = common::shared_meshes("robust_one_sheet") {
+        for (name, closed) in [
+            ("spot.obj", true),
+            ("fertility.off", true),
+            ("beast.obj", false),
+        ] {
+            cases.push((name.into(), load(dir.join(name).to_str().unwrap()), closed));
+        }
+    }
+    for (name, mesh, closed) in cases {
+        let topo = Topology::new(&mesh);
+        assert_eq!(
+            hodge::intrinsic::tufted::glued_everywhere(&topo),
+            closed,
+            "{name}"
+        );
+        let r = robust_laplacian(&mesh, &topo, DEFAULT_MOLLIFY_FACTOR).unwrap();
+        let faces = if closed { 1 } else { 2 } * mesh.n_faces();
+        assert_eq!(r.triangulation.n_faces(), faces, "{name}");
+        assert_eq!(r.scale, if closed { 1.0 } else { 0.5 }, "{name}");
+        let (l, m) = robust_on_the_whole_cover(&mesh, &topo);
+        let (a, b) = (entries(&r.laplacian), entries(&l));
+        assert_eq!(a.len(), b.len(), "{name}: pattern");
+        let scale = b.iter().map(|x| x.2.abs()).fold(0.0, f64::max);
+        for (x, y) in a.iter().zip(&b) {
+            assert_eq!((x.0, x.1), (y.0, y.1), "{name}: pattern");
+            assert!((x.2 - y.2).abs() <= 1e-13 * scale, "{name}: {x:?} {y:?}");
+        }
+        for (x, y) in r.mass.iter().zip(&m) {
+            assert!((x - y).abs() <= 1e-13 * y.abs(), "{name}: mass {x} {y}");
+        }
     }
 }

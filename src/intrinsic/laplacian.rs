@@ -13,105 +13,100 @@ use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 /// in face order, so the result does not depend on threads; symmetric bit for bit.
 pub fn laplacian(tri: &IntrinsicTriangulation, scale: f64) -> SparseMatrix {
     let n = tri.n_vertices();
-    // (low, high, weight) per side between distinct vertices, ordered by (low, high) and, among
-    // equal pairs, by face (so that the sums below run in face order): the sides are placed
-    // straight into buckets by their low vertex (counted first), in face order, and each
-    // bucket (a vertex's few sides) is sorted stably by the high vertex: the order of a stable
-    // sort by (low, high), in linear time and with no second copy of the sides.
-    let side_pair = |c: &[u32; 3], k: usize| {
-        let (a, b) = (c[(k + 1) % 3], c[(k + 2) % 3]);
-        (a != b).then(|| (a.min(b), a.max(b)))
-    };
-    let mut start = vec![0usize; n + 1];
+    // Every side between distinct vertices a, b puts its half cotangent into column a at row b
+    // and into column b at row a. Columns are filled in face order, each to an upper bound of
+    // its length (two entries per side at the vertex), then each column is sorted stably by
+    // row, equal rows are summed in that (face) order, the diagonal is inserted, and the
+    // column is moved down to its final place: one scatter and one pass over the columns.
+    // Both (a, b) and (b, a) sum the same halves in the same order: symmetric bit for bit.
+    let side_ends = |c: &[u32; 3], k: usize| (c[(k + 1) % 3], c[(k + 2) % 3]);
+    let mut bound = vec![0usize; n + 1];
     for c in tri.faces() {
         for k in 0..3 {
-            if let Some((a, _)) = side_pair(c, k) {
-                start[a as usize + 1] += 1;
+            let (a, b) = side_ends(c, k);
+            if a != b {
+                bound[a as usize + 1] += 1;
+                bound[b as usize + 1] += 1;
             }
         }
     }
     for v in 0..n {
-        start[v + 1] += start[v];
+        // One more slot per column, at its start, for the diagonal: the compacted output
+        // (which inserts the diagonal) then never overtakes the entries still to be read.
+        bound[v + 1] += bound[v] + 1;
     }
-    let mut cursor = start[..n].to_vec();
-    let mut pairs = vec![(0u32, 0u32, 0.0f64); start[n]];
+    let cap = bound[n];
+    let mut row_idx = vec![0usize; cap];
+    let mut values = vec![0.0f64; cap];
+    let mut fill: Vec<usize> = bound[..n].iter().map(|&b| b + 1).collect();
     for (f, c) in tri.faces().iter().enumerate() {
         let l = tri.face_lengths(f);
         let cot = cotangents_from_lengths(l, double_area_from_lengths(l));
         for (k, &ck) in cot.iter().enumerate() {
-            if let Some((a, b)) = side_pair(c, k) {
-                let at = &mut cursor[a as usize];
-                pairs[*at] = (a, b, 0.5 * ck);
-                *at += 1;
+            let (a, b) = side_ends(c, k);
+            if a != b {
+                let h = 0.5 * ck;
+                let p = fill[a as usize];
+                row_idx[p] = b as usize;
+                values[p] = h;
+                fill[a as usize] = p + 1;
+                let p = fill[b as usize];
+                row_idx[p] = a as usize;
+                values[p] = h;
+                fill[b as usize] = p + 1;
             }
         }
-    }
-    drop(cursor);
-    for v in 0..n {
-        pairs[start[v]..start[v + 1]].sort_by_key(|p| p.1);
-    }
-    drop(start);
-    // Merge equal pairs in place, summing in order.
-    let mut len = 0;
-    for r in 0..pairs.len() {
-        let p = pairs[r];
-        if len > 0 && pairs[len - 1].0 == p.0 && pairs[len - 1].1 == p.1 {
-            pairs[len - 1].2 += p.2;
-        } else {
-            pairs[len] = p;
-            len += 1;
-        }
-    }
-    pairs.truncate(len);
-    let mut merged = pairs;
-    for m in &mut merged {
-        m.2 *= scale;
-    }
-    // Column j: rows a < j from pairs (a, j), then j, then rows b > j from pairs (j, b).
-    let mut count = vec![1usize; n];
-    for &(a, b, _) in &merged {
-        count[a as usize] += 1;
-        count[b as usize] += 1;
     }
     let mut col_ptr = vec![0usize; n + 1];
+    let mut out = 0usize;
     for j in 0..n {
-        col_ptr[j + 1] = col_ptr[j] + count[j];
-    }
-    let nnz = col_ptr[n];
-    let mut row_idx = vec![0usize; nnz];
-    let mut values = vec![0.0; nnz];
-    let mut cursor: Vec<usize> = col_ptr[..n].to_vec();
-    // Pairs sorted by (a, b): visiting them in order puts every column's lower rows (a < j) in
-    // increasing a.
-    for &(a, b, w) in &merged {
-        let c = &mut cursor[b as usize];
-        row_idx[*c] = a as usize;
-        values[*c] = -w;
-        *c += 1;
-    }
-    for j in 0..n {
-        row_idx[cursor[j]] = j;
-        cursor[j] += 1;
-    }
-    for &(a, b, w) in &merged {
-        let c = &mut cursor[a as usize];
-        row_idx[*c] = b as usize;
-        values[*c] = -w;
-        *c += 1;
-    }
-    for j in 0..n {
-        let range = col_ptr[j]..col_ptr[j + 1];
-        let mut d = 0.0;
-        let mut diag = 0;
-        for p in range {
-            if row_idx[p] == j {
-                diag = p;
-            } else {
-                d -= values[p];
+        let (lo, hi) = (bound[j] + 1, fill[j]);
+        // Stable insertion sort by row (a column has a handful of entries).
+        for p in lo + 1..hi {
+            let (r, v) = (row_idx[p], values[p]);
+            let mut q = p;
+            while q > lo && row_idx[q - 1] > r {
+                row_idx[q] = row_idx[q - 1];
+                values[q] = values[q - 1];
+                q -= 1;
             }
+            row_idx[q] = r;
+            values[q] = v;
         }
-        values[diag] = d;
+        // Merge equal rows (summing in face order), scale, negate, and insert the diagonal
+        // (minus the sum of the column's off-diagonal entries, in row order) in row order.
+        let mut diag = 0.0;
+        let mut diag_at = usize::MAX;
+        let mut p = lo;
+        while p < hi {
+            let r = row_idx[p];
+            let mut w = values[p];
+            p += 1;
+            while p < hi && row_idx[p] == r {
+                w += values[p];
+                p += 1;
+            }
+            if diag_at == usize::MAX && r > j {
+                diag_at = out;
+                out += 1;
+            }
+            let x = -(w * scale);
+            diag -= x;
+            row_idx[out] = r;
+            values[out] = x;
+            out += 1;
+        }
+        if diag_at == usize::MAX {
+            diag_at = out;
+            out += 1;
+        }
+        row_idx[diag_at] = j;
+        values[diag_at] = diag;
+        col_ptr[j + 1] = out;
     }
+    drop((bound, fill));
+    row_idx.truncate(out);
+    values.truncate(out);
     let sym = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
     SparseColMat::new(sym, values)
 }

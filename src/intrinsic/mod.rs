@@ -9,7 +9,7 @@
 //! | function | triangulation | L, M |
 //! |---|---|---|
 //! | [`intrinsic_delaunay`] | the mesh's own gluing: edges with two consistently oriented faces flip; boundary, non-manifold and inconsistently oriented edges stay | cotan L and barycentric M of the result |
-//! | [`robust_laplacian`] | the tufted cover of the mollified mesh ([`tufted::tufted_cover`], [`mollify::mollify_epsilon`]): every edge flips | half the cover's L and M (the cover has every face twice) |
+//! | [`robust_laplacian`] | the tufted cover of the mollified mesh ([`tufted::tufted_cover`], [`mollify::mollify_epsilon`]): every edge flips | half the cover's L and M (the cover has every face twice), or one sheet's where the cover is two mirror sheets |
 //!
 //! Conventions as everywhere in hodge: L is weak and positive semidefinite, $L_{ij} = -w_{ij}$,
 //! $L_{ii} = \sum_j w_{ij}$, $w = \tfrac12(\cot\alpha + \cot\beta)$ (one cotangent on an unglued
@@ -104,9 +104,14 @@ pub struct IntrinsicLaplacian {
     pub mass: Vec<f64>,
     /// The same mass as a diagonal matrix (V×V).
     pub mass_matrix: SparseMatrix,
-    /// The flipped intrinsic triangulation (for [`robust_laplacian`], the tufted cover: 2F faces).
+    /// The flipped intrinsic triangulation: for [`intrinsic_delaunay`] the mesh's faces; for
+    /// [`robust_laplacian`] the tufted cover (2F faces), or one of its two sheets (F faces)
+    /// where the cover is the mesh and its mirror image ([`tufted::glued_everywhere`]).
     pub triangulation: IntrinsicTriangulation,
-    /// The number of edge flips made.
+    /// L and M are `scale` × the cotan L and the mass of [`IntrinsicLaplacian::triangulation`]:
+    /// 1 for one sheet, ½ for the whole tufted cover (every face twice).
+    pub scale: f64,
+    /// The number of edge flips made on [`IntrinsicLaplacian::triangulation`].
     pub n_flips: usize,
     /// The constant added to every edge length by mollification (0 without).
     pub mollify_epsilon: f64,
@@ -123,6 +128,7 @@ impl IntrinsicLaplacian {
             mass_matrix: crate::operators::diagonal(&mass),
             mass,
             triangulation: tri,
+            scale,
             n_flips,
             mollify_epsilon: eps,
         }
@@ -167,6 +173,15 @@ pub fn intrinsic_delaunay_flips(mesh: &TriMesh, topo: &Topology) -> Result<usize
 /// $M_{ii} = $ [`ISOLATED_MASS_FACTOR`] × the smallest positive mass, as robust-laplacian does. Defined on every mesh: non-manifold edges and vertices,
 /// non-orientable and degenerate input (with a positive factor).
 ///
+/// One sheet: where every edge has two faces traversing it in opposite directions
+/// ([`tufted::glued_everywhere`]: closed, consistently oriented, manifold edges), the cover is the
+/// mesh and its mirror image with no edge between them. The flips on one sheet never reach the
+/// other, so the mollified mesh alone is flipped and its L and M are returned (scale 1) instead
+/// of half of the cover's: half the memory and work. The two agree exactly up to co-circular
+/// ties (an edge with $|w| \le$ [`DELAUNAY_TOLERANCE`], which either diagonal satisfies): the
+/// mirror sheet meets its edges in another queue order and may keep the other diagonal there,
+/// and the cover's L then averages the two choices (`tests/intrinsic.rs` compares both).
+///
 /// # Errors
 /// [`Error::InvalidArgument`] for a negative or non-finite factor;
 /// [`Error::DegenerateFaces`] when, without mollification, a face has zero area;
@@ -187,7 +202,15 @@ pub fn robust_laplacian(
     for l in &mut lengths {
         *l += eps;
     }
-    let mut tri = tufted::tufted_cover(mesh, topo, &lengths);
+    // Where every edge glues two faces front to front, the cover is the mesh and its mirror
+    // image, two sheets that share no edge: the flips of one sheet do not see the other, so one
+    // sheet gives the cover's L and M divided by two (up to co-circular ties, see below).
+    let one_sheet = tufted::glued_everywhere(topo);
+    let (mut tri, scale) = if one_sheet {
+        (tufted::mesh_triangulation(mesh, topo, &lengths), 1.0)
+    } else {
+        (tufted::tufted_cover(mesh, topo, &lengths), 0.5)
+    };
     // Name the input's faces (the back copy of face f is face F + f of the cover).
     let nf = mesh.n_faces();
     let mut bad: Vec<usize> = tri.degenerate_faces().into_iter().map(|f| f % nf).collect();
@@ -197,7 +220,7 @@ pub fn robust_laplacian(
         return Err(Error::DegenerateFaces { faces: bad });
     }
     let n_flips = delaunay::flip_to_delaunay(&mut tri, DELAUNAY_TOLERANCE)?;
-    let mut r = IntrinsicLaplacian::new(tri, 0.5, n_flips, eps);
+    let mut r = IntrinsicLaplacian::new(tri, scale, n_flips, eps);
     // Vertices in no face (unreferenced): L_ii = 1 and M_ii = 1e-3 × the smallest positive
     // mass, as robust-laplacian returns them (measured on stanford-bunny.obj's 1113 and on a
     // one-triangle mesh with one extra vertex), so that M is invertible.

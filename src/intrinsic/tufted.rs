@@ -49,6 +49,21 @@ pub fn mesh_triangulation(
     )
 }
 
+/// Whether [`mesh_triangulation`] glues every edge: each edge has exactly two faces, in
+/// different faces' sides, traversing it in opposite directions (a closed, consistently oriented
+/// surface whose edges are all manifold; vertices may still be non-manifold). Then the
+/// [`tufted_cover`] is the mesh and its mirror image with no edge between them.
+pub fn glued_everywhere(topo: &Topology) -> bool {
+    (0..topo.n_edges()).all(|e| match *topo.edge_half_edges(e) {
+        [h1, h2] => {
+            let (f1, k1) = (h1 as usize / 3, h1 as usize % 3);
+            let (f2, k2) = (h2 as usize / 3, h2 as usize % 3);
+            f1 != f2 && topo.face_edge_signs[f1][k1] != topo.face_edge_signs[f2][k2]
+        }
+        _ => false,
+    })
+}
+
 /// The corner of the back copy that holds front corner `k` (the back face is `[c0, c2, c1]`).
 const BACK_CORNER: [usize; 3] = [0, 2, 1];
 
