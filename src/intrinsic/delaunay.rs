@@ -1,7 +1,9 @@
 //! Intrinsic Delaunay by edge flips on edge lengths (Bobenko and Springborn 2007; Fisher,
 //! Springborn, Schröder and Bobenko 2007).
 
-use super::triangulation::{IntrinsicTriangulation, UNGLUED};
+use super::triangulation::{
+    IntrinsicTriangulation, UNGLUED, cotangents_from_lengths, double_area_from_lengths,
+};
 use crate::error::{Error, Result};
 use std::collections::VecDeque;
 
@@ -37,6 +39,22 @@ pub fn flip_to_delaunay(tri: &mut IntrinsicTriangulation, tolerance: f64) -> Res
         }
     }
     let n_edges = edge_side.len();
+    // Every edge's weight before any flip, from one cotangent computation per face (the queue
+    // below would otherwise compute each face's three times, once per side); an edge reads it
+    // while neither of its faces has been flipped. The same formula on the same lengths, so the
+    // same bits as `side_weight(s) + side_weight(t)`.
+    let mut weight = vec![0.0f64; n_edges];
+    for f in 0..tri.n_faces() {
+        let l = tri.face_lengths(f);
+        let cot = cotangents_from_lengths(l, double_area_from_lengths(l));
+        for (k, c) in cot.iter().enumerate() {
+            let e = edge_of_side[3 * f + k];
+            if e != UNGLUED {
+                weight[e as usize] += 0.5 * c;
+            }
+        }
+    }
+    let mut flipped_face = vec![false; tri.n_faces()];
     let mut queue: VecDeque<u32> = (0..n_edges as u32).collect();
     let mut in_queue = vec![true; n_edges];
     let limit = 100 * n_edges + 1000;
@@ -49,7 +67,11 @@ pub fn flip_to_delaunay(tri: &mut IntrinsicTriangulation, tolerance: f64) -> Res
         if s / 3 == t / 3 {
             continue;
         }
-        let w = tri.side_weight(s) + tri.side_weight(t);
+        let w = if flipped_face[s / 3] || flipped_face[t / 3] {
+            tri.side_weight(s) + tri.side_weight(t)
+        } else {
+            weight[e as usize]
+        };
         if w >= -tolerance || w.is_nan() {
             continue;
         }
@@ -69,6 +91,8 @@ pub fn flip_to_delaunay(tri: &mut IntrinsicTriangulation, tolerance: f64) -> Res
                 edge_side[edge as usize] = n as u32;
             }
         }
+        flipped_face[s / 3] = true;
+        flipped_face[t / 3] = true;
         flips += 1;
         if flips > limit {
             return Err(Error::Numerical {
