@@ -6,28 +6,46 @@ use super::triangulation::{
 use crate::operators::SparseMatrix;
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 
-/// The cotan Laplacian of `tri` times `scale` (V×V, weak, positive semidefinite): every side
-/// adds $\tfrac12\cot$ of its opposite corner to the weight of its vertex pair, so
-/// $L_{ij} = -\text{scale}\sum w$ over the intrinsic edges between $i$ and $j$ and
-/// $L_{ii} = -\sum_{j\ne i} L_{ij}$ (edges from a vertex to itself cancel). Entries are summed
-/// in face order, so the result does not depend on threads; symmetric bit for bit.
+/// The cotan Laplacian of `tri` times `scale` (V×V, weak, positive semidefinite): every edge
+/// (two glued sides, or one unglued side) between vertices $i \ne j$ has the weight
+/// $w = \tfrac12(\cot\alpha + \cot\beta)$ (one cotangent unglued), and
+/// $L_{ij} = -\text{scale}\sum w$ over the intrinsic edges between $i$ and $j$ (more than one
+/// after some flips), $L_{ii} = -\sum_{j\ne i} L_{ij}$; edges from a vertex to itself cancel.
+/// Edges are taken in the order of their first side (face order) and summed in that order, so
+/// the result does not depend on threads; symmetric bit for bit.
 pub fn laplacian(tri: &IntrinsicTriangulation, scale: f64) -> SparseMatrix {
     let n = tri.n_vertices();
-    // Every side between distinct vertices a, b puts its half cotangent into column a at row b
-    // and into column b at row a. Columns are filled in face order, each to an upper bound of
-    // its length (two entries per side at the vertex), then each column is sorted stably by
-    // row, equal rows are summed in that (face) order, the diagonal is inserted, and the
-    // column is moved down to its final place: one scatter and one pass over the columns.
-    // Both (a, b) and (b, a) sum the same halves in the same order: symmetric bit for bit.
-    let side_ends = |c: &[u32; 3], k: usize| (c[(k + 1) % 3], c[(k + 2) % 3]);
-    let mut bound = vec![0usize; n + 1];
-    for c in tri.faces() {
+    let n_sides = 3 * tri.n_faces();
+    // The half cotangent of every side, one cotangent computation per face.
+    let mut half = vec![0.0f64; n_sides];
+    for (f, h) in half.chunks_exact_mut(3).enumerate() {
+        let l = tri.face_lengths(f);
+        let cot = cotangents_from_lengths(l, double_area_from_lengths(l));
         for k in 0..3 {
-            let (a, b) = side_ends(c, k);
-            if a != b {
-                bound[a as usize + 1] += 1;
-                bound[b as usize + 1] += 1;
-            }
+            h[k] = 0.5 * cot[k];
+        }
+    }
+    // An edge is met at its first side: an unglued side, or the lower of two glued ones.
+    let edge_at = |s: usize| -> Option<(u32, u32, f64)> {
+        let (a, b) = (tri.tail(s), tri.head(s));
+        if a == b {
+            return None;
+        }
+        match tri.twin(s) {
+            None => Some((a, b, half[s])),
+            Some(t) if t > s => Some((a, b, half[s] + half[t])),
+            Some(_) => None,
+        }
+    };
+    // Every edge a–b puts its weight into column a at row b and into column b at row a.
+    // Columns are filled in edge order, each to an upper bound of its length, then each column
+    // is sorted stably by row, equal rows (edges between the same two vertices) are summed in
+    // that order, the diagonal is inserted, and the column is moved down to its final place.
+    let mut bound = vec![0usize; n + 1];
+    for s in 0..n_sides {
+        if let Some((a, b, _)) = edge_at(s) {
+            bound[a as usize + 1] += 1;
+            bound[b as usize + 1] += 1;
         }
     }
     for v in 0..n {
@@ -39,24 +57,19 @@ pub fn laplacian(tri: &IntrinsicTriangulation, scale: f64) -> SparseMatrix {
     let mut row_idx = vec![0usize; cap];
     let mut values = vec![0.0f64; cap];
     let mut fill: Vec<usize> = bound[..n].iter().map(|&b| b + 1).collect();
-    for (f, c) in tri.faces().iter().enumerate() {
-        let l = tri.face_lengths(f);
-        let cot = cotangents_from_lengths(l, double_area_from_lengths(l));
-        for (k, &ck) in cot.iter().enumerate() {
-            let (a, b) = side_ends(c, k);
-            if a != b {
-                let h = 0.5 * ck;
-                let p = fill[a as usize];
-                row_idx[p] = b as usize;
-                values[p] = h;
-                fill[a as usize] = p + 1;
-                let p = fill[b as usize];
-                row_idx[p] = a as usize;
-                values[p] = h;
-                fill[b as usize] = p + 1;
-            }
+    for s in 0..n_sides {
+        if let Some((a, b, w)) = edge_at(s) {
+            let p = fill[a as usize];
+            row_idx[p] = b as usize;
+            values[p] = w;
+            fill[a as usize] = p + 1;
+            let p = fill[b as usize];
+            row_idx[p] = a as usize;
+            values[p] = w;
+            fill[b as usize] = p + 1;
         }
     }
+    drop(half);
     let mut col_ptr = vec![0usize; n + 1];
     let mut out = 0usize;
     for j in 0..n {
