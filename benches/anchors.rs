@@ -7,10 +7,11 @@
 //! from `target/criterion/anchors_<mesh>/<id>/new/estimates.json`):
 //! - `load`: `hodge::io::load` of the file;
 //! - `load_topology`: load + `Topology::new`;
-//! - `cotan_L_from_VF`: Topology + L from positions (`operators::cotan_laplacian`);
-//! - `cotan_L_topology_given`: L from positions and the topology (`operators::cotan_laplacian`:
-//!   cotangents, pattern and values, nothing reused between iterations; the same matrix as
-//!   `operators::laplacian` of `Measures::new`, bit for bit);
+//! - `cotan_L_from_VF`: L from positions alone (`operators::cotan_laplacian`: no topology,
+//!   cotangents, pattern and values, nothing reused between iterations);
+//! - `cotan_L_topology_given`: L from positions with the topology given, the [`hodge::Surface`]
+//!   path (`Measures::new` + `operators::laplacian`: pattern and values; the same matrix bit for
+//!   bit);
 //! - `mass_barycentric`, `mass_mixed`: Measures + `mass_diagonal`;
 //! - `angle_defect`: Measures + angle defects, topology given;
 //! - `meancurv_pipeline`: Topology + Measures + `Curvature::compute` (mixed mass) from the
@@ -37,8 +38,8 @@ fn measures(mesh: &hodge::mesh::TriMesh) -> Measures {
     Measures::new(mesh, DegeneratePolicy::Error).expect("no degenerate faces")
 }
 
-fn cotan_laplacian(mesh: &hodge::mesh::TriMesh, topo: &Topology) -> operators::SparseMatrix {
-    operators::cotan_laplacian(mesh, topo, DegeneratePolicy::Error).expect("no degenerate faces")
+fn cotan_laplacian(mesh: &hodge::mesh::TriMesh) -> operators::SparseMatrix {
+    operators::cotan_laplacian(mesh, DegeneratePolicy::Error).expect("no degenerate faces")
 }
 
 fn main() {
@@ -84,7 +85,7 @@ fn main() {
                 })
             });
             g.bench_function(format!("cotan_L_topology_given{suffix}"), |b| {
-                b.iter(|| pool.install(|| black_box(cotan_laplacian(&mesh, &topo))))
+                b.iter(|| pool.install(|| black_box(operators::laplacian(&topo, &measures(&mesh)))))
             });
             g.bench_function(format!("meancurv_pipeline{suffix}"), |b| {
                 b.iter(|| {
@@ -97,12 +98,7 @@ fn main() {
             });
         }
         g.bench_function("cotan_L_from_VF", |b| {
-            b.iter(|| {
-                one.install(|| {
-                    let t = Topology::new(&mesh);
-                    black_box(cotan_laplacian(&mesh, &t))
-                })
-            })
+            b.iter(|| one.install(|| black_box(cotan_laplacian(&mesh))))
         });
         for (id, kind) in [
             ("mass_barycentric", MassKind::Barycentric),

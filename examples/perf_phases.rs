@@ -83,14 +83,11 @@ fn main() {
                     black_box(operators::laplacian(&topo, &m));
                 }
                 "cotan_laplacian" => {
-                    black_box(
-                        operators::cotan_laplacian(&mesh, &topo, DegeneratePolicy::Error).unwrap(),
-                    );
+                    black_box(operators::cotan_laplacian(&mesh, DegeneratePolicy::Error).unwrap());
                 }
                 "check" => {
                     let want = operators::laplacian(&topo, &meas);
-                    let got =
-                        operators::cotan_laplacian(&mesh, &topo, DegeneratePolicy::Error).unwrap();
+                    let got = operators::cotan_laplacian(&mesh, DegeneratePolicy::Error).unwrap();
                     assert_eq!(want.col_ptr(), got.col_ptr());
                     assert_eq!(want.row_idx(), got.row_idx());
                     assert!(

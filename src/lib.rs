@@ -32,8 +32,8 @@
 //! let measures = Measures::new(&mesh, DegeneratePolicy::Error)?;
 //! let l = operators::laplacian(&topo, &measures);
 //! assert_eq!(l.nrows(), mesh.n_vertices());
-//! // One-off assembly straight from positions: the same matrix, bit for bit.
-//! let fast = operators::cotan_laplacian(&mesh, &topo, DegeneratePolicy::Error)?;
+//! // One-off assembly straight from positions (no topology): the same matrix, bit for bit.
+//! let fast = operators::cotan_laplacian(&mesh, DegeneratePolicy::Error)?;
 //! assert_eq!(fast.val(), l.val());
 //! assert_eq!(topo.euler_characteristic(), 2);
 //! # Ok::<(), hodge::Error>(())

@@ -451,7 +451,7 @@ fn operators_scale_at_1e77_and_1e150() {
         for (a, b) in g.val().iter().zip(g1.val()) {
             assert_eq!(*a, b * s * s, "M_galerkin at {s:e}");
         }
-        let l = operators::cotan_laplacian(&mesh, &topo, DegeneratePolicy::Error).unwrap();
+        let l = operators::cotan_laplacian(&mesh, DegeneratePolicy::Error).unwrap();
         assert_eq!(l.val(), l1.val(), "L at {s:e}");
         let s2 = operators::star2_diagonal(&m).unwrap();
         for (a, b) in s2.iter().zip(&s1) {
@@ -502,8 +502,7 @@ fn unrepresentable_areas_are_refused_with_the_face() {
                     && text.contains(word),
                 "scale {s:e}: {text}"
             );
-            let topo = Topology::new(&mesh);
-            let e2 = operators::cotan_laplacian(&mesh, &topo, policy).unwrap_err();
+            let e2 = operators::cotan_laplacian(&mesh, policy).unwrap_err();
             assert_eq!(e2.to_string(), text);
         }
     }

@@ -419,7 +419,7 @@ fn assert_cotan_laplacian_is_laplacian(name: &str, mesh: &TriMesh, policy: Degen
     let topo = Topology::new(mesh);
     let want = Measures::new(mesh, policy).map(|m| operators::laplacian(&topo, &m));
     for t in [1, 2, 3] {
-        let got = common::on_threads(t, || operators::cotan_laplacian(mesh, &topo, policy));
+        let got = common::on_threads(t, || operators::cotan_laplacian(mesh, policy));
         let what = format!("{name}, {policy:?}, {t} threads");
         match (&want, got) {
             (Ok(w), Ok(g)) => {
@@ -539,8 +539,7 @@ fn cotan_laplacian_is_laplacian_bit_for_bit() {
 #[test]
 fn cotan_laplacian_sign_and_degenerate_faces() {
     let mesh = single([DVec3::ZERO, DVec3::X, DVec3::Y]);
-    let topo = Topology::new(&mesh);
-    let l = operators::cotan_laplacian(&mesh, &topo, DegeneratePolicy::Error).unwrap();
+    let l = operators::cotan_laplacian(&mesh, DegeneratePolicy::Error).unwrap();
     assert_dense(
         "right triangle L",
         &dense(&l),
@@ -550,8 +549,7 @@ fn cotan_laplacian_sign_and_degenerate_faces() {
         .unwrap()
         .unwrap()
         .mesh();
-    let topo = Topology::new(&sphere);
-    let l = operators::cotan_laplacian(&sphere, &topo, DegeneratePolicy::Error).unwrap();
+    let l = operators::cotan_laplacian(&sphere, DegeneratePolicy::Error).unwrap();
     for (&(i, j), &v) in &entries(&l) {
         assert!(if i == j { v > 0.0 } else { v < 0.0 }, "L[{i},{j}] = {v}");
     }
@@ -561,20 +559,16 @@ fn cotan_laplacian_sign_and_degenerate_faces() {
         vec![[0, 1, 2], [0, 1, 3]],
     )
     .unwrap();
-    let topo = Topology::new(&flat);
-    match operators::cotan_laplacian(&flat, &topo, DegeneratePolicy::Error) {
+    match operators::cotan_laplacian(&flat, DegeneratePolicy::Error) {
         Err(hodge::error::Error::DegenerateFaces { faces }) => assert_eq!(faces, vec![1]),
         other => panic!(
             "expected the degenerate face 1, got {:?}",
             other.map(|_| ())
         ),
     }
-    let dropped = operators::cotan_laplacian(&flat, &topo, DegeneratePolicy::Drop).unwrap();
+    let dropped = operators::cotan_laplacian(&flat, DegeneratePolicy::Drop).unwrap();
     let alone = single([DVec3::ZERO, DVec3::X, DVec3::Y]);
-    let want = dense(
-        &operators::cotan_laplacian(&alone, &Topology::new(&alone), DegeneratePolicy::Error)
-            .unwrap(),
-    );
+    let want = dense(&operators::cotan_laplacian(&alone, DegeneratePolicy::Error).unwrap());
     let got = dense(&dropped);
     for i in 0..3 {
         for j in 0..3 {
@@ -585,7 +579,7 @@ fn cotan_laplacian_sign_and_degenerate_faces() {
         got[3].iter().all(|&v| v == 0.0),
         "vertex 3 only has the dropped face"
     );
-    let clamped = operators::cotan_laplacian(&flat, &topo, DegeneratePolicy::Clamp(1e5)).unwrap();
+    let clamped = operators::cotan_laplacian(&flat, DegeneratePolicy::Clamp(1e5)).unwrap();
     assert!(
         clamped
             .val()

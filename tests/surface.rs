@@ -50,7 +50,7 @@ fn check_against_free_functions(mesh: &TriMesh, s: &Surface) {
     same(s.laplacian(), &operators::laplacian(&topo, &me));
     same(
         s.laplacian(),
-        &operators::cotan_laplacian(mesh, &topo, s.policy()).unwrap(),
+        &operators::cotan_laplacian(mesh, s.policy()).unwrap(),
     );
     let pattern = LaplacianPattern::new(&topo);
     assert_eq!(s.pattern().col_ptr(), pattern.col_ptr());

@@ -422,8 +422,7 @@ fn cotan_laplacian<'py>(
     let triangles = read_triangles(&f, positions.len())?;
     let l = run(py, move || {
         let mesh = TriMesh::new(positions, triangles)?;
-        let topo = hodge::topology::Topology::new(&mesh);
-        hodge::operators::cotan_laplacian(&mesh, &topo, pol)
+        hodge::operators::cotan_laplacian(&mesh, pol)
     })?;
     csc_parts(py, l)
 }
@@ -481,7 +480,7 @@ fn robust_laplacian<'py>(
 
 /// _time_rust_job(V, F, job) -> seconds: for benches/python_anchors.py, the Rust side of a
 /// Python call timed inside Rust on the same arrays (the mesh is built before the clock
-/// starts): "laplacian" is Topology + operators::cotan_laplacian, "curvature" is Topology +
+/// starts): "laplacian" is operators::cotan_laplacian (no topology), "curvature" is Topology +
 /// Measures + Curvature::compute (mixed), the anchors bench's `meancurv_pipeline`.
 #[pyfunction]
 fn _time_rust_job(
@@ -502,14 +501,14 @@ fn _time_rust_job(
     };
     run(py, move || {
         let t0 = std::time::Instant::now();
-        let topo = hodge::topology::Topology::new(&mesh);
-        let (l, c) = if curvature {
+        let (topo, l, c) = if curvature {
+            let topo = hodge::topology::Topology::new(&mesh);
             let me = hodge::geometry::Measures::new(&mesh, DegeneratePolicy::Error)?;
             let c = hodge::curvature::Curvature::compute(&mesh, &topo, &me, MassKind::Mixed)?;
-            (None, Some(c))
+            (Some(topo), None, Some(c))
         } else {
-            let l = hodge::operators::cotan_laplacian(&mesh, &topo, DegeneratePolicy::Error)?;
-            (Some(l), None)
+            let l = hodge::operators::cotan_laplacian(&mesh, DegeneratePolicy::Error)?;
+            (None, Some(l), None)
         };
         let t = t0.elapsed().as_secs_f64();
         // Dropped after the clock stops, as the Python side's results are.

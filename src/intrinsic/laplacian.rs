@@ -4,7 +4,7 @@ use super::triangulation::{
     IntrinsicTriangulation, cotangents_from_lengths, double_area_from_lengths,
 };
 use crate::operators::SparseMatrix;
-use faer::sparse::{SparseColMat, SymbolicSparseColMat};
+use crate::operators::assemble::PairCounter;
 
 /// The cotan Laplacian of `tri` times `scale` (V×V, weak, positive semidefinite): every edge
 /// (two glued sides, or one unglued side) between vertices $i \ne j$ has the weight
@@ -37,91 +37,20 @@ pub fn laplacian(tri: &IntrinsicTriangulation, scale: f64) -> SparseMatrix {
             Some(_) => None,
         }
     };
-    // Every edge a–b puts its weight into column a at row b and into column b at row a.
-    // Columns are filled in edge order, each to an upper bound of its length, then each column
-    // is sorted stably by row, equal rows (edges between the same two vertices) are summed in
-    // that order, the diagonal is inserted, and the column is moved down to its final place.
-    let mut bound = vec![0usize; n + 1];
+    let mut counter = PairCounter::new(n);
     for s in 0..n_sides {
         if let Some((a, b, _)) = edge_at(s) {
-            bound[a as usize + 1] += 1;
-            bound[b as usize + 1] += 1;
+            counter.count(a, b);
         }
     }
-    for v in 0..n {
-        // One more slot per column, at its start, for the diagonal: the compacted output
-        // (which inserts the diagonal) then never overtakes the entries still to be read.
-        bound[v + 1] += bound[v] + 1;
-    }
-    let cap = bound[n];
-    let mut row_idx = vec![0usize; cap];
-    let mut values = vec![0.0f64; cap];
-    let mut fill: Vec<usize> = bound[..n].iter().map(|&b| b + 1).collect();
+    let mut columns = counter.columns();
     for s in 0..n_sides {
         if let Some((a, b, w)) = edge_at(s) {
-            let p = fill[a as usize];
-            row_idx[p] = b as usize;
-            values[p] = w;
-            fill[a as usize] = p + 1;
-            let p = fill[b as usize];
-            row_idx[p] = a as usize;
-            values[p] = w;
-            fill[b as usize] = p + 1;
+            columns.push(a, b, w);
         }
     }
     drop(half);
-    let mut col_ptr = vec![0usize; n + 1];
-    let mut out = 0usize;
-    for j in 0..n {
-        let (lo, hi) = (bound[j] + 1, fill[j]);
-        // Stable insertion sort by row (a column has a handful of entries).
-        for p in lo + 1..hi {
-            let (r, v) = (row_idx[p], values[p]);
-            let mut q = p;
-            while q > lo && row_idx[q - 1] > r {
-                row_idx[q] = row_idx[q - 1];
-                values[q] = values[q - 1];
-                q -= 1;
-            }
-            row_idx[q] = r;
-            values[q] = v;
-        }
-        // Merge equal rows (summing in face order), scale, negate, and insert the diagonal
-        // (minus the sum of the column's off-diagonal entries, in row order) in row order.
-        let mut diag = 0.0;
-        let mut diag_at = usize::MAX;
-        let mut p = lo;
-        while p < hi {
-            let r = row_idx[p];
-            let mut w = values[p];
-            p += 1;
-            while p < hi && row_idx[p] == r {
-                w += values[p];
-                p += 1;
-            }
-            if diag_at == usize::MAX && r > j {
-                diag_at = out;
-                out += 1;
-            }
-            let x = -(w * scale);
-            diag -= x;
-            row_idx[out] = r;
-            values[out] = x;
-            out += 1;
-        }
-        if diag_at == usize::MAX {
-            diag_at = out;
-            out += 1;
-        }
-        row_idx[diag_at] = j;
-        values[diag_at] = diag;
-        col_ptr[j + 1] = out;
-    }
-    drop((bound, fill));
-    row_idx.truncate(out);
-    values.truncate(out);
-    let sym = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
-    SparseColMat::new(sym, values)
+    columns.finish(scale)
 }
 
 /// The barycentric (lumped) mass times `scale`: every face gives a third of its area to each

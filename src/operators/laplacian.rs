@@ -1,18 +1,16 @@
 //! The cotan Laplacian, assembled directly into compressed columns on a pattern built once from
 //! the topology (no triplet sort, no sparse matrix product).
 
+use super::assemble::PairCounter;
 use super::{SparseMatrix, cotan_weights, csc_from_valid_pattern};
 use crate::error::{Error, Location, Result};
 use crate::geometry::{
     DegeneratePolicy, FaceStatus, Measures, face_cotangents, face_cotangents_direct,
 };
 use crate::mesh::TriMesh;
-use crate::slices::{
-    prefaulted_collect, prefaulted_filled, prefaulted_with_capacity, prefetch, split_lengths,
-};
+use crate::slices::{prefaulted_collect, prefaulted_filled, split_lengths};
 use crate::topology::Topology;
 use rayon::prelude::*;
-use std::mem::MaybeUninit;
 
 /// The sparsity pattern of the vertex–vertex operators (L, the Galerkin mass, M + tL): the
 /// diagonal plus one entry per edge in each of its two columns, rows sorted in every column.
@@ -329,99 +327,64 @@ pub fn laplacian(topo: &Topology, measures: &Measures) -> SparseMatrix {
     LaplacianPattern::new(topo).into_matrix(&cotan_weights(topo, measures))
 }
 
-/// The cotan Laplacian straight from positions and topology, for one-off assembly: the same
-/// matrix as [`laplacian`]`(topo, &Measures::new(mesh, policy)?)`, bit for bit (same pattern,
-/// same values, on any number of threads), without building [`Measures`] or a
-/// [`LaplacianPattern`].
+/// The cotan Laplacian from positions alone, for one-off assembly: the same matrix as
+/// [`laplacian`]`(&Topology::new(mesh), &Measures::new(mesh, policy)?)`, bit for bit (same
+/// pattern, same values, on any number of threads), without building a [`Topology`],
+/// [`Measures`] or a [`LaplacianPattern`].
 ///
-/// Input: `mesh` with V positions and F triangles, and `topo = Topology::new(mesh)`. Output:
-/// L (V×V, symmetric positive semidefinite, weak), $L_{ij} = -w_{ij}$ on each edge,
-/// $L_{ii} = \sum_j w_{ij}$, with $w_e = \tfrac12\sum\cot$ of the angles opposite `e` (one
-/// cotangent on a boundary edge, all of them on a non-manifold edge); rows sorted in every
-/// column. libigl's `cotmatrix` is $-L$.
+/// Input: `mesh` with V positions and F triangles. Output: L (V×V, symmetric positive
+/// semidefinite, weak), $L_{ij} = -w_{ij}$ on each edge, $L_{ii} = \sum_j w_{ij}$, with
+/// $w_e = \tfrac12\sum\cot$ of the angles opposite `e` (one cotangent on a boundary edge, all
+/// of them on a non-manifold edge); rows sorted in every column. libigl's `cotmatrix` is $-L$.
 ///
 /// Degenerate triangles follow `policy` as in [`Measures::new`]: refused by default, dropped
 /// (no contribution) or clamped; no infinity or NaN reaches the matrix.
 ///
-/// How: one pass over the faces sums each face's cotangents (the kernel of [`Measures::new`])
-/// into its three edges, in face order; one pass over the edges in order then writes every
-/// column: the diagonal and the edges to higher vertices in place, and each edge's entry in its
-/// head's column at that column's cursor (the heads' entries arrive in increasing row order
-/// because the edges are sorted by tail). On two or more threads, the column layout is laid
-/// out and the output's pages are touched while the face pass runs, and each thread then
-/// writes one range of columns.
+/// How: one pass over the faces counts each vertex's sides, one more computes each face's
+/// cotangents (the kernel of [`Measures::new`]) and puts each side's into both columns of its
+/// vertex pair, in face order; each column is then sorted by row and its equal rows summed in
+/// that order ([`super::assemble`], the kernel the intrinsic Laplacians use too). One thread:
+/// at 1.5M triangles this takes about 0.55–0.6 of the topology that the pattern needs alone.
 ///
 /// # Errors
 /// [`Error::InvalidMesh`] naming a face whose area is not representable in f64, as
 /// [`Measures::new`]; [`Error::DegenerateFaces`] naming every degenerate face when there is one
 /// and `policy` is [`DegeneratePolicy::Error`].
-///
-/// # Panics
-/// If `topo` does not have `mesh`'s numbers of vertices and faces.
-pub fn cotan_laplacian(
-    mesh: &TriMesh,
-    topo: &Topology,
-    policy: DegeneratePolicy,
-) -> Result<SparseMatrix> {
-    assert_eq!(
-        topo.n_vertices(),
-        mesh.n_vertices(),
-        "topology of another mesh"
-    );
-    assert_eq!(topo.n_faces(), mesh.n_faces(), "topology of another mesh");
-    let (sums, layout) = if rayon::current_num_threads() == 1 {
-        (cotangent_sums(mesh, topo, policy), Layout::new(topo, false))
-    } else {
-        // The face pass is sequential (its sums must keep face order); the layout and the
-        // page faults of the output (a quarter of the one-thread time at 1.5M triangles) go to
-        // the other threads meanwhile.
-        rayon::join(
-            || cotangent_sums(mesh, topo, policy),
-            || Layout::new(topo, true),
-        )
-    };
-    Ok(layout.fill(topo, &sums?))
-}
-
-/// $\sum \cot$ of the angles opposite each edge, summed in half-edge order from −0.0 (as
-/// [`cotan_weights`] sums [`Measures::cotangents`], so $w_e$ = 0.5 × this, bit for bit).
-fn cotangent_sums(mesh: &TriMesh, topo: &Topology, policy: DegeneratePolicy) -> Result<Vec<f64>> {
-    // The direct kernel in the loop; where a face needs the scaled one (coordinates beyond
-    // about 1e±75, or a degenerate face), the whole pass again with it, in the same order.
-    match cotangent_sums_with(mesh, topo, policy, |p| face_cotangents_direct(p, policy))? {
-        Some(sums) => Ok(sums),
-        None => Ok(
-            cotangent_sums_with(mesh, topo, policy, |p| Some(face_cotangents(p, policy)))?
-                .expect("the full kernel handles every face"),
-        ),
+pub fn cotan_laplacian(mesh: &TriMesh, policy: DegeneratePolicy) -> Result<SparseMatrix> {
+    // The direct kernel in the loop; where a face needs the scaled one, the whole pass again
+    // with it, in the same order.
+    if let Some(l) = direct_with(mesh, policy, |p| face_cotangents_direct(p, policy))? {
+        return Ok(l);
     }
+    Ok(
+        direct_with(mesh, policy, |p| Some(face_cotangents(p, policy)))?
+            .expect("the full kernel handles every face"),
+    )
 }
 
-/// [`cotangent_sums`] with the per-face kernel `kernel`: `Ok(None)` as soon as it returns
-/// `None` for a face.
+/// [`cotan_laplacian`] with the per-face kernel `kernel`: `Ok(None)` as soon as it
+/// returns `None` for a face.
 #[inline(always)]
-fn cotangent_sums_with(
+fn direct_with(
     mesh: &TriMesh,
-    topo: &Topology,
     policy: DegeneratePolicy,
     kernel: impl Fn(&[glam::DVec3; 3]) -> Option<(f64, [f64; 3], FaceStatus)>,
-) -> Result<Option<Vec<f64>>> {
-    let mut sums = prefaulted_filled(topo.n_edges(), -0.0);
-    let mut bad = Vec::new();
-    // Faces in order, each adding its cotangents to its edges: an edge's half-edges are listed
-    // by increasing face, so this is the order in which `cotan_weights` sums them.
-    for (f, fe) in topo.face_edges.iter().enumerate() {
-        // The positions and sums of a face FACES_AHEAD on miss the cache on large meshes
-        // (about 4 ms of 74 at 1.5M triangles; 0.05 ms of 2 at 94k, where they do not).
-        if let (Some(t), Some(e)) = (
-            mesh.triangles.get(f + FACES_AHEAD),
-            topo.face_edges.get(f + FACES_AHEAD),
-        ) {
-            for k in 0..3 {
-                prefetch(&mesh.positions[t[k] as usize..]);
-                prefetch(&sums[e[k] as usize..]);
+) -> Result<Option<SparseMatrix>> {
+    // Side k of a face runs between corners k + 1 and k + 2, opposite corner k.
+    let mut counter = PairCounter::new(mesh.n_vertices());
+    for t in &mesh.triangles {
+        for k in 0..3 {
+            let (a, b) = (t[(k + 1) % 3], t[(k + 2) % 3]);
+            if a != b {
+                counter.count(a, b);
             }
         }
+    }
+    let mut columns = counter.columns();
+    let mut bad = Vec::new();
+    // Faces in order, each side's cotangent to its pair: the order in which `cotan_weights`
+    // sums an edge's half-edges; the half is taken after the sum, as there.
+    for (f, t) in mesh.triangles.iter().enumerate() {
         let Some((_, cot, status)) = kernel(&mesh.corners(f)) else {
             return Ok(None);
         };
@@ -431,13 +394,16 @@ fn cotangent_sums_with(
             FaceStatus::Unrepresentable => return Err(unrepresentable(mesh, policy, f)),
         }
         for k in 0..3 {
-            sums[fe[k] as usize] += cot[k];
+            let (a, b) = (t[(k + 1) % 3], t[(k + 2) % 3]);
+            if a != b {
+                columns.push(a, b, cot[k]);
+            }
         }
     }
     if policy == DegeneratePolicy::Error && !bad.is_empty() {
         return Err(Error::DegenerateFaces { faces: bad });
     }
-    Ok(Some(sums))
+    Ok(Some(columns.finish(0.5)))
 }
 
 /// The error of [`Measures::new`] for a face whose area is not representable (its cotangents
@@ -447,233 +413,4 @@ fn unrepresentable(mesh: &TriMesh, policy: DegeneratePolicy, f: usize) -> Error 
     Measures::new(mesh, policy)
         .err()
         .unwrap_or_else(|| Error::invalid(Location::Face(f), "area out of f64's range"))
-}
-
-/// How many faces ahead [`cotangent_sums`] prefetches.
-const FACES_AHEAD: usize = 16;
-
-/// How many edges ahead of the pass the head columns' slots are prefetched (their cursors twice
-/// as far ahead).
-const AHEAD: usize = 32;
-
-/// Where L's columns go, before any value is known: each column's degree and start, one range
-/// of columns per thread, and the output arrays (allocated, not initialised).
-struct Layout {
-    /// Off-diagonal entries of each column (the vertex's degree).
-    degrees: Vec<u32>,
-    /// `col_ptr[j + 1]` is the start of column `j` (the cursor of [`fill_columns`]).
-    col_ptr: Vec<usize>,
-    /// Column range boundaries, one range per thread.
-    bounds: Vec<usize>,
-    /// Number of entries.
-    nnz: usize,
-    row_idx: Vec<usize>,
-    values: Vec<f64>,
-}
-
-impl Layout {
-    /// The output arrays are prefaulted ([`crate::slices::prefault`]); with `touch` every
-    /// page is also written once, in parallel, so that where prefaulting does nothing (off
-    /// Linux) the page faults are still taken here, beside the face pass, and not in
-    /// [`Layout::fill`].
-    fn new(topo: &Topology, touch: bool) -> Layout {
-        let n = topo.n_vertices();
-        let edges = &topo.edges;
-        let parts = rayon::current_num_threads().clamp(1, n.max(1));
-        let mut degrees = vec![0u32; n];
-        let block = n.div_ceil(parts).max(1);
-        degrees
-            .par_chunks_mut(block)
-            .enumerate()
-            .for_each(|(i, d)| topo.vertex_degrees_into(i * block, d));
-        // Shifted by one column (see `col_ptr`): [0, start of column 0, …, start of column n − 1].
-        let mut col_ptr = Vec::with_capacity(n + 2);
-        col_ptr.push(0);
-        col_ptr.extend(column_starts(degrees.iter().map(|&d| d as usize)));
-        let nnz = col_ptr.pop().expect("n + 1 starts");
-        // Ranges of about equal work: a column's entry from an edge to a lower vertex is a
-        // scattered store (weighted 3 against the others: the ranges then took equal times at
-        // 375k and 1.5M triangles), so the cost of columns 0..s is 3·(lower entries) + (upper
-        // entries) + s, with the upper entries of 0..s the edges with tail below s (edges are
-        // sorted by tail).
-        let cost = |s: usize| {
-            let start = if s < n { col_ptr[s + 1] } else { nnz };
-            let upper = edges.partition_point(|&[a, _]| (a as usize) < s);
-            3 * (start - s) - 2 * upper + s
-        };
-        let total = cost(n);
-        let mut bounds = vec![0];
-        for t in 1..parts {
-            let target = total / parts * t;
-            let (mut lo, mut hi) = (*bounds.last().unwrap(), n);
-            while lo < hi {
-                let mid = lo + (hi - lo) / 2;
-                if cost(mid) < target {
-                    lo = mid + 1;
-                } else {
-                    hi = mid;
-                }
-            }
-            bounds.push(lo);
-        }
-        bounds.push(n);
-        let mut row_idx: Vec<usize> = prefaulted_with_capacity(nnz);
-        let mut values: Vec<f64> = prefaulted_with_capacity(nnz);
-        if touch {
-            touch_pages(&mut row_idx.spare_capacity_mut()[..nnz]);
-            touch_pages(&mut values.spare_capacity_mut()[..nnz]);
-        }
-        Layout {
-            degrees,
-            col_ptr,
-            bounds,
-            nnz,
-            row_idx,
-            values,
-        }
-    }
-
-    /// L from the per-edge cotangent sums of [`cotangent_sums`], on the pattern of
-    /// [`LaplacianPattern`], its arrays written once each (no zero fill, no index copy).
-    fn fill(self, topo: &Topology, sums: &[f64]) -> SparseMatrix {
-        let Layout {
-            degrees,
-            mut col_ptr,
-            bounds,
-            nnz,
-            mut row_idx,
-            mut values,
-        } = self;
-        let n = topo.n_vertices();
-        let range_start = |v: usize| if v < n { col_ptr[v + 1] } else { nnz };
-        let bases: Vec<usize> = bounds.iter().map(|&v| range_start(v)).collect();
-        let lens = || bases.windows(2).map(|b| b[1] - b[0]);
-        let rows = split_lengths(&mut row_idx.spare_capacity_mut()[..nnz], lens());
-        let vals = split_lengths(&mut values.spare_capacity_mut()[..nnz], lens());
-        let cursors = split_lengths(&mut col_ptr[1..], bounds.windows(2).map(|b| b[1] - b[0]));
-        cursors
-            .into_par_iter()
-            .zip(rows)
-            .zip(vals)
-            .enumerate()
-            .for_each(|(t, ((cur, rows), vals))| {
-                let (v0, v1, base) = (bounds[t], bounds[t + 1], bases[t]);
-                let degree = &degrees[v0..v1];
-                fill_columns(v0, v1, base, &topo.edges, sums, degree, cur, rows, vals);
-            });
-        // SAFETY: the columns are consecutive and `fill_columns` checked that each one wrote
-        // exactly as many consecutive slots from its start (lower part, diagonal, upper part)
-        // as it has, so every slot was written once.
-        unsafe {
-            row_idx.set_len(nnz);
-            values.set_len(nnz);
-        }
-        csc_from_valid_pattern(n, col_ptr, row_idx, values)
-    }
-}
-
-/// Write one element in every 4 KiB of `x`, in parallel: the fresh pages are faulted in now.
-fn touch_pages<T: Copy + Default + Send>(x: &mut [MaybeUninit<T>]) {
-    let step = (4096 / std::mem::size_of::<T>()).max(1);
-    x.par_chunks_mut(step * 64).for_each(|c| {
-        for s in c.iter_mut().step_by(step) {
-            s.write(T::default());
-        }
-    });
-}
-
-/// Write columns `v0..v1` of L (entries `base..` of the matrix, in `rows` and `vals`), with
-/// `cur[j − v0]` the start of column `j`; on return it is the column's end.
-///
-/// Scans the edges with tail below `v1` in order. An edge `(a, b)` with `b` in the range goes to
-/// the next slot of column `b` (the lower part, in increasing `a`). At tail `a` in the range,
-/// column `a`'s lower part is complete, so its diagonal (the sum of the lower part's weights,
-/// read back, then the upper part's, in row order as [`LaplacianPattern::assemble`] sums) and
-/// its upper part (the edges `(a, b)`, increasing `b`) are written next to it.
-#[allow(clippy::too_many_arguments)]
-fn fill_columns(
-    v0: usize,
-    v1: usize,
-    base: usize,
-    edges: &[[u32; 2]],
-    sums: &[f64],
-    degree: &[u32],
-    cur: &mut [usize],
-    rows: &mut [MaybeUninit<usize>],
-    vals: &mut [MaybeUninit<f64>],
-) {
-    let first = edges.partition_point(|&[a, _]| (a as usize) < v0);
-    let end = edges.partition_point(|&[a, _]| (a as usize) < v1);
-    // The heads' slots are scattered across the range: fetch them ahead (without, the pass
-    // took 40 instead of 22 ms at 1.5M triangles, page faults aside).
-    let ahead =
-        |e: usize, cur: &[usize], rows: &[MaybeUninit<usize>], vals: &[MaybeUninit<f64>]| {
-            if let Some(&[_, b]) = edges[..end].get(e + 2 * AHEAD) {
-                if let Some(c) = cur.get((b as usize).wrapping_sub(v0)..) {
-                    prefetch(c);
-                }
-            }
-            if let Some(&[_, b]) = edges[..end].get(e + AHEAD) {
-                if let Some(&c) = cur.get((b as usize).wrapping_sub(v0)) {
-                    prefetch(&rows[c - base..]);
-                    prefetch(&vals[c - base..]);
-                }
-            }
-        };
-    let lower = |a: usize,
-                 b: usize,
-                 w: f64,
-                 cur: &mut [usize],
-                 rows: &mut [MaybeUninit<usize>],
-                 vals: &mut [MaybeUninit<f64>]| {
-        let c = &mut cur[b - v0];
-        rows[*c - base].write(a);
-        vals[*c - base].write(-w);
-        *c += 1;
-    };
-    for e in 0..first {
-        ahead(e, cur, rows, vals);
-        let [a, b] = edges[e];
-        let b = b as usize;
-        if (v0..v1).contains(&b) {
-            lower(a as usize, b, 0.5 * sums[e], cur, rows, vals);
-        }
-    }
-    let mut e = first;
-    let mut start = base;
-    for a in v0..v1 {
-        let p = cur[a - v0];
-        // As `fill`: 0 + the weights in row order; the lower part's were stored as −w.
-        let mut diag = 0.0;
-        for v in &vals[start - base..p - base] {
-            // SAFETY: slots start..p of column a are its lower part, written above.
-            diag += -unsafe { v.assume_init() };
-        }
-        rows[p - base].write(a);
-        let mut q = p + 1;
-        while e < end && edges[e][0] as usize == a {
-            ahead(e, cur, rows, vals);
-            let b = edges[e][1] as usize;
-            if b != a {
-                let w = 0.5 * sums[e];
-                diag += w;
-                rows[q - base].write(b);
-                vals[q - base].write(-w);
-                q += 1;
-                if b < v1 {
-                    lower(a, b, w, cur, rows, vals);
-                }
-            }
-            e += 1;
-        }
-        vals[p - base].write(diag + 0.0);
-        // What makes the caller's `set_len` sound: the column filled exactly its own slots.
-        assert_eq!(
-            q - start,
-            degree[a - v0] as usize + 1,
-            "column {a}: wrong degree"
-        );
-        cur[a - v0] = q;
-        start = q;
-    }
 }

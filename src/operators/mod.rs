@@ -16,6 +16,7 @@
 //! L is positive semidefinite and *weak* (integrated): $(Lu)_i \approx -A_i\,\Delta u(v_i)$. The
 //! pointwise Laplace–Beltrami operator is $M^{-1}L$. libigl's `cotmatrix` returns $-L$.
 
+pub(crate) mod assemble;
 pub mod gradient;
 mod laplacian;
 mod mass;

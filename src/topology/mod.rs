@@ -766,43 +766,6 @@ impl Topology {
         self.vertex_face_count[v] > 0
     }
 
-    /// Number of edges with two distinct ends at each vertex `v0..v0 + out.len()` (its degree in
-    /// the edge graph, loops left out), into `out`.
-    ///
-    /// Without non-manifold edges and faces with a repeated index, each face at `v` has two
-    /// edges at `v`, each interior edge two faces and each boundary edge one, so
-    /// $\deg v = F_v + B_v/2$ with $F_v$ the faces at `v` and $B_v/2$ the times the boundary
-    /// loops pass `v`: no pass over the edges. Otherwise the edges are counted.
-    pub(crate) fn vertex_degrees_into(&self, v0: usize, out: &mut [u32]) {
-        let v1 = v0 + out.len();
-        let edges = &self.edges;
-        if self.problems.non_manifold_edges.is_empty()
-            && self.problems.repeated_index_faces.is_empty()
-        {
-            out.copy_from_slice(&self.vertex_face_count[v0..v1]);
-            for &v in self.boundary_loops.iter().flatten() {
-                if let Some(c) = out.get_mut((v as usize).wrapping_sub(v0)) {
-                    *c += 1;
-                }
-            }
-            return;
-        }
-        out.fill(0);
-        let first = edges.partition_point(|&[a, _]| (a as usize) < v0);
-        let end = edges.partition_point(|&[a, _]| (a as usize) < v1);
-        for &[a, b] in &edges[..end] {
-            let b = b as usize;
-            if (v0..v1).contains(&b) && a as usize != b {
-                out[b - v0] += 1;
-            }
-        }
-        for &[a, b] in &edges[first..end] {
-            if a != b {
-                out[a as usize - v0] += 1;
-            }
-        }
-    }
-
     /// Number of referenced vertices.
     pub fn n_referenced_vertices(&self) -> usize {
         self.n_vertices - self.problems.unreferenced_vertices.len()
