@@ -11,6 +11,7 @@
 //! inserted, and the column moves down to its final place: no triplet sort, no copy.
 
 use super::{SparseMatrix, csc_from_valid_pattern};
+use crate::slices::prefaulted_filled;
 
 /// The first pass: how many pairs each vertex is in (an upper bound of its column's length).
 #[derive(Debug)]
@@ -48,8 +49,8 @@ impl PairCounter {
         Columns {
             bound,
             fill,
-            row_idx: vec![0; cap],
-            values: vec![0.0; cap],
+            row_idx: prefaulted_filled(cap, 0),
+            values: prefaulted_filled(cap, 0.0),
         }
     }
 }
