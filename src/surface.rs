@@ -747,8 +747,9 @@ impl Surface {
         forms::integrate_face_field(&self.loaded.mesh, &self.topo, field)
     }
 
-    /// The Laplacian of the intrinsic Delaunay triangulation with its barycentric mass
-    /// ([`crate::intrinsic::intrinsic_delaunay`]), computed once.
+    /// The Laplacian of the intrinsic Delaunay triangulation with its masses
+    /// ([`crate::intrinsic::intrinsic_delaunay`], [`IntrinsicLaplacian::mass_of`]), computed
+    /// once.
     ///
     /// # Errors
     /// Those of [`crate::intrinsic::intrinsic_delaunay`] (a zero-area face).
@@ -775,27 +776,25 @@ impl Surface {
         })
     }
 
-    /// L and the diagonal mass of the Laplacian `kind`: the cotan L with the mass `mass`, or an
-    /// intrinsic one ([`Surface::intrinsic_delaunay`], [`Surface::robust_laplacian`]) with the
-    /// barycentric mass of its triangles. Both cached.
+    /// L and the diagonal mass of the Laplacian `kind`: the cotan L with the mass `mass` of the
+    /// mesh, or an intrinsic one ([`Surface::intrinsic_delaunay`], [`Surface::robust_laplacian`])
+    /// with the mass `mass` of its intrinsic triangles
+    /// ([`IntrinsicLaplacian::mass_of`]). Both cached.
     ///
     /// # Errors
-    /// [`Error::InvalidArgument`] (argument `mass`) for an
-    /// intrinsic kind with a mass other than [`MassKind::Barycentric`]; those of the intrinsic
-    /// Laplacians.
+    /// Those of the intrinsic Laplacians.
     pub fn laplacian_of(
         &self,
         kind: crate::intrinsic::LaplacianKind,
         mass: MassKind,
     ) -> Result<(&SparseMatrix, &[f64])> {
         use crate::intrinsic::LaplacianKind as K;
-        kind.check_mass(mass)?;
         let i = match kind {
             K::Cotan => return Ok((self.laplacian(), self.mass_diagonal(mass))),
             K::IntrinsicDelaunay => self.intrinsic_delaunay()?,
             K::Robust => self.robust_laplacian()?,
         };
-        Ok((&i.laplacian, &i.mass))
+        Ok((&i.laplacian, i.mass_of(mass)))
     }
 
     /// A smoothing flow starting from the current positions ([`Flow::new`]; the flow owns a

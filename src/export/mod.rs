@@ -151,9 +151,9 @@ pub struct ExportOptions {
     pub force: bool,
     /// Deflate `.npz` members (npz only).
     pub compress: bool,
-    /// The Laplacian that L, M and ⋆0 are taken from (see [`Quantity::under`]); an intrinsic
-    /// one has the barycentric mass of its triangles, so `mass` must then be
-    /// [`MassKind::Barycentric`].
+    /// The Laplacian that L, M and ⋆0 are taken from (see [`Quantity::under`]); with an
+    /// intrinsic one, M and ⋆0 are its mass of kind `mass` on the intrinsic triangles
+    /// ([`MassKind::Barycentric`] is robust-laplacian's M).
     pub laplacian: LaplacianKind,
 }
 
@@ -299,7 +299,6 @@ fn plan(
         ));
     }
     if opts.laplacian.is_intrinsic() {
-        opts.laplacian.check_mass(opts.mass)?;
         for r in requests.iter().filter(|r| r.required) {
             r.quantity.under(opts.laplacian)?;
         }
@@ -401,8 +400,8 @@ pub fn export_requests(
     let mut entries = Vec::new();
     let mut skipped = Vec::new();
     for (request, file) in &targets {
-        let computed = match request.quantity.under(opts.laplacian) {
-            Ok(q) => q,
+        let info = match request.quantity.info_under(opts.laplacian, opts.mass) {
+            Ok(info) => info,
             Err(_) => {
                 // Only quantities from `all` get here (plan refused the named ones).
                 skipped.push(SkippedEntry {
@@ -420,16 +419,13 @@ pub fn export_requests(
             }
         };
         // The file keeps the asked name (L), the facts are those of what was computed
-        // (L_robust's description).
-        let info = QuantityInfo {
-            name: request.quantity.name(),
-            ..computed.info()
-        };
+        // (L_robust's description, the mass kind's for M).
+        let computed = request.quantity.under(opts.laplacian)?;
         let laplacian = request
             .quantity
             .follows_laplacian()
             .then(|| opts.laplacian.name().to_string());
-        let payload = match source.try_compute(computed)? {
+        let payload = match source.try_compute_under(request.quantity, opts.laplacian)? {
             Ok(p) => p,
             Err(undefined) if !request.required => {
                 skipped.push(SkippedEntry {
@@ -445,8 +441,11 @@ pub fn export_requests(
             Err(undefined) => return Err(undefined.into()),
         };
         let [r, c] = payload.shape();
-        let mass_kind = (info.uses_mass || computed != request.quantity && laplacian.is_some())
-            .then(|| opts.mass.name().to_string());
+        let mass_kind = match request.quantity.fixed_mass() {
+            Some(kind) => Some(kind.name().to_string()),
+            None => (info.uses_mass || computed != request.quantity && laplacian.is_some())
+                .then(|| opts.mass.name().to_string()),
+        };
         let comments = vec![
             format!("hodge {HODGE_VERSION} export: {}", info.name),
             format!("operator: {}", info.description),

@@ -3,6 +3,7 @@
 
 use crate::error::{Error, Result};
 use crate::intrinsic::LaplacianKind;
+use crate::operators::MassKind;
 use std::str::FromStr;
 
 /// Everything [`export`](super::export()) can write.
@@ -64,11 +65,13 @@ pub enum Quantity {
     Delta2,
     /// The Laplacian of the intrinsic Delaunay triangulation (V×V; not in `all`).
     LIdt,
-    /// The barycentric mass of the intrinsic Delaunay triangulation (V×V diagonal; not in `all`).
+    /// The barycentric mass of the intrinsic Delaunay triangulation (V×V diagonal; not in `all`;
+    /// `M` under [`LaplacianKind::IntrinsicDelaunay`] is its mass of the export's kind).
     MIdt,
     /// The robust (tufted, mollified) Laplacian of Sharp and Crane 2020 (V×V; not in `all`).
     LRobust,
-    /// The mass of the robust Laplacian (V×V diagonal; not in `all`).
+    /// The barycentric mass of the robust Laplacian (V×V diagonal; not in `all`; `M` under
+    /// [`LaplacianKind::Robust`] is its mass of the export's kind).
     MRobust,
 }
 
@@ -461,7 +464,7 @@ impl Quantity {
             },
             Quantity::MRobust => QuantityInfo {
                 name: "M_robust",
-                description: "mass of the robust Laplacian: half the tufted cover's barycentric mass",
+                description: "barycentric mass of the robust Laplacian: half the tufted cover's barycentric mass (robust_laplacian.mesh_laplacian's M)",
                 rows: "vertices",
                 columns: "vertices",
                 convention: "nonnegative diagonal, sums to the mollified area",
@@ -516,6 +519,48 @@ impl Quantity {
                 ),
             )),
         }
+    }
+
+    /// The facts of the file an export under the Laplacian `kind` with the mass `mass` writes
+    /// for this quantity: those of the quantity computed ([`Quantity::under`]) under this
+    /// one's name; for M and ⋆0 under an intrinsic kind, the description names the mass kind
+    /// (`M_idt` and `M_robust` named themselves are always the barycentric mass).
+    ///
+    /// # Errors
+    /// As [`Quantity::under`].
+    pub fn info_under(&self, kind: LaplacianKind, mass: MassKind) -> Result<QuantityInfo> {
+        use LaplacianKind as K;
+        use MassKind as Mk;
+        let computed = self.under(kind)?;
+        let mut info = QuantityInfo {
+            name: self.name(),
+            ..computed.info()
+        };
+        if computed != *self && matches!(computed, Quantity::MIdt | Quantity::MRobust) {
+            info.description = match (kind, mass) {
+                (K::Robust, Mk::Barycentric) => Quantity::MRobust.info().description,
+                (K::Robust, Mk::Mixed) => {
+                    "mixed Voronoi mass of the robust Laplacian: half the tufted cover's mixed mass (Meyer et al. 2003 on the intrinsic triangles: circumcentric shares on non-obtuse ones, A/2 to an obtuse corner and A/4 to the others)"
+                }
+                (K::Robust, Mk::Circumcentric) => {
+                    "circumcentric mass of the robust Laplacian: half the tufted cover's circumcentric mass, the Voronoi cell areas of its intrinsic Delaunay triangulation, 1/4 sum_j w_ij l_ij^2"
+                }
+                (_, Mk::Barycentric) => Quantity::MIdt.info().description,
+                (_, Mk::Mixed) => {
+                    "mixed Voronoi mass (Meyer et al. 2003) of the intrinsic Delaunay triangulation: circumcentric shares on non-obtuse intrinsic triangles, A/2 to an obtuse corner and A/4 to the others"
+                }
+                (_, Mk::Circumcentric) => {
+                    "circumcentric mass of the intrinsic Delaunay triangulation: the Voronoi cell areas, 1/4 sum_j w_ij l_ij^2 (nonnegative up to the flip tolerance)"
+                }
+            };
+        }
+        Ok(info)
+    }
+
+    /// The mass kind of a quantity that is always of one kind: [`MassKind::Barycentric`] for
+    /// `M_idt` and `M_robust`.
+    pub fn fixed_mass(&self) -> Option<MassKind> {
+        matches!(self, Quantity::MIdt | Quantity::MRobust).then_some(MassKind::Barycentric)
     }
 
     /// Whether L's choice ([`Quantity::under`]) changes this quantity: L, M and ⋆0.

@@ -8,6 +8,7 @@
 
 use super::{CscParts, DenseArray, Quantity};
 use crate::error::Result;
+use crate::intrinsic::LaplacianKind;
 use crate::operators::{MassKind, NonInvertible, SparseMatrix};
 use crate::surface::Surface;
 
@@ -125,6 +126,30 @@ impl<'a> Source<'a> {
             Quantity::LRobust => Ok(sparse(&s.robust_laplacian()?.laplacian)),
             Quantity::MRobust => Ok(sparse(&s.robust_laplacian()?.mass_matrix)),
         })
+    }
+
+    /// Compute `q` as an export under the Laplacian `kind` writes it ([`Quantity::under`]): L
+    /// is that kind's L, and M and ⋆0 are its mass of this source's kind on the intrinsic
+    /// triangles ([`IntrinsicLaplacian::mass_matrix_of`](crate::intrinsic::IntrinsicLaplacian::mass_matrix_of));
+    /// the rest as [`Source::try_compute`].
+    ///
+    /// # Errors
+    /// As [`Quantity::under`] and [`Source::try_compute`].
+    pub fn try_compute_under(
+        &self,
+        q: Quantity,
+        kind: LaplacianKind,
+    ) -> Result<std::result::Result<Payload<'a>, NonInvertible>> {
+        let computed = q.under(kind)?;
+        if computed != q && matches!(computed, Quantity::MIdt | Quantity::MRobust) {
+            let s = self.surface;
+            let i = match kind {
+                LaplacianKind::Robust => s.robust_laplacian()?,
+                _ => s.intrinsic_delaunay()?,
+            };
+            return Ok(Ok(Payload::Sparse(i.mass_matrix_of(self.mass))));
+        }
+        self.try_compute(computed)
     }
 
     /// A one-line description of the mesh for file headers: source and counts.

@@ -156,7 +156,8 @@ pub struct FlowOptions {
     pub kind: FlowKind,
     /// Time step $\tau$ (ignored by Taubin, whose steps are λ and μ).
     pub dt: f64,
-    /// The diagonal mass (cotan weights only).
+    /// The diagonal mass: the mesh's, or with an intrinsic [`FlowOptions::laplacian`] the mass
+    /// of that kind on its intrinsic triangles.
     pub mass: MassKind,
     /// Boundary condition.
     pub boundary: Boundary,
@@ -170,8 +171,9 @@ pub struct FlowOptions {
     /// The Laplacian of the cotan-weighted flows (MCF, cMCF, Laplacian and Taubin smoothing
     /// with [`Weights::Cotan`]): the mesh's cotan L, or an intrinsic one
     /// ([`crate::intrinsic`]) rebuilt from the current positions at every step (for cMCF once,
-    /// from the initial mesh), with the barycentric mass of its triangles (`mass` must then be
-    /// [`MassKind::Barycentric`]). Its pattern changes with the flips, so every implicit step
+    /// from the initial mesh), with the mass `mass` of its intrinsic triangles (rebuilt at every
+    /// step; [`MassKind::Barycentric`] is robust-laplacian's M). Its pattern changes with the
+    /// flips, so every implicit step
     /// is analysed and factored anew. Uniform weights have no choice.
     pub laplacian: LaplacianKind,
 }
@@ -269,7 +271,6 @@ impl Flow {
                     ),
                 ));
             }
-            options.laplacian.check_mass(options.mass)?;
         }
         if let FlowKind::Taubin { lambda, mu, .. } = options.kind {
             if !(lambda > 0.0 && mu < -lambda && mu.is_finite() && lambda.is_finite()) {
@@ -308,7 +309,7 @@ impl Flow {
         };
         let initial_matrix = match options.kind {
             FlowKind::Cmcf if options.laplacian.is_intrinsic() => {
-                Some(intrinsic_operator(&mesh, &topo, options.laplacian)?.0)
+                Some(intrinsic_operator(&mesh, &topo, options.laplacian, options.mass)?.0)
             }
             _ => None,
         };
@@ -443,7 +444,7 @@ impl Flow {
     /// (cMCF: of the initial mesh).
     fn intrinsic_step(&mut self, x: &Mat<f64>) -> Result<Mat<f64>> {
         let kind = self.options.laplacian;
-        let (l, m) = intrinsic_operator(&self.mesh, &self.topo, kind)?;
+        let (l, m) = intrinsic_operator(&self.mesh, &self.topo, kind, self.options.mass)?;
         Ok(match self.options.kind {
             FlowKind::Mcf | FlowKind::LaplacianImplicit(_) => {
                 self.implicit_matrix(&l, &m, self.options.dt, x)?
@@ -463,7 +464,7 @@ impl Flow {
                     positions: mat_positions(&half),
                     triangles: self.mesh.triangles.clone(),
                 };
-                let (l2, m2) = intrinsic_operator(&mid, &self.topo, kind)?;
+                let (l2, m2) = intrinsic_operator(&mid, &self.topo, kind, self.options.mass)?;
                 explicit_with(&self.fixed, &l2, &m2, mu, &half)
             }
         })
@@ -676,11 +677,12 @@ impl Flow {
     }
 }
 
-/// L and the mass of an intrinsic Laplacian of `mesh`.
+/// L and the mass of kind `mass` of an intrinsic Laplacian of `mesh`.
 fn intrinsic_operator(
     mesh: &TriMesh,
     topo: &Topology,
     kind: LaplacianKind,
+    mass: MassKind,
 ) -> Result<(SparseMatrix, Vec<f64>)> {
     let r = match kind {
         LaplacianKind::Robust => crate::intrinsic::robust_laplacian(
@@ -690,7 +692,11 @@ fn intrinsic_operator(
         )?,
         _ => crate::intrinsic::intrinsic_delaunay(mesh, topo)?,
     };
-    Ok((r.laplacian, r.mass))
+    let m = match mass {
+        MassKind::Barycentric => r.mass,
+        _ => r.mass_of(mass).to_vec(),
+    };
+    Ok((r.laplacian, m))
 }
 
 /// $X - \tau D^{-1} L X$ for a symmetric L, the `fixed` vertices (and those with $D = 0$) held.

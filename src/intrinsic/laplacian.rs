@@ -1,4 +1,4 @@
-//! L and the barycentric mass of an intrinsic triangulation.
+//! L of an intrinsic triangulation (its masses are in [`super::mass`]).
 
 use super::triangulation::{
     IntrinsicTriangulation, cotangents_from_lengths, double_area_from_lengths,
@@ -114,20 +114,4 @@ pub fn laplacian(tri: &IntrinsicTriangulation, scale: f64) -> SparseMatrix {
     }
     let sym = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
     SparseColMat::new(sym, values)
-}
-
-/// The barycentric (lumped) mass times `scale`: every face gives a third of its area to each
-/// of its corners (twice to a vertex at two corners), summed in face order.
-pub fn barycentric_mass(tri: &IntrinsicTriangulation, scale: f64) -> Vec<f64> {
-    let mut m = vec![0.0; tri.n_vertices()];
-    for (f, c) in tri.faces().iter().enumerate() {
-        let third = tri.double_area(f) / 6.0;
-        for &v in c {
-            m[v as usize] += third;
-        }
-    }
-    for x in &mut m {
-        *x *= scale;
-    }
-    m
 }

@@ -8,13 +8,17 @@
 //!
 //! | function | triangulation | L, M |
 //! |---|---|---|
-//! | [`intrinsic_delaunay`] | the mesh's own gluing: edges with two consistently oriented faces flip; boundary, non-manifold and inconsistently oriented edges stay | cotan L and barycentric M of the result |
+//! | [`intrinsic_delaunay`] | the mesh's own gluing: edges with two consistently oriented faces flip; boundary, non-manifold and inconsistently oriented edges stay | cotan L and M of the result |
 //! | [`robust_laplacian`] | the tufted cover of the mollified mesh ([`tufted::tufted_cover`], [`mollify::mollify_epsilon`]): every edge flips | half the cover's L and M (the cover has every face twice) |
 //!
 //! Conventions as everywhere in hodge: L is weak and positive semidefinite, $L_{ij} = -w_{ij}$,
 //! $L_{ii} = \sum_j w_{ij}$, $w = \tfrac12(\cot\alpha + \cot\beta)$ (one cotangent on an unglued
-//! side); M is the diagonal of vertex areas, a third of each intrinsic triangle's area per
-//! corner; $M^{-1}L$ is pointwise.
+//! side); M is the diagonal of vertex areas on the intrinsic triangles, of any
+//! [`MassKind`](crate::operators::MassKind) ([`IntrinsicLaplacian::mass_of`], [`mass`]): the
+//! barycentric one (a third of each intrinsic triangle's area per corner, robust-laplacian's
+//! M) by default, Meyer et al.'s mixed Voronoi one, or the circumcentric one, which on an
+//! intrinsic Delaunay triangulation is the Voronoi cell's area and so nonnegative; $M^{-1}L$
+//! is pointwise.
 //!
 //! Formulas from lengths (see [`triangulation`]): the area by Kahan's stable Heron formula,
 //! $\cot\theta_k = (\ell_{k+1}^2+\ell_{k+2}^2-\ell_k^2)/(4A)$, the flipped diagonal by laying
@@ -22,6 +26,7 @@
 
 pub mod delaunay;
 pub mod laplacian;
+pub mod mass;
 pub mod mollify;
 pub mod triangulation;
 pub mod tufted;
@@ -31,16 +36,17 @@ pub use triangulation::IntrinsicTriangulation;
 
 use crate::error::{Error, Result};
 use crate::mesh::TriMesh;
-use crate::operators::SparseMatrix;
+use crate::operators::{MassKind, SparseMatrix};
 use crate::topology::Topology;
+use std::sync::OnceLock;
 
 /// Which Laplacian (and mass) a solver, the spectrum, a flow or an export uses.
 ///
 /// | kind | L | M |
 /// |---|---|---|
 /// | [`LaplacianKind::Cotan`] | the mesh's cotan L ([`crate::operators::laplacian`]) | any [`crate::operators::MassKind`] |
-/// | [`LaplacianKind::IntrinsicDelaunay`] | [`intrinsic_delaunay`]'s L | barycentric on the intrinsic triangles |
-/// | [`LaplacianKind::Robust`] | [`robust_laplacian`]'s L ([`DEFAULT_MOLLIFY_FACTOR`]) | half the tufted cover's barycentric mass |
+/// | [`LaplacianKind::IntrinsicDelaunay`] | [`intrinsic_delaunay`]'s L | any [`crate::operators::MassKind`] on the intrinsic triangles ([`IntrinsicLaplacian::mass_of`]; barycentric by default) |
+/// | [`LaplacianKind::Robust`] | [`robust_laplacian`]'s L ([`DEFAULT_MOLLIFY_FACTOR`]) | any kind: half the tufted cover's mass of that kind (barycentric by default, robust-laplacian's M) |
 ///
 /// Names (`FromStr`, `Display`, [`LaplacianKind::NAMES`]): `cotan`, `intrinsic-delaunay`,
 /// `robust`.
@@ -68,26 +74,6 @@ impl LaplacianKind {
     pub fn is_intrinsic(&self) -> bool {
         *self != LaplacianKind::Cotan
     }
-
-    /// Check that `mass` goes with this Laplacian: any kind with the cotan L, only
-    /// [`MassKind::Barycentric`](crate::operators::MassKind::Barycentric) with an intrinsic one
-    /// (the mass of its intrinsic triangles).
-    ///
-    /// # Errors
-    /// [`crate::Error::InvalidArgument`] (argument `mass`) for an intrinsic kind with another
-    /// mass.
-    pub fn check_mass(&self, mass: crate::operators::MassKind) -> crate::Result<()> {
-        if self.is_intrinsic() && mass != crate::operators::MassKind::Barycentric {
-            return Err(crate::Error::arg(
-                "mass",
-                format!(
-                    "the {self} Laplacian has the barycentric mass of its intrinsic triangles, not {}",
-                    mass.name()
-                ),
-            ));
-        }
-        Ok(())
-    }
 }
 
 /// An edge is flipped when its cotan weight is below minus this (geometry-central's
@@ -96,6 +82,9 @@ impl LaplacianKind {
 pub const DELAUNAY_TOLERANCE: f64 = 1e-6;
 
 /// An intrinsic Laplacian with its mass and the triangulation it was built on.
+///
+/// The barycentric mass (robust-laplacian's M, the default) is in [`IntrinsicLaplacian::mass`];
+/// every kind, computed once on first use, from [`IntrinsicLaplacian::mass_of`].
 #[derive(Debug, Clone)]
 pub struct IntrinsicLaplacian {
     /// L (V×V, weak, symmetric positive semidefinite, $L\mathbf 1 = 0$).
@@ -110,6 +99,11 @@ pub struct IntrinsicLaplacian {
     pub n_flips: usize,
     /// The constant added to every edge length by mollification (0 without).
     pub mollify_epsilon: f64,
+    /// The factor on the triangulation's L and M (½ on the tufted cover, which has every face
+    /// twice; else 1).
+    scale: f64,
+    /// The circumcentric and mixed masses with their diagonal matrices, made on first use.
+    other_masses: [OnceLock<(Vec<f64>, SparseMatrix)>; 2],
 }
 
 /// robust-laplacian's mass at a vertex in no face, relative to the smallest positive mass.
@@ -117,7 +111,7 @@ pub const ISOLATED_MASS_FACTOR: f64 = 1e-3;
 
 impl IntrinsicLaplacian {
     fn new(tri: IntrinsicTriangulation, scale: f64, n_flips: usize, eps: f64) -> Self {
-        let mass = laplacian::barycentric_mass(&tri, scale);
+        let mass = mass::barycentric_mass(&tri, scale);
         IntrinsicLaplacian {
             laplacian: laplacian::laplacian(&tri, scale),
             mass_matrix: crate::operators::diagonal(&mass),
@@ -125,12 +119,61 @@ impl IntrinsicLaplacian {
             triangulation: tri,
             n_flips,
             mollify_epsilon: eps,
+            scale,
+            other_masses: Default::default(),
         }
+    }
+
+    /// The diagonal mass of `kind` on the intrinsic triangles (length V, weak), the same
+    /// scale as L: [`IntrinsicLaplacian::mass`] for [`MassKind::Barycentric`], else
+    /// [`mass::mass`] of [`IntrinsicLaplacian::triangulation`] (for [`robust_laplacian`], half
+    /// the tufted cover's), computed on first use and kept. Every kind sums to the intrinsic
+    /// area; mixed is positive; circumcentric is the Voronoi cell's area
+    /// $\tfrac14\sum_j w_{ij}\ell_{ij}^2$, nonnegative up to rounding and
+    /// [`DELAUNAY_TOLERANCE`] (see [`mass`]).
+    ///
+    /// A vertex in no face has what [`IntrinsicLaplacian::mass`] has there, by the same rule
+    /// for every kind: 0 ([`intrinsic_delaunay`]), or [`ISOLATED_MASS_FACTOR`] × the smallest
+    /// positive mass of this kind ([`robust_laplacian`], so that M is invertible).
+    pub fn mass_of(&self, kind: MassKind) -> &[f64] {
+        match kind {
+            MassKind::Barycentric => &self.mass,
+            _ => &self.other(kind).0,
+        }
+    }
+
+    /// [`IntrinsicLaplacian::mass_of`] as a diagonal matrix (V×V), kept as well.
+    pub fn mass_matrix_of(&self, kind: MassKind) -> &SparseMatrix {
+        match kind {
+            MassKind::Barycentric => &self.mass_matrix,
+            _ => &self.other(kind).1,
+        }
+    }
+
+    /// The circumcentric or mixed mass and its matrix, made once.
+    fn other(&self, kind: MassKind) -> &(Vec<f64>, SparseMatrix) {
+        let slot = match kind {
+            MassKind::Circumcentric => 0,
+            _ => 1,
+        };
+        self.other_masses[slot].get_or_init(|| {
+            let tri = &self.triangulation;
+            let mut m = mass::mass(tri, kind, self.scale);
+            // The vertices in no face get what the barycentric mass got there.
+            let faced = mass::in_a_face(tri);
+            let isolated: Vec<usize> = (0..m.len()).filter(|&i| !faced[i]).collect();
+            if isolated.iter().any(|&i| self.mass[i] != 0.0) {
+                mass::fill_isolated(&mut m, &isolated, ISOLATED_MASS_FACTOR);
+            }
+            let matrix = crate::operators::diagonal(&m);
+            (m, matrix)
+        })
     }
 }
 
 /// The Laplacian of the intrinsic Delaunay triangulation of `mesh` (its own gluing; boundary,
-/// non-manifold and inconsistently oriented edges are kept), with the barycentric mass.
+/// non-manifold and inconsistently oriented edges are kept), with the barycentric mass (the
+/// others from [`IntrinsicLaplacian::mass_of`]).
 ///
 /// On an already Delaunay mesh no edge flips and L is the cotan L
 /// ([`crate::operators::laplacian`]) up to rounding: the cotangents come from lengths here and
@@ -163,7 +206,7 @@ pub fn intrinsic_delaunay_flips(mesh: &TriMesh, topo: &Topology) -> Result<usize
 /// `mesh_laplacian(V, F, mollify_factor)` defines it: mollify the edge lengths
 /// ([`mollify::mollify_epsilon`] with `mollify_factor`, [`DEFAULT_MOLLIFY_FACTOR`] there; 0
 /// turns it off), build the tufted cover, flip it to intrinsic Delaunay, and return half of the
-/// cover's cotan L and barycentric M. A vertex in no face gets $L_{ii} = 1$ and
+/// cover's cotan L and barycentric M (the other kinds from [`IntrinsicLaplacian::mass_of`]). A vertex in no face gets $L_{ii} = 1$ and
 /// $M_{ii} = $ [`ISOLATED_MASS_FACTOR`] × the smallest positive mass, as robust-laplacian does. Defined on every mesh: non-manifold edges and vertices,
 /// non-orientable and degenerate input (with a positive factor).
 ///

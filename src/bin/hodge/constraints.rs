@@ -81,8 +81,8 @@ impl OperatorFiles {
 pub struct LaplacianArg {
     /// The Laplacian: cotan (the mesh's), intrinsic-delaunay (the intrinsic Delaunay
     /// triangulation's, nonnegative weights) or robust (Sharp and Crane's tufted, mollified
-    /// Laplacian, defined on every mesh). The intrinsic ones come with the barycentric mass of
-    /// their triangles.
+    /// Laplacian, defined on every mesh). The intrinsic ones take any --mass on their intrinsic
+    /// triangles, barycentric by default.
     #[arg(
         long = "laplacian",
         default_value = "cotan",
@@ -93,8 +93,9 @@ pub struct LaplacianArg {
 }
 
 impl LaplacianArg {
-    /// The mass kind: `--mass` if given (an intrinsic Laplacian takes only barycentric, checked
-    /// by the library), else mixed for cotan and barycentric for the intrinsic ones.
+    /// The mass kind: `--mass` if given (with an intrinsic Laplacian, that kind on its intrinsic
+    /// triangles), else mixed for cotan and barycentric (robust-laplacian's M) for the
+    /// intrinsic ones.
     pub fn mass(&self, given: Option<MassKind>) -> MassKind {
         match (given, self.laplacian.is_intrinsic()) {
             (Some(m), _) => m,

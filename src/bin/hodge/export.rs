@@ -37,13 +37,14 @@ pub struct Args {
     #[arg(short, long)]
     pub output: PathBuf,
     /// Diagonal mass kind: mixed (libigl's VORONOI; the default with the cotan Laplacian),
-    /// barycentric (the default and the only kind with an intrinsic --laplacian) or
-    /// circumcentric.
+    /// barycentric (the default with an intrinsic --laplacian, robust-laplacian's M) or
+    /// circumcentric; with an intrinsic --laplacian, M and star0 are that kind on its intrinsic
+    /// triangles (M_idt and M_robust named are always barycentric).
     #[arg(long, value_parser = values::<MassKind>(MassKind::NAMES))]
     pub mass: Option<MassKind>,
     /// Which Laplacian L, M and star0 are: with intrinsic-delaunay or robust, L.npz and M.npz
-    /// hold that Laplacian and its mass (as L_idt/M_idt or L_robust/M_robust); operators built
-    /// on the mesh's cotan weights are refused (skipped by `all`).
+    /// hold that Laplacian (as L_idt or L_robust) and its mass of the --mass kind; operators
+    /// built on the mesh's cotan weights are refused (skipped by `all`).
     #[command(flatten)]
     pub laplacian: crate::constraints::LaplacianArg,
     /// Replace existing files.

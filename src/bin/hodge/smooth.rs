@@ -29,8 +29,9 @@ pub struct Args {
     /// Number of steps.
     #[arg(long, default_value_t = 10)]
     pub steps: usize,
-    /// Diagonal mass: mixed (the default with the cotan Laplacian), barycentric (the default and
-    /// the only kind with an intrinsic --laplacian) or circumcentric.
+    /// Diagonal mass: mixed (the default with the cotan Laplacian), barycentric (the default with
+    /// an intrinsic --laplacian, robust-laplacian's M) or circumcentric; with an intrinsic
+    /// --laplacian, of that kind on its intrinsic triangles.
     #[arg(long, value_parser = values::<MassKind>(MassKind::NAMES))]
     pub mass: Option<MassKind>,
     /// The Laplacian of the cotan-weighted flows (mcf, cmcf, laplacian, taubin --weights

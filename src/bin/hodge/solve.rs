@@ -33,8 +33,9 @@ pub struct Args {
     /// Right-hand side from the vertex coordinates: x, y, z, or a comma list such as x,y,z.
     #[arg(long = "rhs-fn")]
     pub rhs_fn: Option<String>,
-    /// Diagonal mass: mixed (the default with the cotan Laplacian), barycentric (the default and
-    /// the only kind with an intrinsic --laplacian) or circumcentric.
+    /// Diagonal mass: mixed (the default with the cotan Laplacian), barycentric (the default with
+    /// an intrinsic --laplacian, robust-laplacian's M) or circumcentric; with an intrinsic
+    /// --laplacian, of that kind on its intrinsic triangles.
     #[arg(long, value_parser = values::<MassKind>(MassKind::NAMES))]
     pub mass: Option<MassKind>,
     #[command(flatten)]

@@ -24,8 +24,9 @@ pub struct Args {
     /// Number of eigenpairs (the smallest eigenvalues of L φ = λ M φ).
     #[arg(short = 'k', default_value_t = 10)]
     pub k: usize,
-    /// Diagonal mass: mixed (the default with the cotan Laplacian), barycentric (the default and
-    /// the only kind with an intrinsic --laplacian) or circumcentric.
+    /// Diagonal mass: mixed (the default with the cotan Laplacian), barycentric (the default with
+    /// an intrinsic --laplacian, robust-laplacian's M) or circumcentric; with an intrinsic
+    /// --laplacian, of that kind on its intrinsic triangles.
     #[arg(long, value_parser = values::<MassKind>(MassKind::NAMES))]
     pub mass: Option<MassKind>,
     #[command(flatten)]
