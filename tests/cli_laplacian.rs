@@ -126,6 +126,84 @@ fn export_laplacian_robust_writes_the_robust_l_and_m_as_l_and_m() {
     );
 }
 
+/// `--laplacian intrinsic-delaunay|robust --mass mixed|circumcentric`: M and star0 are that
+/// kind on the intrinsic triangles, the headers and the manifest say so, and `M_idt`/`M_robust`
+/// named stay the barycentric mass (robust-laplacian's M) and say that.
+#[test]
+fn export_intrinsic_laplacian_with_every_mass_kind() {
+    use hodge::operators::MassKind;
+    let dir = tempfile::tempdir().unwrap();
+    let s = Surface::load(mesh(), Default::default()).unwrap();
+    for (lk, r) in [
+        ("intrinsic-delaunay", s.intrinsic_delaunay().unwrap()),
+        ("robust", s.robust_laplacian().unwrap()),
+    ] {
+        for kind in MassKind::ALL {
+            let out = dir.path().join(format!("{lk}-{kind}"));
+            let o = hodge(&[
+                "export",
+                mesh(),
+                "--ops",
+                "L,M,star0,M_idt,M_robust",
+                "--laplacian",
+                lk,
+                "--mass",
+                kind.name(),
+                "--format",
+                "mtx",
+                "-o",
+                p(&out),
+                "--json",
+            ]);
+            let j = json(&ok(&o));
+            assert_eq!(j["mass"], kind.name());
+            let want = dense(r.mass_matrix_of(kind));
+            let read = |f: &str| hodge::export::read_mtx(&out.join(f)).unwrap();
+            assert_eq!(dense(&read("M.mtx")), want, "{lk} {kind}");
+            assert_eq!(dense(&read("star0.mtx")), want, "{lk} {kind}");
+            assert_eq!(dense(&read("L.mtx")), dense(&r.laplacian), "{lk} {kind}");
+            // M_idt and M_robust named are the barycentric masses whatever --mass says.
+            assert_eq!(
+                dense(&read("M_idt.mtx")),
+                dense(&s.intrinsic_delaunay().unwrap().mass_matrix)
+            );
+            assert_eq!(
+                dense(&read("M_robust.mtx")),
+                dense(&s.robust_laplacian().unwrap().mass_matrix)
+            );
+            let manifest: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap())
+                    .unwrap();
+            for f in manifest["files"].as_array().unwrap() {
+                let file = f["file"].as_str().unwrap();
+                let header = std::fs::read_to_string(out.join(file)).unwrap();
+                let (mass, described) = match file {
+                    "M_idt.mtx" | "M_robust.mtx" => ("barycentric", "barycentric"),
+                    "L.mtx" => (kind.name(), ""),
+                    _ => (kind.name(), kind.name()),
+                };
+                assert_eq!(f["mass_kind"], mass, "{lk} {kind} {f}");
+                assert!(
+                    header.contains(&format!("% mass kind: {mass}\n")),
+                    "{lk} {kind} {file}: {header:.600}"
+                );
+                let d = f["description"].as_str().unwrap();
+                assert!(d.contains(described), "{lk} {kind} {file}: {d}");
+                if file == "M.mtx" {
+                    assert!(
+                        d.contains(if lk == "robust" {
+                            "robust"
+                        } else {
+                            "intrinsic Delaunay"
+                        }),
+                        "{d}"
+                    );
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn export_laplacian_refusals_are_one_line() {
     let dir = tempfile::tempdir().unwrap();
@@ -145,22 +223,6 @@ fn export_laplacian_refusals_are_one_line() {
         "{e}"
     );
     assert!(!out.exists(), "nothing written");
-    let e = fails(&hodge(&[
-        "export",
-        mesh(),
-        "--ops",
-        "L",
-        "--laplacian",
-        "robust",
-        "--mass",
-        "mixed",
-        "-o",
-        p(&out),
-    ]));
-    assert!(
-        e.contains("barycentric mass of its intrinsic triangles"),
-        "{e}"
-    );
     let e = fails(&hodge(&[
         "export",
         mesh(),
@@ -358,7 +420,10 @@ fn solve_laplacian_matches_the_library_from_matrix_path() {
             assert_eq!(u[(i, 0)], v[(i, 0)], "{kind} vertex {i}");
         }
     }
-    let e = fails(&hodge(&[
+    // --mass mixed with an intrinsic Laplacian: its mixed mass on the intrinsic triangles.
+    let r = s.robust_laplacian().unwrap();
+    let out = dir.path().join("mixed.npy");
+    let o = hodge(&[
         "solve",
         mesh(),
         "--t",
@@ -370,9 +435,27 @@ fn solve_laplacian_matches_the_library_from_matrix_path() {
         "--mass",
         "mixed",
         "-o",
-        p(&dir.path().join("bad.npy")),
-    ]));
-    assert!(e.contains("barycentric"), "{e}");
+        p(&out),
+        "--json",
+    ]);
+    let j = json(&ok(&o));
+    assert_eq!(j["mass"], "mixed");
+    let u = read_npy(&out).unwrap().to_mat().unwrap();
+    let mixed = r.mass_of(hodge::operators::MassKind::Mixed);
+    assert_ne!(mixed, &r.mass[..]);
+    let v = hodge::solve::ScreenedPoisson::from_matrix(
+        &r.laplacian,
+        mixed,
+        0.01,
+        &[],
+        Default::default(),
+    )
+    .unwrap()
+    .solve(x.as_ref())
+    .unwrap();
+    for i in 0..n {
+        assert_eq!(u[(i, 0)], v[(i, 0)], "robust mixed vertex {i}");
+    }
 }
 
 #[test]

@@ -218,7 +218,7 @@ def _operator_solve(L: Any, M: Any, t: Optional[float], f: Any, fixed: Any) -> n
 
 def _mass_for(laplacian: str, mass: Optional[str]) -> str:
     """The mass kind: ``mass`` if given, else "mixed" with the cotan Laplacian and
-    "barycentric" (the only kind an intrinsic Laplacian has) with the others."""
+    "barycentric" (robust-laplacian's M) with the intrinsic ones."""
     if mass is not None:
         return mass
     return "mixed" if laplacian == "cotan" else "barycentric"
@@ -458,9 +458,18 @@ class Mesh:
             raise HodgeError("sources must be a sequence of integer vertex indices")
         return self._m.geodesic([int(s) for s in src], float(t_factor), str(boundary))
 
-    def mass(self, kind: str = "mixed") -> scipy.sparse.csc_array:
-        """The diagonal mass M (V×V, weak) of ``kind``: "mixed" (libigl's VORONOI, default),
-        "barycentric" or "circumcentric"; ``"galerkin"`` gives :meth:`galerkin_mass`."""
+    def mass(self, kind: Optional[str] = None, laplacian: str = "cotan") -> scipy.sparse.csc_array:
+        """The diagonal mass M (V×V, weak) of ``kind``: "mixed" (libigl's VORONOI, the default
+        with the cotan Laplacian), "barycentric" or "circumcentric"; ``"galerkin"`` gives
+        :meth:`galerkin_mass`. ``laplacian`` "intrinsic-delaunay" or "robust": that kind on
+        the Laplacian's intrinsic triangles (robust: half the tufted cover's), "barycentric"
+        (robust-laplacian's M) by default; every kind sums to the (intrinsic) area, mixed is
+        positive, circumcentric is the Voronoi cell area 1/4 sum_j w_ij l_ij^2."""
+        if laplacian != "cotan":
+            m = self.mass_diagonal(kind, laplacian)
+            n = m.shape[0]
+            return scipy.sparse.csc_array((m, np.arange(n), np.arange(n + 1)), shape=(n, n))
+        kind = _mass_for(laplacian, kind)
         if kind in ("galerkin", "full"):
             return self.galerkin_mass()
         return _csc(self._m.star0(kind, False))
@@ -483,9 +492,12 @@ class Mesh:
         """The diagonal of star1 (length E)."""
         return self._m.cotan_weights()
 
-    def mass_diagonal(self, kind: str = "mixed") -> np.ndarray:
-        """The diagonal of M of ``kind`` (length n, weak)."""
-        return self._m.mass_diagonal(kind)
+    def mass_diagonal(self, kind: Optional[str] = None, laplacian: str = "cotan") -> np.ndarray:
+        """The diagonal of M of ``kind`` (length n, weak); ``laplacian`` and the default kind
+        as for :meth:`mass`."""
+        if laplacian != "cotan":
+            return self.laplacian_of(laplacian, kind)[1]
+        return self._m.mass_diagonal(_mass_for(laplacian, kind))
 
     def angle_defects(self) -> np.ndarray:
         """Integrated angle defects (length n): 2 pi - sum of angles at interior vertices
@@ -564,7 +576,8 @@ class Mesh:
         one report dict per step, ``V`` the final positions. ``callback(report, V)`` is called
         after each step; returning ``False`` stops the flow. The Mesh itself is not moved
         (use ``set_positions``). ``laplacian``: "cotan", "intrinsic-delaunay" or "robust" for
-        the cotan-weighted flows (rebuilt from the positions at every step; mass barycentric).
+        the cotan-weighted flows (rebuilt from the positions at every step, with ``mass`` on its
+        intrinsic triangles, barycentric by default).
         """
         frames, log = [], []
         V = self.V
@@ -588,8 +601,8 @@ class Mesh:
     def laplacian_of(self, laplacian: str = "cotan", mass: Optional[str] = None) -> Tuple[scipy.sparse.csc_array, np.ndarray]:
         """L and the mass diagonal of a Laplacian kind -> ``(L (n, n) csc, mass (n,))``:
         "cotan" (the mesh's, with ``mass`` "mixed" by default), "intrinsic-delaunay" or
-        "robust" (with the barycentric mass of their intrinsic triangles, the only kind they
-        take)."""
+        "robust" (with the mass ``mass`` of their intrinsic triangles, "barycentric" by
+        default; see :meth:`mass`)."""
         L, m = self._m.laplacian_of(laplacian, _mass_for(laplacian, mass))
         return _csc(L), m
 
@@ -727,7 +740,9 @@ class Mesh:
         "mtx" or "petsc"; ``ops`` "all" or names such as "L,M,d0" or a list) with a
         ``manifest.json``; returns the manifest. Existing files are an error unless
         ``force``; nothing is half-written. ``laplacian`` "intrinsic-delaunay" or "robust":
-        L, M and star0 are that Laplacian's (``--laplacian``; ``mass`` then barycentric)."""
+        L, M and star0 are that Laplacian's (``--laplacian``; M and star0 of ``mass`` on its
+        intrinsic triangles, barycentric by default; M_idt and M_robust named are always the
+        barycentric mass)."""
         if not isinstance(ops, str):
             ops = ",".join(ops)
         return self._m.export(os.fspath(dir), ops, format, _mass_for(laplacian, mass), bool(force), bool(compress), laplacian)

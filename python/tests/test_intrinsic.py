@@ -100,8 +100,11 @@ def test_laplacian_keyword_on_spectrum_solves_smooth_and_export(tmp_path):
     assert len(log) == 2 and np.isfinite(Vs).all()
     with pytest.raises(hodge.HodgeError, match="uniform weights"):
         m.smooth("taubin", steps=1, laplacian="robust")
-    with pytest.raises(hodge.HodgeError, match="barycentric"):
-        m.spectrum(3, mass="mixed", laplacian="robust")
+    # Every mass kind goes with an intrinsic Laplacian: the pencil with the mixed mass.
+    Lk, mk = m.laplacian_of("robust", "mixed")
+    assert not np.array_equal(mk, m.laplacian_of("robust")[1])
+    w, phi = m.spectrum(3, mass="mixed", laplacian="robust")
+    assert np.abs(Lk @ phi - mk[:, None] * phi * w[None, :]).max() <= 1e-8 * abs(Lk).max()
     with pytest.raises(hodge.HodgeError, match="intrinsic-delaunay"):
         m.spectrum(3, laplacian="delaunay")
 
@@ -114,3 +117,48 @@ def test_info_and_curvature_carry_the_flip_count():
     # The curvature summary is `hodge curvature --json` without --flips: no count (it costs a
     # third of the job at 1.5M triangles); info() has it.
     assert "intrinsic_delaunay_flips" not in m.curvature().summary
+
+
+def area_of(V, F):
+    return 0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1).sum()
+
+
+def test_intrinsic_masses_of_every_kind():
+    # Icosphere (no flip): the intrinsic masses are the cotan ones.
+    V, F = hodge.builtin("icosphere:3")
+    m = hodge.Mesh(V, F)
+    for kind in ["mixed", "circumcentric", "barycentric"]:
+        M = m.mass(kind, laplacian="intrinsic-delaunay")
+        C = m.mass(kind)
+        assert M.shape == C.shape
+        assert abs(M - C).max() <= 1e-13 * C.diagonal().max()
+        assert abs(M.diagonal().sum() - area_of(V, F)) <= 1e-12 * area_of(V, F)
+        assert np.array_equal(m.mass_diagonal(kind, laplacian="intrinsic-delaunay"), M.diagonal())
+    # The default kind with an intrinsic Laplacian is barycentric (robust-laplacian's M).
+    _, Mb, _ = m.intrinsic_delaunay()
+    assert abs(m.mass(laplacian="intrinsic-delaunay") - Mb).max() == 0
+    # After flips: every kind sums to the area, mixed is positive, and circumcentric (the
+    # Voronoi cell areas) is nonnegative on the closed jittered torus, where every edge flips.
+    V, F = jittered()
+    m = hodge.Mesh(V, F)
+    assert m.intrinsic_delaunay()[2] > 0
+    for kind in ["mixed", "circumcentric", "barycentric"]:
+        d = m.mass_diagonal(kind, laplacian="intrinsic-delaunay")
+        assert abs(d.sum() - area_of(V, F)) <= 1e-12 * area_of(V, F)
+        if kind == "circumcentric":
+            assert d.min() >= -1e-9 * d.max()
+        else:
+            assert d.min() > 0
+    assert not np.array_equal(
+        m.mass_diagonal("mixed", laplacian="intrinsic-delaunay"),
+        m.mass_diagonal("mixed"),
+    )
+    # Export writes the chosen kind as M and says so.
+    import tempfile, os
+
+    with tempfile.TemporaryDirectory() as d:
+        man = m.export(os.path.join(d, "x"), ops="M", laplacian="intrinsic-delaunay", mass="mixed")
+        (e,) = man["files"]
+        assert e["mass_kind"] == "mixed" and e["laplacian"] == "intrinsic-delaunay"
+        M = sp.load_npz(os.path.join(d, "x", "M.npz"))
+        assert abs(M - m.mass("mixed", laplacian="intrinsic-delaunay")).max() == 0

@@ -550,9 +550,19 @@ impl Quantity {
                     "mixed Voronoi mass (Meyer et al. 2003) of the intrinsic Delaunay triangulation: circumcentric shares on non-obtuse intrinsic triangles, A/2 to an obtuse corner and A/4 to the others"
                 }
                 (_, Mk::Circumcentric) => {
-                    "circumcentric mass of the intrinsic Delaunay triangulation: the Voronoi cell areas, 1/4 sum_j w_ij l_ij^2 (nonnegative up to the flip tolerance)"
+                    "circumcentric mass of the intrinsic Delaunay triangulation: the Voronoi cell areas, 1/4 sum_j w_ij l_ij^2"
                 }
             };
+            if mass == Mk::Circumcentric {
+                info.convention = match kind {
+                    K::Robust => {
+                        "diagonal, sums to the mollified area; nonnegative up to the flip tolerance (every edge of the cover is Delaunay)"
+                    }
+                    _ => {
+                        "diagonal, sums to the area; nonnegative up to the flip tolerance where every edge at the vertex flips, possibly negative at a vertex on a boundary or kept non-manifold edge (one cotangent)"
+                    }
+                };
+            }
         }
         Ok(info)
     }

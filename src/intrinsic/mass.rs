@@ -5,7 +5,7 @@
 //! |---|---|---|
 //! | [`MassKind::Barycentric`] | $A_f/3$ ([`barycentric_mass`]; robust-laplacian's M) | positive |
 //! | [`MassKind::Mixed`] | Meyer et al.'s mixed Voronoi share ([`triangle::mixed_shares`]) | positive |
-//! | [`MassKind::Circumcentric`] | the signed circumcentric share ([`triangle::circumcentric_shares`]) | the Voronoi cell's area: $\tfrac14\sum_j w_{ij}\ell_{ij}^2 \ge 0$ |
+//! | [`MassKind::Circumcentric`] | the signed circumcentric share ([`triangle::circumcentric_shares`]) | the Voronoi cell's area: $\tfrac14\sum_j w_{ij}\ell_{ij}^2$, $\ge 0$ away from unflippable edges |
 //!
 //! The cotangents, squared lengths and area of each intrinsic face come from its three lengths
 //! ([`cotangents_from_lengths`], [`double_area_from_lengths`]) and go into the same per-triangle
@@ -17,7 +17,9 @@
 //! \ell_{k+2}^2\cot\theta_{k+2})$, so a vertex's circumcentric mass is
 //! $\sum_{\text{sides } s \ni i} \tfrac18 \ell_s^2\cot\theta_s = \tfrac14\sum_j w_{ij}\ell_{ij}^2$
 //! over its intrinsic edges: nonnegative where every weight is (up to
-//! [`super::DELAUNAY_TOLERANCE`] times $\ell^2$), which intrinsic Delaunay makes true.
+//! [`super::DELAUNAY_TOLERANCE`] times $\ell^2$), which intrinsic Delaunay makes true at every
+//! vertex whose edges can all flip (not on a boundary or kept non-manifold edge, whose one
+//! cotangent may be negative).
 
 use super::triangulation::{
     IntrinsicTriangulation, cotangents_from_lengths, double_area_from_lengths,

@@ -17,8 +17,9 @@
 //! [`MassKind`](crate::operators::MassKind) ([`IntrinsicLaplacian::mass_of`], [`mass`]): the
 //! barycentric one (a third of each intrinsic triangle's area per corner, robust-laplacian's
 //! M) by default, Meyer et al.'s mixed Voronoi one, or the circumcentric one, which on an
-//! intrinsic Delaunay triangulation is the Voronoi cell's area and so nonnegative; $M^{-1}L$
-//! is pointwise.
+//! intrinsic Delaunay triangulation is the Voronoi cell's area and so nonnegative (except
+//! possibly at a vertex on an edge that cannot flip: a boundary or kept non-manifold edge);
+//! $M^{-1}L$ is pointwise.
 //!
 //! Formulas from lengths (see [`triangulation`]): the area by Kahan's stable Heron formula,
 //! $\cot\theta_k = (\ell_{k+1}^2+\ell_{k+2}^2-\ell_k^2)/(4A)$, the flipped diagonal by laying
@@ -129,8 +130,11 @@ impl IntrinsicLaplacian {
     /// [`mass::mass`] of [`IntrinsicLaplacian::triangulation`] (for [`robust_laplacian`], half
     /// the tufted cover's), computed on first use and kept. Every kind sums to the intrinsic
     /// area; mixed is positive; circumcentric is the Voronoi cell's area
-    /// $\tfrac14\sum_j w_{ij}\ell_{ij}^2$, nonnegative up to rounding and
-    /// [`DELAUNAY_TOLERANCE`] (see [`mass`]).
+    /// $\tfrac14\sum_j w_{ij}\ell_{ij}^2$ (see [`mass`]), nonnegative up to rounding and
+    /// [`DELAUNAY_TOLERANCE`] at every vertex whose edges all flip (every vertex of
+    /// [`robust_laplacian`]'s cover), and possibly negative at a vertex of
+    /// [`intrinsic_delaunay`] on a boundary or kept non-manifold edge, whose one cotangent may
+    /// be negative.
     ///
     /// A vertex in no face has what [`IntrinsicLaplacian::mass`] has there, by the same rule
     /// for every kind: 0 ([`intrinsic_delaunay`]), or [`ISOLATED_MASS_FACTOR`] × the smallest
