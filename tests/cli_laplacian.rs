@@ -378,18 +378,31 @@ fn spectrum_operator_file_errors_name_the_file() {
     assert!(e.contains("--laplacian robust"), "{e}");
 }
 
+/// `solve --laplacian KIND [--mass KIND]`: the library's solve with that L and that mass on
+/// its intrinsic triangles (barycentric without --mass), to the bit.
 #[test]
 fn solve_laplacian_matches_the_library_from_matrix_path() {
+    use hodge::operators::MassKind;
     let dir = tempfile::tempdir().unwrap();
     let s = Surface::load(mesh(), Default::default()).unwrap();
     let n = s.mesh().n_vertices();
     let x = faer::Mat::from_fn(n, 1, |i, _| s.mesh().positions[i].x);
-    for (kind, r) in [
-        ("intrinsic-delaunay", s.intrinsic_delaunay().unwrap()),
-        ("robust", s.robust_laplacian().unwrap()),
+    for (kind, r, mass) in [
+        ("intrinsic-delaunay", s.intrinsic_delaunay().unwrap(), None),
+        ("robust", s.robust_laplacian().unwrap(), None),
+        (
+            "robust",
+            s.robust_laplacian().unwrap(),
+            Some(MassKind::Mixed),
+        ),
+        (
+            "intrinsic-delaunay",
+            s.intrinsic_delaunay().unwrap(),
+            Some(MassKind::Circumcentric),
+        ),
     ] {
-        let out = dir.path().join(format!("{kind}.npy"));
-        let o = hodge(&[
+        let out = dir.path().join(format!("{kind}-{mass:?}.npy"));
+        let mut args = vec![
             "solve",
             mesh(),
             "--t",
@@ -401,14 +414,22 @@ fn solve_laplacian_matches_the_library_from_matrix_path() {
             "-o",
             p(&out),
             "--json",
-        ]);
-        let j = json(&ok(&o));
+        ];
+        if let Some(m) = mass {
+            args.extend(["--mass", m.name()]);
+        }
+        let j = json(&ok(&hodge(&args)));
+        let mass = mass.unwrap_or(MassKind::Barycentric);
         assert_eq!(j["laplacian"], kind);
-        assert_eq!(j["mass"], "barycentric");
+        assert_eq!(j["mass"], mass.name());
+        let m = r.mass_of(mass);
+        if mass != MassKind::Barycentric {
+            assert_ne!(m, &r.mass[..]);
+        }
         let u = read_npy(&out).unwrap().to_mat().unwrap();
         let v = hodge::solve::ScreenedPoisson::from_matrix(
             &r.laplacian,
-            &r.mass,
+            m,
             0.01,
             &[],
             Default::default(),
@@ -417,44 +438,8 @@ fn solve_laplacian_matches_the_library_from_matrix_path() {
         .solve(x.as_ref())
         .unwrap();
         for i in 0..n {
-            assert_eq!(u[(i, 0)], v[(i, 0)], "{kind} vertex {i}");
+            assert_eq!(u[(i, 0)], v[(i, 0)], "{kind} {mass} vertex {i}");
         }
-    }
-    // --mass mixed with an intrinsic Laplacian: its mixed mass on the intrinsic triangles.
-    let r = s.robust_laplacian().unwrap();
-    let out = dir.path().join("mixed.npy");
-    let o = hodge(&[
-        "solve",
-        mesh(),
-        "--t",
-        "0.01",
-        "--rhs-fn",
-        "x",
-        "--laplacian",
-        "robust",
-        "--mass",
-        "mixed",
-        "-o",
-        p(&out),
-        "--json",
-    ]);
-    let j = json(&ok(&o));
-    assert_eq!(j["mass"], "mixed");
-    let u = read_npy(&out).unwrap().to_mat().unwrap();
-    let mixed = r.mass_of(hodge::operators::MassKind::Mixed);
-    assert_ne!(mixed, &r.mass[..]);
-    let v = hodge::solve::ScreenedPoisson::from_matrix(
-        &r.laplacian,
-        mixed,
-        0.01,
-        &[],
-        Default::default(),
-    )
-    .unwrap()
-    .solve(x.as_ref())
-    .unwrap();
-    for i in 0..n {
-        assert_eq!(u[(i, 0)], v[(i, 0)], "robust mixed vertex {i}");
     }
 }
 

@@ -13,13 +13,7 @@ use hodge::mesh::TriMesh;
 use hodge::operators::SparseMatrix;
 use hodge::topology::Topology;
 
-fn load(spec: &str) -> TriMesh {
-    Surface::load(spec, DegeneratePolicy::Error)
-        .or_else(|_| Surface::load(spec, DegeneratePolicy::Drop))
-        .unwrap()
-        .mesh()
-        .clone()
-}
+use common::load_mesh as load;
 
 fn entries(a: &SparseMatrix) -> Vec<(usize, usize, f64)> {
     let mut out = Vec::new();

@@ -17,13 +17,7 @@ use hodge::topology::Topology;
 
 const OTHER: [MassKind; 2] = [MassKind::Mixed, MassKind::Circumcentric];
 
-fn load(spec: &str) -> TriMesh {
-    Surface::load(spec, DegeneratePolicy::Error)
-        .or_else(|_| Surface::load(spec, DegeneratePolicy::Drop))
-        .unwrap()
-        .mesh()
-        .clone()
-}
+use common::load_mesh as load;
 
 fn area(mesh: &TriMesh) -> f64 {
     (0..mesh.n_faces())

@@ -260,17 +260,15 @@ impl Flow {
     /// repeated, or when every vertex would be pinned.
     pub fn with_pins(mesh: TriMesh, options: FlowOptions, pins: &[usize]) -> Result<Flow> {
         crate::solve::check_fixed(mesh.n_vertices(), pins)?;
-        if options.laplacian.is_intrinsic() {
-            if options.kind.weights() != Weights::Cotan {
-                return Err(Error::arg(
-                    "laplacian",
-                    format!(
-                        "the {} Laplacian replaces the cotan weights; {} with uniform weights has no Laplacian to choose (use cotan weights)",
-                        options.laplacian,
-                        options.kind.name()
-                    ),
-                ));
-            }
+        if options.laplacian.is_intrinsic() && options.kind.weights() != Weights::Cotan {
+            return Err(Error::arg(
+                "laplacian",
+                format!(
+                    "the {} Laplacian replaces the cotan weights; {} with uniform weights has no Laplacian to choose (use cotan weights)",
+                    options.laplacian,
+                    options.kind.name()
+                ),
+            ));
         }
         if let FlowKind::Taubin { lambda, mu, .. } = options.kind {
             if !(lambda > 0.0 && mu < -lambda && mu.is_finite() && lambda.is_finite()) {

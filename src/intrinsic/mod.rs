@@ -14,7 +14,7 @@
 //! Conventions as everywhere in hodge: L is weak and positive semidefinite, $L_{ij} = -w_{ij}$,
 //! $L_{ii} = \sum_j w_{ij}$, $w = \tfrac12(\cot\alpha + \cot\beta)$ (one cotangent on an unglued
 //! side); M is the diagonal of vertex areas on the intrinsic triangles, of any
-//! [`MassKind`](crate::operators::MassKind) ([`IntrinsicLaplacian::mass_of`], [`mass`]): the
+//! [`MassKind`] ([`IntrinsicLaplacian::mass_of`], [`mass`]): the
 //! barycentric one (a third of each intrinsic triangle's area per corner, robust-laplacian's
 //! M) by default, Meyer et al.'s mixed Voronoi one, or the circumcentric one, which on an
 //! intrinsic Delaunay triangulation is the Voronoi cell's area and so nonnegative (except

@@ -88,3 +88,13 @@ pub fn jittered_grid(n: usize) -> hodge::mesh::TriMesh {
         triangles,
     }
 }
+
+/// The mesh of a file or built-in surface, with its zero-area faces dropped if it has any.
+pub fn load_mesh(spec: &str) -> hodge::mesh::TriMesh {
+    use hodge::{Surface, geometry::DegeneratePolicy};
+    Surface::load(spec, DegeneratePolicy::Error)
+        .or_else(|_| Surface::load(spec, DegeneratePolicy::Drop))
+        .unwrap()
+        .mesh()
+        .clone()
+}
