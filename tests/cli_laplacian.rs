@@ -126,6 +126,84 @@ fn export_laplacian_robust_writes_the_robust_l_and_m_as_l_and_m() {
     );
 }
 
+/// `--laplacian intrinsic-delaunay|robust --mass mixed|circumcentric`: M and star0 are that
+/// kind on the intrinsic triangles, the headers and the manifest say so, and `M_idt`/`M_robust`
+/// named stay the barycentric mass (robust-laplacian's M) and say that.
+#[test]
+fn export_intrinsic_laplacian_with_every_mass_kind() {
+    use hodge::operators::MassKind;
+    let dir = tempfile::tempdir().unwrap();
+    let s = Surface::load(mesh(), Default::default()).unwrap();
+    for (lk, r) in [
+        ("intrinsic-delaunay", s.intrinsic_delaunay().unwrap()),
+        ("robust", s.robust_laplacian().unwrap()),
+    ] {
+        for kind in MassKind::ALL {
+            let out = dir.path().join(format!("{lk}-{kind}"));
+            let o = hodge(&[
+                "export",
+                mesh(),
+                "--ops",
+                "L,M,star0,M_idt,M_robust",
+                "--laplacian",
+                lk,
+                "--mass",
+                kind.name(),
+                "--format",
+                "mtx",
+                "-o",
+                p(&out),
+                "--json",
+            ]);
+            let j = json(&ok(&o));
+            assert_eq!(j["mass"], kind.name());
+            let want = dense(r.mass_matrix_of(kind));
+            let read = |f: &str| hodge::export::read_mtx(&out.join(f)).unwrap();
+            assert_eq!(dense(&read("M.mtx")), want, "{lk} {kind}");
+            assert_eq!(dense(&read("star0.mtx")), want, "{lk} {kind}");
+            assert_eq!(dense(&read("L.mtx")), dense(&r.laplacian), "{lk} {kind}");
+            // M_idt and M_robust named are the barycentric masses whatever --mass says.
+            assert_eq!(
+                dense(&read("M_idt.mtx")),
+                dense(&s.intrinsic_delaunay().unwrap().mass_matrix)
+            );
+            assert_eq!(
+                dense(&read("M_robust.mtx")),
+                dense(&s.robust_laplacian().unwrap().mass_matrix)
+            );
+            let manifest: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap())
+                    .unwrap();
+            for f in manifest["files"].as_array().unwrap() {
+                let file = f["file"].as_str().unwrap();
+                let header = std::fs::read_to_string(out.join(file)).unwrap();
+                let (mass, described) = match file {
+                    "M_idt.mtx" | "M_robust.mtx" => ("barycentric", "barycentric"),
+                    "L.mtx" => (kind.name(), ""),
+                    _ => (kind.name(), kind.name()),
+                };
+                assert_eq!(f["mass_kind"], mass, "{lk} {kind} {f}");
+                assert!(
+                    header.contains(&format!("% mass kind: {mass}\n")),
+                    "{lk} {kind} {file}: {header:.600}"
+                );
+                let d = f["description"].as_str().unwrap();
+                assert!(d.contains(described), "{lk} {kind} {file}: {d}");
+                if file == "M.mtx" {
+                    assert!(
+                        d.contains(if lk == "robust" {
+                            "robust"
+                        } else {
+                            "intrinsic Delaunay"
+                        }),
+                        "{d}"
+                    );
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn export_laplacian_refusals_are_one_line() {
     let dir = tempfile::tempdir().unwrap();
@@ -145,22 +223,6 @@ fn export_laplacian_refusals_are_one_line() {
         "{e}"
     );
     assert!(!out.exists(), "nothing written");
-    let e = fails(&hodge(&[
-        "export",
-        mesh(),
-        "--ops",
-        "L",
-        "--laplacian",
-        "robust",
-        "--mass",
-        "mixed",
-        "-o",
-        p(&out),
-    ]));
-    assert!(
-        e.contains("barycentric mass of its intrinsic triangles"),
-        "{e}"
-    );
     let e = fails(&hodge(&[
         "export",
         mesh(),
@@ -316,18 +378,31 @@ fn spectrum_operator_file_errors_name_the_file() {
     assert!(e.contains("--laplacian robust"), "{e}");
 }
 
+/// `solve --laplacian KIND [--mass KIND]`: the library's solve with that L and that mass on
+/// its intrinsic triangles (barycentric without --mass), to the bit.
 #[test]
 fn solve_laplacian_matches_the_library_from_matrix_path() {
+    use hodge::operators::MassKind;
     let dir = tempfile::tempdir().unwrap();
     let s = Surface::load(mesh(), Default::default()).unwrap();
     let n = s.mesh().n_vertices();
     let x = faer::Mat::from_fn(n, 1, |i, _| s.mesh().positions[i].x);
-    for (kind, r) in [
-        ("intrinsic-delaunay", s.intrinsic_delaunay().unwrap()),
-        ("robust", s.robust_laplacian().unwrap()),
+    for (kind, r, mass) in [
+        ("intrinsic-delaunay", s.intrinsic_delaunay().unwrap(), None),
+        ("robust", s.robust_laplacian().unwrap(), None),
+        (
+            "robust",
+            s.robust_laplacian().unwrap(),
+            Some(MassKind::Mixed),
+        ),
+        (
+            "intrinsic-delaunay",
+            s.intrinsic_delaunay().unwrap(),
+            Some(MassKind::Circumcentric),
+        ),
     ] {
-        let out = dir.path().join(format!("{kind}.npy"));
-        let o = hodge(&[
+        let out = dir.path().join(format!("{kind}-{mass:?}.npy"));
+        let mut args = vec![
             "solve",
             mesh(),
             "--t",
@@ -339,14 +414,22 @@ fn solve_laplacian_matches_the_library_from_matrix_path() {
             "-o",
             p(&out),
             "--json",
-        ]);
-        let j = json(&ok(&o));
+        ];
+        if let Some(m) = mass {
+            args.extend(["--mass", m.name()]);
+        }
+        let j = json(&ok(&hodge(&args)));
+        let mass = mass.unwrap_or(MassKind::Barycentric);
         assert_eq!(j["laplacian"], kind);
-        assert_eq!(j["mass"], "barycentric");
+        assert_eq!(j["mass"], mass.name());
+        let m = r.mass_of(mass);
+        if mass != MassKind::Barycentric {
+            assert_ne!(m, &r.mass[..]);
+        }
         let u = read_npy(&out).unwrap().to_mat().unwrap();
         let v = hodge::solve::ScreenedPoisson::from_matrix(
             &r.laplacian,
-            &r.mass,
+            m,
             0.01,
             &[],
             Default::default(),
@@ -355,24 +438,9 @@ fn solve_laplacian_matches_the_library_from_matrix_path() {
         .solve(x.as_ref())
         .unwrap();
         for i in 0..n {
-            assert_eq!(u[(i, 0)], v[(i, 0)], "{kind} vertex {i}");
+            assert_eq!(u[(i, 0)], v[(i, 0)], "{kind} {mass} vertex {i}");
         }
     }
-    let e = fails(&hodge(&[
-        "solve",
-        mesh(),
-        "--t",
-        "0.01",
-        "--rhs-fn",
-        "x",
-        "--laplacian",
-        "robust",
-        "--mass",
-        "mixed",
-        "-o",
-        p(&dir.path().join("bad.npy")),
-    ]));
-    assert!(e.contains("barycentric"), "{e}");
 }
 
 #[test]

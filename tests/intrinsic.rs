@@ -13,13 +13,7 @@ use hodge::mesh::TriMesh;
 use hodge::operators::SparseMatrix;
 use hodge::topology::Topology;
 
-fn load(spec: &str) -> TriMesh {
-    Surface::load(spec, DegeneratePolicy::Error)
-        .or_else(|_| Surface::load(spec, DegeneratePolicy::Drop))
-        .unwrap()
-        .mesh()
-        .clone()
-}
+use common::load_mesh as load;
 
 fn entries(a: &SparseMatrix) -> Vec<(usize, usize, f64)> {
     let mut out = Vec::new();
@@ -257,7 +251,7 @@ fn spot_flip_count_is_stable_across_threads_and_relabelling() {
 
 /// The robust Laplacian the long way: half the L and M of the whole flipped tufted cover.
 fn robust_on_the_whole_cover(mesh: &TriMesh, topo: &Topology) -> (SparseMatrix, Vec<f64>) {
-    use hodge::intrinsic::{delaunay, laplacian, mollify, tufted};
+    use hodge::intrinsic::{delaunay, laplacian, mass, mollify, tufted};
     let mut lengths = tufted::edge_lengths(mesh, topo);
     let eps = mollify::mollify_epsilon(&lengths, &topo.face_edges, DEFAULT_MOLLIFY_FACTOR);
     for l in &mut lengths {
@@ -268,7 +262,7 @@ fn robust_on_the_whole_cover(mesh: &TriMesh, topo: &Topology) -> (SparseMatrix, 
     delaunay::flip_to_delaunay(&mut cover, DELAUNAY_TOLERANCE).unwrap();
     (
         laplacian::laplacian(&cover, 0.5),
-        laplacian::barycentric_mass(&cover, 0.5),
+        mass::barycentric_mass(&cover, 0.5),
     )
 }
 
