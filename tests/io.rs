@@ -433,6 +433,84 @@ fn obj_relative_indices_across_chunks_match_absolute_ones() {
     assert_eq!(key(&r), key(&t));
 }
 
+/// One thread reads a file as one chunk (its vectors become the mesh's), several threads in
+/// chunks of about a megabyte: the same mesh, and the same error (line, face, message) for an
+/// index out of range or before the first vertex in a triangle or in a polygon, whichever
+/// comes first in the file.
+#[test]
+fn obj_reader_is_the_same_on_one_thread_and_several() {
+    let (text, nlines) = big_grid_obj(300, true);
+    assert!(text.len() > 4 << 20);
+    // A quad with relative indices and a triangle after the grid.
+    let mixed = format!("{text}v 9 9 9\nv 9 8 9\nv 8 8 9\nv 8 9 7\nf -4 -3 -2 -1\nf 1 2 3\n");
+    let first_bad = 2 * 299 * 299 + 2;
+    let line = nlines + 7;
+    // (file, what the error says, its face after the first that could be bad)
+    let cases: [(String, &str, usize); 5] = [
+        (
+            format!("{mixed}f 1 2 3 99999999\nf 1 2 99999998\n"),
+            "index 99999999 out",
+            0,
+        ),
+        (
+            format!("{mixed}f 1 2 99999998\nf 1 2 3 99999999\n"),
+            "index 99999998 out",
+            0,
+        ),
+        (
+            format!("{mixed}f 1 2 -99999999\nf 1 2 3 -1\n"),
+            "index -99999999 points before",
+            0,
+        ),
+        (
+            format!("{mixed}f 1 2 3 4 -99999999\nf -1 -2 -99999998\n"),
+            "index -99999999 points",
+            0,
+        ),
+        (
+            format!("{mixed}f 1 2 3 4 5\nf 1 -2 99999998\n"),
+            "index 99999998 out",
+            1,
+        ),
+    ];
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
+    let dir = tmp();
+    let p = put(dir.path(), "mixed.obj", mixed.as_bytes());
+    let one = pool(1).install(|| read_mesh(&p)).unwrap();
+    let three = pool(3).install(|| read_mesh(&p)).unwrap();
+    assert_eq!(one.mesh.positions, three.mesh.positions);
+    assert_eq!(one.mesh.triangles, three.mesh.triangles);
+    assert_eq!(one.polygons_split, 1);
+    assert_eq!(one.mesh.n_faces(), first_bad + 1);
+    let n = one.mesh.n_vertices() as u32;
+    assert_eq!(
+        one.mesh.triangles[first_bad - 2..],
+        [[n - 4, n - 3, n - 2], [n - 4, n - 2, n - 1], [0, 1, 2]]
+    );
+    for (i, (text, needle, k)) in cases.iter().enumerate() {
+        let face = format!("face {}:", first_bad + k);
+        let [a, b] = [1, 3].map(|threads| {
+            pool(threads).install(|| {
+                expect(
+                    &format!("bad{i}.obj"),
+                    text.as_bytes(),
+                    Kind::Invalid,
+                    Location::Line(line + k),
+                    &[&face, needle],
+                )
+            })
+        });
+        // The same message after the (temporary) path.
+        let [a, b] = [a, b].map(|e| e.to_string().split_once(": line").unwrap().1.to_string());
+        assert_eq!(a, b);
+    }
+}
+
 #[test]
 fn obj_negative_and_positive_indices_agree() {
     let dir = tmp();

@@ -74,13 +74,13 @@ pub fn parse_obj_with(
         return parse_obj_with(path, &lf, triangulation);
     }
     // A byte-order mark is skipped (it would otherwise make the first line unreadable).
-    let chunks = split_chunks(data, super::bom_len(data));
-    let parsed: Vec<std::result::Result<Chunk, ChunkError>> = if chunks.len() == 1 {
-        vec![parse_chunk(data, chunks[0].0, chunks[0].1)]
+    let ranges = split_chunks(data, super::bom_len(data));
+    let parsed: Vec<std::result::Result<Chunk, ChunkError>> = if ranges.len() == 1 {
+        vec![parse_chunk(data, ranges[0].0, ranges[0].1, usize::MAX)]
     } else {
-        chunks
+        ranges
             .par_iter()
-            .map(|&(s, e)| parse_chunk(data, s, e))
+            .map(|&(s, e)| parse_chunk(data, s, e, usize::MAX))
             .collect()
     };
     let mut out = Vec::with_capacity(parsed.len());
@@ -90,7 +90,7 @@ pub fn parse_obj_with(
             Err(e) => return Err(e.into_error(path, data, &out)),
         }
     }
-    let chunks = out;
+    let mut chunks = out;
 
     // Global vertex numbering: chunk bases by prefix sum.
     let mut bases = Vec::with_capacity(chunks.len());
@@ -110,92 +110,133 @@ pub fn parse_obj_with(
     let mut face_bases = Vec::with_capacity(chunks.len());
     for c in &chunks {
         face_bases.push(face_base);
-        face_base += c.face_line.len();
+        face_base += c.n_faces();
     }
 
     let oom = |what: &str, n: usize, size: usize| {
         Error::out_of_memory(path, what, n as u64 * size as u64)
     };
-    let parts: Vec<&[DVec3]> = chunks.iter().map(|c| &c.positions[..]).collect();
-    let positions = crate::slices::try_concat_parallel(&parts)
-        .map_err(|_| oom(&format!("{nv} vertices"), nv, 24))?;
+    // One chunk (a small file, or one thread): its vectors are the mesh's, moved, not copied.
+    let positions = if chunks.len() == 1 {
+        // Past the hint's capacity (a shrink in place: no copy at this size).
+        let mut p = std::mem::take(&mut chunks[0].positions);
+        p.shrink_to_fit();
+        p
+    } else {
+        let parts: Vec<&[DVec3]> = chunks.iter().map(|c| &c.positions[..]).collect();
+        let p = crate::slices::try_concat_parallel(&parts)
+            .map_err(|_| oom(&format!("{nv} vertices"), nv, 24))?;
+        for c in &mut chunks {
+            c.positions = Vec::new();
+        }
+        p
+    };
 
     // Resolve relative indices, check ranges and triangulate, chunk by chunk.
-    let work = |(ci, c): (usize, &Chunk)| -> Result<(Vec<[u32; 3]>, usize)> {
+    let work = |(ci, mut c): (usize, Chunk)| -> Result<(Vec<[u32; 3]>, usize)> {
         let bad = |fi: usize, msg: String| {
-            let line = super::line_of(data, c.face_line[fi] as usize);
+            // The face's line, found again by parsing the chunk up to it (errors only: no
+            // offset per face is kept).
+            let (s, e) = ranges[ci];
+            let at = match parse_chunk(data, s, e, fi) {
+                Err(ChunkError {
+                    at,
+                    kind: ErrorKind::Stop,
+                }) => at,
+                _ => s,
+            };
             Error::InvalidMesh {
                 source_name: Some(name.clone()),
-                location: Location::Line(line),
+                location: Location::Line(super::line_of(data, at)),
                 message: format!("face {}: {msg}", face_bases[ci] + fi),
             }
         };
-        let mut corners = std::borrow::Cow::Borrowed(&c.corners);
-        if !c.relative.is_empty() {
-            let corners = corners.to_mut();
-            for &(at, local, raw) in &c.relative {
-                let g = bases[ci] as i64 + local;
-                if g < 0 {
-                    let fi = c.face_of_corner(at as usize);
-                    return Err(bad(
-                        fi,
-                        format!(
-                            "relative vertex index {raw} points before the first vertex \
-                             (only {} vertices are defined before this line)",
-                            bases[ci] as i64 + local - raw
-                        ),
-                    ));
-                }
-                corners[at as usize] = g as u32;
-            }
-        }
-        // Exactly the triangles the faces split into (n - 2 for n corners).
-        let n_tris = c.corners.len() - 2 * c.face_len.len();
-        let mut tris = Vec::new();
-        super::try_reserve(path, &mut tris, n_tris, "the triangles")?;
-        let mut split = 0;
-        let mut at = 0usize;
-        for (fi, &n) in c.face_len.iter().enumerate() {
-            let poly = &corners[at..at + n as usize];
-            at += n as usize;
-            if let Some(&v) = poly.iter().find(|&&v| v as usize >= nv) {
+        for &(slot, local, raw) in &c.relative {
+            let g = bases[ci] as i64 + local;
+            if g < 0 {
                 return Err(bad(
-                    fi,
+                    c.face_of_slot(slot),
                     format!(
-                        "vertex index {} out of range (the file has {nv} vertices)",
-                        v as u64 + 1
+                        "relative vertex index {raw} points before the first vertex \
+                         (only {} vertices are defined before this line)",
+                        bases[ci] as i64 + local - raw
                     ),
                 ));
             }
-            if n == 3 {
-                tris.push([poly[0], poly[1], poly[2]]);
-            } else {
-                split += 1;
-                super::polygon::triangulate_polygon_with(
-                    poly,
-                    &positions,
-                    triangulation,
-                    &mut tris,
-                );
+            match slot.checked_sub(POLY_SLOT) {
+                Some(p) => c.poly_corners[p as usize] = g as u32,
+                None => c.tris[(slot / 3) as usize][(slot % 3) as usize] = g as u32,
             }
         }
-        Ok((tris, split))
+        // The first face (in file order) with an index out of range.
+        let first_bad_tri = c
+            .tris
+            .iter()
+            .position(|t| t.iter().any(|&v| v as usize >= nv));
+        let first_bad_poly = c
+            .polys
+            .iter()
+            .position(|&(_, s)| c.poly(s).iter().any(|&v| v as usize >= nv));
+        let bad_face = [
+            first_bad_tri.map(|t| (c.face_of_tri(t), c.tris[t].to_vec())),
+            first_bad_poly.map(|j| (c.polys[j].0 + j, c.poly(c.polys[j].1).to_vec())),
+        ]
+        .into_iter()
+        .flatten()
+        .min_by_key(|(f, _)| *f);
+        if let Some((fi, corners)) = bad_face {
+            let v = corners
+                .iter()
+                .find(|&&v| v as usize >= nv)
+                .expect("an index out of range");
+            return Err(bad(
+                fi,
+                format!(
+                    "vertex index {} out of range (the file has {nv} vertices)",
+                    *v as u64 + 1
+                ),
+            ));
+        }
+        if c.polys.is_empty() {
+            c.tris.shrink_to_fit();
+            return Ok((c.tris, 0));
+        }
+        // Exactly the triangles the faces split into (n - 2 for n corners), in file order.
+        let n_tris = c.tris.len() + c.poly_corners.len() - 2 * c.polys.len();
+        let mut tris = Vec::new();
+        super::try_reserve(path, &mut tris, n_tris, "the triangles")?;
+        let mut from = 0;
+        for &(before, s) in &c.polys {
+            tris.extend_from_slice(&c.tris[from..before]);
+            from = before;
+            super::polygon::triangulate_polygon_with(
+                c.poly(s),
+                &positions,
+                triangulation,
+                &mut tris,
+            );
+        }
+        tris.extend_from_slice(&c.tris[from..]);
+        Ok((tris, c.polys.len()))
     };
     let results: Vec<Result<(Vec<[u32; 3]>, usize)>> = if chunks.len() == 1 {
-        vec![work((0, &chunks[0]))]
+        vec![work((0, chunks.pop().expect("one chunk")))]
     } else {
-        chunks.par_iter().enumerate().map(work).collect()
+        chunks.into_par_iter().enumerate().map(work).collect()
     };
     let mut per_chunk = Vec::with_capacity(results.len());
     for r in results {
         per_chunk.push(r?);
     }
-    drop(chunks);
     let polygons_split = per_chunk.iter().map(|r| r.1).sum();
-    let parts: Vec<&[[u32; 3]]> = per_chunk.iter().map(|r| &r.0[..]).collect();
-    let nt: usize = parts.iter().map(|p| p.len()).sum();
-    let triangles = crate::slices::try_concat_parallel(&parts)
-        .map_err(|_| oom(&format!("{nt} triangles"), nt, 12))?;
+    let triangles = if per_chunk.len() == 1 {
+        per_chunk.pop().expect("one chunk").0
+    } else {
+        let parts: Vec<&[[u32; 3]]> = per_chunk.iter().map(|r| &r.0[..]).collect();
+        let nt: usize = parts.iter().map(|p| p.len()).sum();
+        crate::slices::try_concat_parallel(&parts)
+            .map_err(|_| oom(&format!("{nt} triangles"), nt, 12))?
+    };
     drop(per_chunk);
     if triangles.is_empty() {
         let body = &data[super::bom_len(data)..];
@@ -228,26 +269,49 @@ pub fn parse_obj_with(
 #[derive(Default)]
 struct Chunk {
     positions: Vec<DVec3>,
-    /// Face corners: absolute 0-based vertex indices (placeholders for relative ones).
-    corners: Vec<u32>,
-    /// Corners per face.
-    face_len: Vec<u32>,
-    /// Byte offset (in the file) of each face's line.
-    face_line: Vec<u64>,
-    /// Relative corners: (position in `corners`, chunk-local 0-based index, index as written).
-    relative: Vec<(u32, i64, i64)>,
+    /// The triangle faces, in file order: absolute 0-based vertex indices (placeholders for
+    /// relative ones).
+    tris: Vec<[u32; 3]>,
+    /// The faces of more than three corners, in file order: (the triangle faces before it in
+    /// the chunk, its first corner in `poly_corners`).
+    polys: Vec<(usize, usize)>,
+    /// The polygons' corners, one after the other (as `tris`).
+    poly_corners: Vec<u32>,
+    /// Relative corners: (slot, chunk-local 0-based index, index as written); the slot is
+    /// `3t + k` for corner `k` of triangle `t`, `POLY_SLOT + i` for `poly_corners[i]`.
+    relative: Vec<(u64, i64, i64)>,
 }
 
+/// Where the slots of [`Chunk::relative`] in `poly_corners` start.
+const POLY_SLOT: u64 = 1 << 62;
+
 impl Chunk {
-    fn face_of_corner(&self, corner: usize) -> usize {
-        let mut at = 0usize;
-        for (f, &n) in self.face_len.iter().enumerate() {
-            at += n as usize;
-            if corner < at {
-                return f;
+    /// Faces (triangles and polygons) in the chunk.
+    fn n_faces(&self) -> usize {
+        self.tris.len() + self.polys.len()
+    }
+
+    /// The corners of the polygon whose first corner is `start`.
+    fn poly(&self, start: usize) -> &[u32] {
+        let j = self.polys.partition_point(|&(_, s)| s <= start);
+        let end = self.polys.get(j).map_or(self.poly_corners.len(), |p| p.1);
+        &self.poly_corners[start..end]
+    }
+
+    /// The chunk-local face number of triangle `t`.
+    fn face_of_tri(&self, t: usize) -> usize {
+        t + self.polys.partition_point(|&(before, _)| before <= t)
+    }
+
+    /// The chunk-local face number of the face holding a slot of [`Chunk::relative`].
+    fn face_of_slot(&self, slot: u64) -> usize {
+        match slot.checked_sub(POLY_SLOT) {
+            Some(i) => {
+                let j = self.polys.partition_point(|&(_, s)| s <= i as usize) - 1;
+                self.polys[j].0 + j
             }
+            None => self.face_of_tri((slot / 3) as usize),
         }
-        self.face_len.len().saturating_sub(1)
     }
 }
 
@@ -259,6 +323,8 @@ enum ErrorKind {
     Face(usize, String),
     /// Memory for this (e.g. "the vertices") could not be had.
     Memory(&'static str, u64),
+    /// Not an error: the face asked for was reached (`at` is its line's start).
+    Stop,
 }
 
 struct ChunkError {
@@ -300,7 +366,7 @@ impl ChunkError {
                 }
             }
             ErrorKind::Face(f, m) => {
-                let base: usize = before.iter().map(|c| c.face_len.len()).sum();
+                let base: usize = before.iter().map(Chunk::n_faces).sum();
                 Error::InvalidMesh {
                     source_name: Some(name),
                     location: line,
@@ -308,6 +374,7 @@ impl ChunkError {
                 }
             }
             ErrorKind::Memory(what, bytes) => Error::out_of_memory(path, what, bytes),
+            ErrorKind::Stop => unreachable!("a stop is not an error"),
         }
     }
 }
@@ -329,9 +396,10 @@ fn utf8_error(data: &[u8], from: usize) -> ChunkError {
 }
 
 /// Split `data[from..]` into chunks at line ends that do not continue (`\` before the
-/// newline).
+/// newline): one chunk for a small file or on one thread (whose vectors then become the mesh's
+/// without a copy).
 fn split_chunks(data: &[u8], from: usize) -> Vec<(usize, usize)> {
-    if data.len() < 2 * CHUNK_BYTES {
+    if data.len() < 2 * CHUNK_BYTES || rayon::current_num_threads() == 1 {
         return vec![(from, data.len())];
     }
     let mut out = Vec::new();
@@ -358,6 +426,64 @@ fn continues(data: &[u8], nl: usize) -> bool {
         i -= 1;
     }
     i > 0 && data[i - 1] == b'\\'
+}
+
+/// Powers of ten exactly representable in f64 (10^22 < 2^53 · 2^22 is the last).
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// The common OBJ coordinate, `[+-]digits[.digits]` without an exponent, with at most 19
+/// digits whose integer value m is at most 2^53 and at most 22 after the point: (value, bytes
+/// read). Then m and 10^k are exact doubles and `m / 10^k` is the correctly rounded value
+/// (Clinger's fast path), the same bits as any correct parser. `None` for anything else
+/// (exponents, more digits, `inf`, ...), which the full parser then reads.
+#[inline]
+fn short_decimal(s: &[u8]) -> Option<(f64, usize)> {
+    let mut i = 0;
+    let neg = match s.first() {
+        Some(b'-') => {
+            i = 1;
+            true
+        }
+        Some(b'+') => {
+            i = 1;
+            false
+        }
+        _ => false,
+    };
+    let mut m: u64 = 0;
+    let mut digits = 0usize;
+    while let Some(&b) = s.get(i) {
+        let d = b.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        m = m.wrapping_mul(10).wrapping_add(d as u64);
+        digits += 1;
+        i += 1;
+    }
+    let mut frac = 0usize;
+    if s.get(i) == Some(&b'.') {
+        i += 1;
+        while let Some(&b) = s.get(i) {
+            let d = b.wrapping_sub(b'0');
+            if d > 9 {
+                break;
+            }
+            m = m.wrapping_mul(10).wrapping_add(d as u64);
+            frac += 1;
+            i += 1;
+        }
+    }
+    let total = digits + frac;
+    if total == 0 || total > 19 || frac > 22 || m > 1 << 53 || matches!(s.get(i), Some(b'e' | b'E'))
+    {
+        return None;
+    }
+    let v = m as f64 / POW10[frac];
+    Some((if neg { -v } else { v }, i))
 }
 
 /// Byte cursor over one chunk.
@@ -443,6 +569,14 @@ impl Cursor<'_> {
 
     #[inline]
     fn float(&mut self) -> Option<f64> {
+        if let Some((v, n)) = short_decimal(&self.d[self.i..self.end]) {
+            let save = self.i;
+            self.i += n;
+            if self.at_token_end() {
+                return Some(v);
+            }
+            self.i = save;
+        }
         match fast_float2::parse_partial::<f64, _>(&self.d[self.i..self.end]) {
             Ok((v, n)) if n > 0 => {
                 let save = self.i;
@@ -484,7 +618,15 @@ impl Cursor<'_> {
     }
 }
 
-fn parse_chunk(data: &[u8], start: usize, end: usize) -> std::result::Result<Chunk, ChunkError> {
+/// Parse the lines of `data[start..end]`. With `stop` a face number (chunk-local), return
+/// `Err` of kind [`ErrorKind::Stop`] at the start of that face's line instead (how an error
+/// found after the parse names its line); `usize::MAX` parses the whole chunk.
+fn parse_chunk(
+    data: &[u8],
+    start: usize,
+    end: usize,
+    stop: usize,
+) -> std::result::Result<Chunk, ChunkError> {
     // Reserve for typical line lengths (a `v` line is rarely under 20 bytes, an `f` line under
     // 8): untouched capacity costs address space only, and regrowth copies are avoided.
     // Hints only, tried (a chunk is about a megabyte, but one without line ends can be the
@@ -492,11 +634,12 @@ fn parse_chunk(data: &[u8], start: usize, end: usize) -> std::result::Result<Chu
     let len = end - start;
     let mut c = Chunk {
         positions: super::vec_hint(len / 40),
-        corners: super::vec_hint(len / 8),
-        face_len: super::vec_hint(len / 24),
-        face_line: super::vec_hint(len / 24),
-        relative: Vec::new(),
+        tris: super::vec_hint(len / 24),
+        ..Default::default()
     };
+    // The current face's corners (a triangle's, or a polygon's first ones).
+    let mut face: Vec<u32> = Vec::with_capacity(8);
+    let mut face_relative: Vec<(usize, i64, i64)> = Vec::new();
     let grow = |what: &'static str, at: usize, len: usize, size: usize| ChunkError {
         at,
         kind: ErrorKind::Memory(what, (2 * len.max(64) * size) as u64),
@@ -591,12 +734,19 @@ fn parse_chunk(data: &[u8], start: usize, end: usize) -> std::result::Result<Chu
                 .map_err(|_| grow("the vertices", line_start, n, 24))?;
         } else if b == b'f' && next_is_blank {
             cur.i += 1;
-            let first = c.corners.len();
-            let face = c.face_len.len();
+            let fi = c.n_faces();
+            if fi == stop {
+                return Err(ChunkError {
+                    at: line_start,
+                    kind: ErrorKind::Stop,
+                });
+            }
             let fail = |m: String| ChunkError {
                 at: line_start,
-                kind: ErrorKind::Face(face, m),
+                kind: ErrorKind::Face(fi, m),
             };
+            face.clear();
+            face_relative.clear();
             loop {
                 cur.skip_blanks();
                 if cur.at_eol() {
@@ -644,35 +794,49 @@ fn parse_chunk(data: &[u8], start: usize, end: usize) -> std::result::Result<Chu
                          supported)"
                     )));
                 }
-                let corners = c.corners.len();
+                let n = face.len();
                 if v > 0 {
-                    c.corners
-                        .try_push((v - 1) as u32)
-                        .map_err(|_| grow("the face corners", line_start, corners, 4))?;
+                    face.try_push((v - 1) as u32)
+                        .map_err(|_| grow("the face corners", line_start, n, 4))?;
                 } else {
                     let local = c.positions.len() as i64 + v;
-                    let n = c.relative.len();
-                    c.relative
-                        .try_push((corners as u32, local, v))
+                    face_relative
+                        .try_push((n, local, v))
                         .map_err(|_| grow("the relative indices", line_start, n, 24))?;
-                    c.corners
-                        .try_push(u32::MAX)
-                        .map_err(|_| grow("the face corners", line_start, corners, 4))?;
+                    face.try_push(u32::MAX)
+                        .map_err(|_| grow("the face corners", line_start, n, 4))?;
                 }
             }
-            let n = c.corners.len() - first;
+            let n = face.len();
             if n < 3 {
                 return Err(fail(format!(
                     "face has {n} vertex index(es), at least 3 are needed"
                 )));
             }
-            let faces = c.face_len.len();
-            c.face_len
-                .try_push(n as u32)
-                .map_err(|_| grow("the faces", line_start, faces, 4))?;
-            c.face_line
-                .try_push(line_start as u64)
-                .map_err(|_| grow("the faces", line_start, faces, 8))?;
+            // Where the face's corners go: the slot of its first corner (see `relative`).
+            let first_slot = if n == 3 {
+                let t = c.tris.len();
+                c.tris
+                    .try_push([face[0], face[1], face[2]])
+                    .map_err(|_| grow("the faces", line_start, t, 12))?;
+                3 * t as u64
+            } else {
+                let (p, s) = (c.polys.len(), c.poly_corners.len());
+                c.polys
+                    .try_push((c.tris.len(), s))
+                    .map_err(|_| grow("the faces", line_start, p, 16))?;
+                c.poly_corners
+                    .try_reserve(n)
+                    .map_err(|_| grow("the face corners", line_start, s, 4))?;
+                c.poly_corners.extend_from_slice(&face);
+                POLY_SLOT + s as u64
+            };
+            for &(k, local, raw) in &face_relative {
+                let r = c.relative.len();
+                c.relative
+                    .try_push((first_slot + k as u64, local, raw))
+                    .map_err(|_| grow("the relative indices", line_start, r, 24))?;
+            }
         } else {
             // Comments, empty lines and every other statement (vt, vn, g, o, usemtl, s, l,
             // p, mtllib, ...) are skipped.
