@@ -18,6 +18,7 @@ mod union_find;
 use crate::mesh::TriMesh;
 use crate::slices::{concat_parallel, prefaulted_collect, prefaulted_filled, split_lengths};
 use rayon::prelude::*;
+use std::sync::OnceLock;
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 use union_find::{ConcurrentUnionFind, UnionFind};
 
@@ -44,7 +45,10 @@ pub struct Topology {
     n_components: usize,
     /// Boundary loops as ordered vertex cycles.
     boundary_loops: Vec<Vec<u32>>,
+    /// The problems found by [`Topology::new`] (all but the duplicate faces).
     problems: Problems,
+    /// All the problems, duplicate faces included, once [`Topology::problems`] is asked for.
+    all_problems: OnceLock<Problems>,
 }
 
 /// Combinatorial problems, each as the list of offending elements (0-based indices).
@@ -516,6 +520,7 @@ impl Topology {
             n_components: 0,
             boundary_loops: Vec::new(),
             problems,
+            all_problems: OnceLock::new(),
         };
         if !local_fans {
             topo.vertex_fans = topo.fans_by_union_find(tris);
@@ -524,8 +529,9 @@ impl Topology {
         topo
     }
 
-    /// The problems and structures that follow from the edges: non-manifold vertices,
-    /// duplicate faces, components (from the union-find over edges), boundary loops.
+    /// The problems and structures that follow from the edges: unreferenced and non-manifold
+    /// vertices, components (from the union-find over edges), boundary loops. (Duplicate faces:
+    /// on demand, [`Topology::problems`].)
     fn analyse(&mut self, mesh: &TriMesh, uf: ConcurrentUnionFind) {
         let nv = self.n_vertices;
         let tris = &mesh.triangles;
@@ -540,27 +546,6 @@ impl Topology {
             .into_par_iter()
             .with_min_len(4096)
             .filter(|&v| self.vertex_fans[v as usize] > 1)
-            .collect();
-
-        // Duplicate faces share all three edges; look among the faces of edge 0.
-        problems.duplicate_faces = (0..tris.len() as u32)
-            .into_par_iter()
-            .with_min_len(4096)
-            .filter(|&f| {
-                let f = f as usize;
-                let mut key = tris[f];
-                key.sort_unstable();
-                let e = self.face_edges[f][0] as usize;
-                self.edge_half_edges(e).iter().any(|&h| {
-                    let g = (h / 3) as usize;
-                    if g >= f {
-                        return false;
-                    }
-                    let mut kg = tris[g];
-                    kg.sort_unstable();
-                    kg == key
-                })
-            })
             .collect();
 
         // Components over vertices, numbered in order of their first (= smallest) vertex, which
@@ -897,9 +882,39 @@ impl Topology {
         }
     }
 
-    /// The combinatorial problems found.
+    /// The combinatorial problems found (the duplicate faces are looked for on the first call:
+    /// the jobs that never ask do not pay for them).
     pub fn problems(&self) -> &Problems {
-        &self.problems
+        self.all_problems.get_or_init(|| Problems {
+            duplicate_faces: self.duplicate_faces(),
+            ..self.problems.clone()
+        })
+    }
+
+    /// Faces with the vertex set of an earlier face (either orientation), looked for among the
+    /// faces of their edge 0.
+    ///
+    /// Two faces have the same vertex multiset exactly when they have the same edge multiset
+    /// (each vertex of a face lies on two of its three edges, a repeated one counted twice), so
+    /// the faces' sorted edge ids are compared: no vertex indices needed.
+    fn duplicate_faces(&self) -> Vec<u32> {
+        let key = |f: usize| {
+            let mut k = self.face_edges[f];
+            k.sort_unstable();
+            k
+        };
+        (0..self.n_faces() as u32)
+            .into_par_iter()
+            .with_min_len(4096)
+            .filter(|&f| {
+                let f = f as usize;
+                let kf = key(f);
+                self.edge_half_edges(kf[0] as usize).iter().any(|&h| {
+                    let g = (h / 3) as usize;
+                    g < f && key(g) == kf
+                })
+            })
+            .collect()
     }
 
     /// For each vertex, the angle sum at which it is flat, Θ_v (radians):
