@@ -486,6 +486,62 @@ fn short_decimal(s: &[u8]) -> Option<(f64, usize)> {
     Some((if neg { -v } else { v }, i))
 }
 
+/// The end of a line at `d[j..end]`: the start of the next line after `\n` or `\r\n`.
+#[inline]
+fn line_end(d: &[u8], j: usize, end: usize) -> Option<usize> {
+    match d.get(j..end.min(j + 2))? {
+        [b'\n', ..] => Some(j + 1),
+        [b'\r', b'\n'] => Some(j + 2),
+        _ => None,
+    }
+}
+
+/// A line `v x y z` at `d[i..end]` (single spaces, [`short_decimal`] coordinates, a line
+/// end right after): the position and the start of the next line.
+#[inline]
+fn short_vertex(d: &[u8], i: usize, end: usize) -> Option<(DVec3, usize)> {
+    let mut j = i + 1;
+    let mut xyz = [0.0; 3];
+    for x in &mut xyz {
+        if j >= end || d[j] != b' ' {
+            return None;
+        }
+        let (v, n) = short_decimal(&d[j + 1..end])?;
+        *x = v;
+        j += 1 + n;
+    }
+    Some((DVec3::from_array(xyz), line_end(d, j, end)?))
+}
+
+/// A line `f a b c` at `d[i..end]` (single spaces, decimal indices 1 ..= 2^32 − 1 of at most
+/// 10 digits, a line end right after): the 0-based triangle and the start of the next line.
+#[inline]
+fn short_triangle(d: &[u8], i: usize, end: usize) -> Option<([u32; 3], usize)> {
+    let mut j = i + 1;
+    let mut t = [0u32; 3];
+    for x in &mut t {
+        if j >= end || d[j] != b' ' {
+            return None;
+        }
+        j += 1;
+        let from = j;
+        let mut v: u64 = 0;
+        while j < end && j - from < 10 {
+            let digit = d[j].wrapping_sub(b'0');
+            if digit > 9 {
+                break;
+            }
+            v = 10 * v + digit as u64;
+            j += 1;
+        }
+        if v == 0 || v > u32::MAX as u64 {
+            return None;
+        }
+        *x = (v - 1) as u32;
+    }
+    Some((t, line_end(d, j, end)?))
+}
+
 /// Byte cursor over one chunk.
 struct Cursor<'a> {
     d: &'a [u8],
@@ -665,6 +721,28 @@ fn parse_chunk(
                 cur.d[cur.i + 1],
                 b' ' | b'\t' | b'\r' | b'\n' | b'\\' | 0x0b | 0x0c
             );
+        // The common lines, `v x y z` and `f a b c` with single spaces, short decimals and
+        // positive indices, read at once; anything else (or a face to stop at) by the general
+        // path below, which reads these lines to the same values.
+        if b == b'v' {
+            if let Some((p, next)) = short_vertex(data, cur.i, end) {
+                let n = c.positions.len();
+                c.positions
+                    .try_push(p)
+                    .map_err(|_| grow("the vertices", line_start, n, 24))?;
+                cur.i = next;
+                continue;
+            }
+        } else if b == b'f' && c.n_faces() != stop {
+            if let Some((t, next)) = short_triangle(data, cur.i, end) {
+                let n = c.tris.len();
+                c.tris
+                    .try_push(t)
+                    .map_err(|_| grow("the faces", line_start, n, 12))?;
+                cur.i = next;
+                continue;
+            }
+        }
         if b == b'v' && next_is_blank {
             cur.i += 1;
             let mut xyz = [0.0f64; 3];
