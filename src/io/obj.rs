@@ -453,29 +453,21 @@ fn short_decimal(s: &[u8]) -> Option<(f64, usize)> {
         }
         _ => false,
     };
-    let mut m: u64 = 0;
-    let mut digits = 0usize;
-    while let Some(&b) = s.get(i) {
-        let d = b.wrapping_sub(b'0');
-        if d > 9 {
-            break;
+    // Decimal digits from `s[i..]` appended to `m`: how many.
+    let run = |m: &mut u64, i: &mut usize| {
+        let from = *i;
+        while let Some(d) = s.get(*i).map(|b| b.wrapping_sub(b'0')).filter(|&d| d <= 9) {
+            *m = m.wrapping_mul(10).wrapping_add(d as u64);
+            *i += 1;
         }
-        m = m.wrapping_mul(10).wrapping_add(d as u64);
-        digits += 1;
-        i += 1;
-    }
+        *i - from
+    };
+    let mut m: u64 = 0;
+    let digits = run(&mut m, &mut i);
     let mut frac = 0usize;
     if s.get(i) == Some(&b'.') {
         i += 1;
-        while let Some(&b) = s.get(i) {
-            let d = b.wrapping_sub(b'0');
-            if d > 9 {
-                break;
-            }
-            m = m.wrapping_mul(10).wrapping_add(d as u64);
-            frac += 1;
-            i += 1;
-        }
+        frac = run(&mut m, &mut i);
     }
     let total = digits + frac;
     if total == 0 || total > 19 || frac > 22 || m > 1 << 53 || matches!(s.get(i), Some(b'e' | b'E'))
@@ -724,24 +716,23 @@ fn parse_chunk(
         // The common lines, `v x y z` and `f a b c` with single spaces, short decimals and
         // positive indices, read at once; anything else (or a face to stop at) by the general
         // path below, which reads these lines to the same values.
-        if b == b'v' {
-            if let Some((p, next)) = short_vertex(data, cur.i, end) {
+        let short = match b {
+            b'v' => short_vertex(data, cur.i, end).map(|(p, next)| {
                 let n = c.positions.len();
-                c.positions
-                    .try_push(p)
-                    .map_err(|_| grow("the vertices", line_start, n, 24))?;
-                cur.i = next;
-                continue;
-            }
-        } else if b == b'f' && c.n_faces() != stop {
-            if let Some((t, next)) = short_triangle(data, cur.i, end) {
+                let r = c.positions.try_push(p);
+                (r.map_err(|_| grow("the vertices", line_start, n, 24)), next)
+            }),
+            b'f' if c.n_faces() != stop => short_triangle(data, cur.i, end).map(|(t, next)| {
                 let n = c.tris.len();
-                c.tris
-                    .try_push(t)
-                    .map_err(|_| grow("the faces", line_start, n, 12))?;
-                cur.i = next;
-                continue;
-            }
+                let r = c.tris.try_push(t);
+                (r.map_err(|_| grow("the faces", line_start, n, 12)), next)
+            }),
+            _ => None,
+        };
+        if let Some((pushed, next)) = short {
+            pushed?;
+            cur.i = next;
+            continue;
         }
         if b == b'v' && next_is_blank {
             cur.i += 1;
