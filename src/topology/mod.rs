@@ -168,30 +168,47 @@ fn link_components(cs: &[[u32; 3]], scratch: &mut Vec<(u32, u32)>, uf: &mut Unio
     if n <= 1 {
         return n as u32;
     }
-    uf.reset(n);
-    let mut unions = 0;
-    let mut join = |uf: &mut UnionFind, i: usize, j: usize| unions += uf.union(i, j) as u32;
-    if n <= 24 {
-        // A handful of corners (the usual case): compare every pair, no sort.
+    if n <= 32 {
+        // A handful of corners (the usual case): compare every pair into adjacency bit masks,
+        // then count the components by flooding them, no sort and no union-find.
+        let mut adj = [0u32; 32];
         for i in 0..n {
             let [ai, bi, _] = cs[i];
             for (j, &[aj, bj, _]) in cs.iter().enumerate().skip(i + 1) {
                 if (ai == aj) | (ai == bj) | (bi == aj) | (bi == bj) {
-                    join(uf, i, j);
+                    adj[i] |= 1 << j;
+                    adj[j] |= 1 << i;
                 }
             }
         }
-    } else {
-        scratch.clear();
-        for (i, &[a, b, _]) in cs.iter().enumerate() {
-            scratch.push((a, i as u32));
-            scratch.push((b, i as u32));
-        }
-        scratch.sort_unstable();
-        for w in scratch.windows(2) {
-            if w[0].0 == w[1].0 {
-                join(uf, w[0].1 as usize, w[1].1 as usize);
+        let mut left = u32::MAX >> (32 - n);
+        let mut fans = 0;
+        while left != 0 {
+            fans += 1;
+            let mut front = left & left.wrapping_neg();
+            let mut seen = front;
+            while front != 0 {
+                let i = front.trailing_zeros() as usize;
+                front &= front - 1;
+                let new = adj[i] & !seen;
+                seen |= new;
+                front |= new;
             }
+            left &= !seen;
+        }
+        return fans;
+    }
+    uf.reset(n);
+    let mut unions = 0;
+    scratch.clear();
+    for (i, &[a, b, _]) in cs.iter().enumerate() {
+        scratch.push((a, i as u32));
+        scratch.push((b, i as u32));
+    }
+    scratch.sort_unstable();
+    for w in scratch.windows(2) {
+        if w[0].0 == w[1].0 {
+            unions += uf.union(w[0].1 as usize, w[1].1 as usize) as u32;
         }
     }
     n as u32 - unions
@@ -999,6 +1016,40 @@ mod tests {
     use super::*;
     use crate::mesh::builtin::Builtin;
     use glam::DVec3;
+
+    /// Around vertex 0, closed cones of the given face counts (each a fan of its own): the
+    /// fans counted by bit masks (up to 32 corners) and by sorting (more) against the
+    /// union-find over all corners, at the border between the two.
+    #[test]
+    fn fans_at_the_border_of_the_bit_mask_count() {
+        for sizes in [
+            &[16, 16][..],
+            &[16, 17],
+            &[3, 29],
+            &[32],
+            &[33],
+            &[3, 3, 3, 3, 3, 3, 3, 4],
+        ] {
+            let mut pos = vec![DVec3::ZERO];
+            let mut tris = Vec::new();
+            for (c, &m) in sizes.iter().enumerate() {
+                let first = pos.len() as u32;
+                for i in 0..m {
+                    let a = 2.0 * std::f64::consts::PI * i as f64 / m as f64;
+                    pos.push(DVec3::new(a.cos(), a.sin(), 1.0 + c as f64));
+                    tris.push([0, first + i, first + (i + 1) % m]);
+                }
+            }
+            let mesh = TriMesh::new(pos, tris).unwrap();
+            let t = Topology::new(&mesh);
+            assert_eq!(t.vertex_fans()[0] as usize, sizes.len(), "{sizes:?}");
+            assert_eq!(
+                t.vertex_fans(),
+                t.fans_by_union_find(&mesh.triangles),
+                "{sizes:?}"
+            );
+        }
+    }
 
     /// The per-vertex count (fast path) and the union-find count the same fans wherever the
     /// fast path applies (no repeated index), non-manifold edges included.
