@@ -18,6 +18,7 @@ mod union_find;
 use crate::mesh::TriMesh;
 use crate::slices::{concat_parallel, prefaulted_collect, prefaulted_filled, split_lengths};
 use rayon::prelude::*;
+use std::sync::OnceLock;
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 use union_find::{ConcurrentUnionFind, UnionFind};
 
@@ -44,7 +45,10 @@ pub struct Topology {
     n_components: usize,
     /// Boundary loops as ordered vertex cycles.
     boundary_loops: Vec<Vec<u32>>,
+    /// The problems found by [`Topology::new`] (all but the duplicate faces).
     problems: Problems,
+    /// All the problems, duplicate faces included, once [`Topology::problems`] is asked for.
+    all_problems: OnceLock<Problems>,
 }
 
 /// Combinatorial problems, each as the list of offending elements (0-based indices).
@@ -164,30 +168,47 @@ fn link_components(cs: &[[u32; 3]], scratch: &mut Vec<(u32, u32)>, uf: &mut Unio
     if n <= 1 {
         return n as u32;
     }
-    uf.reset(n);
-    let mut unions = 0;
-    let mut join = |uf: &mut UnionFind, i: usize, j: usize| unions += uf.union(i, j) as u32;
-    if n <= 24 {
-        // A handful of corners (the usual case): compare every pair, no sort.
+    if n <= 32 {
+        // A handful of corners (the usual case): compare every pair into adjacency bit masks,
+        // then count the components by flooding them, no sort and no union-find.
+        let mut adj = [0u32; 32];
         for i in 0..n {
             let [ai, bi, _] = cs[i];
             for (j, &[aj, bj, _]) in cs.iter().enumerate().skip(i + 1) {
                 if (ai == aj) | (ai == bj) | (bi == aj) | (bi == bj) {
-                    join(uf, i, j);
+                    adj[i] |= 1 << j;
+                    adj[j] |= 1 << i;
                 }
             }
         }
-    } else {
-        scratch.clear();
-        for (i, &[a, b, _]) in cs.iter().enumerate() {
-            scratch.push((a, i as u32));
-            scratch.push((b, i as u32));
-        }
-        scratch.sort_unstable();
-        for w in scratch.windows(2) {
-            if w[0].0 == w[1].0 {
-                join(uf, w[0].1 as usize, w[1].1 as usize);
+        let mut left = u32::MAX >> (32 - n);
+        let mut fans = 0;
+        while left != 0 {
+            fans += 1;
+            let mut front = left & left.wrapping_neg();
+            let mut seen = front;
+            while front != 0 {
+                let i = front.trailing_zeros() as usize;
+                front &= front - 1;
+                let new = adj[i] & !seen;
+                seen |= new;
+                front |= new;
             }
+            left &= !seen;
+        }
+        return fans;
+    }
+    uf.reset(n);
+    let mut unions = 0;
+    scratch.clear();
+    for (i, &[a, b, _]) in cs.iter().enumerate() {
+        scratch.push((a, i as u32));
+        scratch.push((b, i as u32));
+    }
+    scratch.sort_unstable();
+    for w in scratch.windows(2) {
+        if w[0].0 == w[1].0 {
+            unions += uf.union(w[0].1 as usize, w[1].1 as usize) as u32;
         }
     }
     n as u32 - unions
@@ -516,6 +537,7 @@ impl Topology {
             n_components: 0,
             boundary_loops: Vec::new(),
             problems,
+            all_problems: OnceLock::new(),
         };
         if !local_fans {
             topo.vertex_fans = topo.fans_by_union_find(tris);
@@ -524,8 +546,9 @@ impl Topology {
         topo
     }
 
-    /// The problems and structures that follow from the edges: non-manifold vertices,
-    /// duplicate faces, components (from the union-find over edges), boundary loops.
+    /// The problems and structures that follow from the edges: unreferenced and non-manifold
+    /// vertices, components (from the union-find over edges), boundary loops. (Duplicate faces:
+    /// on demand, [`Topology::problems`].)
     fn analyse(&mut self, mesh: &TriMesh, uf: ConcurrentUnionFind) {
         let nv = self.n_vertices;
         let tris = &mesh.triangles;
@@ -540,27 +563,6 @@ impl Topology {
             .into_par_iter()
             .with_min_len(4096)
             .filter(|&v| self.vertex_fans[v as usize] > 1)
-            .collect();
-
-        // Duplicate faces share all three edges; look among the faces of edge 0.
-        problems.duplicate_faces = (0..tris.len() as u32)
-            .into_par_iter()
-            .with_min_len(4096)
-            .filter(|&f| {
-                let f = f as usize;
-                let mut key = tris[f];
-                key.sort_unstable();
-                let e = self.face_edges[f][0] as usize;
-                self.edge_half_edges(e).iter().any(|&h| {
-                    let g = (h / 3) as usize;
-                    if g >= f {
-                        return false;
-                    }
-                    let mut kg = tris[g];
-                    kg.sort_unstable();
-                    kg == key
-                })
-            })
             .collect();
 
         // Components over vertices, numbered in order of their first (= smallest) vertex, which
@@ -860,9 +862,39 @@ impl Topology {
         }
     }
 
-    /// The combinatorial problems found.
+    /// The combinatorial problems found (the duplicate faces are looked for on the first call:
+    /// the jobs that never ask do not pay for them).
     pub fn problems(&self) -> &Problems {
-        &self.problems
+        self.all_problems.get_or_init(|| Problems {
+            duplicate_faces: self.duplicate_faces(),
+            ..self.problems.clone()
+        })
+    }
+
+    /// Faces with the vertex set of an earlier face (either orientation), looked for among the
+    /// faces of their edge 0.
+    ///
+    /// Two faces have the same vertex multiset exactly when they have the same edge multiset
+    /// (each vertex of a face lies on two of its three edges, a repeated one counted twice), so
+    /// the faces' sorted edge ids are compared: no vertex indices needed.
+    fn duplicate_faces(&self) -> Vec<u32> {
+        let key = |f: usize| {
+            let mut k = self.face_edges[f];
+            k.sort_unstable();
+            k
+        };
+        (0..self.n_faces() as u32)
+            .into_par_iter()
+            .with_min_len(4096)
+            .filter(|&f| {
+                let f = f as usize;
+                let kf = key(f);
+                self.edge_half_edges(kf[0] as usize).iter().any(|&h| {
+                    let g = (h / 3) as usize;
+                    g < f && key(g) == kf
+                })
+            })
+            .collect()
     }
 
     /// For each vertex, the angle sum at which it is flat, Θ_v (radians):
@@ -947,6 +979,40 @@ mod tests {
     use super::*;
     use crate::mesh::builtin::Builtin;
     use glam::DVec3;
+
+    /// Around vertex 0, closed cones of the given face counts (each a fan of its own): the
+    /// fans counted by bit masks (up to 32 corners) and by sorting (more) against the
+    /// union-find over all corners, at the border between the two.
+    #[test]
+    fn fans_at_the_border_of_the_bit_mask_count() {
+        for sizes in [
+            &[16, 16][..],
+            &[16, 17],
+            &[3, 29],
+            &[32],
+            &[33],
+            &[3, 3, 3, 3, 3, 3, 3, 4],
+        ] {
+            let mut pos = vec![DVec3::ZERO];
+            let mut tris = Vec::new();
+            for (c, &m) in sizes.iter().enumerate() {
+                let first = pos.len() as u32;
+                for i in 0..m {
+                    let a = 2.0 * std::f64::consts::PI * i as f64 / m as f64;
+                    pos.push(DVec3::new(a.cos(), a.sin(), 1.0 + c as f64));
+                    tris.push([0, first + i, first + (i + 1) % m]);
+                }
+            }
+            let mesh = TriMesh::new(pos, tris).unwrap();
+            let t = Topology::new(&mesh);
+            assert_eq!(t.vertex_fans()[0] as usize, sizes.len(), "{sizes:?}");
+            assert_eq!(
+                t.vertex_fans(),
+                t.fans_by_union_find(&mesh.triangles),
+                "{sizes:?}"
+            );
+        }
+    }
 
     /// The per-vertex count (fast path) and the union-find count the same fans wherever the
     /// fast path applies (no repeated index), non-manifold edges included.
