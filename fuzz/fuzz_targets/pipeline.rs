@@ -67,7 +67,9 @@ libfuzzer_sys::fuzz_target!(|data: &[u8]| {
         }
         let l = operators::laplacian(&topo, &measures);
         finite_matrix(&l, &format!("{what}: L"));
-        if let Ok(l2) = operators::cotan_laplacian(mesh, &topo, policy) {
+        if let Ok(l2) = operators::cotan_laplacian(mesh, policy) {
+            assert_eq!(l.col_ptr(), l2.col_ptr(), "{what}: laplacian and cotan_laplacian differ");
+            assert_eq!(l.row_idx(), l2.row_idx(), "{what}: laplacian and cotan_laplacian differ");
             assert_eq!(l.val(), l2.val(), "{what}: laplacian and cotan_laplacian differ");
         }
         for kind in MassKind::ALL {
