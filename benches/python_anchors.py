@@ -6,7 +6,7 @@ triangles (``spot_s4.obj``, made by ``../shared/anchors/make_meshes.py`` when ab
 
   hodge_L        hodge.cotan_laplacian(V, F)                        (csc_array out)
   igl_L          igl.cotmatrix(V, F)
-  rust_L         the same job inside Rust (Topology + operators::cotan_laplacian), timed in Rust
+  rust_L         the same job inside Rust (operators::cotan_laplacian, no topology), timed in Rust
                  on the same arrays: hodge_L - rust_L is the hand-over (arrays in, csc_array out)
   hodge_curv     hodge.Mesh(V, F).curvature()                       (arrays out)
   rust_curv      Topology + Measures + Curvature::compute (mixed) inside Rust (the anchors bench's
