@@ -788,13 +788,27 @@ impl Surface {
         kind: crate::intrinsic::LaplacianKind,
         mass: MassKind,
     ) -> Result<(&SparseMatrix, &[f64])> {
+        Ok(match self.intrinsic(kind)? {
+            None => (self.laplacian(), self.mass_diagonal(mass)),
+            Some(i) => (&i.laplacian, i.mass_of(mass)),
+        })
+    }
+
+    /// The intrinsic Laplacian `kind` ([`Surface::intrinsic_delaunay`],
+    /// [`Surface::robust_laplacian`]), cached; `None` for the cotan L.
+    ///
+    /// # Errors
+    /// Those of the intrinsic Laplacians.
+    pub fn intrinsic(
+        &self,
+        kind: crate::intrinsic::LaplacianKind,
+    ) -> Result<Option<&IntrinsicLaplacian>> {
         use crate::intrinsic::LaplacianKind as K;
-        let i = match kind {
-            K::Cotan => return Ok((self.laplacian(), self.mass_diagonal(mass))),
-            K::IntrinsicDelaunay => self.intrinsic_delaunay()?,
-            K::Robust => self.robust_laplacian()?,
-        };
-        Ok((&i.laplacian, i.mass_of(mass)))
+        Ok(match kind {
+            K::Cotan => None,
+            K::IntrinsicDelaunay => Some(self.intrinsic_delaunay()?),
+            K::Robust => Some(self.robust_laplacian()?),
+        })
     }
 
     /// A smoothing flow starting from the current positions ([`Flow::new`]; the flow owns a

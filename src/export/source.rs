@@ -141,12 +141,10 @@ impl<'a> Source<'a> {
         kind: LaplacianKind,
     ) -> Result<std::result::Result<Payload<'a>, NonInvertible>> {
         let computed = q.under(kind)?;
-        if computed != q && matches!(computed, Quantity::MIdt | Quantity::MRobust) {
-            let s = self.surface;
-            let i = match kind {
-                LaplacianKind::Robust => s.robust_laplacian()?,
-                _ => s.intrinsic_delaunay()?,
-            };
+        if computed != q
+            && matches!(computed, Quantity::MIdt | Quantity::MRobust)
+            && let Some(i) = self.surface.intrinsic(kind)?
+        {
             return Ok(Ok(Payload::Sparse(i.mass_matrix_of(self.mass))));
         }
         self.try_compute(computed)

@@ -1,9 +1,7 @@
 //! Intrinsic Delaunay by edge flips on edge lengths (Bobenko and Springborn 2007; Fisher,
 //! Springborn, Schröder and Bobenko 2007).
 
-use super::triangulation::{
-    IntrinsicTriangulation, UNGLUED, cotangents_from_lengths, double_area_from_lengths,
-};
+use super::triangulation::{IntrinsicTriangulation, UNGLUED};
 use crate::error::{Error, Result};
 use std::collections::VecDeque;
 
@@ -45,12 +43,10 @@ pub fn flip_to_delaunay(tri: &mut IntrinsicTriangulation, tolerance: f64) -> Res
     // same bits as `side_weight(s) + side_weight(t)`.
     let mut weight = vec![0.0f64; n_edges];
     for f in 0..tri.n_faces() {
-        let l = tri.face_lengths(f);
-        let cot = cotangents_from_lengths(l, double_area_from_lengths(l));
-        for (k, c) in cot.iter().enumerate() {
+        for (k, h) in tri.half_cotangents(f).into_iter().enumerate() {
             let e = edge_of_side[3 * f + k];
             if e != UNGLUED {
-                weight[e as usize] += 0.5 * c;
+                weight[e as usize] += h;
             }
         }
     }

@@ -1,8 +1,6 @@
 //! L of an intrinsic triangulation (its masses are in [`super::mass`]).
 
-use super::triangulation::{
-    IntrinsicTriangulation, cotangents_from_lengths, double_area_from_lengths,
-};
+use super::triangulation::IntrinsicTriangulation;
 use crate::operators::SparseMatrix;
 use crate::operators::assemble::PairCounter;
 
@@ -19,11 +17,7 @@ pub fn laplacian(tri: &IntrinsicTriangulation, scale: f64) -> SparseMatrix {
     // The half cotangent of every side, one cotangent computation per face.
     let mut half = vec![0.0f64; n_sides];
     for (f, h) in half.chunks_exact_mut(3).enumerate() {
-        let l = tri.face_lengths(f);
-        let cot = cotangents_from_lengths(l, double_area_from_lengths(l));
-        for k in 0..3 {
-            h[k] = 0.5 * cot[k];
-        }
+        h.copy_from_slice(&tri.half_cotangents(f));
     }
     // An edge is met at its first side: an unglued side, or the lower of two glued ones.
     let edge_at = |s: usize| -> Option<(u32, u32, f64)> {

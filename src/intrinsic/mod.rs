@@ -75,6 +75,17 @@ impl LaplacianKind {
     pub fn is_intrinsic(&self) -> bool {
         *self != LaplacianKind::Cotan
     }
+
+    /// The mass a caller gets when it names none: [`MassKind::Mixed`] with the cotan L
+    /// (libigl's `MASSMATRIX_TYPE_VORONOI`), [`MassKind::Barycentric`] with an intrinsic one
+    /// (robust-laplacian's M).
+    pub fn default_mass(&self) -> MassKind {
+        if self.is_intrinsic() {
+            MassKind::Barycentric
+        } else {
+            MassKind::Mixed
+        }
+    }
 }
 
 /// An edge is flipped when its cotan weight is below minus this (geometry-central's
@@ -189,11 +200,17 @@ impl IntrinsicLaplacian {
 /// [`Error::DegenerateFaces`] when a face has zero area (its cotangents would be infinite);
 /// [`Error::Numerical`] if the flips do not end (see [`delaunay::flip_to_delaunay`]).
 pub fn intrinsic_delaunay(mesh: &TriMesh, topo: &Topology) -> Result<IntrinsicLaplacian> {
+    let (tri, n_flips) = flipped_mesh(mesh, topo)?;
+    Ok(IntrinsicLaplacian::new(tri, 1.0, n_flips, 0.0))
+}
+
+/// The mesh's own gluing flipped to intrinsic Delaunay, with the number of flips.
+fn flipped_mesh(mesh: &TriMesh, topo: &Topology) -> Result<(IntrinsicTriangulation, usize)> {
     let lengths = tufted::edge_lengths(mesh, topo);
     let mut tri = tufted::mesh_triangulation(mesh, topo, &lengths);
     tri.check_faces()?;
     let n_flips = delaunay::flip_to_delaunay(&mut tri, DELAUNAY_TOLERANCE)?;
-    Ok(IntrinsicLaplacian::new(tri, 1.0, n_flips, 0.0))
+    Ok((tri, n_flips))
 }
 
 /// The number of edge flips [`intrinsic_delaunay`] makes on `mesh`, without building its L
@@ -202,10 +219,7 @@ pub fn intrinsic_delaunay(mesh: &TriMesh, topo: &Topology) -> Result<IntrinsicLa
 /// # Errors
 /// As [`intrinsic_delaunay`].
 pub fn intrinsic_delaunay_flips(mesh: &TriMesh, topo: &Topology) -> Result<usize> {
-    let lengths = tufted::edge_lengths(mesh, topo);
-    let mut tri = tufted::mesh_triangulation(mesh, topo, &lengths);
-    tri.check_faces()?;
-    delaunay::flip_to_delaunay(&mut tri, DELAUNAY_TOLERANCE)
+    Ok(flipped_mesh(mesh, topo)?.1)
 }
 
 /// The robust Laplacian of Sharp and Crane 2020, as robust-laplacian's

@@ -157,12 +157,18 @@ impl IntrinsicTriangulation {
         double_area_from_lengths(self.face_lengths(f))
     }
 
+    /// The half cotangents of face `f`'s corners, `[k]` opposite side `3f + k`: each side's
+    /// share of its edge's weight.
+    #[inline]
+    pub fn half_cotangents(&self, f: usize) -> [f64; 3] {
+        let l = self.face_lengths(f);
+        cotangents_from_lengths(l, double_area_from_lengths(l)).map(|c| 0.5 * c)
+    }
+
     /// The half cotangent of the corner opposite side `s`: its share of the side's edge weight.
     #[inline]
     pub fn side_weight(&self, s: usize) -> f64 {
-        let f = s / 3;
-        let l = self.face_lengths(f);
-        0.5 * cotangents_from_lengths(l, double_area_from_lengths(l))[s % 3]
+        self.half_cotangents(s / 3)[s % 3]
     }
 
     /// The cotan weight $w = \tfrac12(\cot\alpha + \cot\beta)$ of the edge of side `s` (one

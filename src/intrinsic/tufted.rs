@@ -32,13 +32,9 @@ pub fn mesh_triangulation(
     }
     let mut twins = vec![UNGLUED; 3 * nf];
     for e in 0..topo.n_edges() {
-        if let &[h1, h2] = topo.edge_half_edges(e) {
-            let (f1, k1) = (h1 as usize / 3, h1 as usize % 3);
-            let (f2, k2) = (h2 as usize / 3, h2 as usize % 3);
-            if topo.face_edge_signs[f1][k1] != topo.face_edge_signs[f2][k2] && f1 != f2 {
-                twins[h1 as usize] = h2;
-                twins[h2 as usize] = h1;
-            }
+        if let Some([h1, h2]) = glued_sides(topo, e) {
+            twins[h1 as usize] = h2;
+            twins[h2 as usize] = h1;
         }
     }
     IntrinsicTriangulation::from_parts(
@@ -54,14 +50,21 @@ pub fn mesh_triangulation(
 /// surface whose edges are all manifold; vertices may still be non-manifold). Then the
 /// [`tufted_cover`] is the mesh and its mirror image with no edge between them.
 pub fn glued_everywhere(topo: &Topology) -> bool {
-    (0..topo.n_edges()).all(|e| match *topo.edge_half_edges(e) {
+    (0..topo.n_edges()).all(|e| glued_sides(topo, e).is_some())
+}
+
+/// The two half-edges of edge `e` when [`mesh_triangulation`] glues them: exactly two, in
+/// different faces, traversing the edge in opposite directions.
+fn glued_sides(topo: &Topology, e: usize) -> Option<[u32; 2]> {
+    match *topo.edge_half_edges(e) {
         [h1, h2] => {
             let (f1, k1) = (h1 as usize / 3, h1 as usize % 3);
             let (f2, k2) = (h2 as usize / 3, h2 as usize % 3);
-            f1 != f2 && topo.face_edge_signs[f1][k1] != topo.face_edge_signs[f2][k2]
+            (f1 != f2 && topo.face_edge_signs[f1][k1] != topo.face_edge_signs[f2][k2])
+                .then_some([h1, h2])
         }
-        _ => false,
-    })
+        _ => None,
+    }
 }
 
 /// The corner of the back copy that holds front corner `k` (the back face is `[c0, c2, c1]`).

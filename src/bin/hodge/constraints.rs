@@ -97,11 +97,7 @@ impl LaplacianArg {
     /// triangles), else mixed for cotan and barycentric (robust-laplacian's M) for the
     /// intrinsic ones.
     pub fn mass(&self, given: Option<MassKind>) -> MassKind {
-        match (given, self.laplacian.is_intrinsic()) {
-            (Some(m), _) => m,
-            (None, false) => MassKind::Mixed,
-            (None, true) => MassKind::Barycentric,
-        }
+        given.unwrap_or_else(|| self.laplacian.default_mass())
     }
 }
 
