@@ -1007,3 +1007,72 @@ pub fn read_obj_tobj(path: &Path) -> Result<LoadedMesh> {
     }
     super::file_mesh(name, positions, triangles, polygons_split, super::NO_FACES)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::short_decimal;
+    use proptest::prelude::*;
+
+    /// `short_decimal` reads what fast-float reads, to the bit, or declines.
+    fn agrees(s: &str) {
+        let b = s.as_bytes();
+        if let Some((v, n)) = short_decimal(b) {
+            let (w, m) = fast_float2::parse_partial::<f64, _>(b).expect("fast-float reads it");
+            assert_eq!((v.to_bits(), n), (w.to_bits(), m), "{s:?}");
+        }
+    }
+
+    #[test]
+    fn short_decimals_are_fast_floats_bits() {
+        for s in [
+            "0",
+            "-0",
+            "+0",
+            "1",
+            "-1.5",
+            ".5",
+            "-.25",
+            "1.",
+            "0.1",
+            "0.3",
+            "123.456",
+            "-0.000001",
+            "9007199254740992",
+            "9007199254740993",
+            "0.1234567890123456789",
+            "1e5",
+            "1.5E-3",
+            "-",
+            ".",
+            "",
+            "inf",
+            "nan",
+            "12345678901234567890",
+            "0.0000000000000000000001",
+        ] {
+            agrees(s);
+        }
+        // What the path must decline: exponents, too many digits, m above 2^53.
+        assert!(short_decimal(b"1e5").is_none());
+        assert!(short_decimal(b"9007199254740993").is_none());
+        assert!(short_decimal(b"12345678901234567890").is_none());
+        assert!(short_decimal(b"-").is_none());
+        assert!(short_decimal(b"0.5").is_some());
+    }
+
+    proptest! {
+        #[test]
+        fn random_short_decimals_are_fast_floats_bits(
+            sign in prop::sample::select(vec!["", "-", "+"]),
+            int in "[0-9]{0,12}",
+            frac in prop::option::of("[0-9]{0,12}"),
+            tail in prop::sample::select(vec!["", " ", "\n", "e3", "x"]),
+        ) {
+            let s = match frac {
+                Some(f) => format!("{sign}{int}.{f}{tail}"),
+                None => format!("{sign}{int}{tail}"),
+            };
+            agrees(&s);
+        }
+    }
+}
