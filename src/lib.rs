@@ -52,7 +52,7 @@ pub mod io;
 pub mod mesh;
 pub mod operators;
 pub mod report;
-mod slices;
+pub mod slices;
 pub mod solve;
 pub mod spectrum;
 pub mod steiner;

@@ -37,7 +37,7 @@ use crate::solve::{CholeskyOptions, Poisson, ScreenedPoisson, SymbolicAnalysis};
 use crate::spectrum::{Spectrum, SpectrumOptions};
 use crate::topology::Topology;
 use glam::DVec3;
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 
 /// The quantities that depend on the positions: dropped by [`Surface::set_positions`].
 #[derive(Debug, Default)]
@@ -53,7 +53,7 @@ struct Geometry {
     star2_inv: OnceLock<SparseMatrix>,
     galerkin: OnceLock<SparseMatrix>,
     angle_defects: OnceLock<Vec<f64>>,
-    curvature: [OnceLock<Curvature>; 3],
+    curvature: [OnceLock<Arc<Curvature>>; 3],
     intrinsic: [OnceLock<IntrinsicLaplacian>; 2],
     delta1: [OnceLock<SparseMatrix>; 3],
     delta2: OnceLock<SparseMatrix>,
@@ -398,8 +398,22 @@ impl Surface {
     /// # Errors
     /// Those of [`Curvature::compute`] (none for a surface's own mesh, topology and measures).
     pub fn curvature(&self, kind: MassKind) -> Result<&Curvature> {
+        self.curvature_cell(kind).map(|c| &**c)
+    }
+
+    /// The same curvature as [`Surface::curvature`], shared: the `Arc` keeps it alive past
+    /// [`Surface::set_positions`] or the surface itself, so that a caller may hand out views
+    /// of its arrays (the Python package's `Mesh.curvature` does, without copying them).
+    ///
+    /// # Errors
+    /// As [`Surface::curvature`].
+    pub fn curvature_shared(&self, kind: MassKind) -> Result<Arc<Curvature>> {
+        self.curvature_cell(kind).cloned()
+    }
+
+    fn curvature_cell(&self, kind: MassKind) -> Result<&Arc<Curvature>> {
         try_once(&self.geom.curvature[slot(kind)], || {
-            Curvature::compute(&self.loaded.mesh, &self.topo, &self.measures, kind)
+            Curvature::compute(&self.loaded.mesh, &self.topo, &self.measures, kind).map(Arc::new)
         })
     }
 

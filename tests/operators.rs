@@ -413,14 +413,23 @@ fn pattern_refill_matches_fresh_assembly() {
     }
 }
 
-/// `cotan_laplacian` is `laplacian` of `Measures::new` bit for bit (pattern and value bits), or
-/// the same degenerate-face error, on 1, 2 and 3 threads.
+/// `cotan_laplacian` (and `cotan_laplacian_of` on int64 triangles) is `laplacian` of
+/// `Measures::new` bit for bit (pattern and value bits), or the same degenerate-face error, on
+/// 1, 2 and 3 threads.
 fn assert_cotan_laplacian_is_laplacian(name: &str, mesh: &TriMesh, policy: DegeneratePolicy) {
     let topo = Topology::new(mesh);
     let want = Measures::new(mesh, policy).map(|m| operators::laplacian(&topo, &m));
-    for t in [1, 2, 3] {
-        let got = common::on_threads(t, || operators::cotan_laplacian(mesh, policy));
-        let what = format!("{name}, {policy:?}, {t} threads");
+    // The borrowed-array form too, with the indices as a caller's int64 arrays hold them.
+    let wide: Vec<[i64; 3]> = mesh.triangles.iter().map(|t| t.map(i64::from)).collect();
+    for (t, borrowed) in [(1, false), (2, false), (3, false), (1, true), (2, true)] {
+        let got = common::on_threads(t, || {
+            if borrowed {
+                operators::cotan_laplacian_of(&mesh.positions, &wide, policy)
+            } else {
+                operators::cotan_laplacian(mesh, policy)
+            }
+        });
+        let what = format!("{name}, {policy:?}, {t} threads, borrowed {borrowed}");
         match (&want, got) {
             (Ok(w), Ok(g)) => {
                 assert_eq!(w.col_ptr(), g.col_ptr(), "{what}: column pointers");
@@ -586,4 +595,64 @@ fn cotan_laplacian_sign_and_degenerate_faces() {
             .iter()
             .all(|v| v.is_finite() && v.abs() <= 1e5 + 2.0)
     );
+}
+
+/// `cotan_laplacian_of` checks what it borrows as `TriMesh::new` does, naming the element,
+/// for every index type: no faces, a non-finite position, a negative or too large index.
+#[test]
+fn cotan_laplacian_of_refuses_bad_arrays() {
+    use hodge::error::{Error, Location};
+    let p = vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z];
+    let policy = DegeneratePolicy::Error;
+    let located = |r: hodge::Result<SparseMatrix>| match r {
+        Err(Error::InvalidMesh {
+            location, message, ..
+        }) => (location, message),
+        other => panic!("expected InvalidMesh, got {:?}", other.map(|_| ())),
+    };
+    let ok = operators::cotan_laplacian_of(&p, &[[0i64, 1, 2], [0, 2, 3]], policy).unwrap();
+    let mesh = TriMesh::new(p.clone(), vec![[0, 1, 2], [0, 2, 3]]).unwrap();
+    assert_eq!(
+        entries(&ok),
+        entries(&operators::cotan_laplacian(&mesh, policy).unwrap())
+    );
+    let (l, m) = located(operators::cotan_laplacian_of(
+        &p,
+        &[[0i64, 1, 2], [0, -1, 3]],
+        policy,
+    ));
+    assert!(matches!(l, Location::Face(1)) && m.contains("-1"), "{m}");
+    let (l, m) = located(operators::cotan_laplacian_of(
+        &p,
+        &[[0i32, 1, 2], [4, 2, 3]],
+        policy,
+    ));
+    assert!(
+        matches!(l, Location::Face(1)) && m.contains("4 out of range"),
+        "{m}"
+    );
+    let (l, m) = located(operators::cotan_laplacian_of(&p, &[[0u32, 1, 7]], policy));
+    assert!(matches!(l, Location::Face(0)) && m.contains('7'), "{m}");
+    // An index that would wrap to a valid one as u32 is refused, not wrapped.
+    let (l, _) = located(operators::cotan_laplacian_of(
+        &p,
+        &[[0i64, 1, (1i64 << 32) + 2]],
+        policy,
+    ));
+    assert!(matches!(l, Location::Face(0)));
+    let mut q = p.clone();
+    q[2].y = f64::NAN;
+    let (l, _) = located(operators::cotan_laplacian_of(&q, &[[0i64, 1, 2]], policy));
+    assert!(matches!(l, Location::Vertex(2)));
+    let none: [[i64; 3]; 0] = [];
+    let (l, m) = located(operators::cotan_laplacian_of(&p, &none, policy));
+    assert!(matches!(l, Location::None) && m.contains("no faces"), "{m}");
+    // The same checks as TriMesh::new, message for message.
+    let e = TriMesh::new(p.clone(), vec![[0, 1, 9]])
+        .unwrap_err()
+        .to_string();
+    let f = operators::cotan_laplacian_of(&p, &[[0u32, 1, 9]], policy)
+        .unwrap_err()
+        .to_string();
+    assert_eq!(e, f);
 }

@@ -73,7 +73,7 @@ def _csc(parts) -> scipy.sparse.csc_array:
 
 
 def _array(x: Any, name: str, dtype, cols: Optional[int]) -> np.ndarray:
-    """``x`` as a C-contiguous array of ``dtype`` (no copy if it already is one)."""
+    """``x`` as an aligned C-contiguous array of ``dtype`` (no copy if it already is one)."""
     try:
         a = np.asarray(x)
     except Exception as e:  # ragged lists and the like
@@ -90,7 +90,10 @@ def _array(x: Any, name: str, dtype, cols: Optional[int]) -> np.ndarray:
     else:
         if not (np.issubdtype(a.dtype, np.floating) or np.issubdtype(a.dtype, np.integer)) or a.dtype == np.bool_:
             raise HodgeError(f"{name}: expected real numbers, got dtype {a.dtype}")
-    return np.ascontiguousarray(a, dtype=dtype)
+    a = np.ascontiguousarray(a, dtype=dtype)
+    if not a.flags.aligned:  # e.g. a view at an odd byte offset of a buffer
+        a = a.copy()
+    return a
 
 
 def _V(V: Any) -> np.ndarray:
@@ -184,7 +187,8 @@ def cotan_laplacian(V: Any, F: Any, degenerate: str = "error") -> scipy.sparse.c
     edge, L_ii = sum_j w_ij, L @ 1 = 0. libigl's ``igl.cotmatrix(V, F)`` is -L. The pointwise
     Laplace-Beltrami operator is M^-1 L. ``degenerate``: "error" (refuse zero-area faces,
     naming them), "drop" (ignore them) or "clamp" (clamp their cotangents to +-1e5). The same
-    matrix as ``Mesh(V, F).laplacian()``, bit for bit.
+    matrix as ``Mesh(V, F).laplacian()``, bit for bit. C-contiguous float64 ``V`` and int64
+    ``F`` are read where they are (no copy); other dtypes and orders are converted once.
     """
     return _csc(_hodge.cotan_laplacian(_V(V), _F(F), degenerate))
 
@@ -290,6 +294,10 @@ class Curvature:
       ``boundary``  bool, vertex on the boundary.
     ``summary`` is the dict ``hodge curvature --json`` prints; its keys are attributes too
     (``total_angle_defect``, ``gauss_bonnet_residual``, ``negative_cotan_weights``, ...).
+
+    The arrays other than ``HN`` are **read-only views** of the Mesh's cached result (no copy;
+    ``k1`` and ``k2`` are strided): they stay valid after ``set_positions`` and after the Mesh
+    is gone, and writing to one raises ``ValueError``. ``np.array(c.H)`` makes a copy to change.
     """
 
     HN: np.ndarray
@@ -336,7 +344,8 @@ class Mesh:
     ``Mesh(V, F, degenerate="error")``: ``V`` (n, 3) real, ``F`` (m, 3) integer, 0-based.
     ``degenerate``: "error" refuses zero-area faces (naming them), "drop" ignores them,
     "clamp" clamps their cotangents to +-1e5. Each operator is computed on first use, once;
-    the methods return new SciPy / NumPy objects each time. One Mesh may be used from several
+    the methods return new SciPy / NumPy objects each time (the curvature's arrays are read-only
+    views of the cache, see :class:`Curvature`). One Mesh may be used from several
     Python threads at once (the work runs without the GIL).
 
     Conventions: L positive semidefinite (libigl's cotmatrix = -L); L, the masses and the
@@ -508,7 +517,8 @@ class Mesh:
     def curvature(self, mass: str = "mixed") -> Curvature:
         """Curvature with the diagonal mass ``mass``: a :class:`Curvature` with NumPy arrays
         (HN, H, K, k1, k2, normals, angle_defect, area, boundary) and the scalars and
-        diagnostics of ``hodge curvature --json`` (``.summary``). H > 0 on a sphere."""
+        diagnostics of ``hodge curvature --json`` (``.summary``). H > 0 on a sphere. Computed once
+        per mass kind; the arrays are read-only views of that result (no copy)."""
         return Curvature(self._m.curvature(mass), self._m, mass)
 
     def steiner(

@@ -10,6 +10,12 @@
 //! Conventions are the crate's: L is positive semidefinite (libigl's `cotmatrix` is −L) and
 //! weak (integrated), as are the masses and angle defects; H, K and M⁻¹L are pointwise.
 
+mod arrays;
+
+use arrays::{
+    Owner, csc_from_arrays, csc_parts, dense, index_rows, points, points_owned, read_field,
+    read_mesh, read_positions, read_values, vector,
+};
 use glam::DVec3;
 use hodge::Surface;
 use hodge::export::{ExportFormat, ExportOptions, Quantity};
@@ -18,18 +24,14 @@ use hodge::geometry::DegeneratePolicy;
 use hodge::intrinsic::LaplacianKind;
 use hodge::mesh::TriMesh;
 use hodge::mesh::builtin::Builtin;
-use hodge::operators::{MassKind, SparseMatrix};
+use hodge::operators::MassKind;
 use hodge::spectrum::SpectrumOptions;
 use hodge::steiner::SteinerOptions;
-use numpy::{
-    IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
-    PyUntypedArrayMethods,
-};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
-use rayon::prelude::*;
 use std::panic::AssertUnwindSafe;
 use std::path::PathBuf;
 
@@ -67,70 +69,6 @@ fn run<T: Send>(py: Python<'_>, f: impl FnOnce() -> hodge::Result<T> + Send) -> 
     }
 }
 
-// ---------------------------------------------------------------- input
-
-/// `V` (n×3 float64, C-contiguous: the Python layer converts other dtypes and orders once) as
-/// points, naming the first non-finite entry.
-fn read_positions(v: &PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<Vec<DVec3>> {
-    let shape = v.shape();
-    if shape[1] != 3 {
-        return Err(err(format!(
-            "{name}: expected shape (n, 3), got ({}, {})",
-            shape[0], shape[1]
-        )));
-    }
-    if shape[0] == 0 {
-        return Err(err(format!("{name} is empty (0 vertices)")));
-    }
-    let s = v
-        .as_slice()
-        .map_err(|_| err(format!("{name}: not C-contiguous")))?;
-    if let Some(k) = s.iter().position(|x| !x.is_finite()) {
-        return Err(err(format!(
-            "{name}[{}, {}] is {} (coordinates must be finite)",
-            k / 3,
-            k % 3,
-            s[k]
-        )));
-    }
-    Ok(s.par_chunks_exact(3)
-        .map(|c| DVec3::new(c[0], c[1], c[2]))
-        .collect())
-}
-
-/// `F` (m×3 int64, C-contiguous) as triangles, naming the first negative or out-of-range index.
-fn read_triangles(f: &PyReadonlyArray2<'_, i64>, nv: usize) -> PyResult<Vec<[u32; 3]>> {
-    let shape = f.shape();
-    if shape[1] != 3 {
-        return Err(err(format!(
-            "F: expected shape (m, 3), got ({}, {})",
-            shape[0], shape[1]
-        )));
-    }
-    if shape[0] == 0 {
-        return Err(err("F is empty (0 triangles)"));
-    }
-    let s = f.as_slice().map_err(|_| err("F: not C-contiguous"))?;
-    if let Some(k) = s.iter().position(|&x| x < 0 || x as u64 >= nv as u64) {
-        let x = s[k];
-        let why = if x < 0 {
-            "is negative".to_string()
-        } else {
-            format!("is out of range (V has {nv} vertices)")
-        };
-        return Err(err(format!("F[{}, {}] = {x} {why}", k / 3, k % 3)));
-    }
-    Ok(s.par_chunks_exact(3)
-        .map(|c| [c[0] as u32, c[1] as u32, c[2] as u32])
-        .collect())
-}
-
-fn read_mesh(v: &PyReadonlyArray2<'_, f64>, f: &PyReadonlyArray2<'_, i64>) -> PyResult<TriMesh> {
-    let positions = read_positions(v, "V")?;
-    let triangles = read_triangles(f, positions.len())?;
-    TriMesh::new(positions, triangles).map_err(hodge_err)
-}
-
 fn policy(name: &str) -> PyResult<DegeneratePolicy> {
     name.parse().map_err(hodge_err)
 }
@@ -141,163 +79,6 @@ fn laplacian_kind(name: &str) -> PyResult<LaplacianKind> {
 
 fn mass_kind(name: &str) -> PyResult<MassKind> {
     name.parse().map_err(hodge_err)
-}
-
-// ---------------------------------------------------------------- output
-
-/// The compressed-column arrays `(data, indices, indptr, (nrows, ncols))` of `m`, moved (the
-/// values) or converted once (the indices, to int32 when they fit, as SciPy would).
-fn csc_parts<'py>(py: Python<'py>, m: SparseMatrix) -> PyResult<Bound<'py, PyTuple>> {
-    let (nrows, ncols) = (m.nrows(), m.ncols());
-    let (sym, vals) = m.into_parts();
-    let (_, _, col_ptr, col_nnz, row_idx) = sym.into_parts();
-    let (col_ptr, row_idx, vals) = match col_nnz {
-        None => (col_ptr, row_idx, vals),
-        Some(nnz) => {
-            // Not compact: copy each column's stored entries.
-            let mut p = Vec::with_capacity(ncols + 1);
-            let (mut r, mut v) = (Vec::new(), Vec::new());
-            p.push(0);
-            for j in 0..ncols {
-                let range = col_ptr[j]..col_ptr[j] + nnz[j];
-                r.extend_from_slice(&row_idx[range.clone()]);
-                v.extend_from_slice(&vals[range]);
-                p.push(r.len());
-            }
-            (p, r, v)
-        }
-    };
-    let nnz = col_ptr[ncols];
-    let data = vals.into_pyarray(py);
-    let data = if data.len() != nnz {
-        // faer may keep spare capacity past the last column.
-        data.call_method1(
-            "__getitem__",
-            (pyo3::types::PySlice::new(py, 0, nnz as isize, 1),),
-        )?
-    } else {
-        data.into_any()
-    };
-    let fits = nnz <= i32::MAX as usize && nrows.max(ncols) <= i32::MAX as usize;
-    let (indices, indptr): (Bound<'py, PyAny>, Bound<'py, PyAny>) = if fits {
-        let ri: Vec<i32> = row_idx[..nnz].par_iter().map(|&i| i as i32).collect();
-        let cp: Vec<i32> = col_ptr.par_iter().map(|&i| i as i32).collect();
-        (
-            ri.into_pyarray(py).into_any(),
-            cp.into_pyarray(py).into_any(),
-        )
-    } else {
-        let ri: Vec<i64> = row_idx[..nnz].par_iter().map(|&i| i as i64).collect();
-        let cp: Vec<i64> = col_ptr.par_iter().map(|&i| i as i64).collect();
-        (
-            ri.into_pyarray(py).into_any(),
-            cp.into_pyarray(py).into_any(),
-        )
-    };
-    PyTuple::new(
-        py,
-        [
-            data,
-            indices,
-            indptr,
-            PyTuple::new(py, [nrows, ncols])?.into_any(),
-        ],
-    )
-}
-
-fn vector<'py>(py: Python<'py>, v: Vec<f64>) -> Bound<'py, PyArray1<f64>> {
-    v.into_pyarray(py)
-}
-
-fn points<'py>(py: Python<'py>, p: &[DVec3]) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let flat: Vec<f64> = p.iter().flat_map(|q| q.to_array()).collect();
-    flat.into_pyarray(py).reshape([p.len(), 3])
-}
-
-fn index_rows<'py, const K: usize>(
-    py: Python<'py>,
-    rows: &[[u32; K]],
-) -> PyResult<Bound<'py, PyArray2<i64>>> {
-    let flat: Vec<i64> = rows.iter().flatten().map(|&i| i as i64).collect();
-    flat.into_pyarray(py).reshape([rows.len(), K])
-}
-
-/// A faer matrix as an (n, k) C-ordered array.
-fn dense<'py>(py: Python<'py>, m: &faer::Mat<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let (n, k) = (m.nrows(), m.ncols());
-    let mut flat = Vec::with_capacity(n * k);
-    for i in 0..n {
-        flat.extend((0..k).map(|j| m[(i, j)]));
-    }
-    flat.into_pyarray(py).reshape([n, k])
-}
-
-/// `f` (n×c float64, C-contiguous) as a faer matrix, naming the first non-finite entry.
-fn read_field(f: &PyReadonlyArray2<'_, f64>, n: usize) -> PyResult<faer::Mat<f64>> {
-    let shape = f.shape();
-    if shape[0] != n {
-        return Err(err(format!(
-            "f: expected {n} rows (one per vertex), got {}",
-            shape[0]
-        )));
-    }
-    let s = f.as_slice().map_err(|_| err("f: not C-contiguous"))?;
-    if let Some(k) = s.iter().position(|x| !x.is_finite()) {
-        let c = shape[1].max(1);
-        return Err(err(format!("f[{}, {}] is {}", k / c, k % c, s[k])));
-    }
-    Ok(faer::Mat::from_fn(n, shape[1], |i, j| s[i * shape[1] + j]))
-}
-
-/// Fixed values: `rows` × k, C-contiguous, finite (checked again by the library).
-fn read_values(v: &PyReadonlyArray2<'_, f64>, rows: usize) -> PyResult<faer::Mat<f64>> {
-    let shape = v.shape();
-    if shape[0] != rows {
-        return Err(err(format!(
-            "values: expected {rows} rows (one per fixed vertex), got {}",
-            shape[0]
-        )));
-    }
-    let s = v.as_slice().map_err(|_| err("values: not C-contiguous"))?;
-    Ok(faer::Mat::from_fn(rows, shape[1], |i, j| {
-        s[i * shape[1] + j]
-    }))
-}
-
-/// A square CSC matrix from SciPy's arrays, its indices checked.
-fn csc_from_arrays(
-    n: usize,
-    data: &[f64],
-    indices: &[i64],
-    indptr: &[i64],
-) -> PyResult<SparseMatrix> {
-    if indptr.len() != n + 1 || indptr[0] != 0 || indptr[n] as usize != data.len() {
-        return Err(err(format!(
-            "L: indptr must have {} entries from 0 to nnz = {}",
-            n + 1,
-            data.len()
-        )));
-    }
-    if indices.len() != data.len() {
-        return Err(err("L: indices and data differ in length"));
-    }
-    let mut t = Vec::with_capacity(data.len());
-    for j in 0..n {
-        let (a, b) = (indptr[j], indptr[j + 1]);
-        if a > b || b as usize > data.len() {
-            return Err(err(format!("L: indptr decreases at column {j}")));
-        }
-        for p in a as usize..b as usize {
-            let i = indices[p];
-            if i < 0 || i as usize >= n {
-                return Err(err(format!(
-                    "L: row index {i} of column {j} is out of range"
-                )));
-            }
-            t.push(faer::sparse::Triplet::new(i as usize, j, data[p]));
-        }
-    }
-    SparseMatrix::try_new_from_triplets(n, n, &t).map_err(|e| err(format!("L: {e:?}")))
 }
 
 /// solve_with_operator(n, data, indices, indptr, mass, t, f, fixed, values): screened Poisson
@@ -418,12 +199,13 @@ fn cotan_laplacian<'py>(
     degenerate: &str,
 ) -> PyResult<Bound<'py, PyTuple>> {
     let pol = policy(degenerate)?;
-    let positions = read_positions(&v, "V")?;
-    let triangles = read_triangles(&f, positions.len())?;
-    let l = run(py, move || {
-        let mesh = TriMesh::new(positions, triangles)?;
-        hodge::operators::cotan_laplacian(&mesh, pol)
-    })?;
+    // NumPy's memory as it is: no copy of V or F (the crate checks them).
+    let positions = arrays::positions_view(&v, "V")?;
+    let triangles = arrays::triangles_view(&f)?;
+    let l = run(py, || {
+        hodge::operators::cotan_laplacian_of(positions, triangles, pol)
+    })
+    .map_err(|e| arrays::name_input_error(e, &v, &f))?;
     csc_parts(py, l)
 }
 
@@ -793,21 +575,34 @@ impl Mesh {
         let k = mass_kind(mass)?;
         let s = &self.surface;
         let (hn, c) = run(py, || {
-            let c = s.curvature(k)?;
+            let c = s.curvature_shared(k)?;
             Ok((c.mean_curvature_normal(), c))
         })?;
+        // The cached arrays are handed over as read-only views, kept alive by `owner` (an
+        // `Arc` of the cache entry: it outlives set_positions and the Mesh).
+        let owner = Owner::wrap(py, c.clone())?;
         let d = PyDict::new(py);
-        d.set_item("HN", points(py, &hn)?)?;
-        d.set_item("H", c.mean_curvature.to_vec().into_pyarray(py))?;
-        d.set_item("K", c.gaussian_curvature.to_vec().into_pyarray(py))?;
-        let k1: Vec<f64> = c.principal_curvatures.iter().map(|k| k[0]).collect();
-        let k2: Vec<f64> = c.principal_curvatures.iter().map(|k| k[1]).collect();
-        d.set_item("k1", k1.into_pyarray(py))?;
-        d.set_item("k2", k2.into_pyarray(py))?;
-        d.set_item("normals", points(py, &c.normals)?)?;
-        d.set_item("angle_defect", c.angle_defect.to_vec().into_pyarray(py))?;
-        d.set_item("area", c.mass.to_vec().into_pyarray(py))?;
-        d.set_item("boundary", c.boundary.to_vec().into_pyarray(py))?;
+        d.set_item("HN", points_owned(py, hn)?)?;
+        // SAFETY: every slice below lies in the Curvature `owner` holds, which is immutable.
+        unsafe {
+            d.set_item("H", arrays::shared_vector(&owner, &c.mean_curvature)?)?;
+            d.set_item("K", arrays::shared_vector(&owner, &c.gaussian_curvature)?)?;
+            d.set_item(
+                "k1",
+                arrays::shared_column(&owner, &c.principal_curvatures, 0)?,
+            )?;
+            d.set_item(
+                "k2",
+                arrays::shared_column(&owner, &c.principal_curvatures, 1)?,
+            )?;
+            d.set_item("normals", arrays::shared_points(&owner, &c.normals)?)?;
+            d.set_item(
+                "angle_defect",
+                arrays::shared_vector(&owner, &c.angle_defect)?,
+            )?;
+            d.set_item("area", arrays::shared_vector(&owner, &c.mass)?)?;
+            d.set_item("boundary", arrays::shared_vector(&owner, &c.boundary)?)?;
+        }
         Ok(d)
     }
 

@@ -43,31 +43,7 @@ impl TriMesh {
     /// # Errors
     /// [`Error::InvalidMesh`] naming the first offending face or vertex.
     pub fn validate(&self) -> Result<()> {
-        if self.triangles.is_empty() {
-            return Err(Error::invalid(Location::None, "the mesh has no faces"));
-        }
-        if self.positions.len() > u32::MAX as usize {
-            return Err(Error::invalid(
-                Location::None,
-                "more than 2^32 - 1 vertices are not supported",
-            ));
-        }
-        if let Some(i) = self.positions.iter().position(|p| !p.is_finite()) {
-            return Err(Error::invalid(
-                Location::Vertex(i),
-                format!("non-finite coordinate {:?}", self.positions[i].to_array()),
-            ));
-        }
-        let n = self.positions.len() as u32;
-        for (f, t) in self.triangles.iter().enumerate() {
-            if let Some(&bad) = t.iter().find(|&&v| v >= n) {
-                return Err(Error::invalid(
-                    Location::Face(f),
-                    format!("vertex index {bad} out of range (the mesh has {n} vertices)"),
-                ));
-            }
-        }
-        Ok(())
+        validate_arrays(&self.positions, &self.triangles)
     }
 
     /// Number of vertices (referenced or not).
@@ -136,4 +112,44 @@ impl TriMesh {
         }
         (lo, hi)
     }
+}
+/// Check the invariants of [`TriMesh::new`] on borrowed arrays (positions, and triangles of
+/// any integer index type, as a caller's flat arrays hold them): at least one triangle, at
+/// most 2³² − 1 vertices, finite positions, every index in `0..positions.len()`.
+///
+/// # Errors
+/// [`Error::InvalidMesh`] naming the first offending face or vertex, as [`TriMesh::new`].
+pub fn validate_arrays<T: Copy + Into<i64>>(
+    positions: &[DVec3],
+    triangles: &[[T; 3]],
+) -> Result<()> {
+    if triangles.is_empty() {
+        return Err(Error::invalid(Location::None, "the mesh has no faces"));
+    }
+    if positions.len() > u32::MAX as usize {
+        return Err(Error::invalid(
+            Location::None,
+            "more than 2^32 - 1 vertices are not supported",
+        ));
+    }
+    if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
+        return Err(Error::invalid(
+            Location::Vertex(i),
+            format!("non-finite coordinate {:?}", positions[i].to_array()),
+        ));
+    }
+    let n = positions.len() as i64;
+    let bad = |v: &T| !(0..n).contains(&(*v).into());
+    if let Some(f) = triangles.iter().position(|t| t.iter().any(bad)) {
+        let v: i64 = triangles[f]
+            .into_iter()
+            .find(|v| bad(v))
+            .expect("found above")
+            .into();
+        return Err(Error::invalid(
+            Location::Face(f),
+            format!("vertex index {v} out of range (the mesh has {n} vertices)"),
+        ));
+    }
+    Ok(())
 }

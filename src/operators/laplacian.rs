@@ -10,6 +10,7 @@ use crate::geometry::{
 use crate::mesh::TriMesh;
 use crate::slices::{prefaulted_collect, prefaulted_filled, split_lengths};
 use crate::topology::Topology;
+use glam::DVec3;
 use rayon::prelude::*;
 
 /// The sparsity pattern of the vertex–vertex operators (L, the Galerkin mass, M + tL): the
@@ -351,28 +352,63 @@ pub fn laplacian(topo: &Topology, measures: &Measures) -> SparseMatrix {
 /// [`Measures::new`]; [`Error::DegenerateFaces`] naming every degenerate face when there is one
 /// and `policy` is [`DegeneratePolicy::Error`].
 pub fn cotan_laplacian(mesh: &TriMesh, policy: DegeneratePolicy) -> Result<SparseMatrix> {
-    // The direct kernel in the loop; where a face needs the scaled one, the whole pass again
-    // with it, in the same order.
-    if let Some(l) = direct_with(mesh, policy, |p| face_cotangents_direct(p, policy))? {
-        return Ok(l);
-    }
-    Ok(
-        direct_with(mesh, policy, |p| Some(face_cotangents(p, policy)))?
-            .expect("the full kernel handles every face"),
-    )
+    direct(&mesh.positions, &mesh.triangles, policy)
 }
 
-/// [`cotan_laplacian`] with the per-face kernel `kernel`: `Ok(None)` as soon as it
-/// returns `None` for a face.
-#[inline(always)]
-fn direct_with(
-    mesh: &TriMesh,
+/// [`cotan_laplacian`] on borrowed arrays, as a caller's flat (V, F) arrays hold them (the
+/// Python package's `hodge.cotan_laplacian(V, F)` passes NumPy's memory without a copy):
+/// `positions` V points, `triangles` F triples of vertex indices of any integer type. The
+/// same matrix, bit for bit, as [`cotan_laplacian`] of the [`TriMesh`] of these arrays.
+///
+/// # Errors
+/// Those of [`TriMesh::new`] ([`crate::mesh::validate_arrays`]: no faces, a non-finite
+/// position, an index out of range) and of [`cotan_laplacian`].
+pub fn cotan_laplacian_of<T: Copy + Into<i64> + Sync>(
+    positions: &[DVec3],
+    triangles: &[[T; 3]],
     policy: DegeneratePolicy,
-    kernel: impl Fn(&[glam::DVec3; 3]) -> Option<(f64, [f64; 3], FaceStatus)>,
+) -> Result<SparseMatrix> {
+    crate::mesh::validate_arrays(positions, triangles)?;
+    direct(positions, triangles, policy)
+}
+
+/// [`cotan_laplacian`] on arrays already validated ([`crate::mesh::validate_arrays`]).
+fn direct<T: Copy + Into<i64>>(
+    positions: &[DVec3],
+    triangles: &[[T; 3]],
+    policy: DegeneratePolicy,
+) -> Result<SparseMatrix> {
+    // The direct kernel in the loop; where a face needs the scaled one, the whole pass again
+    // with it, in the same order.
+    let k = |p: &[DVec3; 3]| face_cotangents_direct(p, policy);
+    if let Some(l) = direct_with(positions, triangles, policy, k)? {
+        return Ok(l);
+    }
+    Ok(direct_with(positions, triangles, policy, |p| {
+        Some(face_cotangents(p, policy))
+    })?
+    .expect("the full kernel handles every face"))
+}
+
+/// A validated triangle's vertex indices as u32 (every index is in `0..V`, V < 2³²).
+#[inline(always)]
+fn vertices<T: Copy + Into<i64>>(t: &[T; 3]) -> [u32; 3] {
+    t.map(|v| v.into() as u32)
+}
+
+/// [`direct`] with the per-face kernel `kernel`: `Ok(None)` as soon as it returns `None`
+/// for a face.
+#[inline(always)]
+fn direct_with<T: Copy + Into<i64>>(
+    positions: &[DVec3],
+    triangles: &[[T; 3]],
+    policy: DegeneratePolicy,
+    kernel: impl Fn(&[DVec3; 3]) -> Option<(f64, [f64; 3], FaceStatus)>,
 ) -> Result<Option<SparseMatrix>> {
     // Side k of a face runs between corners k + 1 and k + 2, opposite corner k.
-    let mut counter = PairCounter::new(mesh.n_vertices());
-    for t in &mesh.triangles {
+    let mut counter = PairCounter::new(positions.len());
+    for t in triangles {
+        let t = vertices(t);
         for k in 0..3 {
             let (a, b) = (t[(k + 1) % 3], t[(k + 2) % 3]);
             if a != b {
@@ -384,14 +420,18 @@ fn direct_with(
     let mut bad = Vec::new();
     // Faces in order, each side's cotangent to its pair: the order in which `cotan_weights`
     // sums an edge's half-edges; the half is taken after the sum, as there.
-    for (f, t) in mesh.triangles.iter().enumerate() {
-        let Some((_, cot, status)) = kernel(&mesh.corners(f)) else {
+    for (f, t) in triangles.iter().enumerate() {
+        let t = vertices(t);
+        let corners = t.map(|v| positions[v as usize]);
+        let Some((_, cot, status)) = kernel(&corners) else {
             return Ok(None);
         };
         match status {
             FaceStatus::Valid => {}
             FaceStatus::Degenerate => bad.push(f),
-            FaceStatus::Unrepresentable => return Err(unrepresentable(mesh, policy, f)),
+            FaceStatus::Unrepresentable => {
+                return Err(unrepresentable(positions, triangles, policy, f));
+            }
         }
         for k in 0..3 {
             let (a, b) = (t[(k + 1) % 3], t[(k + 2) % 3]);
@@ -409,8 +449,17 @@ fn direct_with(
 /// The error of [`Measures::new`] for a face whose area is not representable (its cotangents
 /// are fine, its area is not).
 #[cold]
-fn unrepresentable(mesh: &TriMesh, policy: DegeneratePolicy, f: usize) -> Error {
-    Measures::new(mesh, policy)
+fn unrepresentable<T: Copy + Into<i64>>(
+    positions: &[DVec3],
+    triangles: &[[T; 3]],
+    policy: DegeneratePolicy,
+    f: usize,
+) -> Error {
+    let mesh = TriMesh {
+        positions: positions.to_vec(),
+        triangles: triangles.iter().map(vertices).collect(),
+    };
+    Measures::new(&mesh, policy)
         .err()
         .unwrap_or_else(|| Error::invalid(Location::Face(f), "area out of f64's range"))
 }
