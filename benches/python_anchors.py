@@ -11,6 +11,8 @@ triangles (``spot_s4.obj``, made by ``../shared/anchors/make_meshes.py`` when ab
   hodge_curv     hodge.Mesh(V, F).curvature()                       (arrays out)
   rust_curv      Topology + Measures + Curvature::compute (mixed) inside Rust (the anchors bench's
                  `meancurv_pipeline` job)
+  pair_L, pair_curv  the Python call and its Rust job alternated in one process (3x the reps):
+                 the hand-over's share and the curvature ratio from two medians taken side by side
   igl_curv       igl.cotmatrix + igl.massmatrix(VORONOI) + M^-1 L V + igl.gaussian_curvature
 
 Every measurement runs in a fresh subprocess (``--worker OP``) so that its peak memory is its
@@ -92,6 +94,26 @@ def worker(op, mesh, reps):
             HN = -(L @ V) / M.diagonal()[:, None] / 2
             K = igl.gaussian_curvature(V, F)
             return HN, K
+    elif op in ("pair_L", "pair_curv"):
+        # The Python call and the same job in Rust, alternated in one process: the two medians
+        # see the same machine and allocator state, so their ratio is the hand-over's cost.
+        job = "laplacian" if op == "pair_L" else "curvature"
+        py_call = (lambda: hodge.cotan_laplacian(V, F)) if job == "laplacian" else (
+            lambda: hodge.Mesh(V, F).curvature())
+        for _ in range(2):  # warm-up
+            out = py_call()
+            del out
+            hodge._hodge._time_rust_job(V, F, job)
+        tp, tr = [], []
+        for _ in range(reps):
+            t0 = time.perf_counter()
+            out = py_call()
+            tp.append(time.perf_counter() - t0)
+            del out
+            tr.append(hodge._hodge._time_rust_job(V, F, job))
+        return {"op": op, "median_s": statistics.median(tp), "min_s": min(tp),
+                "rust_median_s": statistics.median(tr), "rust_min_s": min(tr),
+                "peak_bytes": None, "reps": reps}
     elif op in ("rust_L", "rust_curv"):
         job = "laplacian" if op == "rust_L" else "curvature"
 
@@ -176,13 +198,30 @@ def main():
             return by[a_]["median_s"] / by[b_]["median_s"]
         return float("nan")
 
+    for threads in ["1", "default"]:
+        for op in ["pair_L", "pair_curv"]:
+            r = run(op, mesh, 3 * a.reps, threads)
+            results.append(r)
+            if "error" in r:
+                print(f"{op:11s} threads={threads:7s} ERROR {r['error']}", flush=True)
+                continue
+            by[(op, threads)] = r
+            print(f"{op:11s} threads={threads:7s} Python median {r['median_s'] * 1e3:9.1f} ms, "
+                  f"Rust median {r['rust_median_s'] * 1e3:9.1f} ms (alternated)", flush=True)
+
+    def paired(op, t):
+        r = by.get((op, t))
+        return r["median_s"] / r["rust_median_s"] if r else float("nan")
+
     print()
     print(f"igl.cotmatrix / hodge.cotan_laplacian, 1 thread:       {ratio(('igl_L', '1'), ('hodge_L', '1')):.2f}x (target >= 2.5)")
     print(f"igl.cotmatrix / hodge.cotan_laplacian, default threads: {ratio(('igl_L', '1'), ('hodge_L', 'default')):.2f}x (target >= 4)")
     for t in ["1", "default"]:
-        print(f"hodge.Mesh().curvature() / Rust job, {t} thread(s):    {ratio(('hodge_curv', t), ('rust_curv', t)):.3f} (target <= 1.10)")
+        print(f"hodge.Mesh().curvature() / Rust job, {t} thread(s):    {ratio(('hodge_curv', t), ('rust_curv', t)):.3f} "
+              f"(alternated in one process: {paired('pair_curv', t):.3f}; target <= 1.10)")
         print(f"hand-over share of cotan_laplacian, {t} thread(s):     "
-              f"{1 - ratio(('rust_L', t), ('hodge_L', t)):.3f} (target <= 0.10)")
+              f"{1 - ratio(('rust_L', t), ('hodge_L', t)):.3f} "
+              f"(alternated in one process: {1 - 1 / paired('pair_L', t):.3f}; target <= 0.10)")
     print(f"igl curvature pipeline / hodge curvature, 1 thread:    {ratio(('igl_curv', '1'), ('hodge_curv', '1')):.2f}x")
     if ("hodge_L", "1") in by and ("igl_L", "1") in by and by[("igl_L", "1")]["peak_bytes"]:
         print(f"peak memory hodge_L / igl_L (1 thread):                "

@@ -413,7 +413,8 @@ fn pattern_refill_matches_fresh_assembly() {
     }
 }
 
-/// `cotan_laplacian` (and `cotan_laplacian_of` on int64 triangles) is `laplacian` of
+/// `cotan_laplacian` (and `cotan_laplacian_of` on int64 triangles, with u32 indices) is
+/// `laplacian` of
 /// `Measures::new` bit for bit (pattern and value bits), or the same degenerate-face error, on
 /// 1, 2 and 3 threads.
 fn assert_cotan_laplacian_is_laplacian(name: &str, mesh: &TriMesh, policy: DegeneratePolicy) {
@@ -424,7 +425,22 @@ fn assert_cotan_laplacian_is_laplacian(name: &str, mesh: &TriMesh, policy: Degen
     for (t, borrowed) in [(1, false), (2, false), (3, false), (1, true), (2, true)] {
         let got = common::on_threads(t, || {
             if borrowed {
-                operators::cotan_laplacian_of(&mesh.positions, &wide, policy)
+                // With 32-bit indices, widened back: the same pattern and values.
+                operators::cotan_laplacian_of::<_, u32>(&mesh.positions, &wide, policy).map(|l| {
+                    let (sym, val) = l.into_parts();
+                    let (n, m, cp, _, ri) = sym.into_parts();
+                    let widen = |v: Vec<u32>| v.into_iter().map(|x| x as usize).collect();
+                    SparseMatrix::new(
+                        faer::sparse::SymbolicSparseColMat::new_checked(
+                            n,
+                            m,
+                            widen(cp),
+                            None,
+                            widen(ri),
+                        ),
+                        val,
+                    )
+                })
             } else {
                 operators::cotan_laplacian(mesh, policy)
             }
@@ -610,7 +626,8 @@ fn cotan_laplacian_of_refuses_bad_arrays() {
         }) => (location, message),
         other => panic!("expected InvalidMesh, got {:?}", other.map(|_| ())),
     };
-    let ok = operators::cotan_laplacian_of(&p, &[[0i64, 1, 2], [0, 2, 3]], policy).unwrap();
+    let ok =
+        operators::cotan_laplacian_of::<_, usize>(&p, &[[0i64, 1, 2], [0, 2, 3]], policy).unwrap();
     let mesh = TriMesh::new(p.clone(), vec![[0, 1, 2], [0, 2, 3]]).unwrap();
     assert_eq!(
         entries(&ok),
@@ -631,7 +648,11 @@ fn cotan_laplacian_of_refuses_bad_arrays() {
         matches!(l, Location::Face(1)) && m.contains("4 out of range"),
         "{m}"
     );
-    let (l, m) = located(operators::cotan_laplacian_of(&p, &[[0u32, 1, 7]], policy));
+    let (l, m) = located(operators::cotan_laplacian_of::<_, usize>(
+        &p,
+        &[[0u32, 1, 7]],
+        policy,
+    ));
     assert!(matches!(l, Location::Face(0)) && m.contains('7'), "{m}");
     // An index that would wrap to a valid one as u32 is refused, not wrapped.
     let (l, _) = located(operators::cotan_laplacian_of(
@@ -642,16 +663,20 @@ fn cotan_laplacian_of_refuses_bad_arrays() {
     assert!(matches!(l, Location::Face(0)));
     let mut q = p.clone();
     q[2].y = f64::NAN;
-    let (l, _) = located(operators::cotan_laplacian_of(&q, &[[0i64, 1, 2]], policy));
+    let (l, _) = located(operators::cotan_laplacian_of::<_, usize>(
+        &q,
+        &[[0i64, 1, 2]],
+        policy,
+    ));
     assert!(matches!(l, Location::Vertex(2)));
     let none: [[i64; 3]; 0] = [];
-    let (l, m) = located(operators::cotan_laplacian_of(&p, &none, policy));
+    let (l, m) = located(operators::cotan_laplacian_of::<_, usize>(&p, &none, policy));
     assert!(matches!(l, Location::None) && m.contains("no faces"), "{m}");
     // The same checks as TriMesh::new, message for message.
     let e = TriMesh::new(p.clone(), vec![[0, 1, 9]])
         .unwrap_err()
         .to_string();
-    let f = operators::cotan_laplacian_of(&p, &[[0u32, 1, 9]], policy)
+    let f = operators::cotan_laplacian_of::<_, usize>(&p, &[[0u32, 1, 9]], policy)
         .unwrap_err()
         .to_string();
     assert_eq!(e, f);

@@ -225,7 +225,7 @@ def _mass_for(laplacian: str, mass: Optional[str]) -> str:
     "barycentric" (robust-laplacian's M) with the intrinsic ones."""
     if mass is not None:
         return mass
-    return "mixed" if laplacian == "cotan" else "barycentric"
+    return _hodge.default_mass(laplacian)
 
 
 def solve_poisson(L: Any, M: Any, f: Any, fixed: Any = None) -> np.ndarray:

@@ -8,6 +8,7 @@
 //! read-only views that keep the cache entry alive ([`Owner`]).
 
 use crate::{err, hodge_err};
+use faer::sparse::SparseColMat;
 use glam::DVec3;
 use hodge::mesh::TriMesh;
 use hodge::operators::SparseMatrix;
@@ -316,6 +317,53 @@ fn index_array<'py>(
     // `owner` holds it and nobody else sees it.
     let view = unsafe { std::slice::from_raw_parts(ptr, n) };
     Ok(unsafe { borrow(&owner, ArrayView::from(view), true) }?.into_any())
+}
+
+/// `v` (every entry below 2³¹) as an int32 array on the same memory.
+fn int32_array<'py>(py: Python<'py>, v: Vec<u32>) -> PyResult<Bound<'py, PyAny>> {
+    let (ptr, n) = (v.as_ptr().cast::<i32>(), v.len());
+    let owner = Owner::wrap(py, v)?;
+    // SAFETY: u32s below 2³¹ are i32s with the same bits and alignment; the Vec moved into
+    // `owner` keeps its buffer at `ptr`, and nobody else sees it.
+    let view = unsafe { std::slice::from_raw_parts(ptr, n) };
+    Ok(unsafe { borrow(&owner, ArrayView::from(view), true) }?.into_any())
+}
+
+/// As [`csc_parts`] for a matrix built with 32-bit indices (`cotan_laplacian_of::<_, u32>`):
+/// its indices are SciPy's int32 as they are, when they fit below 2³¹ (else widened once).
+pub(crate) fn csc_parts_u32<'py>(
+    py: Python<'py>,
+    m: SparseColMat<u32, f64>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let (nrows, ncols) = (m.nrows(), m.ncols());
+    let nnz = m.compute_nnz();
+    if m.symbolic().col_nnz().is_some() || nnz.max(nrows).max(ncols) > i32::MAX as usize {
+        let (sym, vals) = m.into_parts();
+        let (r, c, col_ptr, col_nnz, row_idx) = sym.into_parts();
+        let widen = |v: Vec<u32>| v.into_iter().map(|x| x as usize).collect();
+        let col_nnz = col_nnz.map(widen);
+        let sym = faer::sparse::SymbolicSparseColMat::new_checked(
+            r,
+            c,
+            widen(col_ptr),
+            col_nnz,
+            widen(row_idx),
+        );
+        return csc_parts(py, SparseMatrix::new(sym, vals));
+    }
+    let (sym, mut vals) = m.into_parts();
+    let (_, _, col_ptr, _, mut row_idx) = sym.into_parts();
+    vals.truncate(nnz);
+    row_idx.truncate(nnz);
+    PyTuple::new(
+        py,
+        [
+            vals.into_pyarray(py).into_any(),
+            int32_array(py, row_idx)?,
+            int32_array(py, col_ptr)?,
+            PyTuple::new(py, [nrows, ncols])?.into_any(),
+        ],
+    )
 }
 
 /// The compressed-column arrays `(data, indices, indptr, (nrows, ncols))` of `m`, with no

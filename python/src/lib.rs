@@ -202,11 +202,30 @@ fn cotan_laplacian<'py>(
     // NumPy's memory as it is: no copy of V or F (the crate checks them).
     let positions = arrays::positions_view(&v, "V")?;
     let triangles = arrays::triangles_view(&f)?;
-    let l = run(py, || {
-        hodge::operators::cotan_laplacian_of(positions, triangles, pol)
-    })
-    .map_err(|e| arrays::name_input_error(e, &v, &f))?;
-    csc_parts(py, l)
+    let name = |e| arrays::name_input_error(e, &v, &f);
+    use hodge::operators::cotan_laplacian_of;
+    if fits_int32(positions.len(), triangles.len()) {
+        // SciPy's int32 indices straight from the assembly.
+        let l = run(py, || {
+            cotan_laplacian_of::<_, u32>(positions, triangles, pol)
+        })
+        .map_err(name)?;
+        arrays::csc_parts_u32(py, l)
+    } else {
+        let l = run(py, || {
+            cotan_laplacian_of::<_, usize>(positions, triangles, pol)
+        })
+        .map_err(name)?;
+        csc_parts(py, l)
+    }
+}
+
+/// Whether the entries of the L of `nv` vertices and `nf` faces (at most one per face side and
+/// vertex, 6F + V, before merging) are sure to fit SciPy's int32 indices.
+fn fits_int32(nv: usize, nf: usize) -> bool {
+    nf.checked_mul(6)
+        .and_then(|x| x.checked_add(nv))
+        .is_some_and(|x| x <= i32::MAX as usize)
 }
 
 /// mass(V, F, kind, degenerate) -> csc parts of the diagonal mass of `kind` (weak).
@@ -260,9 +279,18 @@ fn robust_laplacian<'py>(
     )
 }
 
+/// default_mass(laplacian) -> the mass kind used when none is named
+/// (hodge::intrinsic::LaplacianKind::default_mass): "mixed" with the cotan L, "barycentric"
+/// (robust-laplacian's M) with an intrinsic one.
+#[pyfunction]
+fn default_mass(laplacian: &str) -> PyResult<&'static str> {
+    Ok(laplacian_kind(laplacian)?.default_mass().name())
+}
+
 /// _time_rust_job(V, F, job) -> seconds: for benches/python_anchors.py, the Rust side of a
 /// Python call timed inside Rust on the same arrays (the mesh is built before the clock
-/// starts): "laplacian" is operators::cotan_laplacian (no topology), "curvature" is Topology +
+/// starts): "laplacian" is operators::cotan_laplacian_of with 32-bit indices, as
+/// `cotan_laplacian(V, F)` calls it (the array checks and the kernel, no topology), "curvature" is Topology +
 /// Measures + Curvature::compute (mixed), the anchors bench's `meancurv_pipeline`.
 #[pyfunction]
 fn _time_rust_job(
@@ -289,7 +317,12 @@ fn _time_rust_job(
             let c = hodge::curvature::Curvature::compute(&mesh, &topo, &me, MassKind::Mixed)?;
             (Some(topo), None, Some(c))
         } else {
-            let l = hodge::operators::cotan_laplacian(&mesh, DegeneratePolicy::Error)?;
+            // What `cotan_laplacian(V, F)` runs in Rust: the checks and the kernel, 32-bit.
+            let l = hodge::operators::cotan_laplacian_of::<_, u32>(
+                &mesh.positions,
+                &mesh.triangles,
+                DegeneratePolicy::Error,
+            )?;
             (None, Some(l), None)
         };
         let t = t0.elapsed().as_secs_f64();
@@ -981,6 +1014,7 @@ fn _hodge(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(solve_with_operator, m)?)?;
     m.add_function(wrap_pyfunction!(robust_laplacian, m)?)?;
     m.add_function(wrap_pyfunction!(_time_rust_job, m)?)?;
+    m.add_function(wrap_pyfunction!(default_mass, m)?)?;
     m.add_class::<Mesh>()?;
     m.add_class::<Flow>()?;
     Ok(())

@@ -37,7 +37,7 @@ pub fn laplacian(tri: &IntrinsicTriangulation, scale: f64) -> SparseMatrix {
             counter.count(a, b);
         }
     }
-    let mut columns = counter.columns();
+    let mut columns = counter.columns::<usize>().expect("usize holds every entry");
     for s in 0..n_sides {
         if let Some((a, b, w)) = edge_at(s) {
             columns.push(a, b, w);

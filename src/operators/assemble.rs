@@ -10,8 +10,11 @@
 //! diagonal (minus the sum of the column's off-diagonal entries, in row order, from +0) is
 //! inserted, and the column moves down to its final place: no triplet sort, no copy.
 
-use super::{SparseMatrix, csc_from_valid_pattern};
+use super::csc_from_valid_pattern;
+use crate::error::{Error, Result};
 use crate::slices::prefaulted_filled;
+use faer::Index;
+use faer::sparse::SparseColMat;
 
 /// The first pass: how many pairs each vertex is in (an upper bound of its column's length).
 #[derive(Debug)]
@@ -35,8 +38,12 @@ impl PairCounter {
         self.bound[b as usize + 1] += 1;
     }
 
-    /// The columns, sized for the pairs counted.
-    pub(crate) fn columns(self) -> Columns {
+    /// The columns, sized for the pairs counted, with row indices of type `I`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] when the entries (one per pair side, plus a diagonal per
+    /// column) may not fit `I`.
+    pub(crate) fn columns<I: Index>(self) -> Result<Columns<I>> {
         let mut bound = self.bound;
         let n = bound.len() - 1;
         for v in 0..n {
@@ -45,26 +52,35 @@ impl PairCounter {
             bound[v + 1] += bound[v] + 1;
         }
         let cap = bound[n];
+        if cap > I::MAX.zx() {
+            return Err(Error::arg(
+                "index type",
+                format!(
+                    "L may have {cap} entries, more than {}-bit indices hold",
+                    I::BITS
+                ),
+            ));
+        }
         let fill = bound[..n].iter().map(|&b| b + 1).collect();
-        Columns {
+        Ok(Columns {
             bound,
             fill,
-            row_idx: prefaulted_filled(cap, 0),
+            row_idx: prefaulted_filled(cap, I::truncate(0)),
             values: prefaulted_filled(cap, 0.0),
-        }
+        })
     }
 }
 
 /// The second pass: the pairs' weights in their columns, then the matrix.
 #[derive(Debug)]
-pub(crate) struct Columns {
+pub(crate) struct Columns<I> {
     bound: Vec<usize>,
     fill: Vec<usize>,
-    row_idx: Vec<usize>,
+    row_idx: Vec<I>,
     values: Vec<f64>,
 }
 
-impl Columns {
+impl<I: Index> Columns<I> {
     /// Add `w` to the pair `a`–`b` (`a != b`, counted in the first pass).
     ///
     /// # Panics
@@ -74,7 +90,7 @@ impl Columns {
         for (col, row) in [(a as usize, b), (b as usize, a)] {
             let p = self.fill[col];
             assert!(p < self.bound[col + 1], "more pairs than counted");
-            self.row_idx[p] = row as usize;
+            self.row_idx[p] = I::truncate(row as usize);
             self.values[p] = w;
             self.fill[col] = p + 1;
         }
@@ -83,7 +99,7 @@ impl Columns {
     /// The n×n matrix with $L_{ab} = -\text{scale}\sum w$ over the pairs `a`–`b` pushed (summed
     /// in push order) and $L_{aa} = -\sum_{b \ne a} L_{ab}$; an entry for every pair pushed,
     /// a diagonal entry in every column, rows increasing.
-    pub(crate) fn finish(self, scale: f64) -> SparseMatrix {
+    pub(crate) fn finish(self, scale: f64) -> SparseColMat<I, f64> {
         let Columns {
             bound,
             fill,
@@ -91,7 +107,7 @@ impl Columns {
             mut values,
         } = self;
         let n = fill.len();
-        let mut col_ptr = vec![0usize; n + 1];
+        let mut col_ptr = vec![I::truncate(0); n + 1];
         let mut out = 0usize;
         for j in 0..n {
             let (lo, hi) = (bound[j] + 1, fill[j]);
@@ -118,7 +134,7 @@ impl Columns {
                     w += values[p];
                     p += 1;
                 }
-                if diag_at == usize::MAX && r > j {
+                if diag_at == usize::MAX && r.zx() > j {
                     diag_at = out;
                     out += 1;
                 }
@@ -132,13 +148,43 @@ impl Columns {
                 diag_at = out;
                 out += 1;
             }
-            row_idx[diag_at] = j;
+            row_idx[diag_at] = I::truncate(j);
             values[diag_at] = diag;
-            col_ptr[j + 1] = out;
+            col_ptr[j + 1] = I::truncate(out);
         }
         drop((bound, fill));
+        // Give back the room of the merged pairs (an interior edge was counted from both its
+        // faces): about 45 % of both arrays on a closed surface.
         row_idx.truncate(out);
+        row_idx.shrink_to_fit();
         values.truncate(out);
+        values.shrink_to_fit();
         csc_from_valid_pattern(n, col_ptr, row_idx, values)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Entries that 32-bit indices cannot hold are refused before anything is allocated;
+    /// the same counts fit usize.
+    #[test]
+    fn columns_refuse_an_index_type_too_narrow() {
+        let counter = || PairCounter {
+            bound: vec![0, u32::MAX as usize - 1, 0],
+        };
+        // u32::MAX − 1 sides at vertex 0, plus one diagonal slot per column: u32::MAX + 1.
+        match counter().columns::<u32>() {
+            Err(Error::InvalidArgument { message, .. }) => {
+                assert!(message.contains("32-bit"), "{message}")
+            }
+            other => panic!("expected InvalidArgument, got {other:?}"),
+        }
+        let fits = PairCounter {
+            bound: vec![0, 3, 1],
+        };
+        let c = fits.columns::<u32>().unwrap();
+        assert_eq!(c.row_idx.len(), 6);
     }
 }

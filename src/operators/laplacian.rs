@@ -10,6 +10,7 @@ use crate::geometry::{
 use crate::mesh::TriMesh;
 use crate::slices::{prefaulted_collect, prefaulted_filled, split_lengths};
 use crate::topology::Topology;
+use faer::sparse::SparseColMat;
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -355,29 +356,33 @@ pub fn cotan_laplacian(mesh: &TriMesh, policy: DegeneratePolicy) -> Result<Spars
     direct(&mesh.positions, &mesh.triangles, policy)
 }
 
-/// [`cotan_laplacian`] on borrowed arrays, as a caller's flat (V, F) arrays hold them (the
-/// Python package's `hodge.cotan_laplacian(V, F)` passes NumPy's memory without a copy):
-/// `positions` V points, `triangles` F triples of vertex indices of any integer type. The
-/// same matrix, bit for bit, as [`cotan_laplacian`] of the [`TriMesh`] of these arrays.
+/// [`cotan_laplacian`] on borrowed arrays, as a caller's flat (V, F) arrays hold them, into a
+/// matrix with row indices and column pointers of type `I` (`usize` for a [`SparseMatrix`];
+/// `u32` gives half the index memory, and SciPy's int32 when the entries fit below 2³¹): the
+/// Python package's `hodge.cotan_laplacian(V, F)` passes NumPy's memory without a copy.
+/// `positions` V points, `triangles` F triples of vertex indices of any integer type. The same
+/// matrix, bit for bit, as [`cotan_laplacian`] of the [`TriMesh`] of these arrays.
 ///
 /// # Errors
 /// Those of [`TriMesh::new`] ([`crate::mesh::validate_arrays`]: no faces, a non-finite
-/// position, an index out of range) and of [`cotan_laplacian`].
-pub fn cotan_laplacian_of<T: Copy + Into<i64> + Sync>(
+/// position, an index out of range), of [`cotan_laplacian`], and [`Error::InvalidArgument`]
+/// when the entries may not fit `I` (more than `I::MAX`: one per face side plus one per
+/// vertex, before equal pairs are merged).
+pub fn cotan_laplacian_of<T: Copy + Into<i64> + Sync, I: faer::Index>(
     positions: &[DVec3],
     triangles: &[[T; 3]],
     policy: DegeneratePolicy,
-) -> Result<SparseMatrix> {
+) -> Result<SparseColMat<I, f64>> {
     crate::mesh::validate_arrays(positions, triangles)?;
     direct(positions, triangles, policy)
 }
 
 /// [`cotan_laplacian`] on arrays already validated ([`crate::mesh::validate_arrays`]).
-fn direct<T: Copy + Into<i64>>(
+fn direct<T: Copy + Into<i64>, I: faer::Index>(
     positions: &[DVec3],
     triangles: &[[T; 3]],
     policy: DegeneratePolicy,
-) -> Result<SparseMatrix> {
+) -> Result<SparseColMat<I, f64>> {
     // The direct kernel in the loop; where a face needs the scaled one, the whole pass again
     // with it, in the same order.
     let k = |p: &[DVec3; 3]| face_cotangents_direct(p, policy);
@@ -399,12 +404,12 @@ fn vertices<T: Copy + Into<i64>>(t: &[T; 3]) -> [u32; 3] {
 /// [`direct`] with the per-face kernel `kernel`: `Ok(None)` as soon as it returns `None`
 /// for a face.
 #[inline(always)]
-fn direct_with<T: Copy + Into<i64>>(
+fn direct_with<T: Copy + Into<i64>, I: faer::Index>(
     positions: &[DVec3],
     triangles: &[[T; 3]],
     policy: DegeneratePolicy,
     kernel: impl Fn(&[DVec3; 3]) -> Option<(f64, [f64; 3], FaceStatus)>,
-) -> Result<Option<SparseMatrix>> {
+) -> Result<Option<SparseColMat<I, f64>>> {
     // Side k of a face runs between corners k + 1 and k + 2, opposite corner k.
     let mut counter = PairCounter::new(positions.len());
     for t in triangles {
@@ -416,7 +421,7 @@ fn direct_with<T: Copy + Into<i64>>(
             }
         }
     }
-    let mut columns = counter.columns();
+    let mut columns = counter.columns::<I>()?;
     let mut bad = Vec::new();
     // Faces in order, each side's cotangent to its pair: the order in which `cotan_weights`
     // sums an edge's half-edges; the half is taken after the sum, as there.

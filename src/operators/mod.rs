@@ -56,16 +56,16 @@ pub(crate) fn csc_from_parts(
 /// As [`csc_from_parts`] without faer's O(nnz) validation, for [`LaplacianPattern`] whose
 /// structure is valid by construction (column pointers non-decreasing, rows strictly increasing
 /// and in range in each column). Checked in debug builds.
-pub(crate) fn csc_from_valid_pattern(
+pub(crate) fn csc_from_valid_pattern<I: faer::Index>(
     n: usize,
-    col_ptr: Vec<usize>,
-    row_idx: Vec<usize>,
+    col_ptr: Vec<I>,
+    row_idx: Vec<I>,
     values: Vec<f64>,
-) -> SparseMatrix {
-    debug_assert!(col_ptr.len() == n + 1 && col_ptr[n] == row_idx.len());
+) -> SparseColMat<I, f64> {
+    debug_assert!(col_ptr.len() == n + 1 && col_ptr[n].zx() == row_idx.len());
     debug_assert!((0..n).all(|j| {
-        let r = &row_idx[col_ptr[j]..col_ptr[j + 1]];
-        r.windows(2).all(|w| w[0] < w[1]) && r.last().is_none_or(|&i| i < n)
+        let r = &row_idx[col_ptr[j].zx()..col_ptr[j + 1].zx()];
+        r.windows(2).all(|w| w[0] < w[1]) && r.last().is_none_or(|&i| i.zx() < n)
     }));
     assert_eq!(values.len(), row_idx.len());
     // SAFETY: the pattern builder writes, for every column, its rows in strictly increasing
