@@ -81,7 +81,7 @@ struct GradientOps {
 pub struct Surface {
     loaded: LoadedMesh,
     named: bool,
-    topo: Topology,
+    topo: OnceLock<Topology>,
     policy: DegeneratePolicy,
     measures: Measures,
     pattern: OnceLock<LaplacianPattern>,
@@ -112,8 +112,8 @@ fn try_once<T>(cell: &OnceLock<T>, f: impl FnOnce() -> Result<T>) -> Result<&T> 
 impl Surface {
     /// A surface from a validated mesh (see [`TriMesh::new`]), with no source name.
     ///
-    /// Builds the topology and the measures (areas and cotangents) now; everything else on
-    /// first use.
+    /// Builds the measures (areas and cotangents) now, which is where degenerate faces are
+    /// refused or kept; the topology and everything else on first use.
     ///
     /// # Errors
     /// [`Error::DegenerateFaces`] naming the zero-area faces under [`DegeneratePolicy::Error`].
@@ -150,11 +150,10 @@ impl Surface {
 
     fn build(loaded: LoadedMesh, named: bool, policy: DegeneratePolicy) -> Result<Surface> {
         let measures = Measures::new(&loaded.mesh, policy)?;
-        let topo = Topology::new(&loaded.mesh);
         Ok(Surface {
             loaded,
             named,
-            topo,
+            topo: OnceLock::new(),
             policy,
             measures,
             pattern: OnceLock::new(),
@@ -226,9 +225,11 @@ impl Surface {
         self.loaded.builtin.as_ref()
     }
 
-    /// The topology (edges low → high vertex index, faces' edges and signs, boundary, ...).
+    /// The topology (edges low → high vertex index, faces' edges and signs, boundary, ...),
+    /// built on first use: L, the masses and the measures do not need it (an export of L and M
+    /// never builds it), d0, d1, the curvature, the report and the solvers do.
     pub fn topology(&self) -> &Topology {
-        &self.topo
+        self.topo.get_or_init(|| Topology::new(&self.loaded.mesh))
     }
 
     /// The degenerate-face policy the measures were built with.
@@ -246,14 +247,14 @@ impl Surface {
     /// # Errors
     /// As [`MeshReport::new`] (a total area that overflows f64).
     pub fn report(&self) -> Result<MeshReport> {
-        MeshReport::new(&self.loaded, &self.topo)
+        MeshReport::new(&self.loaded, self.topology())
     }
 
     /// The sparsity pattern of L (V×V: the diagonal and one entry per edge each side), shared
     /// by L, the Galerkin mass and M + tL; kept by [`Surface::set_positions`].
     pub fn pattern(&self) -> &LaplacianPattern {
         self.pattern
-            .get_or_init(|| LaplacianPattern::new(&self.topo))
+            .get_or_init(|| LaplacianPattern::new(self.topology()))
     }
 
     /// The symbolic Cholesky analysis (fill-reducing ordering and factor structure) of L's
@@ -274,17 +275,46 @@ impl Surface {
     pub fn cotan_weights(&self) -> &[f64] {
         self.geom
             .weights
-            .get_or_init(|| operators::cotan_weights(&self.topo, &self.measures))
+            .get_or_init(|| operators::cotan_weights(self.topology(), &self.measures))
     }
 
     /// The cotan Laplacian L (V×V, symmetric positive semidefinite, **weak**): $L_{ij} = -w_{ij}$,
     /// $L_{ii} = \sum_j w_{ij}$, $L\mathbf 1 = 0$; libigl's `cotmatrix` is −L. Assembled by
-    /// [`LaplacianPattern::assemble`] on [`Surface::pattern`] from [`Surface::cotan_weights`],
-    /// bit for bit [`operators::laplacian`] and [`operators::cotan_laplacian`].
+    /// [`LaplacianPattern::assemble`] on [`Surface::pattern`] from [`Surface::cotan_weights`]
+    /// when the pattern is built, else by [`operators::cotan_laplacian`] (no topology needed):
+    /// bit for bit the same matrix, [`operators::laplacian`].
     pub fn laplacian(&self) -> &SparseMatrix {
         self.geom
             .laplacian
-            .get_or_init(|| self.pattern().assemble(self.cotan_weights()))
+            .get_or_init(|| match self.pattern.get() {
+                // A solve or a flow built the pattern: fill it.
+                Some(pattern) => pattern.assemble(self.cotan_weights()),
+                // Else the one-off assembly, which needs no topology: the same matrix, bit for bit.
+                None => operators::cotan_laplacian(&self.loaded.mesh, self.policy)
+                    .expect("the measures accepted every face under the same policy"),
+            })
+    }
+
+    /// The number of edges E: the topology's, or, while the topology is not built, from L's
+    /// pattern, which costs less than the topology where L is wanted anyway (an export of L
+    /// and M). L has one entry per edge on each side and one per vertex, and no entry for an
+    /// edge whose two ends are one vertex (a side of a face with a repeated index), which the
+    /// topology keeps, once per such vertex: E = (nnz(L) − V)/2 + that number of vertices.
+    pub fn n_edges(&self) -> usize {
+        if let Some(t) = self.topo.get() {
+            return t.n_edges();
+        }
+        let l = self.laplacian();
+        let mesh = &self.loaded.mesh;
+        let mut looped = vec![false; mesh.n_vertices()];
+        for t in &mesh.triangles {
+            for k in 0..3 {
+                if t[k] == t[(k + 1) % 3] {
+                    looped[t[k] as usize] = true;
+                }
+            }
+        }
+        (l.compute_nnz() - l.nrows()) / 2 + looped.iter().filter(|&&x| x).count()
     }
 
     /// The diagonal of the mass of `kind` (length V, **weak**: vertex dual areas, 0 at
@@ -309,7 +339,7 @@ impl Surface {
     pub fn star0_inv(&self, kind: MassKind) -> std::result::Result<&SparseMatrix, NonInvertible> {
         let r = self.geom.star0_inv[slot(kind)].get_or_init(|| {
             operators::try_invert_diagonal(self.mass_diagonal(kind), "vertex", |i| {
-                !self.topo.is_referenced(i)
+                !self.topology().is_referenced(i)
             })
             .map(|d| operators::diagonal(&d))
         });
@@ -364,22 +394,22 @@ impl Surface {
     /// d0 (E×V): −1 at each edge's tail (lower index), +1 at its head: [`operators::d0`].
     /// Topological; kept by [`Surface::set_positions`].
     pub fn d0(&self) -> &SparseMatrix {
-        self.d0.get_or_init(|| operators::d0(&self.topo))
+        self.d0.get_or_init(|| operators::d0(self.topology()))
     }
 
     /// d1 (F×E): ±1 following each face's orientation, $d_1 d_0 = 0$: [`operators::d1`].
     /// Topological; kept by [`Surface::set_positions`].
     pub fn d1(&self) -> &SparseMatrix {
-        self.d1.get_or_init(|| operators::d1(&self.topo))
+        self.d1.get_or_init(|| operators::d1(self.topology()))
     }
 
     /// The linear-FEM (Galerkin) mass (V×V, **weak**, symmetric positive definite on referenced
     /// vertices; row sums are the barycentric areas): [`operators::galerkin_mass`] on L's
     /// pattern.
     pub fn galerkin_mass(&self) -> &SparseMatrix {
-        self.geom
-            .galerkin
-            .get_or_init(|| operators::galerkin_mass(&self.topo, &self.measures, self.pattern()))
+        self.geom.galerkin.get_or_init(|| {
+            operators::galerkin_mass(self.topology(), &self.measures, self.pattern())
+        })
     }
 
     /// Integrated angle defects (length V): $2\pi - \sum\theta$ at interior vertices, $\pi -
@@ -387,7 +417,7 @@ impl Surface {
     /// equal to libigl's `gaussian_curvature` at interior vertices.
     pub fn angle_defects(&self) -> &[f64] {
         self.geom.angle_defects.get_or_init(|| {
-            crate::curvature::angle_defects(&self.loaded.mesh, &self.topo, &self.measures)
+            crate::curvature::angle_defects(&self.loaded.mesh, self.topology(), &self.measures)
         })
     }
 
@@ -413,7 +443,8 @@ impl Surface {
 
     fn curvature_cell(&self, kind: MassKind) -> Result<&Arc<Curvature>> {
         try_once(&self.geom.curvature[slot(kind)], || {
-            Curvature::compute(&self.loaded.mesh, &self.topo, &self.measures, kind).map(Arc::new)
+            Curvature::compute(&self.loaded.mesh, self.topology(), &self.measures, kind)
+                .map(Arc::new)
         })
     }
 
@@ -426,7 +457,7 @@ impl Surface {
         let c = self.curvature(kind)?;
         Ok(CurvatureSummary::new(
             &self.loaded.mesh,
-            self.topo.n_edges(),
+            self.topology().n_edges(),
             c,
             &self.loaded.source,
             self.loaded.builtin.as_ref(),
@@ -442,7 +473,7 @@ impl Surface {
     /// is not positive on a referenced vertex (naming it), a matrix that cannot be factored.
     pub fn screened_poisson(&self, t: f64, kind: MassKind) -> Result<ScreenedPoisson> {
         ScreenedPoisson::with_symbolic(
-            &self.topo,
+            self.topology(),
             self.symbolic()?.clone(),
             self.cotan_weights(),
             self.mass_diagonal(kind),
@@ -459,7 +490,7 @@ impl Surface {
     /// Those of [`Poisson::with_symbolic`].
     pub fn poisson(&self, kind: MassKind) -> Result<Poisson> {
         Poisson::with_symbolic(
-            &self.topo,
+            self.topology(),
             self.symbolic()?.clone(),
             self.cotan_weights(),
             self.mass_diagonal(kind),
@@ -478,7 +509,7 @@ impl Surface {
             return self.poisson(kind);
         }
         Poisson::with_fixed(
-            &self.topo,
+            self.topology(),
             self.cotan_weights(),
             self.mass_diagonal(kind),
             fixed,
@@ -502,7 +533,7 @@ impl Surface {
             return self.screened_poisson(t, kind);
         }
         ScreenedPoisson::with_fixed(
-            &self.topo,
+            self.topology(),
             self.cotan_weights(),
             self.mass_diagonal(kind),
             t,
@@ -527,7 +558,7 @@ impl Surface {
             None
         };
         crate::spectrum::eigenpairs_with(
-            &self.topo,
+            self.topology(),
             self.cotan_weights(),
             self.mass_diagonal(kind),
             k,
@@ -674,7 +705,7 @@ impl Surface {
     /// The Whitney mass matrix of 1-forms $M_1$ (E×E, symmetric positive definite):
     /// [`forms::whitney_mass1`], assembled at each call.
     pub fn whitney_mass1(&self) -> SparseMatrix {
-        forms::whitney_mass1(&self.topo, &self.measures)
+        forms::whitney_mass1(self.topology(), &self.measures)
     }
 
     /// The inner product on 1-forms of `product`: $M_1$ or ⋆1's diagonal.
@@ -706,7 +737,7 @@ impl Surface {
         options: CholeskyOptions,
     ) -> Result<HodgeDecomposer> {
         HodgeDecomposer::new(
-            &self.topo,
+            self.topology(),
             self.d0(),
             self.d1(),
             self.cotan_weights(),
@@ -735,7 +766,7 @@ impl Surface {
         options: CholeskyOptions,
     ) -> Result<HarmonicBasis> {
         forms::harmonic_basis(
-            &self.topo,
+            self.topology(),
             self.d0(),
             self.cotan_weights(),
             self.one_form_metric(product),
@@ -749,7 +780,7 @@ impl Surface {
     /// # Errors
     /// As [`forms::whitney_field`].
     pub fn whitney_field(&self, omega: &[f64]) -> Result<Vec<DVec3>> {
-        forms::whitney_field(&self.loaded.mesh, &self.topo, omega)
+        forms::whitney_field(&self.loaded.mesh, self.topology(), omega)
     }
 
     /// A per-face vector field (length F) as a 1-form (length E), by integration along the
@@ -758,7 +789,7 @@ impl Surface {
     /// # Errors
     /// As [`forms::integrate_face_field`].
     pub fn integrate_face_field(&self, field: &[DVec3]) -> Result<Vec<f64>> {
-        forms::integrate_face_field(&self.loaded.mesh, &self.topo, field)
+        forms::integrate_face_field(&self.loaded.mesh, self.topology(), field)
     }
 
     /// The Laplacian of the intrinsic Delaunay triangulation with its masses
@@ -769,7 +800,7 @@ impl Surface {
     /// Those of [`crate::intrinsic::intrinsic_delaunay`] (a zero-area face).
     pub fn intrinsic_delaunay(&self) -> Result<&IntrinsicLaplacian> {
         try_once(&self.geom.intrinsic[0], || {
-            crate::intrinsic::intrinsic_delaunay(self.mesh(), &self.topo)
+            crate::intrinsic::intrinsic_delaunay(self.mesh(), self.topology())
         })
     }
 
@@ -784,7 +815,7 @@ impl Surface {
         try_once(&self.geom.intrinsic[1], || {
             crate::intrinsic::robust_laplacian(
                 self.mesh(),
-                &self.topo,
+                self.topology(),
                 crate::intrinsic::DEFAULT_MOLLIFY_FACTOR,
             )
         })

@@ -1,6 +1,8 @@
 //! `hodge::Surface`: every cached quantity equals the free function's result bit for bit, is
 //! computed once, survives (or not) `set_positions` as documented, and the type is Send + Sync.
 
+mod common;
+mod fixtures;
 use faer::Mat;
 use hodge::Surface;
 use hodge::curvature::{Curvature, CurvatureSummary};
@@ -298,5 +300,38 @@ fn degenerate_faces_follow_the_policy() {
             assert_eq!(*v == 0.0, me.is_degenerate(f), "face {f}: {v}");
         }
         assert!(d.contains(&0.0));
+    }
+}
+
+/// The topology is built on first use only: L first (the one-off assembly) and L after the
+/// pattern are the same bits, and E read from L's pattern before the topology exists is the
+/// topology's, on the shared meshes, a soup with repeated indices and non-manifold edges, and
+/// dropped or clamped degenerate faces.
+#[test]
+fn l_and_e_without_the_topology_are_those_with_it() {
+    let mut meshes = fixtures::all("l_and_e_without_the_topology_are_those_with_it");
+    let mut soup = noisy("grid:8", 0.05);
+    let t = soup.triangles[5];
+    soup.triangles.push([t[0], t[1], t[1]]); // repeated index: an edge t1–t1 in the topology
+    soup.triangles.push([t[2], t[2], t[2]]); // all three: one more
+    soup.triangles.push([t[1], t[1], t[2]]); // t1–t1 again: no new edge
+    soup.triangles.push([t[0], t[1], t[2]]); // duplicate face
+    soup.triangles.push([t[1], t[0], 0]); // a third face on edge t0–t1: non-manifold
+    meshes.push(("soup".into(), soup));
+    let mut flat = Builtin::Icosphere { level: 1 }.mesh();
+    let t = flat.triangles[3];
+    flat.positions[t[2] as usize] = flat.positions[t[0] as usize];
+    meshes.push(("degenerate".into(), flat));
+    for (name, mesh) in &meshes {
+        for policy in [DegeneratePolicy::Drop, DegeneratePolicy::Clamp(1e5)] {
+            let lazy = Surface::new(mesh.clone(), policy).unwrap();
+            let e = lazy.n_edges(); // builds L, not the topology
+            let topo = Topology::new(mesh);
+            assert_eq!(e, topo.n_edges(), "{name}: E from L's pattern");
+            let eager = Surface::new(mesh.clone(), policy).unwrap();
+            eager.pattern();
+            same(lazy.laplacian(), eager.laplacian());
+            assert_eq!(eager.n_edges(), e, "{name}: E from the topology");
+        }
     }
 }

@@ -395,7 +395,9 @@ pub fn export_requests(
         &is_stale_temporary,
     )?;
     let source = Source::new(surface, opts.mass);
-    let mesh_line = source.mesh_line();
+    // On first use, after the first quantity: its E may then come from L (no topology).
+    let mesh_line_cell = std::cell::OnceCell::new();
+    let mesh_line = || mesh_line_cell.get_or_init(|| source.mesh_line()).clone();
     let staging = target.stage()?;
     let mut entries = Vec::new();
     let mut skipped = Vec::new();
@@ -412,7 +414,7 @@ pub fn export_requests(
                         "built on the mesh's cotan weights or mass, not on the {} Laplacian",
                         opts.laplacian
                     ),
-                    mesh: mesh_line.clone(),
+                    mesh: mesh_line(),
                     hodge_version: HODGE_VERSION.into(),
                 });
                 continue;
@@ -433,7 +435,7 @@ pub fn export_requests(
                     operator: info.name.into(),
                     format: opts.format,
                     reason: undefined.to_string(),
-                    mesh: mesh_line.clone(),
+                    mesh: mesh_line(),
                     hodge_version: HODGE_VERSION.into(),
                 });
                 continue;
@@ -454,7 +456,7 @@ pub fn export_requests(
             format!("integration: {}", info.integration),
             format!("mass kind: {}", mass_kind.as_deref().unwrap_or("not used")),
             format!("laplacian: {}", laplacian.as_deref().unwrap_or("not used")),
-            format!("mesh: {mesh_line}"),
+            format!("mesh: {}", mesh_line()),
             "global conventions: L positive semidefinite; libigl's cotmatrix = -L; F and E indices are 0-based".into(),
         ];
         // Errors name the file as the user will see it.
@@ -503,7 +505,7 @@ pub fn export_requests(
             integration: info.integration.into(),
             mass_kind,
             laplacian,
-            mesh: mesh_line.clone(),
+            mesh: mesh_line(),
             hodge_version: HODGE_VERSION.into(),
         });
     }

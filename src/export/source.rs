@@ -152,13 +152,13 @@ impl<'a> Source<'a> {
 
     /// A one-line description of the mesh for file headers: source and counts.
     pub fn mesh_line(&self) -> String {
-        let topo = self.surface.topology();
+        let mesh = self.surface.mesh();
         format!(
             "{} ({} vertices, {} edges, {} faces)",
             self.surface.loaded().source,
-            topo.n_vertices(),
-            topo.n_edges(),
-            topo.n_faces()
+            mesh.n_vertices(),
+            self.surface.n_edges(),
+            mesh.n_faces()
         )
     }
 }
