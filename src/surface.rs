@@ -281,17 +281,17 @@ impl Surface {
     /// The cotan Laplacian L (V×V, symmetric positive semidefinite, **weak**): $L_{ij} = -w_{ij}$,
     /// $L_{ii} = \sum_j w_{ij}$, $L\mathbf 1 = 0$; libigl's `cotmatrix` is −L. Assembled by
     /// [`LaplacianPattern::assemble`] on [`Surface::pattern`] from [`Surface::cotan_weights`]
-    /// when the pattern is built, else by [`operators::cotan_laplacian`] (no topology needed):
-    /// bit for bit the same matrix, [`operators::laplacian`].
+    /// when the pattern is built, else by [`operators::cotan_laplacian_measured`] (no topology
+    /// needed): bit for bit the same matrix, [`operators::laplacian`].
     pub fn laplacian(&self) -> &SparseMatrix {
         self.geom
             .laplacian
             .get_or_init(|| match self.pattern.get() {
                 // A solve or a flow built the pattern: fill it.
                 Some(pattern) => pattern.assemble(self.cotan_weights()),
-                // Else the one-off assembly, which needs no topology: the same matrix, bit for bit.
-                None => operators::cotan_laplacian(&self.loaded.mesh, self.policy)
-                    .expect("the measures accepted every face under the same policy"),
+                // Else the one-off assembly on the measures' cotangents, which needs no
+                // topology: the same matrix, bit for bit.
+                None => operators::cotan_laplacian_measured(&self.loaded.mesh, &self.measures),
             })
     }
 

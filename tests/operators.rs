@@ -413,13 +413,33 @@ fn pattern_refill_matches_fresh_assembly() {
     }
 }
 
-/// `cotan_laplacian` (and `cotan_laplacian_of` on int64 triangles, with u32 indices) is
-/// `laplacian` of
+/// `cotan_laplacian` (and `cotan_laplacian_of` on int64 triangles, with u32 indices, and
+/// `cotan_laplacian_measured`) is `laplacian` of
 /// `Measures::new` bit for bit (pattern and value bits), or the same degenerate-face error, on
 /// 1, 2 and 3 threads.
 fn assert_cotan_laplacian_is_laplacian(name: &str, mesh: &TriMesh, policy: DegeneratePolicy) {
     let topo = Topology::new(mesh);
     let want = Measures::new(mesh, policy).map(|m| operators::laplacian(&topo, &m));
+    // From the measures' cotangents (no topology): the same bits.
+    if let (Ok(m), Ok(w)) = (Measures::new(mesh, policy), &want) {
+        let got = operators::cotan_laplacian_measured(mesh, &m);
+        assert_eq!(
+            w.col_ptr(),
+            got.col_ptr(),
+            "{name}, {policy:?}: measured, columns"
+        );
+        assert_eq!(
+            w.row_idx(),
+            got.row_idx(),
+            "{name}, {policy:?}: measured, rows"
+        );
+        let same = w
+            .val()
+            .iter()
+            .zip(got.val())
+            .all(|(a, b)| a.to_bits() == b.to_bits());
+        assert!(same, "{name}, {policy:?}: measured, values differ");
+    }
     // The borrowed-array form too, with the indices as a caller's int64 arrays hold them.
     let wide: Vec<[i64; 3]> = mesh.triangles.iter().map(|t| t.map(i64::from)).collect();
     for (t, borrowed) in [(1, false), (2, false), (3, false), (1, true), (2, true)] {

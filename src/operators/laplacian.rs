@@ -385,14 +385,35 @@ fn direct<T: Copy + Into<i64>, I: faer::Index>(
 ) -> Result<SparseColMat<I, f64>> {
     // The direct kernel in the loop; where a face needs the scaled one, the whole pass again
     // with it, in the same order.
-    let k = |p: &[DVec3; 3]| face_cotangents_direct(p, policy);
-    if let Some(l) = direct_with(positions, triangles, policy, k)? {
+    let corners = |t: [u32; 3]| t.map(|v| positions[v as usize]);
+    // The kernels name a face whose area is not representable; Measures::new's error says
+    // what overflows.
+    let named = |e| match e {
+        Error::InvalidMesh {
+            location: Location::Face(f),
+            ..
+        } => unrepresentable(positions, triangles, policy, f),
+        e => e,
+    };
+    let k = |_, t| face_cotangents_direct(&corners(t), policy);
+    if let Some(l) = direct_with(positions.len(), triangles, policy, k).map_err(named)? {
         return Ok(l);
     }
-    Ok(direct_with(positions, triangles, policy, |p| {
-        Some(face_cotangents(p, policy))
-    })?
-    .expect("the full kernel handles every face"))
+    let k = |_, t| Some(face_cotangents(&corners(t), policy));
+    Ok(direct_with(positions.len(), triangles, policy, k)
+        .map_err(named)?
+        .expect("the full kernel handles every face"))
+}
+
+/// [`cotan_laplacian`] from the cotangents `measures` holds for `mesh` (computed by
+/// [`Measures::new`] with its policy), instead of computing them again: the same matrix, bit
+/// for bit, for a caller that has the measures anyway ([`crate::Surface::laplacian`] before
+/// any topology exists). Needs no [`Topology`].
+pub fn cotan_laplacian_measured(mesh: &TriMesh, measures: &Measures) -> SparseMatrix {
+    let k = |f: usize, _| Some((0.0, measures.cotangents[f], FaceStatus::Valid));
+    direct_with(mesh.n_vertices(), &mesh.triangles, measures.policy, k)
+        .expect("usize holds every entry, and the measures' faces are valid")
+        .expect("the measures give every face")
 }
 
 /// A validated triangle's vertex indices as u32 (every index is in `0..V`, V < 2³²).
@@ -405,13 +426,13 @@ fn vertices<T: Copy + Into<i64>>(t: &[T; 3]) -> [u32; 3] {
 /// for a face.
 #[inline(always)]
 fn direct_with<T: Copy + Into<i64>, I: faer::Index>(
-    positions: &[DVec3],
+    n_vertices: usize,
     triangles: &[[T; 3]],
     policy: DegeneratePolicy,
-    kernel: impl Fn(&[DVec3; 3]) -> Option<(f64, [f64; 3], FaceStatus)>,
+    kernel: impl Fn(usize, [u32; 3]) -> Option<(f64, [f64; 3], FaceStatus)>,
 ) -> Result<Option<SparseColMat<I, f64>>> {
     // Side k of a face runs between corners k + 1 and k + 2, opposite corner k.
-    let mut counter = PairCounter::new(positions.len());
+    let mut counter = PairCounter::new(n_vertices);
     for t in triangles {
         let t = vertices(t);
         for k in 0..3 {
@@ -427,15 +448,14 @@ fn direct_with<T: Copy + Into<i64>, I: faer::Index>(
     // sums an edge's half-edges; the half is taken after the sum, as there.
     for (f, t) in triangles.iter().enumerate() {
         let t = vertices(t);
-        let corners = t.map(|v| positions[v as usize]);
-        let Some((_, cot, status)) = kernel(&corners) else {
+        let Some((_, cot, status)) = kernel(f, t) else {
             return Ok(None);
         };
         match status {
             FaceStatus::Valid => {}
             FaceStatus::Degenerate => bad.push(f),
             FaceStatus::Unrepresentable => {
-                return Err(unrepresentable(positions, triangles, policy, f));
+                return Err(Error::invalid(Location::Face(f), "area out of f64's range"));
             }
         }
         for k in 0..3 {

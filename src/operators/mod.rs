@@ -27,7 +27,9 @@ pub use gradient::{
 };
 
 pub(crate) use laplacian::VertexEdges;
-pub use laplacian::{LaplacianPattern, cotan_laplacian, cotan_laplacian_of, laplacian};
+pub use laplacian::{
+    LaplacianPattern, cotan_laplacian, cotan_laplacian_measured, cotan_laplacian_of, laplacian,
+};
 pub(crate) use mass::mass_shares_with;
 pub use mass::{MassKind, galerkin_mass, mass_diagonal};
 
