@@ -35,11 +35,11 @@ mod summary;
 pub use summary::{AnalyticError, CurvatureSummary, Stats, analytic_error};
 
 use crate::error::Result;
-use crate::geometry::scatter::scatter_corners;
+use crate::geometry::scatter::{Accumulators, scatter_corners, scatter_corners_into};
 use crate::geometry::{Measures, triangle};
 use crate::mesh::TriMesh;
 use crate::operators::{self, MassKind};
-use crate::slices::{prefaulted_collect, prefaulted_filled};
+use crate::slices::prefaulted_filled;
 use crate::topology::Topology;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -377,8 +377,18 @@ impl Curvature {
 
         // One pass over the faces for the chosen mass, the circumcentric areas (diagnostics),
         // the angle sums and the area-weighted normals: the kernels of mass_diagonal,
-        // angle_sums and vertex_normals, in one scatter (same sums, same order).
-        let fused = scatter_corners(nv, &mesh.triangles, |f| {
+        // angle_sums and vertex_normals, in one scatter (same sums, same order). The sums go
+        // straight into the outputs' memory: the area vectors into `normals` (normalised there
+        // below), the mass, circumcentric area and angle sum into `sums`, whose memory becomes
+        // `mass`; the angle defects are written over Θ. (A per-vertex struct of all four,
+        // copied out field by field, made this the job's peak.)
+        let mut normals: Vec<DVec3> = prefaulted_filled(nv, DVec3::ZERO);
+        let mut sums: Vec<[f64; 3]> = prefaulted_filled(nv, [0.0; 3]);
+        let mut outputs = CornerOutputs {
+            area_vector: &mut normals,
+            sums: &mut sums,
+        };
+        scatter_corners_into(&mut outputs, &mesh.triangles, |f| {
             // The corners, edge vectors and lengths once, for all the kernels below.
             let e = triangle::edge_vectors(&mesh.corners(f));
             let l2 = e.map(|v| v.length_squared());
@@ -402,35 +412,70 @@ impl Curvature {
                 area_vector: av,
             })
         });
-        let mass: Vec<f64> = prefaulted_collect(fused.par_iter().map(|v| v.mass));
 
         // Normals, oriented outward on closed oriented components.
-        let mut normals: Vec<DVec3> = prefaulted_collect(
-            fused
-                .par_iter()
-                .map(|v| triangle::normalize_or_zero(v.area_vector)),
-        );
-        if inward_components_flipped > 0 {
-            normals.par_iter_mut().enumerate().for_each(|(v, n)| {
-                if flipped(v as u32) {
-                    *n = -*n;
-                }
+        normals
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(4096)
+            .for_each(|(v, n)| {
+                let u = triangle::normalize_or_zero(*n);
+                *n = if inward_components_flipped > 0 && flipped(v as u32) {
+                    -u
+                } else {
+                    u
+                };
             });
-        }
 
-        let angle_defect: Vec<f64> = prefaulted_collect(
-            theta
-                .par_iter()
-                .zip(&fused)
-                .with_min_len(4096)
-                .map(|(t, s)| t - s.angle),
-        );
         let negative_circumcentric_areas = (0..nv)
             .into_par_iter()
             .with_min_len(4096)
-            .filter(|&i| referenced[i] && fused[i].circumcentric < 0.0)
+            .filter(|&i| referenced[i] && sums[i][1] < 0.0)
             .count();
-        drop(fused);
+
+        // The flat angle sums Θ are exact multiples of fl(π)/2, but the true angles of a face
+        // sum to π, not fl(π): summed over F faces that is a bias of F·(π − fl(π)) ≈ F·1.2e-16,
+        // far above rounding on large meshes. Compensate with π = fl(π) + PI_LO and sum
+        // with Neumaier's algorithm, so the residual measures only rounding. (Summed here,
+        // while Θ is at hand, before the angle defects are written over it.)
+        let (mut interior_sum, mut boundary_sum) = (Neumaier::default(), Neumaier::default());
+        for i in 0..nv {
+            if !referenced[i] {
+                continue;
+            }
+            let half_turns = theta[i] / std::f64::consts::PI; // an exact small multiple of 1/2
+            let acc = if boundary[i] {
+                &mut boundary_sum
+            } else {
+                &mut interior_sum
+            };
+            acc.add(theta[i] - sums[i][2]);
+            acc.add(half_turns * PI_LO);
+        }
+        let total_angle_defect = interior_sum.value();
+        let total_geodesic_curvature = boundary_sum.value();
+        let mut res = Neumaier::default();
+        res.add(total_angle_defect);
+        res.add(total_geodesic_curvature);
+        res.add(-2.0 * std::f64::consts::PI * chi as f64);
+        res.add(-2.0 * PI_LO * chi as f64);
+        let residual = res.value();
+
+        // D = Θ − Σθ, in Θ's memory.
+        let mut angle_defect = theta;
+        angle_defect
+            .par_iter_mut()
+            .zip(&sums)
+            .with_min_len(4096)
+            .for_each(|(t, s)| *t -= s[2]);
+        // The mass, moved to the front of `sums` (each value moves down, never over one still
+        // to be read), the rest of the block given back.
+        let mut mass = sums.into_flattened();
+        for i in 0..nv {
+            mass[i] = mass[3 * i];
+        }
+        mass.truncate(nv);
+        mass.shrink_to_fit();
 
         let valid = |i: usize| referenced[i] && mass[i] != 0.0 && mass[i].is_finite();
         let interior = |i: usize| valid(i) && !boundary[i];
@@ -497,34 +542,6 @@ impl Curvature {
             ));
         }
 
-        // The flat angle sums Θ are exact multiples of fl(π)/2, but the true angles of a face
-        // sum to π, not fl(π): summed over F faces that is a bias of F·(π − fl(π)) ≈ F·1.2e-16,
-        // far above rounding on large meshes. Compensate with π = fl(π) + PI_LO and sum
-        // with Neumaier's algorithm, so the residual measures only rounding.
-        let (mut interior_sum, mut boundary_sum) = (Neumaier::default(), Neumaier::default());
-        for i in 0..nv {
-            if !referenced[i] {
-                continue;
-            }
-            let half_turns = theta[i] / std::f64::consts::PI; // an exact small multiple of 1/2
-            let acc = if boundary[i] {
-                &mut boundary_sum
-            } else {
-                &mut interior_sum
-            };
-            acc.add(angle_defect[i]);
-            acc.add(half_turns * PI_LO);
-        }
-        let total_angle_defect = interior_sum.value();
-        let total_geodesic_curvature = boundary_sum.value();
-        let mut res = Neumaier::default();
-        res.add(total_angle_defect);
-        res.add(total_geodesic_curvature);
-        res.add(-2.0 * std::f64::consts::PI * chi as f64);
-        res.add(-2.0 * PI_LO * chi as f64);
-        let residual = res.value();
-        drop(theta);
-
         // Diagnostics.
         let obtuse_triangles = (0..nf)
             .into_par_iter()
@@ -576,7 +593,7 @@ impl Curvature {
 }
 
 /// What one face contributes to each of its corners in [`Curvature::compute`]'s single scatter.
-#[derive(Clone, Copy, Default)]
+#[derive(Clone, Copy)]
 struct CornerSums {
     mass: f64,
     circumcentric: f64,
@@ -584,13 +601,31 @@ struct CornerSums {
     area_vector: DVec3,
 }
 
-impl std::ops::AddAssign for CornerSums {
+/// Where [`Curvature::compute`]'s scatter adds each [`CornerSums`]: the area vector into one
+/// per-vertex array, the mass, circumcentric area and angle into another (each field summed as
+/// a per-vertex struct's field would be: the same additions in the same order).
+struct CornerOutputs<'a> {
+    area_vector: &'a mut [DVec3],
+    sums: &'a mut [[f64; 3]],
+}
+
+impl Accumulators<CornerSums> for CornerOutputs<'_> {
     #[inline]
-    fn add_assign(&mut self, o: CornerSums) {
-        self.mass += o.mass;
-        self.circumcentric += o.circumcentric;
-        self.angle += o.angle;
-        self.area_vector += o.area_vector;
+    fn len(&self) -> usize {
+        self.sums.len()
+    }
+    #[inline(always)]
+    fn prefetch(&self, v: usize) {
+        crate::slices::prefetch(&self.area_vector[v..]);
+        crate::slices::prefetch(&self.sums[v..]);
+    }
+    #[inline(always)]
+    fn add(&mut self, v: usize, x: CornerSums) {
+        self.area_vector[v] += x.area_vector;
+        let s = &mut self.sums[v];
+        s[0] += x.mass;
+        s[1] += x.circumcentric;
+        s[2] += x.angle;
     }
 }
 

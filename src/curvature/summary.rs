@@ -157,10 +157,15 @@ impl CurvatureSummary {
         builtin: Option<&Builtin>,
     ) -> CurvatureSummary {
         let c = curvature;
-        let interior: Vec<usize> = (0..mesh.n_vertices())
-            .filter(|&i| c.is_interior(i))
-            .collect();
-        let pick = |v: &[f64]| Stats::of(interior.iter().map(|&i| v[i]).collect());
+        // The interior values are gathered for each statistic in turn (Stats::of sorts a copy),
+        // without a list of the interior vertices beside them.
+        let n = mesh.n_vertices();
+        let interior = (0..n).filter(|&i| c.is_interior(i)).count();
+        let pick = |v: &[f64]| {
+            let mut values = Vec::with_capacity(interior);
+            values.extend((0..n).filter(|&i| c.is_interior(i)).map(|i| v[i]));
+            Stats::of(values)
+        };
         CurvatureSummary {
             source: source.to_string(),
             mass: c.mass_kind.name().to_string(),
@@ -173,7 +178,7 @@ impl CurvatureSummary {
             total_geodesic_curvature: c.gauss_bonnet.total_geodesic_curvature,
             gauss_bonnet_residual: c.gauss_bonnet.residual,
             total_mean_curvature: c.total_mean_curvature,
-            interior_vertices: interior.len(),
+            interior_vertices: interior,
             mean_curvature: pick(&c.mean_curvature),
             gaussian_curvature: pick(&c.gaussian_curvature),
             diagnostics: c.diagnostics.clone(),

@@ -28,13 +28,53 @@ where
     F: Fn(usize) -> [T; 3] + Sync,
 {
     let mut out = crate::slices::prefaulted_filled(n_vertices, T::default());
+    scatter_corners_into(&mut out[..], triangles, value);
+    out
+}
+
+/// Per-vertex accumulators that [`scatter_corners_into`] adds corner values into: one slice
+/// (`[T]`, what [`scatter_corners`] returns), or several slices each taking a part of the
+/// value, so that a caller's outputs are summed in place without a per-vertex struct to copy
+/// them out of.
+pub(crate) trait Accumulators<T>: Send {
+    /// The number of vertices.
+    fn len(&self) -> usize;
+    /// Hint that vertex `v`'s accumulators are about to be added to.
+    fn prefetch(&self, v: usize);
+    /// Add `x` to vertex `v`'s accumulators.
+    fn add(&mut self, v: usize, x: T);
+}
+
+impl<T: Copy + AddAssign + Send> Accumulators<T> for [T] {
+    #[inline]
+    fn len(&self) -> usize {
+        <[T]>::len(self)
+    }
+    #[inline(always)]
+    fn prefetch(&self, v: usize) {
+        crate::slices::prefetch(&self[v..]);
+    }
+    #[inline(always)]
+    fn add(&mut self, v: usize, x: T) {
+        self[v] += x;
+    }
+}
+
+/// As [`scatter_corners`], adding into `out` (which holds the starting values, usually zero):
+/// every vertex sums its corners in face order, for any number of threads.
+pub(crate) fn scatter_corners_into<T, F, A>(out: &mut A, triangles: &[[u32; 3]], value: F)
+where
+    T: Copy + Send + Sync,
+    F: Fn(usize) -> [T; 3] + Sync,
+    A: Accumulators<T> + ?Sized,
+{
     let threads = rayon::current_num_threads().max(1);
-    if threads == 1 || n_vertices < 4096 {
+    if threads == 1 || out.len() < 4096 {
         for (f, t) in triangles.iter().enumerate() {
             let v = value(f);
-            add_corners(&mut out, triangles, f, t, v);
+            add_corners(out, triangles, f, t, v);
         }
-        return out;
+        return;
     }
     // Blocks of faces, pipelined: while the pool computes the values of block b, one thread
     // adds those of block b − 1 into `out` in face order, as the loop above does. (Splitting
@@ -49,7 +89,7 @@ where
             || {
                 if let Some(b) = b.checked_sub(1) {
                     for (i, (t, &v)) in blocks[b].iter().zip(&done).enumerate() {
-                        add_corners(&mut out, triangles, b * BLOCK + i, t, v);
+                        add_corners(out, triangles, b * BLOCK + i, t, v);
                     }
                 }
             },
@@ -64,14 +104,13 @@ where
         );
         std::mem::swap(&mut next, &mut done);
     }
-    out
 }
 
 /// `out[t[k]] += v[k]` for the corners of face `f` (= `t`), prefetching the accumulators of
 /// the face AHEAD places on: they miss the cache on large meshes.
 #[inline(always)]
-fn add_corners<T: Copy + AddAssign>(
-    out: &mut [T],
+fn add_corners<T: Copy, A: Accumulators<T> + ?Sized>(
+    out: &mut A,
     triangles: &[[u32; 3]],
     f: usize,
     t: &[u32; 3],
@@ -79,11 +118,11 @@ fn add_corners<T: Copy + AddAssign>(
 ) {
     if let Some(u) = triangles.get(f + AHEAD) {
         for &i in u {
-            crate::slices::prefetch(&out[i as usize..]);
+            out.prefetch(i as usize);
         }
     }
     for k in 0..3 {
-        out[t[k] as usize] += v[k];
+        out.add(t[k] as usize, v[k]);
     }
 }
 

@@ -36,11 +36,10 @@ pub struct Topology {
     edge_offsets: Vec<u32>,
     /// Half-edges `3f + k` (face `f`, opposite corner `k`) grouped by edge.
     edge_corners: Vec<u32>,
-    /// Number of faces each vertex belongs to (0 for an unreferenced vertex).
-    vertex_face_count: Vec<u32>,
     /// Number of fans (edge-connected groups of incident faces) at each vertex.
     vertex_fans: Vec<u32>,
-    /// Component id of each vertex (`u32::MAX` for unreferenced vertices).
+    /// Component id of each vertex (`u32::MAX` for unreferenced vertices, so also whether a
+    /// face uses the vertex).
     vertex_component: Vec<u32>,
     n_components: usize,
     /// Boundary loops as ordered vertex cycles.
@@ -531,7 +530,6 @@ impl Topology {
             face_edge_signs,
             edge_offsets,
             edge_corners,
-            vertex_face_count,
             vertex_fans,
             vertex_component: Vec::new(),
             n_components: 0,
@@ -542,18 +540,18 @@ impl Topology {
         if !local_fans {
             topo.vertex_fans = topo.fans_by_union_find(tris);
         }
-        topo.analyse(mesh, components);
+        topo.analyse(mesh, components, &vertex_face_count);
         topo
     }
 
     /// The problems and structures that follow from the edges: unreferenced and non-manifold
     /// vertices, components (from the union-find over edges), boundary loops. (Duplicate faces:
-    /// on demand, [`Topology::problems`].)
-    fn analyse(&mut self, mesh: &TriMesh, uf: ConcurrentUnionFind) {
+    /// on demand, [`Topology::problems`].) `vertex_face_count` (faces at each vertex) is not
+    /// kept: `vertex_component` says whether it is zero.
+    fn analyse(&mut self, mesh: &TriMesh, uf: ConcurrentUnionFind, vertex_face_count: &[u32]) {
         let nv = self.n_vertices;
         let tris = &mesh.triangles;
         let mut problems = std::mem::take(&mut self.problems);
-        let vertex_face_count = &self.vertex_face_count;
         problems.unreferenced_vertices = (0..nv as u32)
             .into_par_iter()
             .with_min_len(4096)
@@ -765,7 +763,7 @@ impl Topology {
 
     /// Per vertex: whether some face uses it.
     pub fn is_referenced(&self, v: usize) -> bool {
-        self.vertex_face_count[v] > 0
+        self.vertex_component[v] != u32::MAX
     }
 
     /// Number of referenced vertices.
@@ -841,6 +839,12 @@ impl Topology {
             .into_par_iter()
             .with_min_len(4096)
             .all(|e| !self.is_boundary_edge(e))
+    }
+
+    /// The edges with three or more faces ([`Problems::non_manifold_edges`], without the
+    /// duplicate-face search that [`Topology::problems`] makes the first time).
+    pub fn non_manifold_edges(&self) -> &[u32] {
+        &self.problems.non_manifold_edges
     }
 
     /// Whether there are no non-manifold edges or vertices.

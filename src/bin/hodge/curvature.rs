@@ -239,7 +239,7 @@ fn print_human(s: &CurvatureSummary, topo: &Topology, builtin: bool, output: Opt
     println!();
     println!("diagnostics");
     let interior_edges =
-        topo.n_edges() - topo.boundary_edges().len() - topo.problems().non_manifold_edges.len();
+        topo.n_edges() - topo.boundary_edges().len() - topo.non_manifold_edges().len();
     let rows: [(String, String); 9] = [
         (
             "negative cotan weights".into(),
