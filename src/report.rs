@@ -139,12 +139,27 @@ impl CurvatureReport {
         mass: crate::operators::MassKind,
         flips: bool,
     ) -> crate::Result<CurvatureReport> {
-        Ok(CurvatureReport {
-            summary: surface.curvature_summary(mass)?,
+        Ok(CurvatureReport::with_summary(
+            surface.curvature_summary(mass)?,
+            surface,
+            flips,
+        ))
+    }
+
+    /// As [`CurvatureReport::new`] with the summary already made (by
+    /// [`crate::Surface::curvature_summary`] on `surface`), so that a caller that has it does
+    /// not compute its statistics again.
+    pub fn with_summary(
+        summary: crate::curvature::CurvatureSummary,
+        surface: &crate::Surface,
+        flips: bool,
+    ) -> CurvatureReport {
+        CurvatureReport {
+            summary,
             intrinsic_delaunay_flips: flips.then(|| {
                 crate::intrinsic::intrinsic_delaunay_flips(surface.mesh(), surface.topology()).ok()
             }),
-        })
+        }
     }
 }
 

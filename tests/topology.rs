@@ -56,6 +56,19 @@ fn check_conventions(m: &TriMesh, t: &Topology) {
         }
     }
     assert!(seen.iter().all(|&c| c == 1));
+    // A vertex is referenced exactly when some face uses it (and then has a component), and the
+    // non-manifold edges without the duplicate search are those of the full problem list.
+    let mut used = vec![false; m.n_vertices()];
+    for tri in &m.triangles {
+        for &v in tri {
+            used[v as usize] = true;
+        }
+    }
+    for (v, &u) in used.iter().enumerate() {
+        assert_eq!(t.is_referenced(v), u, "vertex {v}");
+        assert_eq!(t.vertex_component(v).is_some(), u, "vertex {v}");
+    }
+    assert_eq!(t.non_manifold_edges(), &t.problems().non_manifold_edges[..]);
     // Boundary loops walk boundary edges. On a manifold mesh each loop is a cycle using each
     // boundary edge once; where non-manifold edges make the boundary graph non-Eulerian, the
     // walk (one per component of that graph) may pass an edge twice, but still covers them all.

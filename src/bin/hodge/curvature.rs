@@ -61,8 +61,9 @@ pub fn run(args: Args) -> hodge::Result<()> {
         report.wrote(path);
     }
     if args.json.json {
-        let r = hodge::report::CurvatureReport::new(&surface, args.mass, args.flips)?;
-        print_stdout(&(envelope(&summary.source, &r) + "\n"))?;
+        let source = summary.source.clone();
+        let r = hodge::report::CurvatureReport::with_summary(summary, &surface, args.flips);
+        print_stdout(&(envelope(&source, &r) + "\n"))?;
     } else {
         print_human(
             &summary,
