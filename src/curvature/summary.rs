@@ -50,6 +50,79 @@ impl Stats {
             mean,
         })
     }
+
+    /// [`Stats::of`] the values `values[i]` with `keep(i)`, in index order, without copying
+    /// them: the same bits (the same sum and folds in the same order; the median's middle
+    /// values found by a radix selection on their total order instead of by sorting a copy).
+    /// `None` when no value is kept. Kept values must be finite.
+    pub fn of_kept(values: &[f64], keep: impl Fn(usize) -> bool) -> Option<Stats> {
+        let keep = &keep;
+        let kept = move || {
+            (0..values.len())
+                .filter(move |&i| keep(i))
+                .map(move |i| values[i])
+        };
+        let n = kept().count();
+        if n == 0 {
+            return None;
+        }
+        let mean = kept().sum::<f64>() / n as f64;
+        let (min, max) = kept().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+        let mid = n / 2;
+        let upper = select_rank(kept, mid);
+        let median = if n % 2 == 1 {
+            upper
+        } else {
+            // Stats::of takes the largest (f64::max) of the values left of the middle: the
+            // value of rank mid − 1, except that with both zeros there it may be either zero;
+            // the middle value is then at least +0, and the sum is the same for both zeros.
+            0.5 * (select_rank(kept, mid - 1) + upper)
+        };
+        Some(Stats {
+            min,
+            median,
+            max,
+            mean,
+        })
+    }
+}
+
+/// The key of `x` in the total order of `f64::total_cmp`, as an unsigned integer.
+#[inline]
+fn order_key(x: f64) -> u64 {
+    let b = x.to_bits();
+    if b >> 63 == 1 { !b } else { b | 1 << 63 }
+}
+
+/// The value whose key is `k` ([`order_key`]'s inverse).
+#[inline]
+fn from_order_key(k: u64) -> f64 {
+    f64::from_bits(if k >> 63 == 1 { k & !(1 << 63) } else { !k })
+}
+
+/// The value of rank `rank` (0-based) in the total order of the values `values()` yields (at
+/// least `rank + 1` of them), as `select_nth_unstable_by(rank, f64::total_cmp)` would place
+/// there: four passes, each a histogram of the next 16 bits of the keys among the values
+/// that agree with the bits chosen so far.
+fn select_rank<I: Iterator<Item = f64>>(values: impl Fn() -> I, rank: usize) -> f64 {
+    let (mut prefix, mut mask, mut rank) = (0u64, 0u64, rank);
+    let mut counts = vec![0usize; 1 << 16];
+    for shift in [48u32, 32, 16, 0] {
+        counts.fill(0);
+        for k in values().map(order_key).filter(|k| k & mask == prefix) {
+            counts[((k >> shift) & 0xffff) as usize] += 1;
+        }
+        let mut digit = 0;
+        while rank >= counts[digit] {
+            rank -= counts[digit];
+            digit += 1;
+        }
+        prefix |= (digit as u64) << shift;
+        mask |= 0xffff << shift;
+    }
+    from_order_key(prefix)
 }
 
 /// Max and root-mean-square errors of H and K against a built-in surface's analytic curvature,
@@ -157,15 +230,10 @@ impl CurvatureSummary {
         builtin: Option<&Builtin>,
     ) -> CurvatureSummary {
         let c = curvature;
-        // The interior values are gathered for each statistic in turn (Stats::of sorts a copy),
-        // without a list of the interior vertices beside them.
-        let n = mesh.n_vertices();
-        let interior = (0..n).filter(|&i| c.is_interior(i)).count();
-        let pick = |v: &[f64]| {
-            let mut values = Vec::with_capacity(interior);
-            values.extend((0..n).filter(|&i| c.is_interior(i)).map(|i| v[i]));
-            Stats::of(values)
-        };
+        // The statistics over the interior vertices without a copy of their values (the
+        // summary is made while the whole curvature is alive: a copy would be the job's peak).
+        let interior = (0..mesh.n_vertices()).filter(|&i| c.is_interior(i)).count();
+        let pick = |v: &[f64]| Stats::of_kept(v, |i| c.is_interior(i));
         CurvatureSummary {
             source: source.to_string(),
             mass: c.mass_kind.name().to_string(),
@@ -183,6 +251,70 @@ impl CurvatureSummary {
             gaussian_curvature: pick(&c.gaussian_curvature),
             diagnostics: c.diagnostics.clone(),
             analytic_error: builtin.and_then(|b| analytic_error(mesh, c, b)),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn bits(s: Option<Stats>) -> Option<[u64; 4]> {
+        s.map(|s| [s.min, s.median, s.max, s.mean].map(f64::to_bits))
+    }
+
+    /// Values drawn so that ties, both zeros, subnormals and both signs are common.
+    fn value() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            Just(0.0),
+            Just(-0.0),
+            Just(1.0),
+            Just(-1.0),
+            Just(f64::MIN_POSITIVE / 4.0),
+            Just(-f64::MIN_POSITIVE / 4.0),
+            Just(f64::MAX),
+            Just(f64::MIN),
+            -1e3..1e3f64,
+            any::<f64>().prop_filter("finite", |x| x.is_finite()),
+        ]
+    }
+
+    #[test]
+    fn kept_values_give_the_stats_of_their_copy_fixed_cases() {
+        let cases: [&[f64]; 7] = [
+            &[],
+            &[2.5],
+            &[-0.0, 0.0],
+            &[0.0, -0.0],
+            &[0.0, -0.0, -0.0, 0.0, 1.0, -1.0],
+            &[3.0, 1.0, 2.0, 1.0, 3.0, 2.0, 1.0, 1.0],
+            &[f64::MAX, f64::MIN, 5e-324, -5e-324],
+        ];
+        for v in cases {
+            assert_eq!(
+                bits(Stats::of_kept(v, |_| true)),
+                bits(Stats::of(v.to_vec())),
+                "{v:?}"
+            );
+        }
+        // Only the kept ones count.
+        let v = [9.0, 1.0, -9.0, 2.0, 0.0];
+        assert_eq!(
+            bits(Stats::of_kept(&v, |i| i % 2 == 1)),
+            bits(Stats::of(vec![1.0, 2.0]))
+        );
+        assert_eq!(Stats::of_kept(&v, |_| false), None);
+    }
+
+    proptest! {
+        #[test]
+        fn kept_values_give_the_stats_of_their_copy(
+            v in proptest::collection::vec(value(), 0..200),
+            keep in proptest::collection::vec(any::<bool>(), 200),
+        ) {
+            let copy: Vec<f64> = (0..v.len()).filter(|&i| keep[i]).map(|i| v[i]).collect();
+            prop_assert_eq!(bits(Stats::of_kept(&v, |i| keep[i])), bits(Stats::of(copy)));
         }
     }
 }
