@@ -62,23 +62,26 @@ impl Stats {
                 .filter(move |&i| keep(i))
                 .map(move |i| values[i])
         };
-        let n = kept().count();
+        // Count, sum, min and max in one pass. The sum is Stats::of's `sum()` written as the
+        // left fold it is, from the same starting value (that of an empty sum).
+        let zero = std::iter::empty::<f64>().sum::<f64>();
+        let (n, sum, min, max) = kept().fold(
+            (0usize, zero, f64::INFINITY, f64::NEG_INFINITY),
+            |(n, s, lo, hi), v| (n + 1, s + v, lo.min(v), hi.max(v)),
+        );
         if n == 0 {
             return None;
         }
-        let mean = kept().sum::<f64>() / n as f64;
-        let (min, max) = kept().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        });
+        let mean = sum / n as f64;
         let mid = n / 2;
-        let upper = select_rank(kept, mid);
         let median = if n % 2 == 1 {
-            upper
+            select_ranks(kept, [mid, mid])[0]
         } else {
             // Stats::of takes the largest (f64::max) of the values left of the middle: the
             // value of rank mid − 1, except that with both zeros there it may be either zero;
             // the middle value is then at least +0, and the sum is the same for both zeros.
-            0.5 * (select_rank(kept, mid - 1) + upper)
+            let [lower, upper] = select_ranks(kept, [mid - 1, mid]);
+            0.5 * (lower + upper)
         };
         Some(Stats {
             min,
@@ -89,11 +92,13 @@ impl Stats {
     }
 }
 
-/// The key of `x` in the total order of `f64::total_cmp`, as an unsigned integer.
+/// The key of `x` in the total order of `f64::total_cmp`, as an unsigned integer: all bits
+/// flipped for a negative `x`, the sign bit set for a positive one (without a branch: the signs
+/// of the values are not predictable).
 #[inline]
 fn order_key(x: f64) -> u64 {
     let b = x.to_bits();
-    if b >> 63 == 1 { !b } else { b | 1 << 63 }
+    b ^ (((b as i64 >> 63) as u64) | 1 << 63)
 }
 
 /// The value whose key is `k` ([`order_key`]'s inverse).
@@ -102,27 +107,91 @@ fn from_order_key(k: u64) -> f64 {
     f64::from_bits(if k >> 63 == 1 { k & !(1 << 63) } else { !k })
 }
 
-/// The value of rank `rank` (0-based) in the total order of the values `values()` yields (at
-/// least `rank + 1` of them), as `select_nth_unstable_by(rank, f64::total_cmp)` would place
-/// there: four passes, each a histogram of the next 16 bits of the keys among the values
-/// that agree with the bits chosen so far.
-fn select_rank<I: Iterator<Item = f64>>(values: impl Fn() -> I, rank: usize) -> f64 {
-    let (mut prefix, mut mask, mut rank) = (0u64, 0u64, rank);
-    let mut counts = vec![0usize; 1 << 16];
-    for shift in [48u32, 32, 16, 0] {
-        counts.fill(0);
-        for k in values().map(order_key).filter(|k| k & mask == prefix) {
-            counts[((k >> shift) & 0xffff) as usize] += 1;
-        }
-        let mut digit = 0;
-        while rank >= counts[digit] {
-            rank -= counts[digit];
-            digit += 1;
-        }
-        prefix |= (digit as u64) << shift;
-        mask |= 0xffff << shift;
+/// Candidates few enough to be copied out and selected among after a pass (512 KiB of keys).
+const GATHER: usize = 1 << 16;
+
+/// The values of ranks `ranks` (0-based, each below the number of values) in the total order
+/// of the values `values()` yields, as `select_nth_unstable_by(rank, f64::total_cmp)` would
+/// place there. A radix selection on the keys, 12 then 13 bits at a time: each pass counts, among
+/// the values whose keys agree with the bits chosen so far for a rank, how many fall in each
+/// bucket of the next bits, with the least and largest key there. A rank is found when its
+/// bucket holds one key value (the usual case after the first pass where many values are equal,
+/// as K's zeros on flat regions), or, once its candidates are at most [`GATHER`], by copying
+/// those out and selecting among them.
+fn select_ranks<I: Iterator<Item = f64>>(values: impl Fn() -> I, ranks: [usize; 2]) -> [f64; 2] {
+    struct Bucket {
+        count: usize,
+        least: u64,
+        largest: u64,
     }
-    from_order_key(prefix)
+    let empty = || Bucket {
+        count: 0,
+        least: u64::MAX,
+        largest: 0,
+    };
+    let (mut prefix, mut rank, mut mask) = ([0u64; 2], ranks, 0u64);
+    let mut found: [Option<u64>; 2] = [None; 2];
+    let mut buckets: [Vec<Bucket>; 2] = [Vec::new(), Vec::new()];
+    for (shift, width) in [(52u32, 12u32), (39, 13), (26, 13), (13, 13), (0, 13)] {
+        // The prefixes still searched for, once each; `group[j]` is rank j's.
+        let one = found[0].is_some() || found[1].is_some() || prefix[0] == prefix[1];
+        let group = if one { [0, 0] } else { [0, 1] };
+        let lead = if found[0].is_none() { 0 } else { 1 };
+        let prefixes = [prefix[lead], prefix[1]];
+        for b in &mut buckets {
+            b.clear();
+            b.resize_with(1 << width, empty);
+        }
+        let digits = (1u64 << width) - 1;
+        for k in values().map(order_key) {
+            let g = if k & mask == prefixes[0] {
+                0
+            } else if !one && k & mask == prefixes[1] {
+                1
+            } else {
+                continue;
+            };
+            let b = &mut buckets[g][((k >> shift) & digits) as usize];
+            b.count += 1;
+            b.least = b.least.min(k);
+            b.largest = b.largest.max(k);
+        }
+        mask |= digits << shift;
+        let mut left = 0;
+        for j in 0..2 {
+            if found[j].is_some() {
+                continue;
+            }
+            let bs = &buckets[group[j]];
+            let mut digit = 0;
+            while rank[j] >= bs[digit].count {
+                rank[j] -= bs[digit].count;
+                digit += 1;
+            }
+            prefix[j] |= (digit as u64) << shift;
+            if bs[digit].least == bs[digit].largest {
+                found[j] = Some(bs[digit].least);
+            } else {
+                left += bs[digit].count;
+            }
+        }
+        if found.iter().all(Option::is_some) {
+            break;
+        }
+        if left <= GATHER {
+            for j in 0..2 {
+                if found[j].is_none() {
+                    let mut keys: Vec<u64> = values()
+                        .map(order_key)
+                        .filter(|k| k & mask == prefix[j])
+                        .collect();
+                    found[j] = Some(*keys.select_nth_unstable(rank[j]).1);
+                }
+            }
+            break;
+        }
+    }
+    found.map(|k| from_order_key(k.expect("every key bit chosen: one key per bucket")))
 }
 
 /// Max and root-mean-square errors of H and K against a built-in surface's analytic curvature,
@@ -232,8 +301,14 @@ impl CurvatureSummary {
         let c = curvature;
         // The statistics over the interior vertices without a copy of their values (the
         // summary is made while the whole curvature is alive: a copy would be the job's peak).
-        let interior = (0..mesh.n_vertices()).filter(|&i| c.is_interior(i)).count();
-        let pick = |v: &[f64]| Stats::of_kept(v, |i| c.is_interior(i));
+        // (The interior vertices as bits, read by each pass of the statistics.)
+        let n = mesh.n_vertices();
+        let mut bits = vec![0u64; n.div_ceil(64)];
+        for i in (0..n).filter(|&i| c.is_interior(i)) {
+            bits[i / 64] |= 1 << (i % 64);
+        }
+        let interior = bits.iter().map(|b| b.count_ones() as usize).sum();
+        let pick = |v: &[f64]| Stats::of_kept(v, |i| bits[i / 64] >> (i % 64) & 1 == 1);
         CurvatureSummary {
             source: source.to_string(),
             mass: c.mass_kind.name().to_string(),
@@ -305,6 +380,52 @@ mod tests {
             bits(Stats::of(vec![1.0, 2.0]))
         );
         assert_eq!(Stats::of_kept(&v, |_| false), None);
+    }
+
+    #[test]
+    fn kept_values_give_the_stats_of_their_copy_past_the_gather_bound() {
+        // More candidates than GATHER in one bucket after the first passes, so that the
+        // selection goes on to later passes: a narrow band above 1 (same binade, same next 13
+        // bits), the same with both signs around a large block of equal values, and many zeros
+        // with both signs among a spread.
+        let n = 3 * GATHER + 1001;
+        let band: Vec<f64> = (0..n)
+            .map(|i| 1.0 + ((i * 7919) % n) as f64 * 1e-12)
+            .collect();
+        let signed: Vec<f64> = (0..n)
+            .map(|i| match i % 5 {
+                0 | 1 => 0.75,
+                2 => 0.75 + (i % 977) as f64 * 1e-15,
+                3 => -0.75 - (i % 613) as f64 * 1e-15,
+                _ => (i as f64 - n as f64 / 2.0) * 1e-3,
+            })
+            .collect();
+        let zeros: Vec<f64> = (0..n)
+            .map(|i| match i % 7 {
+                0..=2 => 0.0,
+                3 => -0.0,
+                4 => 1e-300 * i as f64,
+                _ => -(i as f64),
+            })
+            .collect();
+        for v in [&band, &signed, &zeros] {
+            for len in [v.len(), v.len() - 1] {
+                let v = &v[..len];
+                assert_eq!(
+                    bits(Stats::of_kept(v, |_| true)),
+                    bits(Stats::of(v.to_vec())),
+                    "{} values from {:?}",
+                    len,
+                    &v[..4]
+                );
+                assert_eq!(
+                    bits(Stats::of_kept(v, |i| i % 3 != 1)),
+                    bits(Stats::of(
+                        (0..len).filter(|i| i % 3 != 1).map(|i| v[i]).collect()
+                    )),
+                );
+            }
+        }
     }
 
     proptest! {
