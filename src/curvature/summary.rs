@@ -20,41 +20,14 @@ pub struct Stats {
 
 impl Stats {
     /// Statistics of `values`, `None` when it is empty. Values must be finite.
-    pub fn of(mut values: Vec<f64>) -> Option<Stats> {
-        let n = values.len();
-        if n == 0 {
-            return None;
-        }
-        let mean = values.iter().sum::<f64>() / n as f64;
-        let (min, max) = values
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
-                (lo.min(v), hi.max(v))
-            });
-        let mid = n / 2;
-        let (_, &mut upper, _) = values.select_nth_unstable_by(mid, f64::total_cmp);
-        let median = if n % 2 == 1 {
-            upper
-        } else {
-            // The lower middle is the largest of the values left of `mid`.
-            let lower = values[..mid]
-                .iter()
-                .copied()
-                .fold(f64::NEG_INFINITY, f64::max);
-            0.5 * (lower + upper)
-        };
-        Some(Stats {
-            min,
-            median,
-            max,
-            mean,
-        })
+    pub fn of(values: Vec<f64>) -> Option<Stats> {
+        Stats::of_kept(&values, |_| true)
     }
 
-    /// [`Stats::of`] the values `values[i]` with `keep(i)`, in index order, without copying
-    /// them: the same bits (the same sum and folds in the same order; the median's middle
-    /// values found by a radix selection on their total order instead of by sorting a copy).
-    /// `None` when no value is kept. Kept values must be finite.
+    /// The statistics of the values `values[i]` with `keep(i)`, `None` when no value is kept.
+    /// Kept values must be finite. Computed in place: the mean sums them in index order, the
+    /// median's middle values are found by a radix selection on their total order (the median
+    /// of an even count is the mean of the two middle values), without a copy.
     pub fn of_kept(values: &[f64], keep: impl Fn(usize) -> bool) -> Option<Stats> {
         let keep = &keep;
         let kept = move || {
@@ -62,8 +35,8 @@ impl Stats {
                 .filter(move |&i| keep(i))
                 .map(move |i| values[i])
         };
-        // Count, sum, min and max in one pass. The sum is Stats::of's `sum()` written as the
-        // left fold it is, from the same starting value (that of an empty sum).
+        // Count, sum, min and max in one pass. The sum is `Iterator::sum` written as the left
+        // fold it is, from the same starting value (that of an empty sum).
         let zero = std::iter::empty::<f64>().sum::<f64>();
         let (n, sum, min, max) = kept().fold(
             (0usize, zero, f64::INFINITY, f64::NEG_INFINITY),
@@ -77,9 +50,6 @@ impl Stats {
         let median = if n % 2 == 1 {
             select_ranks(kept, [mid, mid])[0]
         } else {
-            // Stats::of takes the largest (f64::max) of the values left of the middle: the
-            // value of rank mid − 1, except that with both zeros there it may be either zero;
-            // the middle value is then at least +0, and the sum is the same for both zeros.
             let [lower, upper] = select_ranks(kept, [mid - 1, mid]);
             0.5 * (lower + upper)
         };
@@ -339,6 +309,41 @@ mod tests {
         s.map(|s| [s.min, s.median, s.max, s.mean].map(f64::to_bits))
     }
 
+    /// The statistics by sorting a copy (what `Stats::of` did before the selection; the
+    /// reference the selection must match bit for bit): the sum in order, the middle by
+    /// `select_nth_unstable_by(total_cmp)`, the lower middle of an even count as the largest
+    /// (`f64::max`) of the values left of it, which with both zeros there may be either zero
+    /// (the middle value is then at least +0, and the sum is the same).
+    fn sorted(mut values: Vec<f64>) -> Option<Stats> {
+        let n = values.len();
+        if n == 0 {
+            return None;
+        }
+        let mean = values.iter().sum::<f64>() / n as f64;
+        let (min, max) = values
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            });
+        let mid = n / 2;
+        let (_, &mut upper, _) = values.select_nth_unstable_by(mid, f64::total_cmp);
+        let median = if n % 2 == 1 {
+            upper
+        } else {
+            let lower = values[..mid]
+                .iter()
+                .copied()
+                .fold(f64::NEG_INFINITY, f64::max);
+            0.5 * (lower + upper)
+        };
+        Some(Stats {
+            min,
+            median,
+            max,
+            mean,
+        })
+    }
+
     /// Values drawn so that ties, both zeros, subnormals and both signs are common.
     fn value() -> impl Strategy<Value = f64> {
         prop_oneof![
@@ -369,7 +374,12 @@ mod tests {
         for v in cases {
             assert_eq!(
                 bits(Stats::of_kept(v, |_| true)),
+                bits(sorted(v.to_vec())),
+                "{v:?}"
+            );
+            assert_eq!(
                 bits(Stats::of(v.to_vec())),
+                bits(sorted(v.to_vec())),
                 "{v:?}"
             );
         }
@@ -377,7 +387,7 @@ mod tests {
         let v = [9.0, 1.0, -9.0, 2.0, 0.0];
         assert_eq!(
             bits(Stats::of_kept(&v, |i| i % 2 == 1)),
-            bits(Stats::of(vec![1.0, 2.0]))
+            bits(sorted(vec![1.0, 2.0]))
         );
         assert_eq!(Stats::of_kept(&v, |_| false), None);
     }
@@ -413,14 +423,14 @@ mod tests {
                 let v = &v[..len];
                 assert_eq!(
                     bits(Stats::of_kept(v, |_| true)),
-                    bits(Stats::of(v.to_vec())),
+                    bits(sorted(v.to_vec())),
                     "{} values from {:?}",
                     len,
                     &v[..4]
                 );
                 assert_eq!(
                     bits(Stats::of_kept(v, |i| i % 3 != 1)),
-                    bits(Stats::of(
+                    bits(sorted(
                         (0..len).filter(|i| i % 3 != 1).map(|i| v[i]).collect()
                     )),
                 );
@@ -435,7 +445,7 @@ mod tests {
             keep in proptest::collection::vec(any::<bool>(), 200),
         ) {
             let copy: Vec<f64> = (0..v.len()).filter(|&i| keep[i]).map(|i| v[i]).collect();
-            prop_assert_eq!(bits(Stats::of_kept(&v, |i| keep[i])), bits(Stats::of(copy)));
+            prop_assert_eq!(bits(Stats::of_kept(&v, |i| keep[i])), bits(sorted(copy)));
         }
     }
 }
