@@ -61,8 +61,9 @@ pub fn run(args: Args) -> hodge::Result<()> {
         report.wrote(path);
     }
     if args.json.json {
-        let r = hodge::report::CurvatureReport::new(&surface, args.mass, args.flips)?;
-        print_stdout(&(envelope(&summary.source, &r) + "\n"))?;
+        let source = summary.source.clone();
+        let r = hodge::report::CurvatureReport::with_summary(summary, &surface, args.flips);
+        print_stdout(&(envelope(&source, &r) + "\n"))?;
     } else {
         print_human(
             &summary,
@@ -239,7 +240,7 @@ fn print_human(s: &CurvatureSummary, topo: &Topology, builtin: bool, output: Opt
     println!();
     println!("diagnostics");
     let interior_edges =
-        topo.n_edges() - topo.boundary_edges().len() - topo.problems().non_manifold_edges.len();
+        topo.n_edges() - topo.boundary_edges().len() - topo.non_manifold_edges().len();
     let rows: [(String, String); 9] = [
         (
             "negative cotan weights".into(),
