@@ -1,7 +1,7 @@
 //! Slice helpers of the parallel passes, and the crate's one memory policy: large buffers are
-//! mapped ahead of their first write ([`prefaulted_collect`], [`prefaulted_with_capacity`]).
-//! Public for callers that fill large buffers for the crate (the Python package's input
-//! conversion); the rest is crate-private.
+//! mapped ahead of their first write. [`prefaulted_collect`] is public for callers that fill
+//! large buffers for the crate (the Python package's input conversion); the rest is
+//! crate-private.
 
 use rayon::prelude::*;
 
@@ -149,11 +149,8 @@ pub(crate) fn prefault<T>(x: &mut [T]) {
     }
 }
 
-/// `Vec::with_capacity(n)`, its room already mapped: from 4 MiB on, on Linux 5.14 and later,
-/// the pages are populated for writing (`madvise(MADV_POPULATE_WRITE)`, a run of pages per
-/// call, in parallel), which costs about a fifth of faulting them in one by one on first
-/// write; elsewhere it is a plain `Vec::with_capacity`.
-pub fn prefaulted_with_capacity<T>(n: usize) -> Vec<T> {
+/// `Vec::with_capacity(n)`, its room already mapped ([`prefault`]).
+pub(crate) fn prefaulted_with_capacity<T>(n: usize) -> Vec<T> {
     let mut v = Vec::with_capacity(n);
     prefault(&mut v.spare_capacity_mut()[..n]);
     v
@@ -170,7 +167,10 @@ pub(crate) fn prefaulted_filled<T: Copy + Send + Sync>(n: usize, x: T) -> Vec<T>
     v
 }
 
-/// `it.collect()` into memory mapped ahead ([`prefaulted_with_capacity`]).
+/// `it.collect()` into memory mapped ahead: from 4 MiB on, on Linux 5.14 and later, the
+/// pages are populated for writing (`madvise(MADV_POPULATE_WRITE)`, a run of pages per call, in
+/// parallel), which costs about a fifth of faulting them in one by one on first write;
+/// elsewhere it is a plain `collect`.
 pub fn prefaulted_collect<T: Send>(it: impl IndexedParallelIterator<Item = T>) -> Vec<T> {
     let mut v = prefaulted_with_capacity(it.len());
     it.collect_into_vec(&mut v);

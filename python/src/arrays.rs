@@ -329,28 +329,21 @@ fn int32_array<'py>(py: Python<'py>, v: Vec<u32>) -> PyResult<Bound<'py, PyAny>>
     Ok(unsafe { borrow(&owner, ArrayView::from(view), true) }?.into_any())
 }
 
-/// As [`csc_parts`] for a matrix built with 32-bit indices (`cotan_laplacian_of::<_, u32>`):
-/// its indices are SciPy's int32 as they are, when they fit below 2³¹ (else widened once).
+/// As [`csc_parts`] for a matrix built with 32-bit indices (`cotan_laplacian_of::<_, u32>`,
+/// called only when every index fits below 2³¹): its indices are SciPy's int32 as they are.
+///
+/// # Panics
+/// If `m` is not compact or an index does not fit int32 (the caller's check was wrong).
 pub(crate) fn csc_parts_u32<'py>(
     py: Python<'py>,
     m: SparseColMat<u32, f64>,
 ) -> PyResult<Bound<'py, PyTuple>> {
     let (nrows, ncols) = (m.nrows(), m.ncols());
     let nnz = m.compute_nnz();
-    if m.symbolic().col_nnz().is_some() || nnz.max(nrows).max(ncols) > i32::MAX as usize {
-        let (sym, vals) = m.into_parts();
-        let (r, c, col_ptr, col_nnz, row_idx) = sym.into_parts();
-        let widen = |v: Vec<u32>| v.into_iter().map(|x| x as usize).collect();
-        let col_nnz = col_nnz.map(widen);
-        let sym = faer::sparse::SymbolicSparseColMat::new_checked(
-            r,
-            c,
-            widen(col_ptr),
-            col_nnz,
-            widen(row_idx),
-        );
-        return csc_parts(py, SparseMatrix::new(sym, vals));
-    }
+    assert!(
+        m.symbolic().col_nnz().is_none() && nnz.max(nrows).max(ncols) <= i32::MAX as usize,
+        "a 32-bit matrix for SciPy must be compact with int32 indices"
+    );
     let (sym, mut vals) = m.into_parts();
     let (_, _, col_ptr, _, mut row_idx) = sym.into_parts();
     vals.truncate(nnz);

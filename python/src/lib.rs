@@ -290,8 +290,9 @@ fn default_mass(laplacian: &str) -> PyResult<&'static str> {
 /// _time_rust_job(V, F, job) -> seconds: for benches/python_anchors.py, the Rust side of a
 /// Python call timed inside Rust on the same arrays (the mesh is built before the clock
 /// starts): "laplacian" is operators::cotan_laplacian_of with 32-bit indices, as
-/// `cotan_laplacian(V, F)` calls it (the array checks and the kernel, no topology), "curvature" is Topology +
-/// Measures + Curvature::compute (mixed), the anchors bench's `meancurv_pipeline`.
+/// `cotan_laplacian(V, F)` calls it (the array checks and the kernel, no topology),
+/// "curvature" is Topology + Measures + Curvature::compute (mixed), the anchors bench's
+/// `meancurv_pipeline`.
 #[pyfunction]
 fn _time_rust_job(
     py: Python<'_>,

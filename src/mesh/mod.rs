@@ -113,6 +113,7 @@ impl TriMesh {
         (lo, hi)
     }
 }
+
 /// Check the invariants of [`TriMesh::new`] on borrowed arrays (positions, and triangles of
 /// any integer index type, as a caller's flat arrays hold them): at least one triangle, at
 /// most 2³² − 1 vertices, finite positions, every index in `0..positions.len()`.

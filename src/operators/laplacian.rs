@@ -345,8 +345,9 @@ pub fn laplacian(topo: &Topology, measures: &Measures) -> SparseMatrix {
 /// How: one pass over the faces counts each vertex's sides, one more computes each face's
 /// cotangents (the kernel of [`Measures::new`]) and puts each side's into both columns of its
 /// vertex pair, in face order; each column is then sorted by row and its equal rows summed in
-/// that order (the assembly the intrinsic Laplacians use too, [`crate::intrinsic::laplacian`]). One thread:
-/// at 1.5M triangles this takes about 0.55–0.6 of the topology that the pattern needs alone.
+/// that order (the assembly the intrinsic Laplacians use too, [`crate::intrinsic::laplacian`]).
+/// One thread: at 1.5M triangles this takes about 0.55–0.6 of the topology that the pattern
+/// needs alone.
 ///
 /// # Errors
 /// [`Error::InvalidMesh`] naming a face whose area is not representable in f64, as
