@@ -264,8 +264,10 @@ fn is_stale_temporary(name: &str) -> bool {
     ours && random.len() == 6 && random.bytes().all(|b| b.is_ascii_alphanumeric())
 }
 
-/// Write one file of the staged export: created new, filled through a buffered writer, synced.
-fn write_file<F>(path: &Path, write: F) -> Result<()>
+/// Write one file of the staged export: created new, filled through a buffered writer, and
+/// handed to `staging` to be synced before the commit ([`replace::Staging::sync_later`]); a
+/// failed sync names `shown`, the file as the user will see it.
+fn write_file<F>(staging: &mut replace::Staging, path: &Path, shown: &Path, write: F) -> Result<()>
 where
     F: FnOnce(&mut std::io::BufWriter<&mut std::fs::File>) -> Result<()>,
 {
@@ -278,7 +280,7 @@ where
         write(&mut w)?;
         w.flush().map_err(|e| Error::io(path, e))?;
     }
-    f.sync_all().map_err(|e| Error::io(path, e))
+    staging.sync_later(f, shown)
 }
 
 /// Check an export before anything is computed: `compress` only with npz, `dir` usable, and
@@ -398,7 +400,7 @@ pub fn export_requests(
     // On first use, after the first quantity: its E may then come from L (no topology).
     let mesh_line_cell = std::cell::OnceCell::new();
     let mesh_line = || mesh_line_cell.get_or_init(|| source.mesh_line()).clone();
-    let staging = target.stage()?;
+    let mut staging = target.stage()?;
     let mut entries = Vec::new();
     let mut skipped = Vec::new();
     for (request, file) in &targets {
@@ -462,7 +464,8 @@ pub fn export_requests(
         // Errors name the file as the user will see it.
         let shown = dir.join(file);
         let mut storage = String::new();
-        write_file(&staging.path().join(file), |w| {
+        let path = staging.path().join(file);
+        write_file(&mut staging, &path, &shown, |w| {
             storage = write_payload(w, &payload, &info, opts, &comments, &shown)?;
             Ok(())
         })
@@ -524,7 +527,8 @@ pub fn export_requests(
         skipped: kept_skipped,
     };
     let manifest_path = dir.join(MANIFEST);
-    write_file(&staging.path().join(MANIFEST), |w| {
+    let path = staging.path().join(MANIFEST);
+    write_file(&mut staging, &path, &manifest_path, |w| {
         manifest.write(w, &manifest_path)
     })?;
     staging.commit(&target)?;

@@ -215,6 +215,7 @@ impl Target {
             _lock: lock,
             created,
             committed: false,
+            syncing: Vec::new(),
         })
     }
 
@@ -237,6 +238,9 @@ pub(crate) struct Staging {
     _lock: Option<std::fs::File>,
     created: Vec<PathBuf>,
     committed: bool,
+    /// The files written and being synced, each on its own thread ([`Staging::sync_later`]),
+    /// with the path their errors name.
+    syncing: Vec<(PathBuf, std::thread::JoinHandle<std::io::Result<()>>)>,
 }
 
 impl Staging {
@@ -266,9 +270,49 @@ impl Staging {
         Ok(())
     }
 
-    /// Sync the staging folder and swap it in for the destination; then remove the old
-    /// export.
+    /// Sync `file` (written in full, flushed) to disk before [`Staging::commit`] swaps the
+    /// folder in, on a thread of its own, so that the disk's wait overlaps the work that
+    /// follows (the next quantity's computation and write): the export's largest file waited
+    /// 88 ms in its `fsync` at 1.5M triangles. The thread only waits on the disk; where one
+    /// cannot be started, the file is synced here. Errors name `shown`, and are returned by
+    /// `commit`.
+    pub(crate) fn sync_later(&mut self, file: std::fs::File, shown: &Path) -> Result<()> {
+        let file = std::sync::Arc::new(file);
+        let f = std::sync::Arc::clone(&file);
+        match std::thread::Builder::new()
+            .name("hodge-sync".into())
+            .spawn(move || f.sync_all())
+        {
+            Ok(handle) => {
+                self.syncing.push((shown.to_path_buf(), handle));
+                Ok(())
+            }
+            Err(_) => file.sync_all().map_err(io(shown)),
+        }
+    }
+
+    /// Wait for the files of [`Staging::sync_later`]: the first error, naming its file.
+    fn wait_for_syncs(&mut self) -> Result<()> {
+        let mut first = Ok(());
+        for (shown, handle) in self.syncing.drain(..) {
+            let r = match handle.join() {
+                Ok(r) => r.map_err(io(&shown)),
+                Err(_) => Err(Error::io(
+                    &shown,
+                    std::io::Error::other("the thread syncing it panicked"),
+                )),
+            };
+            if first.is_ok() {
+                first = r;
+            }
+        }
+        first
+    }
+
+    /// Wait for every file to be on disk, sync the staging folder and swap it in for the
+    /// destination; then remove the old export.
     pub(crate) fn commit(mut self, target: &Target) -> Result<()> {
+        self.wait_for_syncs()?;
         sync_dir(&self.path).map_err(io(&target.shown))?;
         let exists = target.abs.exists();
         let swapped = while_listed_paths_hold(|| {
@@ -307,6 +351,8 @@ impl Staging {
 
 impl Drop for Staging {
     fn drop(&mut self) {
+        // No thread is left syncing a file of a folder being removed.
+        let _ = self.wait_for_syncs();
         // After an exchange this is the old export; before a commit, the unfinished new one.
         let _ = std::fs::remove_dir_all(&self.path);
         if !self.committed {

@@ -12,9 +12,10 @@
 
 use super::csc_from_valid_pattern;
 use crate::error::{Error, Result};
-use crate::slices::prefaulted_filled;
+use crate::slices::prefaulted_with_capacity;
 use faer::Index;
 use faer::sparse::SparseColMat;
+use std::mem::MaybeUninit;
 
 /// The first pass: how many pairs each vertex is in (an upper bound of its column's length).
 #[derive(Debug)]
@@ -65,19 +66,42 @@ impl PairCounter {
         Ok(Columns {
             bound,
             fill,
-            row_idx: prefaulted_filled(cap, I::truncate(0)),
-            values: prefaulted_filled(cap, 0.0),
+            row_idx: uninit(cap),
+            values: uninit(cap),
         })
     }
 }
 
-/// The second pass: the pairs' weights in their columns, then the matrix.
+/// `cap` slots of prefaulted memory, not written: every slot is written (by
+/// [`Columns::push`] or [`Columns::finish`]'s compaction) before it is read, so the zero fill
+/// of the 16 bytes × (6F + V) slots (about 15 ms at 1.5M triangles) is not paid.
+fn uninit<T>(cap: usize) -> Vec<MaybeUninit<T>> {
+    let mut v = prefaulted_with_capacity(cap);
+    // SAFETY: MaybeUninit needs no initialisation, and the capacity is at least `cap`.
+    unsafe { v.set_len(cap) };
+    v
+}
+
+/// `v`'s first `n` slots as a vector of values.
+///
+/// # Safety
+/// Each of them must have been written.
+unsafe fn assume_init<T>(mut v: Vec<MaybeUninit<T>>, n: usize) -> Vec<T> {
+    v.truncate(n);
+    v.shrink_to_fit();
+    let mut v = std::mem::ManuallyDrop::new(v);
+    // SAFETY: MaybeUninit<T> has T's layout, and the caller promises the `n` values written.
+    unsafe { Vec::from_raw_parts(v.as_mut_ptr().cast::<T>(), v.len(), v.capacity()) }
+}
+
+/// The second pass: the pairs' weights in their columns, then the matrix. Column `j` holds
+/// its pairs in slots `bound[j] + 1 .. fill[j]`, the only ones written before [`Columns::finish`].
 #[derive(Debug)]
 pub(crate) struct Columns<I> {
     bound: Vec<usize>,
     fill: Vec<usize>,
-    row_idx: Vec<I>,
-    values: Vec<f64>,
+    row_idx: Vec<MaybeUninit<I>>,
+    values: Vec<MaybeUninit<f64>>,
 }
 
 impl<I: Index> Columns<I> {
@@ -90,8 +114,8 @@ impl<I: Index> Columns<I> {
         for (col, row) in [(a as usize, b), (b as usize, a)] {
             let p = self.fill[col];
             assert!(p < self.bound[col + 1], "more pairs than counted");
-            self.row_idx[p] = I::truncate(row as usize);
-            self.values[p] = w;
+            self.row_idx[p].write(I::truncate(row as usize));
+            self.values[p].write(w);
             self.fill[col] = p + 1;
         }
     }
@@ -108,30 +132,37 @@ impl<I: Index> Columns<I> {
         } = self;
         let n = fill.len();
         let mut col_ptr = vec![I::truncate(0); n + 1];
+        // Slot p of column j, in bound[j] + 1 .. fill[j], was written by `push` (and the sort
+        // below only moves values within that range).
+        // SAFETY (of each read below): p lies in such a range.
+        let get = |x: &[MaybeUninit<I>], y: &[MaybeUninit<f64>], p: usize| unsafe {
+            (x[p].assume_init(), y[p].assume_init())
+        };
         let mut out = 0usize;
         for j in 0..n {
             let (lo, hi) = (bound[j] + 1, fill[j]);
             // Stable insertion sort by row (a column has a handful of entries).
             for p in lo + 1..hi {
-                let (r, v) = (row_idx[p], values[p]);
+                let (r, v) = get(&row_idx, &values, p);
                 let mut q = p;
-                while q > lo && row_idx[q - 1] > r {
+                while q > lo && get(&row_idx, &values, q - 1).0 > r {
                     row_idx[q] = row_idx[q - 1];
                     values[q] = values[q - 1];
                     q -= 1;
                 }
-                row_idx[q] = r;
-                values[q] = v;
+                row_idx[q].write(r);
+                values[q].write(v);
             }
+            // The merged column moves down to `out` ≤ its reading position: every slot of
+            // 0..out is written once the column is done.
             let mut diag = 0.0;
             let mut diag_at = usize::MAX;
             let mut p = lo;
             while p < hi {
-                let r = row_idx[p];
-                let mut w = values[p];
+                let (r, mut w) = get(&row_idx, &values, p);
                 p += 1;
-                while p < hi && row_idx[p] == r {
-                    w += values[p];
+                while p < hi && get(&row_idx, &values, p).0 == r {
+                    w += get(&row_idx, &values, p).1;
                     p += 1;
                 }
                 if diag_at == usize::MAX && r.zx() > j {
@@ -140,25 +171,23 @@ impl<I: Index> Columns<I> {
                 }
                 let x = -(w * scale);
                 diag -= x;
-                row_idx[out] = r;
-                values[out] = x;
+                row_idx[out].write(r);
+                values[out].write(x);
                 out += 1;
             }
             if diag_at == usize::MAX {
                 diag_at = out;
                 out += 1;
             }
-            row_idx[diag_at] = I::truncate(j);
-            values[diag_at] = diag;
+            row_idx[diag_at].write(I::truncate(j));
+            values[diag_at].write(diag);
             col_ptr[j + 1] = I::truncate(out);
         }
         drop((bound, fill));
         // Give back the room of the merged pairs (an interior edge was counted from both its
         // faces): about 45 % of both arrays on a closed surface.
-        row_idx.truncate(out);
-        row_idx.shrink_to_fit();
-        values.truncate(out);
-        values.shrink_to_fit();
+        // SAFETY: the loop above wrote every slot of 0..out.
+        let (row_idx, values) = unsafe { (assume_init(row_idx, out), assume_init(values, out)) };
         csc_from_valid_pattern(n, col_ptr, row_idx, values)
     }
 }
