@@ -339,20 +339,6 @@ impl Curvature {
             (topo.boundary_vertices(), referenced)
         };
 
-        // The cotan weights (L), and Lx (the area gradient).
-        let weights = operators::cotan_weights(topo, measures);
-        let negative_cotan_weights = weights.par_iter().filter(|&&w| w < 0.0).count();
-        let non_delaunay_edges = (0..topo.n_edges())
-            .into_par_iter()
-            .filter(|&e| weights[e] < 0.0 && topo.edge_face_count(e) == 2)
-            .count();
-        // L applied from its edge weights and the vertex–edge incidence, without storing the
-        // matrix: bit-identical to `symmetric_mul_points(&laplacian(..), x)` (same products, same
-        // order) at a fraction of the memory (no usize row indices, no values).
-        let area_gradient =
-            operators::VertexEdges::new(topo).mul_points(&topo.edges, &weights, &mesh.positions);
-        drop(weights);
-
         // Components oriented inward: their normals, and the signs of their turning angles, are
         // reversed below, so that every reported quantity is that of the outward orientation.
         let flips = inward_components(mesh, topo);
@@ -362,18 +348,44 @@ impl Curvature {
                 && topo.vertex_component(v as usize).is_some_and(|c| flips[c])
         };
 
-        // Before the per-vertex outputs exist: its per-face normals are the largest transient
-        // buffer after L. Summed without storing the per-edge values (the same bits as summing
-        // hinge_mean_curvature when no component is flipped and no face dropped).
-        let total_mean_curvature =
-            crate::geometry::sum_edge_turning(mesh, topo, Some(measures), |e, psi, edge| {
+        // One pass over the edges for the cotan weights (L) and the total mean curvature: both
+        // read the same two faces of each edge. The weights are `operators::cotan_weights`'
+        // kernel; the total is summed without storing the per-edge values (the same bits as
+        // summing hinge_mean_curvature when no component is flipped and no face dropped).
+        // Before the per-vertex outputs exist: the turning angles' per-face normals are the
+        // largest transient buffer after L.
+        let cot = &measures.cotangents;
+        let mut weights = prefaulted_filled(topo.n_edges(), 0.0);
+        let total_mean_curvature = crate::geometry::sum_edge_turning(
+            mesh,
+            topo,
+            Some(measures),
+            Some(cot),
+            &mut weights,
+            |e, psi, edge, w| {
+                *w = operators::cotan_weight(topo, cot, e);
                 let psi = if flipped(topo.edges[e][0]) {
                     triangle::reversed_turning_angle(psi)
                 } else {
                     psi
                 };
                 hinge_kernel(psi, edge)
-            });
+            },
+        );
+        // Negative weights, and those of them on two-face edges (not locally Delaunay).
+        let (negative_cotan_weights, non_delaunay_edges) = weights
+            .par_iter()
+            .enumerate()
+            .with_min_len(4096)
+            .filter(|&(_, &w)| w < 0.0)
+            .map(|(e, _)| (1, (topo.edge_face_count(e) == 2) as usize))
+            .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+        // L applied from its edge weights and the vertex–edge incidence, without storing the
+        // matrix: bit-identical to `symmetric_mul_points(&laplacian(..), x)` (same products, same
+        // order) at a fraction of the memory (no usize row indices, no values).
+        let area_gradient =
+            operators::VertexEdges::new(topo).mul_points(&topo.edges, &weights, &mesh.positions);
+        drop(weights);
 
         // One pass over the faces for the chosen mass, the circumcentric areas (diagnostics),
         // the angle sums and the area-weighted normals: the kernels of mass_diagonal,

@@ -427,7 +427,7 @@ pub(crate) fn per_edge_turning(
     topo: &Topology,
     f: impl Fn(f64, DVec3) -> f64 + Sync,
 ) -> Vec<f64> {
-    with_edge_turning(mesh, topo, None, |turning| {
+    with_edge_turning(mesh, topo, None, None, |turning| {
         prefaulted_collect(
             (0..topo.n_edges())
                 .into_par_iter()
@@ -440,22 +440,29 @@ pub(crate) fn per_edge_turning(
     })
 }
 
-/// $\sum_e f(e, \psi_e, \text{edge vector})$ summed as [`super::scatter::sum_blocked`] sums (the
-/// same bits as summing the vector of [`per_edge_turning`]), without storing the per-edge
-/// values. With `measures` whose policy dropped faces, ψ_e is taken over the faces that take
-/// part ([`Measures::is_active`]): an edge whose two remaining faces are consistently oriented
-/// gets their turning angle, whatever dropped faces it also had.
-pub(crate) fn sum_edge_turning(
+/// $\sum_e f(e, \psi_e, \text{edge vector}, \&mut\ out_e)$ summed as
+/// [`super::scatter::sum_blocked`] sums (the same bits as summing the vector of
+/// [`per_edge_turning`]), without storing the per-edge values; `f` may also write a per-edge
+/// result into `out` (length E, or a slice of `()` for none), so that one pass over the edges
+/// serves another per-edge kernel too. With `measures` whose policy dropped faces, ψ_e is taken
+/// over the faces that take part ([`Measures::is_active`]): an edge whose two remaining faces
+/// are consistently oriented gets their turning angle, whatever dropped faces it also had.
+/// `face_rows`, when given, are per-face rows that `f` reads at the edge's faces: they are
+/// fetched ahead with the normals.
+pub(crate) fn sum_edge_turning<T: Send>(
     mesh: &TriMesh,
     topo: &Topology,
     measures: Option<&Measures>,
-    f: impl Fn(usize, f64, DVec3) -> f64 + Sync,
+    face_rows: Option<&[[f64; 3]]>,
+    out: &mut [T],
+    f: impl Fn(usize, f64, DVec3, &mut T) -> f64 + Sync,
 ) -> f64 {
+    assert_eq!(out.len(), topo.n_edges(), "one output per edge");
     let measures = measures.filter(|m| m.any_dropped());
-    with_edge_turning(mesh, topo, measures, |turning| {
-        super::scatter::sum_blocked(topo.n_edges(), |e| {
+    with_edge_turning(mesh, topo, measures, face_rows, |turning| {
+        super::scatter::sum_blocked_into(out, |e, o| {
             let (psi, edge) = turning(e);
-            f(e, psi, edge)
+            f(e, psi, edge, o)
         })
     })
 }
@@ -464,11 +471,13 @@ pub(crate) fn sum_edge_turning(
 const AHEAD: usize = 16;
 
 /// Hand `consume` the map e ↦ (ψ_e, edge vector) of [`per_edge_turning`], valid while the face
-/// normals it reads are alive; over the active faces of `dropped` when given.
+/// normals it reads are alive; over the active faces of `dropped` when given. `face_rows` are
+/// prefetched with the normals (see [`sum_edge_turning`]).
 fn with_edge_turning<R>(
     mesh: &TriMesh,
     topo: &Topology,
     dropped: Option<&Measures>,
+    face_rows: Option<&[[f64; 3]]>,
     consume: impl FnOnce(&(dyn Fn(usize) -> (f64, DVec3) + Sync)) -> R,
 ) -> R {
     // Each face normal serves three edges: compute it once.
@@ -488,6 +497,9 @@ fn with_edge_turning<R>(
                 let f = (h / 3) as usize;
                 crate::slices::prefetch(&normals[f..]);
                 crate::slices::prefetch(&topo.face_edge_signs[f..]);
+                if let Some(rows) = face_rows {
+                    crate::slices::prefetch(&rows[f..]);
+                }
             }
             crate::slices::prefetch(&mesh.positions[topo.edges[ahead][1] as usize..]);
         }
@@ -575,7 +587,10 @@ mod tests {
                     .num_threads(t)
                     .build()
                     .unwrap();
-                let got = pool.install(|| sum_edge_turning(&mesh, &topo, None, |_, p, e| f(p, e)));
+                let got = pool.install(|| {
+                    let mut none = vec![(); topo.n_edges()];
+                    sum_edge_turning(&mesh, &topo, None, None, &mut none, |_, p, e, _| f(p, e))
+                });
                 assert_eq!(got.to_bits(), want.to_bits(), "{spec}, {t} threads");
             }
         }

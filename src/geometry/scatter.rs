@@ -134,11 +134,25 @@ const SUM_BLOCK: usize = 1 << 12;
 /// work stealing happens to split, so its rounding changes from run to run and with the number
 /// of threads; this does not.
 pub(crate) fn sum_blocked(n: usize, value: impl Fn(usize) -> f64 + Sync) -> f64 {
-    let blocks: Vec<f64> = (0..n.div_ceil(SUM_BLOCK))
-        .into_par_iter()
-        .map(|b| {
-            (b * SUM_BLOCK..((b + 1) * SUM_BLOCK).min(n))
-                .map(&value)
+    // A slice of `()` holds no memory.
+    sum_blocked_into(&mut vec![(); n], |i, _| value(i))
+}
+
+/// As [`sum_blocked`] over `i < out.len()` (the same order, the same bits), where
+/// `value(i, &mut out[i])` may also write a per-element result: a pass that produces a vector
+/// and a sum together.
+pub(crate) fn sum_blocked_into<T: Send>(
+    out: &mut [T],
+    value: impl Fn(usize, &mut T) -> f64 + Sync,
+) -> f64 {
+    let blocks: Vec<f64> = out
+        .par_chunks_mut(SUM_BLOCK)
+        .enumerate()
+        .map(|(b, chunk)| {
+            chunk
+                .iter_mut()
+                .enumerate()
+                .map(|(i, o)| value(b * SUM_BLOCK + i, o))
                 .sum()
         })
         .collect();

@@ -170,13 +170,22 @@ pub fn d1(topo: &Topology) -> SparseMatrix {
 /// all faces on a non-manifold edge.
 pub fn cotan_weights(topo: &Topology, measures: &Measures) -> Vec<f64> {
     let cot = &measures.cotangents;
-    crate::slices::prefaulted_collect((0..topo.n_edges()).into_par_iter().map(|e| {
-        0.5 * topo
-            .edge_half_edges(e)
-            .iter()
-            .map(|&h| cot[(h / 3) as usize][(h % 3) as usize])
-            .sum::<f64>()
-    }))
+    crate::slices::prefaulted_collect(
+        (0..topo.n_edges())
+            .into_par_iter()
+            .map(|e| cotan_weight(topo, cot, e)),
+    )
+}
+
+/// The cotan weight of edge `e` from the faces' cotangents: half the sum over its half-edges,
+/// in their order (the one kernel of [`cotan_weights`] and of the curvature job's edge pass).
+#[inline]
+pub(crate) fn cotan_weight(topo: &Topology, cot: &[[f64; 3]], e: usize) -> f64 {
+    0.5 * topo
+        .edge_half_edges(e)
+        .iter()
+        .map(|&h| cot[(h / 3) as usize][(h % 3) as usize])
+        .sum::<f64>()
 }
 
 /// ⋆0 (V×V diagonal): the vertex dual areas of the chosen [`MassKind`].
