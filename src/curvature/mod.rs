@@ -380,11 +380,10 @@ impl Curvature {
             .filter(|&(_, &w)| w < 0.0)
             .map(|(e, _)| (1, (topo.edge_face_count(e) == 2) as usize))
             .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
-        // L applied from its edge weights and the vertex–edge incidence, without storing the
-        // matrix: bit-identical to `symmetric_mul_points(&laplacian(..), x)` (same products, same
-        // order) at a fraction of the memory (no usize row indices, no values).
-        let area_gradient =
-            operators::VertexEdges::new(topo).mul_points(&topo.edges, &weights, &mesh.positions);
+        // L applied from its edge weights in one pass over the edges, without storing the
+        // matrix or an incidence: bit-identical to `symmetric_mul_points(&laplacian(..), x)`
+        // (same products, same order).
+        let area_gradient = operators::laplacian_mul_points(&topo.edges, &weights, &mesh.positions);
         drop(weights);
 
         // One pass over the faces for the chosen mass, the circumcentric areas (diagnostics),

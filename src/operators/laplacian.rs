@@ -8,7 +8,7 @@ use crate::geometry::{
     DegeneratePolicy, FaceStatus, Measures, face_cotangents, face_cotangents_direct,
 };
 use crate::mesh::TriMesh;
-use crate::slices::{prefaulted_collect, prefaulted_filled, split_lengths};
+use crate::slices::{prefaulted_filled, split_lengths};
 use crate::topology::Topology;
 use faer::sparse::SparseColMat;
 use glam::DVec3;
@@ -34,7 +34,7 @@ pub struct LaplacianPattern {
 
 /// The edges at each vertex `j` in the order of column `j` of the pattern: the lower part (edges
 /// `(a, j)`, increasing `a`) by edge id, the upper part (edges `(j, b)`) as a contiguous range of
-/// edge ids. Edges with equal ends are left out. Enough to apply L without storing it.
+/// edge ids. Edges with equal ends are left out.
 #[derive(Debug, Clone)]
 pub(crate) struct VertexEdges {
     /// CSR offsets of each vertex's lower part in `lower_edge` (length n + 1).
@@ -127,39 +127,63 @@ impl VertexEdges {
         let [s, n] = self.upper[j];
         s as usize..(s + n) as usize
     }
+}
 
-    /// $L x$ for L with edge weights `w` (off-diagonal $-w_e$, diagonal $\sum_{e\ni j} w_e$),
-    /// applied to points, without storing L: the same products in the same order as
-    /// [`super::symmetric_mul_points`] on the assembled matrix, so the result is bit-identical
-    /// (and does not depend on the number of threads).
-    pub(crate) fn mul_points(
-        &self,
-        edges: &[[u32; 2]],
-        w: &[f64],
-        x: &[glam::DVec3],
-    ) -> Vec<glam::DVec3> {
-        prefaulted_collect((0..x.len()).into_par_iter().with_min_len(4096).map(|j| {
-            let (lower, upper) = (self.lower(j), self.upper(j));
-            let mut d = 0.0;
-            for &e in lower {
-                d += w[e as usize];
+/// How many edges ahead [`laplacian_mul_points`] prefetches.
+const AHEAD: usize = 16;
+
+/// $L x$ for L with edge weights `w` (off-diagonal $-w_e$, diagonal $\sum_{e\ni j} w_e$) on the
+/// sorted `edges` of a [`Topology`], applied to points, without storing L: the same products in
+/// the same order as [`super::symmetric_mul_points`] on the assembled matrix, so the result is
+/// bit-identical (and the same on any number of threads).
+///
+/// One sequential pass over the edges in order, scattering into the result, with no incidence
+/// structure: column `j` of L sums its lower entries (edges `(a, j)`, increasing `a`), its
+/// diagonal, then its upper entries (edges `(j, b)`, increasing `b`). The edges with tail `j`
+/// come after every edge with a smaller tail, so when the pass reaches them, row `j`'s lower
+/// terms (and their part of the diagonal) have all been added, in increasing tail order; the
+/// diagonal's upper part and the upper terms are then that contiguous range. Edges with equal
+/// ends are left out (their d0 row is zero).
+pub(crate) fn laplacian_mul_points(edges: &[[u32; 2]], w: &[f64], x: &[DVec3]) -> Vec<DVec3> {
+    let n = x.len();
+    assert_eq!(edges.len(), w.len(), "one weight per edge");
+    let mut out = prefaulted_filled(n, DVec3::ZERO);
+    // Σ w over each vertex's lower edges so far: the diagonal's first part.
+    let mut lower_sum = prefaulted_filled(n, 0.0f64);
+    let mut e = 0;
+    for a in 0..n {
+        let start = e;
+        while e < edges.len() && edges[e][0] as usize == a {
+            e += 1;
+        }
+        // As the assembled entries: -1·w off the diagonal, 1·Σw + 0 on it.
+        let mut d = lower_sum[a];
+        for k in start..e {
+            if edges[k][1] as usize != a {
+                d += w[k];
             }
-            for &we in &w[upper.clone()] {
-                d += we;
+        }
+        let d = d + 0.0;
+        let xa = x[a];
+        let mut acc = out[a] + d * xa;
+        for k in start..e {
+            if let Some(&[_, h]) = edges.get(k + AHEAD) {
+                let h = h as usize;
+                crate::slices::prefetch(&x[h..]);
+                crate::slices::prefetch(&out[h..]);
+                crate::slices::prefetch(&lower_sum[h..]);
             }
-            // As the assembled entries: -1·w off the diagonal, 1·Σw + 0 on it.
-            let d = d + 0.0;
-            let mut acc = glam::DVec3::ZERO;
-            for &e in lower {
-                acc += -w[e as usize] * x[edges[e as usize][0] as usize];
+            let b = edges[k][1] as usize;
+            if b == a {
+                continue;
             }
-            acc += d * x[j];
-            for e in upper {
-                acc += -w[e] * x[edges[e][1] as usize];
-            }
-            acc
-        }))
+            acc += -w[k] * x[b];
+            lower_sum[b] += w[k];
+            out[b] += -w[k] * xa;
+        }
+        out[a] = acc;
     }
+    out
 }
 
 impl LaplacianPattern {
@@ -488,4 +512,53 @@ fn unrepresentable<T: Copy + Into<i64>>(
     Measures::new(&mesh, policy)
         .err()
         .unwrap_or_else(|| Error::invalid(Location::Face(f), "area out of f64's range"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::builtin::Builtin;
+
+    /// The edge-order product is bit for bit the assembled matrix's, with any weights (of
+    /// either sign), on meshes with edges of equal ends (a face with a repeated index),
+    /// unreferenced vertices and a boundary, on any number of threads.
+    #[test]
+    fn laplacian_mul_points_is_the_assembled_product() {
+        let mut meshes: Vec<TriMesh> = ["torus:40x30", "cylinder:30x20", "icosphere:3"]
+            .iter()
+            .map(|s| Builtin::parse(s).unwrap().unwrap().mesh())
+            .collect();
+        // A fan with a face whose index repeats (edge 2–2) and two unused vertices.
+        let p = (0..8)
+            .map(|i| DVec3::new(i as f64, (i * i) as f64 * 0.1, (i % 3) as f64))
+            .collect();
+        meshes.push(
+            TriMesh::new(
+                p,
+                vec![[0, 1, 2], [0, 2, 3], [2, 2, 3], [3, 4, 0], [1, 5, 2]],
+            )
+            .unwrap(),
+        );
+        for mesh in meshes {
+            let topo = Topology::new(&mesh);
+            let w: Vec<f64> = (0..topo.n_edges())
+                .map(|e| ((e * 7919) % 23) as f64 / 7.0 - 1.3)
+                .collect();
+            let want = super::super::symmetric_mul_points(
+                &LaplacianPattern::new(&topo).into_matrix(&w),
+                &mesh.positions,
+            );
+            let bits = |v: &[DVec3]| -> Vec<[u64; 3]> {
+                v.iter().map(|p| p.to_array().map(f64::to_bits)).collect()
+            };
+            for t in [1, 2] {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(t)
+                    .build()
+                    .unwrap();
+                let got = pool.install(|| laplacian_mul_points(&topo.edges, &w, &mesh.positions));
+                assert_eq!(bits(&got), bits(&want), "{t} threads");
+            }
+        }
+    }
 }

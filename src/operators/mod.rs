@@ -26,7 +26,7 @@ pub use gradient::{
     transpose_mul,
 };
 
-pub(crate) use laplacian::VertexEdges;
+pub(crate) use laplacian::laplacian_mul_points;
 pub use laplacian::{
     LaplacianPattern, cotan_laplacian, cotan_laplacian_measured, cotan_laplacian_of, laplacian,
 };
