@@ -16,7 +16,9 @@
 mod union_find;
 
 use crate::mesh::TriMesh;
-use crate::slices::{concat_parallel, prefaulted_collect, prefaulted_filled, split_lengths};
+use crate::slices::{
+    concat_parallel, prefaulted_collect, prefaulted_filled, prefaulted_with_capacity, split_lengths,
+};
 use rayon::prelude::*;
 use std::sync::OnceLock;
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
@@ -213,80 +215,126 @@ fn link_components(cs: &[[u32; 3]], scratch: &mut Vec<(u32, u32)>, uf: &mut Unio
     n as u32 - unions
 }
 
-/// The corners of all faces grouped by vertex (a stable counting sort): `start` (length V + 1)
-/// and, for vertex `v`, `bucket[start[v]..start[v + 1]]` = `[t[k+1], t[k+2], 3f + k]` for every
-/// corner `k` of face `f` with `t[k] = v`, in face order.
+/// What one read of the faces in face order gives besides the corners grouped by vertex.
+struct Corners {
+    /// Offsets (length V + 1): the corners of vertex `v` are `bucket[start[v]..start[v + 1]]`.
+    start: Vec<u32>,
+    /// `[t[k+1], t[k+2], 3f + k]` for every corner `k` of face `f`, grouped by `t[k]`, each
+    /// vertex's corners in face order.
+    bucket: Vec<[u32; 3]>,
+    /// The faces with a repeated vertex index, in order.
+    repeated_index_faces: Vec<u32>,
+    /// The vertices no face uses, in order.
+    unreferenced_vertices: Vec<u32>,
+    /// [`Topology::face_edge_signs`].
+    face_edge_signs: Vec<[i8; 3]>,
+}
+
+/// The corners of all faces grouped by vertex (a stable counting sort), with the faces' edge
+/// signs, the faces with a repeated index and the unreferenced vertices found on the way.
 ///
 /// Parallel without changing the result: each thread takes a contiguous range of faces, counts
 /// its corners per vertex, and places them after those of the earlier ranges (so every vertex
 /// still lists its corners in face order). The slots are disjoint, so the scattered relaxed
 /// atomic stores never collide.
-fn corners_by_vertex(nv: usize, tris: &[[u32; 3]]) -> (Vec<u32>, Vec<[u32; 3]>) {
+fn corners_by_vertex(nv: usize, tris: &[[u32; 3]]) -> Corners {
     let parts = rayon::current_num_threads().max(1);
     let per = tris.len().div_ceil(parts).max(1);
-    let ranges: Vec<&[[u32; 3]]> = tris.chunks(per).collect();
-    let counts: Vec<Vec<u32>> = ranges
-        .par_iter()
-        .map(|r| {
+    let mut face_edge_signs = prefaulted_filled(tris.len(), [0i8; 3]);
+    // Per range: its corners per vertex and its faces with a repeated index.
+    let counted: Vec<(Vec<u32>, Vec<u32>)> = tris
+        .par_chunks(per)
+        .zip(face_edge_signs.par_chunks_mut(per))
+        .enumerate()
+        .map(|(p, (r, signs))| {
             let mut c = vec![0u32; nv];
-            for t in *r {
+            let mut repeated = Vec::new();
+            for (i, (t, s)) in r.iter().zip(signs).enumerate() {
                 for &v in t {
                     c[v as usize] += 1;
                 }
+                *s = [0, 1, 2].map(|k| {
+                    let (a, b) = half_edge_ends(t, k);
+                    if a <= b { 1 } else { -1 }
+                });
+                if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+                    repeated.push((p * per + i) as u32);
+                }
             }
-            c
+            (c, repeated)
         })
         .collect();
+    let (counts, repeated): (Vec<Vec<u32>>, Vec<Vec<u32>>) = counted.into_iter().unzip();
     // start[v] = corners of all vertices before v; each range's first slot at v follows the
     // earlier ranges' corners at v.
     let mut start = Vec::with_capacity(nv + 1);
     let mut fills: Vec<Vec<u32>> = vec![Vec::with_capacity(nv); counts.len()];
+    let mut unreferenced_vertices = Vec::new();
     let mut acc = 0u32;
     for v in 0..nv {
         start.push(acc);
+        let before = acc;
         for (fill, c) in fills.iter_mut().zip(&counts) {
             fill.push(acc);
             acc += c[v];
         }
+        if acc == before {
+            unreferenced_vertices.push(v as u32);
+        }
     }
     start.push(acc);
     drop(counts);
-    if parts == 1 {
-        // One range: plain stores.
-        let mut bucket = prefaulted_filled(3 * tris.len(), [0u32; 3]);
-        let fill = &mut fills[0];
-        for (f, t) in tris.iter().enumerate() {
-            for k in 0..3 {
-                let slot = &mut fill[t[k] as usize];
-                bucket[*slot as usize] = [t[(k + 1) % 3], t[(k + 2) % 3], (3 * f + k) as u32];
-                *slot += 1;
-            }
-        }
-        return (start, bucket);
-    }
-    let bucket: Vec<[AtomicU32; 3]> = prefaulted_collect(
-        (0..3 * tris.len())
-            .into_par_iter()
-            .map(|_| Default::default()),
-    );
-    ranges
-        .into_par_iter()
-        .zip(fills)
-        .enumerate()
-        .for_each(|(p, (r, mut fill))| {
-            for (i, t) in r.iter().enumerate() {
-                let f = p * per + i;
+    let repeated_index_faces = repeated.concat();
+    let n = 3 * tris.len();
+    let bucket = if fills.len() <= 1 {
+        // One range: plain stores, straight into the bucket's (mapped) room.
+        let mut bucket = prefaulted_with_capacity(n);
+        if let Some(fill) = fills.first_mut() {
+            let slots = &mut bucket.spare_capacity_mut()[..n];
+            for (f, t) in tris.iter().enumerate() {
                 for k in 0..3 {
                     let slot = &mut fill[t[k] as usize];
-                    let b = &bucket[*slot as usize];
-                    b[0].store(t[(k + 1) % 3], Relaxed);
-                    b[1].store(t[(k + 2) % 3], Relaxed);
-                    b[2].store((3 * f + k) as u32, Relaxed);
+                    slots[*slot as usize].write([
+                        t[(k + 1) % 3],
+                        t[(k + 2) % 3],
+                        (3 * f + k) as u32,
+                    ]);
                     *slot += 1;
                 }
             }
-        });
-    (start, into_plain(bucket))
+        }
+        // SAFETY: the fill pointers start at the prefix sums of the corner counts, so the 3F
+        // corners went to 3F distinct slots of 0..3F: every slot was written just above.
+        unsafe { bucket.set_len(n) };
+        bucket
+    } else {
+        let bucket: Vec<[AtomicU32; 3]> =
+            prefaulted_collect((0..n).into_par_iter().map(|_| Default::default()));
+        tris.par_chunks(per)
+            .zip(fills)
+            .enumerate()
+            .for_each(|(p, (r, mut fill))| {
+                for (i, t) in r.iter().enumerate() {
+                    let f = p * per + i;
+                    for k in 0..3 {
+                        let slot = &mut fill[t[k] as usize];
+                        let b = &bucket[*slot as usize];
+                        b[0].store(t[(k + 1) % 3], Relaxed);
+                        b[1].store(t[(k + 2) % 3], Relaxed);
+                        b[2].store((3 * f + k) as u32, Relaxed);
+                        *slot += 1;
+                    }
+                }
+            });
+        into_plain(bucket)
+    };
+    Corners {
+        start,
+        bucket,
+        repeated_index_faces,
+        unreferenced_vertices,
+        face_edge_signs,
+    }
 }
 
 /// The blocks' edges, edge offsets and half-edges joined in block order (copied in parallel; a
@@ -356,6 +404,10 @@ struct VertexBlock {
     corners: Vec<u32>,
     inconsistent_edges: Vec<u32>,
     non_manifold_edges: Vec<u32>,
+    /// The block's vertices with more than one fan (global ids).
+    non_manifold_vertices: Vec<u32>,
+    /// Whether some edge of the block has one face.
+    has_boundary: bool,
 }
 
 impl VertexBlock {
@@ -366,6 +418,8 @@ impl VertexBlock {
             corners: Vec::with_capacity(corners),
             inconsistent_edges: Vec::new(),
             non_manifold_edges: Vec::new(),
+            non_manifold_vertices: Vec::new(),
+            has_boundary: false,
         }
     }
 
@@ -410,7 +464,7 @@ impl VertexBlock {
             // The flag is whether the face runs the edge tail → head: two faces that agree
             // traverse it the same way.
             match i - first {
-                1 => {}
+                1 => self.has_boundary = true,
                 2 if local[first].1 == local[first + 1].1 => self.inconsistent_edges.push(e),
                 2 => {}
                 _ => self.non_manifold_edges.push(e),
@@ -431,20 +485,19 @@ impl Topology {
         let nv = mesh.n_vertices();
         let nf = mesh.n_faces();
         let tris = &mesh.triangles;
+        let Corners {
+            start,
+            bucket,
+            repeated_index_faces,
+            unreferenced_vertices,
+            face_edge_signs,
+        } = corners_by_vertex(nv, tris);
         let mut problems = Problems {
-            repeated_index_faces: (0..nf as u32)
-                .into_par_iter()
-                .with_min_len(4096)
-                .filter(|&f| {
-                    let t = tris[f as usize];
-                    t[0] == t[1] || t[1] == t[2] || t[0] == t[2]
-                })
-                .collect(),
+            repeated_index_faces,
+            unreferenced_vertices,
             ..Default::default()
         };
         let local_fans = problems.repeated_index_faces.is_empty();
-        let (start, bucket) = corners_by_vertex(nv, tris);
-        let vertex_face_count: Vec<u32> = start.windows(2).map(|w| w[1] - w[0]).collect();
 
         // Vertex by vertex, in blocks of vertices (several per thread, for balance: the number
         // of edges to higher vertices is uneven along the vertex order): the vertex's edges to
@@ -478,6 +531,9 @@ impl Topology {
                     let cs = &bucket[start[v] as usize..start[v + 1] as usize];
                     if local_fans {
                         *fan = link_components(cs, &mut scratch, &mut link_uf);
+                        if *fan > 1 {
+                            out.non_manifold_vertices.push(v as u32);
+                        }
                     }
                     out.push_vertex(v as u32, cs, &mut local, &face_edges);
                 }
@@ -486,6 +542,14 @@ impl Topology {
             .collect();
         drop(bucket);
         drop(start);
+        let has_boundary = blocks.iter().any(|b| b.has_boundary);
+        if local_fans {
+            problems.non_manifold_vertices = blocks
+                .iter()
+                .flat_map(|b| &b.non_manifold_vertices)
+                .copied()
+                .collect();
+        }
 
         // Concatenate the blocks (in parallel, each into its own piece of the result): global
         // edge ids are block offsets plus local ids.
@@ -504,24 +568,20 @@ impl Topology {
                 });
         }
 
-        // Components: join the two ends of every edge, in parallel; each root is then its
-        // component's smallest vertex.
-        let components = ConcurrentUnionFind::new(nv);
-        edges.par_iter().with_min_len(4096).for_each(|&[a, b]| {
-            if a != b {
-                components.union(a, b);
+        // Components: join the two ends of every edge (in parallel on a pool of several
+        // threads); each root is then its component's smallest vertex.
+        let mut components = ConcurrentUnionFind::new(nv);
+        if threads == 1 {
+            for &[a, b] in &edges {
+                components.union_mut(a, b);
             }
-        });
-
-        let face_edge_signs: Vec<[i8; 3]> = tris
-            .par_iter()
-            .map(|t| {
-                [0, 1, 2].map(|k| {
-                    let (a, b) = half_edge_ends(t, k);
-                    if a <= b { 1 } else { -1 }
-                })
-            })
-            .collect();
+        } else {
+            edges.par_iter().with_min_len(4096).for_each(|&[a, b]| {
+                if a != b {
+                    components.union(a, b);
+                }
+            });
+        }
 
         let mut topo = Topology {
             n_vertices: nv,
@@ -539,61 +599,42 @@ impl Topology {
         };
         if !local_fans {
             topo.vertex_fans = topo.fans_by_union_find(tris);
+            topo.problems.non_manifold_vertices = (0..nv as u32)
+                .filter(|&v| topo.vertex_fans[v as usize] > 1)
+                .collect();
         }
-        topo.analyse(mesh, components, &vertex_face_count);
+        topo.analyse(tris, components, has_boundary);
         topo
     }
 
-    /// The problems and structures that follow from the edges: unreferenced and non-manifold
-    /// vertices, components (from the union-find over edges), boundary loops. (Duplicate faces:
-    /// on demand, [`Topology::problems`].) `vertex_face_count` (faces at each vertex) is not
-    /// kept: `vertex_component` says whether it is zero.
-    fn analyse(&mut self, mesh: &TriMesh, uf: ConcurrentUnionFind, vertex_face_count: &[u32]) {
+    /// The structures that follow from the edges: components (from the union-find over edges,
+    /// numbered in the order of their smallest vertex) and boundary loops (only looked for when
+    /// some edge has one face).
+    fn analyse(&mut self, tris: &[[u32; 3]], mut uf: ConcurrentUnionFind, has_boundary: bool) {
         let nv = self.n_vertices;
-        let tris = &mesh.triangles;
-        let mut problems = std::mem::take(&mut self.problems);
-        problems.unreferenced_vertices = (0..nv as u32)
-            .into_par_iter()
-            .with_min_len(4096)
-            .filter(|&v| vertex_face_count[v as usize] == 0)
-            .collect();
-        problems.non_manifold_vertices = (0..nv as u32)
-            .into_par_iter()
-            .with_min_len(4096)
-            .filter(|&v| self.vertex_fans[v as usize] > 1)
-            .collect();
-
         // Components over vertices, numbered in order of their first (= smallest) vertex, which
-        // is the root.
-        let roots: Vec<u32> = (0..nv as u32)
-            .into_par_iter()
-            .with_min_len(4096)
-            .map(|v| uf.find(v))
-            .collect();
-        let mut root_id = vec![u32::MAX; nv];
-        let mut n_components = 0usize;
-        for v in 0..nv {
-            if vertex_face_count[v] != 0 && roots[v] == v as u32 {
-                root_id[v] = n_components as u32;
-                n_components += 1;
+        // is the root: in increasing vertex order, a root opens a new component, and every
+        // other vertex's root (smaller than it) already has its id.
+        let mut vertex_component = vec![u32::MAX; nv];
+        let mut unreferenced = self.problems.unreferenced_vertices.iter().peekable();
+        let mut n_components = 0u32;
+        for v in 0..nv as u32 {
+            if unreferenced.next_if_eq(&&v).is_some() {
+                continue;
             }
+            let r = uf.find_mut(v);
+            vertex_component[v as usize] = if r == v {
+                n_components += 1;
+                n_components - 1
+            } else {
+                vertex_component[r as usize]
+            };
         }
-        let vertex_component: Vec<u32> = (0..nv)
-            .into_par_iter()
-            .with_min_len(4096)
-            .map(|v| {
-                if vertex_face_count[v] == 0 {
-                    u32::MAX
-                } else {
-                    root_id[roots[v] as usize]
-                }
-            })
-            .collect();
-
         self.vertex_component = vertex_component;
-        self.n_components = n_components;
-        self.problems = problems;
-        self.boundary_loops = self.trace_boundary_loops(tris);
+        self.n_components = n_components as usize;
+        if has_boundary {
+            self.boundary_loops = self.trace_boundary_loops(tris);
+        }
     }
 
     /// Fans per vertex on any soup: union-find over the 3F corners, joining the corners of one

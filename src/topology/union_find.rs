@@ -80,6 +80,29 @@ impl ConcurrentUnionFind {
         }
     }
 
+    /// [`find`](Self::find) without atomic operations, for a caller that holds the sets alone.
+    pub(crate) fn find_mut(&mut self, mut x: u32) -> u32 {
+        loop {
+            let p = *self.parent[x as usize].get_mut();
+            if p == x {
+                return x;
+            }
+            let g = *self.parent[p as usize].get_mut();
+            *self.parent[x as usize].get_mut() = g;
+            x = g;
+        }
+    }
+
+    /// [`union`](Self::union) without atomic operations (the same rule: the larger root is
+    /// linked under the smaller, so each root is still its set's smallest element).
+    pub(crate) fn union_mut(&mut self, a: u32, b: u32) {
+        let (a, b) = (self.find_mut(a), self.find_mut(b));
+        if a != b {
+            let (hi, lo) = if a > b { (a, b) } else { (b, a) };
+            *self.parent[hi as usize].get_mut() = lo;
+        }
+    }
+
     pub(crate) fn union(&self, a: u32, b: u32) {
         let (mut a, mut b) = (a, b);
         loop {
@@ -106,7 +129,8 @@ mod tests {
     use super::*;
     use rayon::prelude::*;
 
-    /// The concurrent sets equal the sequential ones, and each root is its set's minimum.
+    /// The concurrent sets (joined by several threads, or by one without atomics) equal the
+    /// sequential ones, and each root is its set's minimum.
     #[test]
     fn concurrent_matches_sequential() {
         let n = 20_000u32;
@@ -134,8 +158,17 @@ mod tests {
             let r = seq.find(v as usize);
             min_of[r] = min_of[r].min(v);
         }
+        let mut unshared = ConcurrentUnionFind::new(n as usize);
+        for &(a, b) in &pairs {
+            unshared.union_mut(a, b);
+        }
         for v in 0..n {
             assert_eq!(conc.find(v), min_of[seq.find(v as usize)], "vertex {v}");
+            assert_eq!(
+                unshared.find_mut(v),
+                min_of[seq.find(v as usize)],
+                "vertex {v}"
+            );
         }
     }
 }
