@@ -443,3 +443,191 @@ fn fans_match_brute_force_on_random_soups() {
         "the soups should exercise pinched vertices"
     );
 }
+
+/// Every field of `t` against a direct construction from the definitions (maps, searches and
+/// flood fills, nothing shared with `Topology::new`): the edges and their order, each face's
+/// edges and signs, each edge's half-edges in increasing order, the fans, the components
+/// numbered by their smallest vertex, and every problem list. (The boundary loops:
+/// `check_conventions`.)
+fn check_against_definitions(m: &TriMesh, t: &Topology) {
+    use std::collections::BTreeMap;
+    let mut by_edge: BTreeMap<[u32; 2], Vec<u32>> = BTreeMap::new();
+    for (f, tri) in m.triangles.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (tri[(k + 1) % 3], tri[(k + 2) % 3]);
+            by_edge
+                .entry([a.min(b), a.max(b)])
+                .or_default()
+                .push((3 * f + k) as u32);
+        }
+    }
+    let edges: Vec<[u32; 2]> = by_edge.keys().copied().collect();
+    assert_eq!(t.edges, edges);
+    let mut non_manifold_edges = Vec::new();
+    let mut inconsistent_edges = Vec::new();
+    for (e, hs) in by_edge.values().enumerate() {
+        assert_eq!(t.edge_half_edges(e), &hs[..], "edge {e}");
+        // Whether the face of half-edge h runs its edge from tail to head.
+        let forward = |h: u32| {
+            let tri = m.triangles[(h / 3) as usize];
+            let k = (h % 3) as usize;
+            tri[(k + 1) % 3] <= tri[(k + 2) % 3]
+        };
+        match hs.len() {
+            1 => {}
+            2 if forward(hs[0]) == forward(hs[1]) => inconsistent_edges.push(e as u32),
+            2 => {}
+            _ => non_manifold_edges.push(e as u32),
+        }
+    }
+    for (f, tri) in m.triangles.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (tri[(k + 1) % 3], tri[(k + 2) % 3]);
+            let e = edges.binary_search(&[a.min(b), a.max(b)]).unwrap();
+            assert_eq!(t.face_edges[f][k] as usize, e, "face {f} edge {k}");
+            assert_eq!(t.face_edge_signs[f][k], if a <= b { 1 } else { -1 });
+        }
+    }
+    let fans: Vec<u32> = (0..m.n_vertices() as u32)
+        .map(|v| brute_force_fans(m, v))
+        .collect();
+    assert_eq!(t.vertex_fans(), &fans[..]);
+    // Components: flood fills over the edges, started at each unlabelled used vertex in
+    // increasing order.
+    let mut nbrs = vec![Vec::new(); m.n_vertices()];
+    for &[a, b] in &edges {
+        nbrs[a as usize].push(b);
+        nbrs[b as usize].push(a);
+    }
+    let used: Vec<bool> = (0..m.n_vertices() as u32)
+        .map(|v| m.triangles.iter().any(|tri| tri.contains(&v)))
+        .collect();
+    let mut comp = vec![None; m.n_vertices()];
+    let mut n_components = 0;
+    for s in 0..m.n_vertices() {
+        if !used[s] || comp[s].is_some() {
+            continue;
+        }
+        comp[s] = Some(n_components);
+        let mut stack = vec![s];
+        while let Some(v) = stack.pop() {
+            for &w in &nbrs[v] {
+                if comp[w as usize].is_none() {
+                    comp[w as usize] = Some(n_components);
+                    stack.push(w as usize);
+                }
+            }
+        }
+        n_components += 1;
+    }
+    assert_eq!(t.n_components(), n_components);
+    for (v, &c) in comp.iter().enumerate() {
+        assert_eq!(t.vertex_component(v), c, "vertex {v}");
+    }
+    let sorted = |tri: &[u32; 3]| {
+        let mut s = *tri;
+        s.sort_unstable();
+        s
+    };
+    let p = t.problems();
+    assert_eq!(p.non_manifold_edges, non_manifold_edges);
+    assert_eq!(p.inconsistent_edges, inconsistent_edges);
+    let positions = |keep: &dyn Fn(usize) -> bool, n: usize| -> Vec<u32> {
+        (0..n).filter(|&i| keep(i)).map(|i| i as u32).collect()
+    };
+    assert_eq!(
+        p.non_manifold_vertices,
+        positions(&|v| fans[v] > 1, m.n_vertices())
+    );
+    assert_eq!(
+        p.unreferenced_vertices,
+        positions(&|v| !used[v], m.n_vertices())
+    );
+    assert_eq!(
+        p.repeated_index_faces,
+        positions(
+            &|f| {
+                let s = sorted(&m.triangles[f]);
+                s[0] == s[1] || s[1] == s[2]
+            },
+            m.n_faces()
+        )
+    );
+    assert_eq!(
+        p.duplicate_faces,
+        positions(
+            &|f| (0..f).any(|g| sorted(&m.triangles[g]) == sorted(&m.triangles[f])),
+            m.n_faces()
+        )
+    );
+}
+
+/// Every field from its definition on random soups (pinched, non-manifold, repeated-index,
+/// vertices with more corners than the bit-mask fan count takes) and on closed surfaces with
+/// faces flipped, dropped and repeated, built on pools of one and three threads.
+#[test]
+fn every_field_matches_its_definition() {
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = |n: u32| {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((state >> 33) % n as u64) as u32
+    };
+    let mut meshes = Vec::new();
+    for i in 0..240 {
+        let (nv, nf) = match i % 3 {
+            0 => (4 + next(6), 1 + next(14)),
+            1 => (3 + next(5), 40 + next(120)),
+            _ => (20 + next(200), 1 + next(400)),
+        };
+        let repeats = i % 2 == 0;
+        let tris: Vec<[u32; 3]> = (0..nf)
+            .map(|_| {
+                loop {
+                    let t = [next(nv), next(nv), next(nv)];
+                    if repeats || (t[0] != t[1] && t[1] != t[2] && t[0] != t[2]) {
+                        break t;
+                    }
+                }
+            })
+            .collect();
+        meshes.push(soup(nv as usize, tris).0);
+    }
+    for (i, b) in ["icosphere:2", "torus:9x6", "cylinder:8x3"]
+        .iter()
+        .enumerate()
+    {
+        let m = Builtin::parse(b).unwrap().unwrap().mesh();
+        for variant in 0..4 {
+            let mut tris = Vec::new();
+            for t in &m.triangles {
+                match (variant, next(20)) {
+                    (1, 0) => {}
+                    (2, 0) => tris.push([t[0], t[2], t[1]]),
+                    (3, 0) => tris.extend([*t, [t[1], t[2], t[0]]]),
+                    _ => tris.push(*t),
+                }
+            }
+            // Glue a cone of 40 faces onto vertex 0 (a second fan there, past 32 corners).
+            let mut pos = m.positions.clone();
+            if i == 0 && variant == 3 {
+                let first = pos.len() as u32;
+                pos.extend((0..40).map(|j| DVec3::new(3.0, j as f64, (j * j) as f64)));
+                tris.extend((0..40).map(|j| [0, first + j, first + (j + 1) % 40]));
+            }
+            meshes.push(TriMesh::new(pos, tris).unwrap());
+        }
+    }
+    for threads in [1, 3] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        for m in &meshes {
+            let t = pool.install(|| Topology::new(m));
+            check_against_definitions(m, &t);
+            check_conventions(m, &t);
+        }
+    }
+}

@@ -170,8 +170,30 @@ fn link_components(cs: &[[u32; 3]], scratch: &mut Vec<(u32, u32)>, uf: &mut Unio
         return n as u32;
     }
     if n <= 32 {
-        // A handful of corners (the usual case): compare every pair into adjacency bit masks,
-        // then count the components by flooding them, no sort and no union-find.
+        // A handful of corners (the usual case). First walk around the vertex from corner 0,
+        // each step to a corner not yet seen whose previous vertex is the current corner's next
+        // one (so the two share an edge at the vertex): on an oriented closed fan this visits
+        // every corner, and then there is one fan.
+        let all = u32::MAX >> (32 - n);
+        let (mut seen, mut next) = (1u32, cs[0][0]);
+        for _ in 1..n {
+            let mut hits = 0u32;
+            for (j, c) in cs.iter().enumerate() {
+                hits |= ((c[1] == next) as u32) << j;
+            }
+            hits &= !seen;
+            if hits == 0 {
+                break;
+            }
+            let j = hits.trailing_zeros() as usize;
+            seen |= 1 << j;
+            next = cs[j][0];
+        }
+        if seen == all {
+            return 1;
+        }
+        // Otherwise compare every pair into adjacency bit masks, then count the components by
+        // flooding them, no sort and no union-find.
         let mut adj = [0u32; 32];
         for i in 0..n {
             let [ai, bi, _] = cs[i];
@@ -182,7 +204,7 @@ fn link_components(cs: &[[u32; 3]], scratch: &mut Vec<(u32, u32)>, uf: &mut Unio
                 }
             }
         }
-        let mut left = u32::MAX >> (32 - n);
+        let mut left = all;
         let mut fans = 0;
         while left != 0 {
             fans += 1;
