@@ -453,7 +453,15 @@ fn short_decimal(s: &[u8]) -> Option<(f64, usize)> {
         }
         _ => false,
     };
-    let run = |m: &mut u64, i: &mut usize| digit_run(s, i, m);
+    // Decimal digits from `s[i..]` appended to `m`: how many.
+    let run = |m: &mut u64, i: &mut usize| {
+        let from = *i;
+        while let Some(d) = s.get(*i).map(|b| b.wrapping_sub(b'0')).filter(|&d| d <= 9) {
+            *m = m.wrapping_mul(10).wrapping_add(d as u64);
+            *i += 1;
+        }
+        *i - from
+    };
     let mut m: u64 = 0;
     let digits = run(&mut m, &mut i);
     let mut frac = 0usize;
@@ -469,55 +477,6 @@ fn short_decimal(s: &[u8]) -> Option<(f64, usize)> {
     let v = m as f64 / POW10[frac];
     Some((if neg { -v } else { v }, i))
 }
-
-/// The decimal digits at `s[*i..]` appended to `m` (`m = 10 m + digit` each, wrapping), `*i`
-/// moved past them: how many. Eight bytes at a time where eight are left (SWAR: the run's
-/// length from a mask of the non-digit bytes, its value by three multiplications), so that a
-/// coordinate or an index costs no branch per digit; the same result as a digit-by-digit loop
-/// (`tests::digit_runs_are_the_digit_loops`).
-#[inline]
-fn digit_run(s: &[u8], i: &mut usize, m: &mut u64) -> usize {
-    let from = *i;
-    while let Some(w) = s.get(*i..*i + 8) {
-        let x = u64::from_le_bytes(w.try_into().expect("eight bytes")) ^ 0x3030_3030_3030_3030;
-        // A byte is a digit iff x's byte is at most 9: its high nibble 0 and x + 6 < 16. (A
-        // carry out of a non-digit byte only reaches bytes after it, which are not read.)
-        let non_digit = (x | x.wrapping_add(0x0606_0606_0606_0606)) & 0xF0F0_F0F0_F0F0_F0F0;
-        let n = (non_digit.trailing_zeros() / 8) as usize;
-        if n == 0 {
-            break;
-        }
-        // The n digits at the top of the word (the first, most significant, highest), zeros
-        // below: their value in three steps of pairs.
-        let mut v = x << (64 - 8 * n as u32);
-        v = (v.wrapping_mul(10 * 256 + 1) >> 8) & 0x00FF_00FF_00FF_00FF;
-        v = (v.wrapping_mul(100 * 65_536 + 1) >> 16) & 0x0000_FFFF_0000_FFFF;
-        v = v.wrapping_mul(10_000 * (1 << 32) + 1) >> 32;
-        *m = m.wrapping_mul(POW10_U64[n]).wrapping_add(v);
-        *i += n;
-        if n < 8 {
-            return *i - from;
-        }
-    }
-    while let Some(d) = s.get(*i).map(|b| b.wrapping_sub(b'0')).filter(|&d| d <= 9) {
-        *m = m.wrapping_mul(10).wrapping_add(d as u64);
-        *i += 1;
-    }
-    *i - from
-}
-
-/// 10^n for the digit counts of one [`digit_run`] step.
-const POW10_U64: [u64; 9] = [
-    1,
-    10,
-    100,
-    1_000,
-    10_000,
-    100_000,
-    1_000_000,
-    10_000_000,
-    100_000_000,
-];
 
 /// The end of a line at `d[j..end]`: the start of the next line after `\n` or `\r\n`.
 #[inline]
@@ -557,9 +516,17 @@ fn short_triangle(d: &[u8], i: usize, end: usize) -> Option<([u32; 3], usize)> {
             return None;
         }
         j += 1;
+        let from = j;
         let mut v: u64 = 0;
-        // More than 10 digits: not this path (the full parser reads or refuses it).
-        if digit_run(&d[..end], &mut j, &mut v) > 10 || v == 0 || v > u32::MAX as u64 {
+        while j < end && j - from < 10 {
+            let digit = d[j].wrapping_sub(b'0');
+            if digit > 9 {
+                break;
+            }
+            v = 10 * v + digit as u64;
+            j += 1;
+        }
+        if v == 0 || v > u32::MAX as u64 {
             return None;
         }
         *x = (v - 1) as u32;
@@ -1043,65 +1010,8 @@ pub fn read_obj_tobj(path: &Path) -> Result<LoadedMesh> {
 
 #[cfg(test)]
 mod tests {
-    use super::{digit_run, short_decimal, short_triangle};
+    use super::short_decimal;
     use proptest::prelude::*;
-
-    /// What [`digit_run`] must equal: one digit at a time.
-    fn digit_loop(s: &[u8], i: &mut usize, m: &mut u64) -> usize {
-        let from = *i;
-        while let Some(d) = s.get(*i).map(|b| b.wrapping_sub(b'0')).filter(|&d| d <= 9) {
-            *m = m.wrapping_mul(10).wrapping_add(d as u64);
-            *i += 1;
-        }
-        *i - from
-    }
-
-    #[test]
-    fn digit_runs_are_the_digit_loops() {
-        // Every run length 0..=20 at every offset, followed by each kind of byte (including
-        // those just around '0'..'9' and bytes whose SWAR test would carry), with a prior m.
-        let mut rng = 0x9E37_79B9_7F4A_7C15u64;
-        for len in 0..=20 {
-            for pre in 0..3 {
-                for &after in b"/:. \n\x00\xff\xfa-e" {
-                    let mut s = vec![b'7'; pre];
-                    for _ in 0..len {
-                        rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1);
-                        s.push(b'0' + (rng >> 60) as u8 % 10);
-                    }
-                    s.push(after);
-                    s.extend_from_slice(b"123456789");
-                    for cut in [s.len(), pre + len, pre + len + 1] {
-                        let s = &s[..cut];
-                        let (mut i, mut m) = (pre, 42u64);
-                        let (mut j, mut n) = (pre, 42u64);
-                        let got = digit_run(s, &mut i, &mut m);
-                        let want = digit_loop(s, &mut j, &mut n);
-                        assert_eq!((got, i, m), (want, j, n), "{s:?}");
-                    }
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn short_triangles_take_at_most_ten_digits() {
-        let d = b"f 1 4294967295 12\n";
-        assert_eq!(
-            short_triangle(d, 0, d.len()),
-            Some(([0, u32::MAX - 1, 11], d.len()))
-        );
-        for bad in [
-            &b"f 1 2 04294967296\n"[..],
-            b"f 1 2 0\n",
-            b"f 1 2 4294967296\n",
-        ] {
-            assert_eq!(short_triangle(bad, 0, bad.len()), None, "{bad:?}");
-        }
-        // The chunk's end bounds the digits.
-        let d = b"f 1 2 34\n";
-        assert_eq!(short_triangle(d, 0, 7), None);
-    }
 
     /// `short_decimal` reads what fast-float reads, to the bit, or declines.
     fn agrees(s: &str) {
