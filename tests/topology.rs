@@ -403,16 +403,21 @@ fn brute_force_fans(m: &TriMesh, v: u32) -> u32 {
     n as u32
 }
 
-#[test]
-fn fans_match_brute_force_on_random_soups() {
-    // A small linear congruential generator: deterministic, no dependency.
-    let mut state = 0x2545_f491_4f6c_dd1du64;
-    let mut next = |n: u32| {
+/// A small linear congruential generator from `seed`: `next(n)` in `0..n`, deterministic, no
+/// dependency.
+fn lcg(seed: u64) -> impl FnMut(u32) -> u32 {
+    let mut state = seed;
+    move |n: u32| {
         state = state
             .wrapping_mul(6364136223846793005)
             .wrapping_add(1442695040888963407);
         ((state >> 33) % n as u64) as u32
-    };
+    }
+}
+
+#[test]
+fn fans_match_brute_force_on_random_soups() {
+    let mut next = lcg(0x2545_f491_4f6c_dd1d);
     let mut non_manifold_seen = 0;
     for _ in 0..300 {
         let nv = 4 + next(5);
@@ -567,13 +572,7 @@ fn check_against_definitions(m: &TriMesh, t: &Topology) {
 /// faces flipped, dropped and repeated, built on pools of one and three threads.
 #[test]
 fn every_field_matches_its_definition() {
-    let mut state = 0x9e37_79b9_7f4a_7c15u64;
-    let mut next = |n: u32| {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((state >> 33) % n as u64) as u32
-    };
+    let mut next = lcg(0x9e37_79b9_7f4a_7c15);
     let mut meshes = Vec::new();
     for i in 0..240 {
         let (nv, nf) = match i % 3 {
