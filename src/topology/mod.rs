@@ -426,8 +426,6 @@ struct VertexBlock {
     corners: Vec<u32>,
     inconsistent_edges: Vec<u32>,
     non_manifold_edges: Vec<u32>,
-    /// The block's vertices with more than one fan (global ids).
-    non_manifold_vertices: Vec<u32>,
     /// Whether some edge of the block has one face.
     has_boundary: bool,
 }
@@ -440,7 +438,6 @@ impl VertexBlock {
             corners: Vec::with_capacity(corners),
             inconsistent_edges: Vec::new(),
             non_manifold_edges: Vec::new(),
-            non_manifold_vertices: Vec::new(),
             has_boundary: false,
         }
     }
@@ -553,9 +550,6 @@ impl Topology {
                     let cs = &bucket[start[v] as usize..start[v + 1] as usize];
                     if local_fans {
                         *fan = link_components(cs, &mut scratch, &mut link_uf);
-                        if *fan > 1 {
-                            out.non_manifold_vertices.push(v as u32);
-                        }
                     }
                     out.push_vertex(v as u32, cs, &mut local, &face_edges);
                 }
@@ -565,13 +559,6 @@ impl Topology {
         drop(bucket);
         drop(start);
         let has_boundary = blocks.iter().any(|b| b.has_boundary);
-        if local_fans {
-            problems.non_manifold_vertices = blocks
-                .iter()
-                .flat_map(|b| &b.non_manifold_vertices)
-                .copied()
-                .collect();
-        }
 
         // Concatenate the blocks (in parallel, each into its own piece of the result): global
         // edge ids are block offsets plus local ids.
@@ -621,10 +608,10 @@ impl Topology {
         };
         if !local_fans {
             topo.vertex_fans = topo.fans_by_union_find(tris);
-            topo.problems.non_manifold_vertices = (0..nv as u32)
-                .filter(|&v| topo.vertex_fans[v as usize] > 1)
-                .collect();
         }
+        topo.problems.non_manifold_vertices = (0..nv as u32)
+            .filter(|&v| topo.vertex_fans[v as usize] > 1)
+            .collect();
         topo.analyse(tris, components, has_boundary);
         topo
     }
