@@ -24,36 +24,37 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 // ---------------------------------------------------------------- input
 
-/// The flat values of `V` (n×3 float64, C-contiguous and aligned: the Python layer converts
-/// other dtypes, orders and alignments once), its shape checked.
-fn positions_slice<'a>(v: &'a PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<&'a [f64]> {
-    let shape = v.shape();
+/// The flat values of an (n, 3) C-contiguous array `name`, its shape checked: `rows` is the
+/// letter of its row count in the message, `what` the noun of its rows.
+fn rows3_slice<'a, T: Element>(
+    a: &'a PyReadonlyArray2<'_, T>,
+    name: &str,
+    rows: &str,
+    what: &str,
+) -> PyResult<&'a [T]> {
+    let shape = a.shape();
     if shape[1] != 3 {
         return Err(err(format!(
-            "{name}: expected shape (n, 3), got ({}, {})",
+            "{name}: expected shape ({rows}, 3), got ({}, {})",
             shape[0], shape[1]
         )));
     }
     if shape[0] == 0 {
-        return Err(err(format!("{name} is empty (0 vertices)")));
+        return Err(err(format!("{name} is empty (0 {what})")));
     }
-    v.as_slice()
+    a.as_slice()
         .map_err(|_| err(format!("{name}: not C-contiguous")))
+}
+
+/// The flat values of `V` (n×3 float64, C-contiguous and aligned: the Python layer converts
+/// other dtypes, orders and alignments once), its shape checked.
+fn positions_slice<'a>(v: &'a PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<&'a [f64]> {
+    rows3_slice(v, name, "n", "vertices")
 }
 
 /// The flat values of `F` (m×3 int64, C-contiguous), its shape checked.
 fn triangles_slice<'a>(f: &'a PyReadonlyArray2<'_, i64>) -> PyResult<&'a [i64]> {
-    let shape = f.shape();
-    if shape[1] != 3 {
-        return Err(err(format!(
-            "F: expected shape (m, 3), got ({}, {})",
-            shape[0], shape[1]
-        )));
-    }
-    if shape[0] == 0 {
-        return Err(err("F is empty (0 triangles)"));
-    }
-    f.as_slice().map_err(|_| err("F: not C-contiguous"))
+    rows3_slice(f, "F", "m", "triangles")
 }
 
 /// The first non-finite entry of the flat `name` (n×3), as the error the Python API gives.
@@ -274,6 +275,25 @@ pub(crate) fn points_owned<'py>(
     unsafe { borrow(&owner, rows3(p), true) }
 }
 
+/// A writeable (n,) array of the first `n` values of type `U` in `v`'s buffer, which moves into
+/// the array's owner (no copy).
+///
+/// # Safety
+/// The buffer's first `n` slots of `U` must hold valid `U` values (written as `U`, or the same
+/// bits as `T`'s), and lie inside the buffer with `U`'s alignment.
+unsafe fn owned_as<'py, T: Send + Sync + 'static, U: Element>(
+    py: Python<'py>,
+    v: Vec<T>,
+    n: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    let ptr = v.as_ptr().cast::<U>();
+    let owner = Owner::wrap(py, v)?;
+    // SAFETY: as the caller promises; the Vec moved into `owner` keeps its buffer at `ptr`,
+    // and nobody else sees it.
+    let view = unsafe { std::slice::from_raw_parts(ptr, n) };
+    Ok(unsafe { borrow(&owner, ArrayView::from(view), true) }?.into_any())
+}
+
 /// `v[..n]` as a NumPy index array: int32, narrowed inside `v`'s own allocation (which then
 /// shrinks to the int32 size), when `narrow`; else int64 on the same memory (usize and i64
 /// have the same bits below 2^63). No new memory is written either way.
@@ -285,12 +305,9 @@ fn index_array<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     v.truncate(n);
     if !narrow {
-        let ptr = v.as_ptr().cast::<i64>();
-        let owner = Owner::wrap(py, v)?;
-        // SAFETY: the n usizes at `ptr` (< 2^63: they index memory) are n i64s with the same
-        // bits and alignment; `owner` holds their Vec, which nobody else sees.
-        let view = unsafe { std::slice::from_raw_parts(ptr, n) };
-        return Ok(unsafe { borrow(&owner, ArrayView::from(view), true) }?.into_any());
+        // SAFETY: the n usizes (< 2^63: they index memory) are n i64s with the same bits and
+        // alignment.
+        return unsafe { owned_as::<_, i64>(py, v, n) };
     }
     // Block by block: read a block of usizes, then write it as i32s at half the byte offset.
     // Writes reach bytes [4k, 4(k+m)), inside what has been read (bytes up to 8(k+m)).
@@ -311,22 +328,16 @@ fn index_array<'py>(
     // Keep the first 4n bytes (ceil(n/2) usizes) and give the rest back.
     v.truncate(n.div_ceil(2));
     v.shrink_to_fit();
-    let ptr = v.as_ptr().cast::<i32>();
-    let owner = Owner::wrap(py, v)?;
-    // SAFETY: the first n i32 slots of the (moved, not reallocated) buffer were written above;
-    // `owner` holds it and nobody else sees it.
-    let view = unsafe { std::slice::from_raw_parts(ptr, n) };
-    Ok(unsafe { borrow(&owner, ArrayView::from(view), true) }?.into_any())
+    // SAFETY: the first n i32 slots of the buffer (4n bytes of the ceil(n/2) usizes kept)
+    // were written above.
+    unsafe { owned_as::<_, i32>(py, v, n) }
 }
 
 /// `v` (every entry below 2³¹) as an int32 array on the same memory.
 fn int32_array<'py>(py: Python<'py>, v: Vec<u32>) -> PyResult<Bound<'py, PyAny>> {
-    let (ptr, n) = (v.as_ptr().cast::<i32>(), v.len());
-    let owner = Owner::wrap(py, v)?;
-    // SAFETY: u32s below 2³¹ are i32s with the same bits and alignment; the Vec moved into
-    // `owner` keeps its buffer at `ptr`, and nobody else sees it.
-    let view = unsafe { std::slice::from_raw_parts(ptr, n) };
-    Ok(unsafe { borrow(&owner, ArrayView::from(view), true) }?.into_any())
+    let n = v.len();
+    // SAFETY: u32s below 2³¹ are i32s with the same bits and alignment.
+    unsafe { owned_as::<_, i32>(py, v, n) }
 }
 
 /// As [`csc_parts`] for a matrix built with 32-bit indices (`cotan_laplacian_of::<_, u32>`,
@@ -428,36 +439,46 @@ pub(crate) fn dense<'py>(
     flat.into_pyarray(py).reshape([n, k])
 }
 
-/// `f` (n×c float64, C-contiguous) as a faer matrix, naming the first non-finite entry.
-pub(crate) fn read_field(f: &PyReadonlyArray2<'_, f64>, n: usize) -> PyResult<faer::Mat<f64>> {
-    let shape = f.shape();
-    if shape[0] != n {
+/// The flat values and column count of `a` (`rows` × k float64, C-contiguous), its row count
+/// checked: `name` is the argument, `per` what a row stands for (in the message).
+fn rows_slice<'a>(
+    a: &'a PyReadonlyArray2<'_, f64>,
+    name: &str,
+    rows: usize,
+    per: &str,
+) -> PyResult<(&'a [f64], usize)> {
+    let shape = a.shape();
+    if shape[0] != rows {
         return Err(err(format!(
-            "f: expected {n} rows (one per vertex), got {}",
+            "{name}: expected {rows} rows (one per {per}), got {}",
             shape[0]
         )));
     }
-    let s = f.as_slice().map_err(|_| err("f: not C-contiguous"))?;
+    let s = a
+        .as_slice()
+        .map_err(|_| err(format!("{name}: not C-contiguous")))?;
+    Ok((s, shape[1]))
+}
+
+/// `rows` × `cols` values in row order as a faer matrix.
+fn to_mat(s: &[f64], rows: usize, cols: usize) -> faer::Mat<f64> {
+    faer::Mat::from_fn(rows, cols, |i, j| s[i * cols + j])
+}
+
+/// `f` (n×c float64, C-contiguous) as a faer matrix, naming the first non-finite entry.
+pub(crate) fn read_field(f: &PyReadonlyArray2<'_, f64>, n: usize) -> PyResult<faer::Mat<f64>> {
+    let (s, cols) = rows_slice(f, "f", n, "vertex")?;
     if let Some(k) = s.iter().position(|x| !x.is_finite()) {
-        let c = shape[1].max(1);
+        let c = cols.max(1);
         return Err(err(format!("f[{}, {}] is {}", k / c, k % c, s[k])));
     }
-    Ok(faer::Mat::from_fn(n, shape[1], |i, j| s[i * shape[1] + j]))
+    Ok(to_mat(s, n, cols))
 }
 
 /// Fixed values: `rows` × k, C-contiguous, finite (checked again by the library).
 pub(crate) fn read_values(v: &PyReadonlyArray2<'_, f64>, rows: usize) -> PyResult<faer::Mat<f64>> {
-    let shape = v.shape();
-    if shape[0] != rows {
-        return Err(err(format!(
-            "values: expected {rows} rows (one per fixed vertex), got {}",
-            shape[0]
-        )));
-    }
-    let s = v.as_slice().map_err(|_| err("values: not C-contiguous"))?;
-    Ok(faer::Mat::from_fn(rows, shape[1], |i, j| {
-        s[i * shape[1] + j]
-    }))
+    let (s, cols) = rows_slice(v, "values", rows, "fixed vertex")?;
+    Ok(to_mat(s, rows, cols))
 }
 
 /// A square CSC matrix from SciPy's arrays, its indices checked.
