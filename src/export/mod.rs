@@ -264,13 +264,15 @@ fn is_stale_temporary(name: &str) -> bool {
     ours && random.len() == 6 && random.bytes().all(|b| b.is_ascii_alphanumeric())
 }
 
-/// Write one file of the staged export: created new, filled through a buffered writer, and
-/// handed to `staging` to be synced before the commit ([`replace::Staging::sync_later`]); a
-/// failed sync names `shown`, the file as the user will see it.
-fn write_file<F>(staging: &mut replace::Staging, path: &Path, shown: &Path, write: F) -> Result<()>
+/// Write the file `name` of the staged export: created new in the staging folder, filled
+/// through a buffered writer, and handed to `staging` to be synced before the commit
+/// ([`replace::Staging::sync_later`]); a failed sync names `shown`, the file as the user will
+/// see it.
+fn write_file<F>(staging: &mut replace::Staging, name: &str, shown: &Path, write: F) -> Result<()>
 where
     F: FnOnce(&mut std::io::BufWriter<&mut std::fs::File>) -> Result<()>,
 {
+    let path = &staging.path().join(name);
     // Created under the lock of the temporary paths, so that no file appears in a staging
     // folder that an interruption is removing.
     let mut f = crate::io::atomic::while_listed_paths_hold(|| std::fs::File::create_new(path))
@@ -464,8 +466,7 @@ pub fn export_requests(
         // Errors name the file as the user will see it.
         let shown = dir.join(file);
         let mut storage = String::new();
-        let path = staging.path().join(file);
-        write_file(&mut staging, &path, &shown, |w| {
+        write_file(&mut staging, file, &shown, |w| {
             storage = write_payload(w, &payload, &info, opts, &comments, &shown)?;
             Ok(())
         })
@@ -527,8 +528,7 @@ pub fn export_requests(
         skipped: kept_skipped,
     };
     let manifest_path = dir.join(MANIFEST);
-    let path = staging.path().join(MANIFEST);
-    write_file(&mut staging, &path, &manifest_path, |w| {
+    write_file(&mut staging, MANIFEST, &manifest_path, |w| {
         manifest.write(w, &manifest_path)
     })?;
     staging.commit(&target)?;
