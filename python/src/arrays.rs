@@ -133,10 +133,20 @@ pub(crate) fn name_input_error(
     checks().err().unwrap_or(e)
 }
 
-/// `V` (n×3 float64, C-contiguous) copied into points, naming the first non-finite entry.
-pub(crate) fn read_positions(v: &PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<Vec<DVec3>> {
+/// `V` (n×3 float64, C-contiguous) copied into points, naming the first non-finite entry. The
+/// copy runs without the GIL (other Python threads go on meanwhile).
+pub(crate) fn read_positions(
+    py: Python<'_>,
+    v: &PyReadonlyArray2<'_, f64>,
+    name: &str,
+) -> PyResult<Vec<DVec3>> {
     let s = positions_slice(v, name)?;
-    // One pass: convert, and note whether anything was not finite.
+    py.detach(|| positions_of(s, name))
+}
+
+/// The flat `s` (n×3) as points, in one pass that converts and notes whether anything was not
+/// finite (then named by [`check_positions`]).
+fn positions_of(s: &[f64], name: &str) -> PyResult<Vec<DVec3>> {
     let bad = AtomicBool::new(false);
     let points = hodge::slices::prefaulted_collect(s.par_chunks_exact(3).map(|c| {
         let p = DVec3::new(c[0], c[1], c[2]);
@@ -151,9 +161,8 @@ pub(crate) fn read_positions(v: &PyReadonlyArray2<'_, f64>, name: &str) -> PyRes
     Ok(points)
 }
 
-/// `F` (m×3 int64, C-contiguous) as triangles, naming the first negative or out-of-range index.
-pub(crate) fn read_triangles(f: &PyReadonlyArray2<'_, i64>, nv: usize) -> PyResult<Vec<[u32; 3]>> {
-    let s = triangles_slice(f)?;
+/// The flat `s` (m×3 int64) as triangles, naming the first negative or out-of-range index.
+fn triangles_of(s: &[i64], nv: usize) -> PyResult<Vec<[u32; 3]>> {
     let bad = AtomicBool::new(false);
     let triangles = hodge::slices::prefaulted_collect(s.par_chunks_exact(3).map(|c| {
         if out_of_range(c[0], nv) | out_of_range(c[1], nv) | out_of_range(c[2], nv) {
@@ -167,13 +176,19 @@ pub(crate) fn read_triangles(f: &PyReadonlyArray2<'_, i64>, nv: usize) -> PyResu
     Ok(triangles)
 }
 
+/// `V` and `F` copied into a mesh, their shapes checked with the GIL held and the copies and
+/// the mesh's checks made without it.
 pub(crate) fn read_mesh(
+    py: Python<'_>,
     v: &PyReadonlyArray2<'_, f64>,
     f: &PyReadonlyArray2<'_, i64>,
 ) -> PyResult<TriMesh> {
-    let positions = read_positions(v, "V")?;
-    let triangles = read_triangles(f, positions.len())?;
-    TriMesh::new(positions, triangles).map_err(hodge_err)
+    let (vs, fs) = (positions_slice(v, "V")?, triangles_slice(f)?);
+    py.detach(|| {
+        let positions = positions_of(vs, "V")?;
+        let triangles = triangles_of(fs, positions.len())?;
+        TriMesh::new(positions, triangles).map_err(hodge_err)
+    })
 }
 
 // ---------------------------------------------------------------- output

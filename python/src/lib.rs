@@ -168,7 +168,7 @@ fn write(
     names: Vec<String>,
     values: Vec<numpy::PyReadonlyArray1<'_, f64>>,
 ) -> PyResult<()> {
-    let mesh = read_mesh(&v, &f)?;
+    let mesh = read_mesh(py, &v, &f)?;
     let cols: Vec<&[f64]> = values
         .iter()
         .zip(&names)
@@ -238,7 +238,7 @@ fn mass<'py>(
     degenerate: &str,
 ) -> PyResult<Bound<'py, PyTuple>> {
     let pol = policy(degenerate)?;
-    let mesh = read_mesh(&v, &f)?;
+    let mesh = read_mesh(py, &v, &f)?;
     let m = match kind {
         "galerkin" | "full" => run(py, move || {
             Ok(Surface::new(mesh, pol)?.galerkin_mass().clone())
@@ -263,7 +263,7 @@ fn robust_laplacian<'py>(
     f: PyReadonlyArray2<'py, i64>,
     mollify_factor: f64,
 ) -> PyResult<Bound<'py, PyTuple>> {
-    let mesh = read_mesh(&v, &f)?;
+    let mesh = read_mesh(py, &v, &f)?;
     let r = run(py, move || {
         let topo = hodge::topology::Topology::new(&mesh);
         hodge::intrinsic::robust_laplacian(&mesh, &topo, mollify_factor)
@@ -300,7 +300,7 @@ fn _time_rust_job(
     f: PyReadonlyArray2<'_, i64>,
     job: &str,
 ) -> PyResult<f64> {
-    let mesh = read_mesh(&v, &f)?;
+    let mesh = read_mesh(py, &v, &f)?;
     let curvature = match job {
         "laplacian" => false,
         "curvature" => true,
@@ -362,7 +362,7 @@ impl Mesh {
         degenerate: &str,
     ) -> PyResult<Mesh> {
         let pol = policy(degenerate)?;
-        let mesh = read_mesh(&v, &f)?;
+        let mesh = read_mesh(py, &v, &f)?;
         let surface = run(py, move || Surface::new(mesh, pol))?;
         Ok(Mesh {
             surface,
@@ -383,7 +383,7 @@ impl Mesh {
     }
 
     fn set_positions(&mut self, py: Python<'_>, v: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
-        let p = read_positions(&v, "V")?;
+        let p = read_positions(py, &v, "V")?;
         let s = &mut self.surface;
         run(py, move || s.set_positions(p))?;
         *self.geodesic.lock().unwrap_or_else(|e| e.into_inner()) = None;
