@@ -2,10 +2,11 @@
 //! memory of one phase. Install it with
 //! `#[global_allocator] static GLOBAL: Counting = Counting;`.
 
-use std::alloc::{GlobalAlloc, Layout, System};
+use hodge::memory::HugePageAlloc;
+use std::alloc::{GlobalAlloc, Layout};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// The counting allocator (forwards to the system allocator).
+/// The counting allocator (forwards to [`HugePageAlloc`], the `hodge` binary's allocator).
 pub struct Counting;
 static CURRENT: AtomicUsize = AtomicUsize::new(0);
 static PEAK: AtomicUsize = AtomicUsize::new(0);
@@ -17,25 +18,25 @@ fn grew(by: usize) {
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc(l) };
+        let p = unsafe { HugePageAlloc.alloc(l) };
         if !p.is_null() {
             grew(l.size());
         }
         p
     }
     unsafe fn alloc_zeroed(&self, l: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc_zeroed(l) };
+        let p = unsafe { HugePageAlloc.alloc_zeroed(l) };
         if !p.is_null() {
             grew(l.size());
         }
         p
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) };
+        unsafe { HugePageAlloc.dealloc(p, l) };
         CURRENT.fetch_sub(l.size(), Ordering::Relaxed);
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, new: usize) -> *mut u8 {
-        let q = unsafe { System.realloc(p, l, new) };
+        let q = unsafe { HugePageAlloc.realloc(p, l, new) };
         if !q.is_null() {
             if new > l.size() {
                 grew(new - l.size());

@@ -148,13 +148,16 @@ pub(crate) fn read_positions(
 /// finite (then named by [`check_positions`]).
 fn positions_of(s: &[f64], name: &str) -> PyResult<Vec<DVec3>> {
     let bad = AtomicBool::new(false);
-    let points = hodge::slices::prefaulted_collect(s.par_chunks_exact(3).map(|c| {
-        let p = DVec3::new(c[0], c[1], c[2]);
-        if !p.is_finite() {
-            bad.store(true, Ordering::Relaxed);
-        }
-        p
-    }));
+    let points = s
+        .par_chunks_exact(3)
+        .map(|c| {
+            let p = DVec3::new(c[0], c[1], c[2]);
+            if !p.is_finite() {
+                bad.store(true, Ordering::Relaxed);
+            }
+            p
+        })
+        .collect();
     if bad.into_inner() {
         check_positions(s, name)?;
     }
@@ -164,12 +167,15 @@ fn positions_of(s: &[f64], name: &str) -> PyResult<Vec<DVec3>> {
 /// The flat `s` (m×3 int64) as triangles, naming the first negative or out-of-range index.
 fn triangles_of(s: &[i64], nv: usize) -> PyResult<Vec<[u32; 3]>> {
     let bad = AtomicBool::new(false);
-    let triangles = hodge::slices::prefaulted_collect(s.par_chunks_exact(3).map(|c| {
-        if out_of_range(c[0], nv) | out_of_range(c[1], nv) | out_of_range(c[2], nv) {
-            bad.store(true, Ordering::Relaxed);
-        }
-        [c[0] as u32, c[1] as u32, c[2] as u32]
-    }));
+    let triangles = s
+        .par_chunks_exact(3)
+        .map(|c| {
+            if out_of_range(c[0], nv) | out_of_range(c[1], nv) | out_of_range(c[2], nv) {
+                bad.store(true, Ordering::Relaxed);
+            }
+            [c[0] as u32, c[1] as u32, c[2] as u32]
+        })
+        .collect();
     if bad.into_inner() {
         check_triangles(s, nv)?;
     }

@@ -35,6 +35,11 @@ use pyo3::types::{PyDict, PyTuple};
 use std::panic::AssertUnwindSafe;
 use std::path::PathBuf;
 
+/// Rust's allocations in the extension (meshes, operators, results handed to NumPy without a
+/// copy) on huge pages from 4 MiB on: the crate's memory policy (`hodge::memory`).
+#[global_allocator]
+static ALLOC: hodge::memory::HugePageAlloc = hodge::memory::HugePageAlloc;
+
 create_exception!(
     _hodge,
     HodgeError,

@@ -39,7 +39,7 @@ use crate::geometry::scatter::{Accumulators, scatter_corners, scatter_corners_in
 use crate::geometry::{Measures, triangle};
 use crate::mesh::TriMesh;
 use crate::operators::{self, MassKind};
-use crate::slices::prefaulted_filled;
+use crate::slices::filled;
 use crate::topology::Topology;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -355,7 +355,7 @@ impl Curvature {
         // Before the per-vertex outputs exist: the turning angles' per-face normals are the
         // largest transient buffer after L.
         let cot = &measures.cotangents;
-        let mut weights = prefaulted_filled(topo.n_edges(), 0.0);
+        let mut weights = filled(topo.n_edges(), 0.0);
         let total_mean_curvature = crate::geometry::sum_edge_turning(
             mesh,
             topo,
@@ -393,8 +393,8 @@ impl Curvature {
         // below), the mass, circumcentric area and angle sum into `sums`, whose memory becomes
         // `mass`; the angle defects are written over Θ. (A per-vertex struct of all four,
         // copied out field by field, made this the job's peak.)
-        let mut normals: Vec<DVec3> = prefaulted_filled(nv, DVec3::ZERO);
-        let mut sums: Vec<[f64; 3]> = prefaulted_filled(nv, [0.0; 3]);
+        let mut normals: Vec<DVec3> = filled(nv, DVec3::ZERO);
+        let mut sums: Vec<[f64; 3]> = filled(nv, [0.0; 3]);
         let mut outputs = CornerOutputs {
             area_vector: &mut normals,
             sums: &mut sums,
@@ -493,9 +493,9 @@ impl Curvature {
 
         // Pointwise values, one parallel pass over the vertices, written in place. (HN itself is
         // computed here but not stored: Curvature::mean_curvature_normal recomputes it.)
-        let mut mean_curvature = prefaulted_filled(nv, 0.0);
-        let mut gaussian_curvature = prefaulted_filled(nv, 0.0);
-        let mut principal_curvatures = prefaulted_filled(nv, [0.0; 2]);
+        let mut mean_curvature = filled(nv, 0.0);
+        let mut gaussian_curvature = filled(nv, 0.0);
+        let mut principal_curvatures = filled(nv, [0.0; 2]);
         // Each vertex also says whether one of its values is not representable (an overflow at
         // an extreme scale of the coordinates): the first such vertex stops the computation.
         let (vertices_h2_below_k, first_unrepresentable) = mean_curvature
@@ -627,8 +627,8 @@ impl Accumulators<CornerSums> for CornerOutputs<'_> {
     }
     #[inline(always)]
     fn prefetch(&self, v: usize) {
-        crate::slices::prefetch(&self.area_vector[v..]);
-        crate::slices::prefetch(&self.sums[v..]);
+        crate::memory::prefetch(&self.area_vector[v..]);
+        crate::memory::prefetch(&self.sums[v..]);
     }
     #[inline(always)]
     fn add(&mut self, v: usize, x: CornerSums) {

@@ -1,7 +1,7 @@
 use super::triangle;
 use crate::error::{Error, Location, Result};
 use crate::mesh::TriMesh;
-use crate::slices::{prefaulted_collect, prefaulted_filled};
+use crate::slices::filled;
 use crate::topology::Topology;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -283,8 +283,8 @@ impl Measures {
     /// [`DegeneratePolicy::Error`].
     pub fn new(mesh: &TriMesh, policy: DegeneratePolicy) -> Result<Measures> {
         let nf = mesh.n_faces();
-        let mut double_areas = prefaulted_filled(nf, 0.0);
-        let mut cotangents = prefaulted_filled(nf, [0.0; 3]);
+        let mut double_areas = filled(nf, 0.0);
+        let mut cotangents = filled(nf, [0.0; 3]);
         let degenerate = std::sync::Mutex::new(Vec::new());
         const CHUNK: usize = 4096;
         double_areas
@@ -428,15 +428,14 @@ pub(crate) fn per_edge_turning(
     f: impl Fn(f64, DVec3) -> f64 + Sync,
 ) -> Vec<f64> {
     with_edge_turning(mesh, topo, None, None, |turning| {
-        prefaulted_collect(
-            (0..topo.n_edges())
-                .into_par_iter()
-                .with_min_len(4096)
-                .map(|e| {
-                    let (psi, edge) = turning(e);
-                    f(psi, edge)
-                }),
-        )
+        (0..topo.n_edges())
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|e| {
+                let (psi, edge) = turning(e);
+                f(psi, edge)
+            })
+            .collect()
     })
 }
 
@@ -481,12 +480,11 @@ fn with_edge_turning<R>(
     consume: impl FnOnce(&(dyn Fn(usize) -> (f64, DVec3) + Sync)) -> R,
 ) -> R {
     // Each face normal serves three edges: compute it once.
-    let normals: Vec<DVec3> = prefaulted_collect(
-        (0..mesh.n_faces())
-            .into_par_iter()
-            .with_min_len(4096)
-            .map(|f| triangle::unit_normal(&mesh.corners(f))),
-    );
+    let normals: Vec<DVec3> = (0..mesh.n_faces())
+        .into_par_iter()
+        .with_min_len(4096)
+        .map(|f| triangle::unit_normal(&mesh.corners(f)))
+        .collect();
     let n_edges = topo.n_edges();
     let turning = |e: usize| -> (f64, DVec3) {
         // The gathers below miss the cache on large meshes: start fetching those of an edge
@@ -495,13 +493,13 @@ fn with_edge_turning<R>(
         if ahead < n_edges {
             for &h in topo.edge_half_edges(ahead) {
                 let f = (h / 3) as usize;
-                crate::slices::prefetch(&normals[f..]);
-                crate::slices::prefetch(&topo.face_edge_signs[f..]);
+                crate::memory::prefetch(&normals[f..]);
+                crate::memory::prefetch(&topo.face_edge_signs[f..]);
                 if let Some(rows) = face_rows {
-                    crate::slices::prefetch(&rows[f..]);
+                    crate::memory::prefetch(&rows[f..]);
                 }
             }
-            crate::slices::prefetch(&mesh.positions[topo.edges[ahead][1] as usize..]);
+            crate::memory::prefetch(&mesh.positions[topo.edges[ahead][1] as usize..]);
         }
         let [a, b] = topo.edges[e];
         let edge = mesh.positions[b as usize] - mesh.positions[a as usize];
@@ -564,7 +562,9 @@ pub fn vertex_normals(mesh: &TriMesh, weighting: VertexNormalWeighting) -> Vec<D
             }
         }
     });
-    prefaulted_collect(acc.into_par_iter().map(triangle::normalize_or_zero))
+    acc.into_par_iter()
+        .map(triangle::normalize_or_zero)
+        .collect()
 }
 
 #[cfg(test)]

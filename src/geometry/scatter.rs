@@ -27,7 +27,7 @@ where
     T: Copy + Default + AddAssign + Send + Sync,
     F: Fn(usize) -> [T; 3] + Sync,
 {
-    let mut out = crate::slices::prefaulted_filled(n_vertices, T::default());
+    let mut out = crate::slices::filled(n_vertices, T::default());
     scatter_corners_into(&mut out[..], triangles, value);
     out
 }
@@ -52,7 +52,7 @@ impl<T: Copy + AddAssign + Send> Accumulators<T> for [T] {
     }
     #[inline(always)]
     fn prefetch(&self, v: usize) {
-        crate::slices::prefetch(&self[v..]);
+        crate::memory::prefetch(&self[v..]);
     }
     #[inline(always)]
     fn add(&mut self, v: usize, x: T) {

@@ -12,7 +12,6 @@
 
 use super::csc_from_valid_pattern;
 use crate::error::{Error, Result};
-use crate::slices::prefaulted_with_capacity;
 use faer::Index;
 use faer::sparse::SparseColMat;
 use std::mem::MaybeUninit;
@@ -72,11 +71,11 @@ impl PairCounter {
     }
 }
 
-/// `cap` slots of prefaulted memory, not written: every slot is written (by
+/// `cap` slots of memory, not written: every slot is written (by
 /// [`Columns::push`] or [`Columns::finish`]'s compaction) before it is read, so the zero fill
 /// of the 16 bytes × (6F + V) slots (about 15 ms at 1.5M triangles) is not paid.
 fn uninit<T>(cap: usize) -> Vec<MaybeUninit<T>> {
-    let mut v = prefaulted_with_capacity(cap);
+    let mut v = Vec::with_capacity(cap);
     // SAFETY: MaybeUninit needs no initialisation, and the capacity is at least `cap`.
     unsafe { v.set_len(cap) };
     v

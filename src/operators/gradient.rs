@@ -42,13 +42,16 @@ use rayon::prelude::*;
 /// Per-face unit normals (length F, the right-hand rule on each face's corner order,
 /// [`triangle::unit_normal`]); zero on degenerate faces.
 pub fn face_normals(mesh: &TriMesh, measures: &Measures) -> Vec<DVec3> {
-    crate::slices::prefaulted_collect((0..mesh.n_faces()).into_par_iter().map(|f| {
-        if measures.is_degenerate(f) {
-            DVec3::ZERO
-        } else {
-            triangle::unit_normal(&mesh.corners(f))
-        }
-    }))
+    (0..mesh.n_faces())
+        .into_par_iter()
+        .map(|f| {
+            if measures.is_degenerate(f) {
+                DVec3::ZERO
+            } else {
+                triangle::unit_normal(&mesh.corners(f))
+            }
+        })
+        .collect()
 }
 
 /// Per-face areas $A_f$ (length F, weak: the integral of 1 over the face), the weights of the
@@ -122,15 +125,18 @@ fn hat_gradient(k: usize, p: &[DVec3; 3], n: DVec3, a2: f64) -> DVec3 {
 /// and needs no sparse matrix, so a caller that only applies G (the heat-method geodesic) does
 /// not assemble and transpose one.
 pub fn hat_gradients(mesh: &TriMesh, measures: &Measures) -> Vec<[DVec3; 3]> {
-    crate::slices::prefaulted_collect((0..mesh.n_faces()).into_par_iter().map(|f| {
-        if measures.is_degenerate(f) {
-            return [DVec3::ZERO; 3];
-        }
-        let p = mesh.corners(f);
-        let n = triangle::unit_normal(&p);
-        let a2 = measures.double_areas[f];
-        [0, 1, 2].map(|k| hat_gradient(k, &p, n, a2))
-    }))
+    (0..mesh.n_faces())
+        .into_par_iter()
+        .map(|f| {
+            if measures.is_degenerate(f) {
+                return [DVec3::ZERO; 3];
+            }
+            let p = mesh.corners(f);
+            let n = triangle::unit_normal(&p);
+            let a2 = measures.double_areas[f];
+            [0, 1, 2].map(|k| hat_gradient(k, &p, n, a2))
+        })
+        .collect()
 }
 
 /// $(Gu)_f = \sum_k u_{t_f(k)}\,\nabla\varphi_k$, the gradient on face `f` of the

@@ -8,7 +8,7 @@ use crate::geometry::{
     DegeneratePolicy, FaceStatus, Measures, face_cotangents, face_cotangents_direct,
 };
 use crate::mesh::TriMesh;
-use crate::slices::{prefaulted_filled, split_lengths};
+use crate::slices::{filled, split_lengths};
 use crate::topology::Topology;
 use faer::sparse::SparseColMat;
 use glam::DVec3;
@@ -63,7 +63,7 @@ impl VertexEdges {
         let n = topo.n_vertices();
         let edges = &topo.edges;
         let mut below = vec![0u32; n];
-        let mut upper = prefaulted_filled(n, [0u32; 2]);
+        let mut upper = filled(n, [0u32; 2]);
         for (e, &[a, b]) in edges.iter().enumerate() {
             if a != b {
                 below[b as usize] += 1;
@@ -79,7 +79,7 @@ impl VertexEdges {
             lower_ptr[j + 1] = lower_ptr[j] + below[j];
         }
         drop(below);
-        let mut lower_edge = prefaulted_filled(lower_ptr[n] as usize, 0u32);
+        let mut lower_edge = filled(lower_ptr[n] as usize, 0u32);
         // One block of vertices per thread; each scans the edges in order and keeps those whose
         // head falls in its block, so every lower part is in increasing tail order.
         let block = n.div_ceil(rayon::current_num_threads().max(1)).max(1);
@@ -147,9 +147,9 @@ const AHEAD: usize = 16;
 pub(crate) fn laplacian_mul_points(edges: &[[u32; 2]], w: &[f64], x: &[DVec3]) -> Vec<DVec3> {
     let n = x.len();
     assert_eq!(edges.len(), w.len(), "one weight per edge");
-    let mut out = prefaulted_filled(n, DVec3::ZERO);
+    let mut out = filled(n, DVec3::ZERO);
     // Σ w over each vertex's lower edges so far: the diagonal's first part.
-    let mut lower_sum = prefaulted_filled(n, 0.0f64);
+    let mut lower_sum = filled(n, 0.0f64);
     let mut e = 0;
     for a in 0..n {
         let start = e;
@@ -169,9 +169,9 @@ pub(crate) fn laplacian_mul_points(edges: &[[u32; 2]], w: &[f64], x: &[DVec3]) -
         for k in start..e {
             if let Some(&[_, h]) = edges.get(k + AHEAD) {
                 let h = h as usize;
-                crate::slices::prefetch(&x[h..]);
-                crate::slices::prefetch(&out[h..]);
-                crate::slices::prefetch(&lower_sum[h..]);
+                crate::memory::prefetch(&x[h..]);
+                crate::memory::prefetch(&out[h..]);
+                crate::memory::prefetch(&lower_sum[h..]);
             }
             let b = edges[k][1] as usize;
             if b == a {
@@ -197,7 +197,7 @@ impl LaplacianPattern {
         col_ptr.extend(column_starts(
             (0..n).map(|j| inc.lower(j).len() + inc.upper[j][1] as usize),
         ));
-        let mut row_idx = prefaulted_filled(col_ptr[n], 0usize);
+        let mut row_idx = filled(col_ptr[n], 0usize);
         let starts: Vec<usize> = (0..n).step_by(BLOCK).collect();
         let rows = split_lengths(
             &mut row_idx,
@@ -288,7 +288,7 @@ impl LaplacianPattern {
     /// The matrix with off-diagonal entries $-w_e$ and diagonal $\sum_{e \ni j} w_e$, i.e.
     /// $d_0^\top \operatorname{diag}(w)\, d_0$, for any per-edge weights `w` (length E).
     pub fn assemble(&self, edge_weights: &[f64]) -> SparseMatrix {
-        let mut values = prefaulted_filled(self.nnz(), 0.0);
+        let mut values = filled(self.nnz(), 0.0);
         self.fill(edge_weights, 1.0, None, &mut values);
         csc_from_valid_pattern(self.n, self.col_ptr.clone(), self.row_idx.clone(), values)
     }
@@ -296,7 +296,7 @@ impl LaplacianPattern {
     /// As [`assemble`](Self::assemble), consuming the pattern: its index arrays move into the
     /// matrix instead of being copied (for one-off assembly, e.g. [`laplacian`]).
     pub fn into_matrix(self, edge_weights: &[f64]) -> SparseMatrix {
-        let mut values = prefaulted_filled(self.nnz(), 0.0);
+        let mut values = filled(self.nnz(), 0.0);
         self.fill(edge_weights, 1.0, None, &mut values);
         let LaplacianPattern {
             n,
@@ -322,7 +322,7 @@ impl LaplacianPattern {
     /// `diag` this is the symmetric positive definite matrix of a backward-Euler step or a
     /// screened Poisson problem.
     pub fn assemble_shifted(&self, diag: &[f64], t: f64, edge_weights: &[f64]) -> SparseMatrix {
-        let mut values = prefaulted_filled(self.nnz(), 0.0);
+        let mut values = filled(self.nnz(), 0.0);
         self.fill(edge_weights, t, Some(diag), &mut values);
         csc_from_valid_pattern(self.n, self.col_ptr.clone(), self.row_idx.clone(), values)
     }

@@ -170,11 +170,11 @@ pub fn d1(topo: &Topology) -> SparseMatrix {
 /// all faces on a non-manifold edge.
 pub fn cotan_weights(topo: &Topology, measures: &Measures) -> Vec<f64> {
     let cot = &measures.cotangents;
-    crate::slices::prefaulted_collect(
-        (0..topo.n_edges())
-            .into_par_iter()
-            .map(|e| cotan_weight(topo, cot, e)),
-    )
+
+    (0..topo.n_edges())
+        .into_par_iter()
+        .map(|e| cotan_weight(topo, cot, e))
+        .collect()
 }
 
 /// The cotan weight of edge `e` from the faces' cotangents: half the sum over its half-edges,

@@ -615,7 +615,7 @@ impl SpdCholesky {
             // Mapped now, a run of pages per system call, rather than one page per fault as
             // faer first zeroes it (those faults were half of the numeric factorisation of
             // the 375k-triangle geodesic's two matrices).
-            values: crate::slices::prefaulted_filled(symbolic.factor_len(), 0.0),
+            values: crate::slices::filled(symbolic.factor_len(), 0.0),
             permuted: vec![0.0; permuted],
             symbolic,
             factor_stack,

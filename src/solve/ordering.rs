@@ -33,7 +33,7 @@
 //! renumbering the whole graph once in breadth-first order (same permutation, 346–352 ms:
 //! the mesh numbering is already local).
 
-use crate::slices::prefetch;
+use crate::memory::prefetch;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::SymbolicSparseColMatRef;
 use faer::sparse::linalg::amd;

@@ -16,9 +16,7 @@
 mod union_find;
 
 use crate::mesh::TriMesh;
-use crate::slices::{
-    concat_parallel, prefaulted_collect, prefaulted_filled, prefaulted_with_capacity, split_lengths,
-};
+use crate::slices::{concat_parallel, filled, split_lengths};
 use rayon::prelude::*;
 use std::sync::OnceLock;
 use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
@@ -262,7 +260,7 @@ struct Corners {
 fn corners_by_vertex(nv: usize, tris: &[[u32; 3]]) -> Corners {
     let parts = rayon::current_num_threads().max(1);
     let per = tris.len().div_ceil(parts).max(1);
-    let mut face_edge_signs = prefaulted_filled(tris.len(), [0i8; 3]);
+    let mut face_edge_signs = filled(tris.len(), [0i8; 3]);
     // Per range: its corners per vertex and its faces with a repeated index.
     let counted: Vec<(Vec<u32>, Vec<u32>)> = tris
         .par_chunks(per)
@@ -310,7 +308,7 @@ fn corners_by_vertex(nv: usize, tris: &[[u32; 3]]) -> Corners {
     let n = 3 * tris.len();
     let bucket = if fills.len() <= 1 {
         // One range: plain stores, straight into the bucket's (mapped) room.
-        let mut bucket = prefaulted_with_capacity(n);
+        let mut bucket = Vec::with_capacity(n);
         if let Some(fill) = fills.first_mut() {
             let slots = &mut bucket.spare_capacity_mut()[..n];
             for (f, t) in tris.iter().enumerate() {
@@ -331,7 +329,7 @@ fn corners_by_vertex(nv: usize, tris: &[[u32; 3]]) -> Corners {
         bucket
     } else {
         let bucket: Vec<[AtomicU32; 3]> =
-            prefaulted_collect((0..n).into_par_iter().map(|_| Default::default()));
+            (0..n).into_par_iter().map(|_| Default::default()).collect();
         tris.par_chunks(per)
             .zip(fills)
             .enumerate()
@@ -393,7 +391,7 @@ fn concatenate(
     let edges = concat_parallel(&blocks.iter().map(|b| &b.edges[..]).collect::<Vec<_>>());
     let corners = concat_parallel(&blocks.iter().map(|b| &b.corners[..]).collect::<Vec<_>>());
     // The offsets also shift by the corners of the earlier blocks.
-    let mut offsets = prefaulted_filled(ne + 1, 0u32);
+    let mut offsets = filled(ne + 1, 0u32);
     offsets[ne] = nc as u32;
     let pieces = split_lengths(&mut offsets, blocks.iter().map(|b| b.edges.len()));
     blocks
@@ -526,8 +524,10 @@ impl Topology {
         let threads = rayon::current_num_threads().max(1);
         let parts = if threads == 1 { 1 } else { 8 * threads };
         let range = nv.div_ceil(parts).max(1);
-        let face_edges: Vec<[AtomicU32; 3]> =
-            prefaulted_collect((0..nf).into_par_iter().map(|_| Default::default()));
+        let face_edges: Vec<[AtomicU32; 3]> = (0..nf)
+            .into_par_iter()
+            .map(|_| Default::default())
+            .collect();
         let mut vertex_fans = vec![0u32; nv];
         let blocks: Vec<VertexBlock> = vertex_fans
             .par_chunks_mut(range)
@@ -963,12 +963,11 @@ impl Topology {
         use std::f64::consts::PI;
         // 2π wherever every edge has two faces; the few other edges are then applied in edge
         // order, exactly as flat_angle_sums_of_faces does (subtracting zero changes nothing).
-        let mut theta: Vec<f64> = prefaulted_collect(
-            (0..self.n_vertices)
-                .into_par_iter()
-                .with_min_len(4096)
-                .map(|v| if self.is_referenced(v) { 0.0 } else { f64::NAN }),
-        );
+        let mut theta: Vec<f64> = (0..self.n_vertices)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|v| if self.is_referenced(v) { 0.0 } else { f64::NAN })
+            .collect();
         let odd: Vec<u32> = (0..self.n_edges() as u32)
             .into_par_iter()
             .with_min_len(4096)

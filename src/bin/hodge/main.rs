@@ -17,6 +17,10 @@ mod steiner;
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+/// Large buffers on huge pages: the crate's memory policy (`hodge::memory`).
+#[global_allocator]
+static ALLOC: hodge::memory::HugePageAlloc = hodge::memory::HugePageAlloc;
+
 const MESH_HELP: &str = "\
 MESH is a file (.obj, .off, .ply, .stl) or a built-in surface:
   icosphere[:L]     unit sphere, icosahedron split 1:4 L times (default 3)
