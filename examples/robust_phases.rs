@@ -25,7 +25,7 @@ fn main() {
     black_box(&m);
     let t = Instant::now();
     let mut lengths = tufted::edge_lengths(mesh, &topo);
-    let eps = mollify::mollify_epsilon(&lengths, &topo.face_edges, 1e-5);
+    let eps = mollify::mollify_epsilon(&lengths, topo.face_edges(), 1e-5);
     for l in &mut lengths {
         *l += eps;
     }

@@ -30,7 +30,7 @@ fn snapshot(mesh: &TriMesh) -> Snapshot {
     let (sym, val) = l.parts();
     (
         topo.edges.clone(),
-        topo.face_edges.clone(),
+        topo.face_edges().to_vec(),
         topo.vertex_fans().to_vec(),
         sym.col_ptr().to_vec(),
         sym.row_idx().to_vec(),

@@ -611,7 +611,7 @@ fn flat_torus(n: u32, m: u32, hx: f64, hy: f64) -> (Topology, Measures, Vec<[f64
     let mut vec = vec![[0.0; 2]; topo.n_edges()];
     for (f, t) in tri.iter().enumerate() {
         for k in 0..3 {
-            let e = topo.face_edges[f][k] as usize;
+            let e = topo.face_edges()[f][k] as usize;
             let (p, q) = ((k + 1) % 3, (k + 2) % 3);
             let d = [
                 planar[f][q][0] - planar[f][p][0],
@@ -1097,7 +1097,7 @@ fn whitney_mass1_is_the_galerkin_mass_and_gives_the_cotan_laplacian() {
                     let (p, q) = ((k + 1) % 3, (k + 2) % 3);
                     let s = topo.face_edge_signs[f][k] as f64;
                     (
-                        topo.face_edges[f][k] as usize,
+                        topo.face_edges()[f][k] as usize,
                         s * (phi[p] * grad[q] - phi[q] * grad[p]),
                     )
                 })

@@ -253,7 +253,7 @@ fn spot_flip_count_is_stable_across_threads_and_relabelling() {
 fn robust_on_the_whole_cover(mesh: &TriMesh, topo: &Topology) -> (SparseMatrix, Vec<f64>) {
     use hodge::intrinsic::{delaunay, laplacian, mass, mollify, tufted};
     let mut lengths = tufted::edge_lengths(mesh, topo);
-    let eps = mollify::mollify_epsilon(&lengths, &topo.face_edges, DEFAULT_MOLLIFY_FACTOR);
+    let eps = mollify::mollify_epsilon(&lengths, topo.face_edges(), DEFAULT_MOLLIFY_FACTOR);
     for l in &mut lengths {
         *l += eps;
     }

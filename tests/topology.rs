@@ -29,7 +29,7 @@ fn check_conventions(m: &TriMesh, t: &Topology) {
     for (f, tri) in m.triangles.iter().enumerate() {
         for k in 0..3 {
             let (a, b) = (tri[(k + 1) % 3], tri[(k + 2) % 3]);
-            let e = t.face_edges[f][k] as usize;
+            let e = t.face_edges()[f][k] as usize;
             assert_eq!(t.edges[e], [a.min(b), a.max(b)], "face {f} edge {k}");
             let s = t.face_edge_signs[f][k];
             // (A repeated index makes a degenerate edge [a, a], counted as traversed forwards.)
@@ -40,7 +40,7 @@ fn check_conventions(m: &TriMesh, t: &Topology) {
         if tri[0] != tri[1] && tri[1] != tri[2] && tri[0] != tri[2] {
             let mut chain = std::collections::HashMap::new();
             for k in 0..3 {
-                let [tail, head] = t.edges[t.face_edges[f][k] as usize];
+                let [tail, head] = t.edges[t.face_edges()[f][k] as usize];
                 let s = t.face_edge_signs[f][k] as i32;
                 *chain.entry(head).or_insert(0) += s;
                 *chain.entry(tail).or_insert(0) -= s;
@@ -489,7 +489,7 @@ fn check_against_definitions(m: &TriMesh, t: &Topology) {
         for k in 0..3 {
             let (a, b) = (tri[(k + 1) % 3], tri[(k + 2) % 3]);
             let e = edges.binary_search(&[a.min(b), a.max(b)]).unwrap();
-            assert_eq!(t.face_edges[f][k] as usize, e, "face {f} edge {k}");
+            assert_eq!(t.face_edges()[f][k] as usize, e, "face {f} edge {k}");
             assert_eq!(t.face_edge_signs[f][k], if a <= b { 1 } else { -1 });
         }
     }

@@ -152,7 +152,7 @@ impl TreeCotree {
             queue.push_back(root);
             while let Some(f) = queue.pop_front() {
                 face_order.push(f);
-                for &e in &topo.face_edges[f] {
+                for &e in &topo.face_edges()[f] {
                     let e = e as usize;
                     if in_tree[e] {
                         continue;
@@ -172,7 +172,7 @@ impl TreeCotree {
         let generators = (0..ne).filter(|&e| !in_tree[e] && !in_cotree[e]).collect();
         let sign = |f: usize, e: usize| -> i8 {
             (0..3)
-                .find(|&k| topo.face_edges[f][k] as usize == e)
+                .find(|&k| topo.face_edges()[f][k] as usize == e)
                 .map_or(0, |k| topo.face_edge_signs[f][k])
         };
         let mut face_parent = vec![usize::MAX; nf];
@@ -255,7 +255,7 @@ impl TreeCotree {
                 let mut rest = 0.0;
                 let mut sign_p = 0.0;
                 for k in 0..3 {
-                    let e = topo.face_edges[f][k] as usize;
+                    let e = topo.face_edges()[f][k] as usize;
                     let s = topo.face_edge_signs[f][k] as f64;
                     if e == p {
                         sign_p = s;

@@ -599,7 +599,7 @@ fn pinned_faces(topo: &Topology) -> Vec<usize> {
         .map(|c| !(c.boundary_edges == 0 && c.manifold && c.oriented))
         .collect();
     let mut out = Vec::new();
-    for (f, fe) in topo.face_edges.iter().enumerate() {
+    for (f, fe) in topo.face_edges().iter().enumerate() {
         let c = topo
             .vertex_component(topo.edges[fe[0] as usize][0] as usize)
             .expect("a face's vertices are referenced");

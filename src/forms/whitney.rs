@@ -53,7 +53,7 @@ pub fn whitney_field(mesh: &TriMesh, topo: &Topology, omega: &[f64]) -> Result<V
             for k in 0..3 {
                 // The edge opposite corner k runs from corner k+1 to corner k+2.
                 let (p, q) = ((k + 1) % 3, (k + 2) % 3);
-                let w = topo.face_edge_signs[f][k] as f64 * omega[topo.face_edges[f][k] as usize];
+                let w = topo.face_edge_signs[f][k] as f64 * omega[topo.face_edges()[f][k] as usize];
                 x += w * (g[q] - g[p]);
             }
             x / 3.0
@@ -163,7 +163,7 @@ pub fn whitney_mass1(topo: &Topology, measures: &Measures) -> SparseMatrix {
             let sk = topo.face_edge_signs[f][k] as f64;
             for (l, &m) in local[f][k].iter().enumerate() {
                 let sl = topo.face_edge_signs[f][l] as f64;
-                col.push((topo.face_edges[f][l] as usize, sk * sl * m));
+                col.push((topo.face_edges()[f][l] as usize, sk * sl * m));
             }
         }
         col.sort_unstable_by_key(|x| x.0);

@@ -255,7 +255,7 @@ pub fn robust_laplacian(
         });
     }
     let mut lengths = tufted::edge_lengths(mesh, topo);
-    let eps = mollify::mollify_epsilon(&lengths, &topo.face_edges, mollify_factor);
+    let eps = mollify::mollify_epsilon(&lengths, topo.face_edges(), mollify_factor);
     for l in &mut lengths {
         *l += eps;
     }

@@ -25,7 +25,7 @@ pub fn mesh_triangulation(
 ) -> IntrinsicTriangulation {
     let nf = mesh.n_faces();
     let mut side_lengths = vec![0.0; 3 * nf];
-    for (f, fe) in topo.face_edges.iter().enumerate() {
+    for (f, fe) in topo.face_edges().iter().enumerate() {
         for k in 0..3 {
             side_lengths[3 * f + k] = lengths[fe[k] as usize];
         }
@@ -87,7 +87,7 @@ pub fn tufted_cover(mesh: &TriMesh, topo: &Topology, lengths: &[f64]) -> Intrins
     faces.extend_from_slice(&mesh.triangles);
     faces.extend(mesh.triangles.iter().map(|&[a, b, c]| [a, c, b]));
     let mut side_lengths = vec![0.0; 6 * nf];
-    for (f, fe) in topo.face_edges.iter().enumerate() {
+    for (f, fe) in topo.face_edges().iter().enumerate() {
         for k in 0..3 {
             let l = lengths[fe[k] as usize];
             side_lengths[3 * f + k] = l;

@@ -134,7 +134,7 @@ pub fn d0(topo: &Topology) -> SparseMatrix {
 }
 
 /// The exterior derivative on 1-forms, d1 (F×E): row `f` has `face_edge_signs[f][k]` at
-/// `face_edges[f][k]`. Satisfies $d_1 d_0 = 0$ exactly.
+/// `face_edges()[f][k]`. Satisfies $d_1 d_0 = 0$ exactly.
 pub fn d1(topo: &Topology) -> SparseMatrix {
     let (ne, nf) = (topo.n_edges(), topo.n_faces());
     let mut col_ptr = Vec::with_capacity(nf + 1);
@@ -144,7 +144,7 @@ pub fn d1(topo: &Topology) -> SparseMatrix {
     for f in 0..nf {
         let mut ent: [(usize, f64); 3] = [0, 1, 2].map(|k| {
             (
-                topo.face_edges[f][k] as usize,
+                topo.face_edges()[f][k] as usize,
                 topo.face_edge_signs[f][k] as f64,
             )
         });

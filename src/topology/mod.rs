@@ -5,7 +5,7 @@
 //!   vertex index: `edges[e] = [tail, head]` with `tail < head` (`tail == head` only on a face
 //!   with a repeated vertex index);
 //! - edge `k` of a face is the one *opposite* corner `k`: it joins corners `k+1` and `k+2`
-//!   (mod 3), so the cotangent of the angle at corner `k` weights `face_edges[f][k]`;
+//!   (mod 3), so the cotangent of the angle at corner `k` weights `face_edges()[f][k]`;
 //! - `face_edge_signs[f][k]` is +1 when the face traverses its edge `k` (from corner `k+1` to
 //!   corner `k+2`) from tail to head, −1 otherwise. These are the entries of d1.
 //!
@@ -28,8 +28,9 @@ pub struct Topology {
     n_vertices: usize,
     /// Unique undirected edges, `[tail, head]` with `tail < head`, sorted lexicographically.
     pub edges: Vec<[u32; 2]>,
-    /// For each face, its edge opposite corner `k`.
-    pub face_edges: Vec<[u32; 3]>,
+    n_faces: usize,
+    /// For each face, its edge opposite corner `k`: built on first use ([`Topology::face_edges`]).
+    face_edges: OnceLock<Vec<[u32; 3]>>,
     /// For each face, +1/−1: whether it traverses edge `k` from tail to head.
     pub face_edge_signs: Vec<[i8; 3]>,
     /// CSR offsets into `edge_corners` (length E + 1).
@@ -358,13 +359,11 @@ fn corners_by_vertex(nv: usize, tris: &[[u32; 3]]) -> Corners {
 }
 
 /// The blocks' edges, edge offsets and half-edges joined in block order (copied in parallel; a
-/// single block is moved), their problems appended to `problems`
-/// with global ids, and the first global edge id of each block.
-#[allow(clippy::type_complexity)]
+/// single block is moved), their problems appended to `problems` with global ids.
 fn concatenate(
     blocks: Vec<VertexBlock>,
     problems: &mut Problems,
-) -> (Vec<[u32; 2]>, Vec<u32>, Vec<u32>, Vec<u32>) {
+) -> (Vec<[u32; 2]>, Vec<u32>, Vec<u32>) {
     let mut base = Vec::with_capacity(blocks.len());
     let (mut ne, mut nc) = (0usize, 0usize);
     for b in &blocks {
@@ -381,12 +380,11 @@ fn concatenate(
             .non_manifold_edges
             .extend(shift(&b.non_manifold_edges));
     }
-    let edge_base = base.iter().map(|&(e0, _)| e0 as u32).collect();
     if blocks.len() == 1 {
         let b = blocks.into_iter().next().expect("one block");
         let mut offsets = b.offsets;
         offsets.push(nc as u32);
-        return (b.edges, offsets, b.corners, edge_base);
+        return (b.edges, offsets, b.corners);
     }
     let edges = concat_parallel(&blocks.iter().map(|b| &b.edges[..]).collect::<Vec<_>>());
     let corners = concat_parallel(&blocks.iter().map(|b| &b.corners[..]).collect::<Vec<_>>());
@@ -403,7 +401,7 @@ fn concatenate(
                 *o = x + k0 as u32;
             }
         });
-    (edges, offsets, corners, edge_base)
+    (edges, offsets, corners)
 }
 
 /// The atomics' values as plain integers, without a copy.
@@ -440,15 +438,8 @@ impl VertexBlock {
         }
     }
 
-    /// Add the edges from `v` to higher vertices, read off the corners `cs` of `v`, and store
-    /// their (block-local) ids in `face_edges`.
-    fn push_vertex(
-        &mut self,
-        v: u32,
-        cs: &[[u32; 3]],
-        local: &mut Vec<(u64, bool)>,
-        face_edges: &[[AtomicU32; 3]],
-    ) {
+    /// Add the edges from `v` to higher vertices, read off the corners `cs` of `v`.
+    fn push_vertex(&mut self, v: u32, cs: &[[u32; 3]], local: &mut Vec<(u64, bool)>) {
         // At corner k (vertex v) the half-edge opposite k+2 runs v → a = t[k+1], the one
         // opposite k+1 runs b = t[k+2] → v. Keep those whose other end is higher; a half-edge
         // with equal ends (a repeated index) once, from the corner at its tail.
@@ -475,7 +466,6 @@ impl VertexBlock {
             while i < local.len() && (local[i].0 >> 32) as u32 == hi {
                 let h = local[i].0 as u32;
                 self.corners.push(h);
-                face_edges[(h / 3) as usize][(h % 3) as usize].store(e, Relaxed);
                 i += 1;
             }
             // The flag is whether the face runs the edge tail → head: two faces that agree
@@ -519,15 +509,12 @@ impl Topology {
         // Vertex by vertex, in blocks of vertices (several per thread, for balance: the number
         // of edges to higher vertices is uneven along the vertex order): the vertex's edges to
         // higher vertices (ids local to the block), their half-edges and problems, and its fans.
-        // Each half-edge is written by the block of its lower vertex only, so the relaxed atomic
-        // stores into `face_edges` never collide.
+        // (The faces' edge ids are not stored here: `face_edges` builds them on first use. The
+        // curvature job does not need them, and the stores, at random across all the faces,
+        // were a large part of this pass.)
         let threads = rayon::current_num_threads().max(1);
         let parts = if threads == 1 { 1 } else { 8 * threads };
         let range = nv.div_ceil(parts).max(1);
-        let face_edges: Vec<[AtomicU32; 3]> = (0..nf)
-            .into_par_iter()
-            .map(|_| Default::default())
-            .collect();
         let mut vertex_fans = vec![0u32; nv];
         let blocks: Vec<VertexBlock> = vertex_fans
             .par_chunks_mut(range)
@@ -551,7 +538,7 @@ impl Topology {
                     if local_fans {
                         *fan = link_components(cs, &mut scratch, &mut link_uf);
                     }
-                    out.push_vertex(v as u32, cs, &mut local, &face_edges);
+                    out.push_vertex(v as u32, cs, &mut local);
                 }
                 out
             })
@@ -562,20 +549,7 @@ impl Topology {
 
         // Concatenate the blocks (in parallel, each into its own piece of the result): global
         // edge ids are block offsets plus local ids.
-        let (edges, edge_offsets, edge_corners, edge_base) = concatenate(blocks, &mut problems);
-        let mut face_edges = into_plain(face_edges);
-        if edge_base.len() > 1 {
-            face_edges
-                .par_iter_mut()
-                .zip(tris.par_iter())
-                .with_min_len(4096)
-                .for_each(|(fe, t)| {
-                    for k in 0..3 {
-                        let lower = t[(k + 1) % 3].min(t[(k + 2) % 3]) as usize;
-                        fe[k] += edge_base[lower / range];
-                    }
-                });
-        }
+        let (edges, edge_offsets, edge_corners) = concatenate(blocks, &mut problems);
 
         // Components: join the two ends of every edge (in parallel on a pool of several
         // threads); each root is then its component's smallest vertex.
@@ -595,7 +569,8 @@ impl Topology {
         let mut topo = Topology {
             n_vertices: nv,
             edges,
-            face_edges,
+            n_faces: nf,
+            face_edges: OnceLock::new(),
             face_edge_signs,
             edge_offsets,
             edge_corners,
@@ -755,7 +730,30 @@ impl Topology {
 
     /// Number of faces.
     pub fn n_faces(&self) -> usize {
-        self.face_edges.len()
+        self.n_faces
+    }
+
+    /// For each face (length F), its edge opposite corner `k`: `face_edges()[f][k]` is the edge
+    /// joining corners `k + 1` and `k + 2`, which face `f` runs tail → head when
+    /// `face_edge_signs[f][k]` is +1. Built on first use from the edges' half-edges (one
+    /// pass), then kept.
+    pub fn face_edges(&self) -> &[[u32; 3]] {
+        self.face_edges.get_or_init(|| {
+            // Every half-edge 3f + k belongs to exactly one edge, so each slot is stored once.
+            let fe: Vec<[AtomicU32; 3]> = (0..self.n_faces)
+                .into_par_iter()
+                .map(|_| Default::default())
+                .collect();
+            (0..self.n_edges())
+                .into_par_iter()
+                .with_min_len(4096)
+                .for_each(|e| {
+                    for &h in self.edge_half_edges(e) {
+                        fe[(h / 3) as usize][(h % 3) as usize].store(e as u32, Relaxed);
+                    }
+                });
+            into_plain(fe)
+        })
     }
 
     /// Half-edges `3f + k` of edge `e`: face `f` has `e` opposite its corner `k`.
@@ -876,9 +874,14 @@ impl Topology {
             let c = self.vertex_component[self.edges[e as usize][0] as usize] as usize;
             comps[c].oriented = false;
         }
-        for fe in &self.face_edges {
-            let c = self.vertex_component[self.edges[fe[0] as usize][0] as usize] as usize;
-            comps[c].faces += 1;
+        // Each face once, by its half-edge opposite corner 0.
+        for (e, &[a, _]) in self.edges.iter().enumerate() {
+            let c = self.vertex_component[a as usize] as usize;
+            comps[c].faces += self
+                .edge_half_edges(e)
+                .iter()
+                .filter(|&&h| h % 3 == 0)
+                .count();
         }
         comps
     }
@@ -932,8 +935,9 @@ impl Topology {
     /// (each vertex of a face lies on two of its three edges, a repeated one counted twice), so
     /// the faces' sorted edge ids are compared: no vertex indices needed.
     fn duplicate_faces(&self) -> Vec<u32> {
+        let face_edges = self.face_edges();
         let key = |f: usize| {
-            let mut k = self.face_edges[f];
+            let mut k = face_edges[f];
             k.sort_unstable();
             k
         };
