@@ -32,6 +32,10 @@ use std::hint::black_box;
 use std::path::PathBuf;
 use std::time::Duration;
 
+/// The `hodge` binary's allocator, so that the phases are timed as the CLI runs them.
+#[global_allocator]
+static ALLOC: hodge::memory::HugePageAlloc = hodge::memory::HugePageAlloc;
+
 const MESHES: [&str; 3] = ["spot_s2", "spot_s3", "spot_s4"];
 
 fn measures(mesh: &hodge::mesh::TriMesh) -> Measures {

@@ -11,6 +11,10 @@ use hodge::spectrum::{SpectrumOptions, eigenpairs};
 use std::path::PathBuf;
 use std::time::Duration;
 
+/// The `hodge` binary's allocator, so that the phases are timed as the CLI runs them.
+#[global_allocator]
+static ALLOC: hodge::memory::HugePageAlloc = hodge::memory::HugePageAlloc;
+
 /// The peers' script skips eigsh above this many faces.
 const EIGS_MAX_FACES: usize = 400_000;
 

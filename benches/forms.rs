@@ -23,6 +23,10 @@ use hodge::mesh::subdivide::midpoint_subdivide;
 use hodge::solve::CholeskyOptions;
 use std::time::Duration;
 
+/// The `hodge` binary's allocator, so that the phases are timed as the CLI runs them.
+#[global_allocator]
+static ALLOC: hodge::memory::HugePageAlloc = hodge::memory::HugePageAlloc;
+
 fn bench(c: &mut Criterion) {
     faer::set_global_parallelism(faer::Par::Seq);
     let opts = CholeskyOptions {

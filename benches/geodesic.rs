@@ -12,6 +12,10 @@ use hodge::geometry::DegeneratePolicy;
 use hodge::mesh::subdivide::midpoint_subdivide;
 use std::time::Duration;
 
+/// The `hodge` binary's allocator, so that the phases are timed as the CLI runs them.
+#[global_allocator]
+static ALLOC: hodge::memory::HugePageAlloc = hodge::memory::HugePageAlloc;
+
 fn bench(c: &mut Criterion) {
     let Some(mut mesh) = common::spot("benches/geodesic") else {
         return;

@@ -34,6 +34,10 @@ use std::hint::black_box;
 use std::path::PathBuf;
 use std::time::Duration;
 
+/// The `hodge` binary's allocator, so that the phases are timed as the CLI runs them.
+#[global_allocator]
+static ALLOC: hodge::memory::HugePageAlloc = hodge::memory::HugePageAlloc;
+
 fn meshes_dir() -> Option<PathBuf> {
     let dir = common::shared_meshes_dir();
     dir.join("spot.obj").is_file().then_some(dir)

@@ -10,6 +10,10 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use hodge::steiner::{DEFAULT_SAMPLES, default_eps, measure::measure_parallel_volumes, prepare};
 use std::hint::black_box;
 
+/// The `hodge` binary's allocator, so that the phases are timed as the CLI runs them.
+#[global_allocator]
+static ALLOC: hodge::memory::HugePageAlloc = hodge::memory::HugePageAlloc;
+
 fn mesh() -> (String, hodge::mesh::TriMesh) {
     let dir = common::shared_meshes_dir();
     let spot = dir.join("spot.obj");

@@ -19,6 +19,10 @@ use hodge::solve::{CholeskyOptions, Ordering, SpdCholesky, SymbolicAnalysis};
 use hodge::topology::Topology;
 use std::hint::black_box;
 
+/// The `hodge` binary's allocator, so that the phases are timed as the CLI runs them.
+#[global_allocator]
+static ALLOC: hodge::memory::HugePageAlloc = hodge::memory::HugePageAlloc;
+
 /// On-CPU time of this thread (ns) from /proc/thread-self/schedstat: unlike wall time it does
 /// not count waiting for a core on a shared machine.
 fn cpu_ns() -> u64 {

@@ -7,6 +7,10 @@
 use hodge::intrinsic::{delaunay, laplacian, mass, mollify, tufted};
 use std::hint::black_box;
 use std::time::Instant;
+
+/// The `hodge` binary's allocator, so that the phases are timed as the CLI runs them.
+#[global_allocator]
+static ALLOC: hodge::memory::HugePageAlloc = hodge::memory::HugePageAlloc;
 fn ms(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
 }
