@@ -103,10 +103,10 @@ pub fn hinge_mean_curvature(mesh: &TriMesh, topo: &Topology) -> Vec<f64> {
     crate::geometry::per_edge_turning(mesh, topo, hinge_kernel)
 }
 
-/// $\psi_e\lvert e\rvert/2$ from the turning angle and the edge vector.
+/// $\psi_e\lvert e\rvert/2$ from the turning angle and the edge's length ([`triangle::norm`]).
 #[inline]
-fn hinge_kernel(psi: f64, edge: DVec3) -> f64 {
-    0.5 * psi * triangle::norm(edge)
+fn hinge_kernel(psi: f64, length: f64) -> f64 {
+    0.5 * psi * length
 }
 
 /// Unit area-gradient vertex normals: $\pm (Lx)_i/\lVert (Lx)_i\rVert$, the direction of the
@@ -362,14 +362,14 @@ impl Curvature {
             Some(measures),
             Some(cot),
             &mut weights,
-            |e, psi, edge, w| {
+            |e, psi, length, w| {
                 *w = operators::cotan_weight(topo, cot, e);
                 let psi = if flipped(topo.edges[e][0]) {
                     triangle::reversed_turning_angle(psi)
                 } else {
                     psi
                 };
-                hinge_kernel(psi, edge)
+                hinge_kernel(psi, length)
             },
         );
         // Negative weights, and those of them on two-face edges (not locally Delaunay).

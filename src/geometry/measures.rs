@@ -420,27 +420,26 @@ pub fn turning_angles(mesh: &TriMesh, topo: &Topology) -> Vec<f64> {
     per_edge_turning(mesh, topo, |psi, _| psi)
 }
 
-/// `f(ψ_e, edge vector)` for every edge, with ψ_e the turning angle of [`turning_angles`] (0 on
-/// edges without two consistently oriented faces) and the edge vector from tail to head.
+/// `f(ψ_e, |e|)` for every edge, with ψ_e the turning angle of [`turning_angles`] (0 on edges
+/// without two consistently oriented faces) and |e| the edge's length ([`triangle::norm`]).
 pub(crate) fn per_edge_turning(
     mesh: &TriMesh,
     topo: &Topology,
-    f: impl Fn(f64, DVec3) -> f64 + Sync,
+    f: impl Fn(f64, f64) -> f64 + Sync,
 ) -> Vec<f64> {
-    with_edge_turning(mesh, topo, None, None, |turning| {
-        prefaulted_collect(
-            (0..topo.n_edges())
-                .into_par_iter()
-                .with_min_len(4096)
-                .map(|e| {
-                    let (psi, edge) = turning(e);
-                    f(psi, edge)
-                }),
-        )
-    })
+    let turning = EdgeTurning::new(mesh, topo, None, None);
+    prefaulted_collect(
+        (0..topo.n_edges())
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|e| {
+                let t = turning.at(e);
+                f(t.psi, t.length)
+            }),
+    )
 }
 
-/// $\sum_e f(e, \psi_e, \text{edge vector}, \&mut\ out_e)$ summed as
+/// $\sum_e f(e, \psi_e, |e|, \&mut\ out_e)$ summed as
 /// [`super::scatter::sum_blocked`] sums (the same bits as summing the vector of
 /// [`per_edge_turning`]), without storing the per-edge values; `f` may also write a per-edge
 /// result into `out` (length E, or a slice of `()` for none), so that one pass over the edges
@@ -455,49 +454,74 @@ pub(crate) fn sum_edge_turning<T: Send>(
     measures: Option<&Measures>,
     face_rows: Option<&[[f64; 3]]>,
     out: &mut [T],
-    f: impl Fn(usize, f64, DVec3, &mut T) -> f64 + Sync,
+    f: impl Fn(usize, f64, f64, &mut T) -> f64 + Sync,
 ) -> f64 {
     assert_eq!(out.len(), topo.n_edges(), "one output per edge");
     let measures = measures.filter(|m| m.any_dropped());
-    with_edge_turning(mesh, topo, measures, face_rows, |turning| {
-        super::scatter::sum_blocked_into(out, |e, o| {
-            let (psi, edge) = turning(e);
-            f(e, psi, edge, o)
-        })
+    let turning = EdgeTurning::new(mesh, topo, measures, face_rows);
+    super::scatter::sum_blocked_into(out, |e, o| {
+        let t = turning.at(e);
+        f(e, t.psi, t.length, o)
     })
 }
 
-/// How many edges ahead [`with_edge_turning`] prefetches.
+/// How many edges ahead [`EdgeTurning::at`] prefetches.
 const AHEAD: usize = 16;
 
-/// Hand `consume` the map e ↦ (ψ_e, edge vector) of [`per_edge_turning`], valid while the face
-/// normals it reads are alive; over the active faces of `dropped` when given. `face_rows` are
-/// prefetched with the normals (see [`sum_edge_turning`]).
-fn with_edge_turning<R>(
-    mesh: &TriMesh,
-    topo: &Topology,
-    dropped: Option<&Measures>,
-    face_rows: Option<&[[f64; 3]]>,
-    consume: impl FnOnce(&(dyn Fn(usize) -> (f64, DVec3) + Sync)) -> R,
-) -> R {
-    // Each face normal serves three edges: compute it once.
-    let normals: Vec<DVec3> = prefaulted_collect(
-        (0..mesh.n_faces())
-            .into_par_iter()
-            .with_min_len(4096)
-            .map(|f| triangle::unit_normal(&mesh.corners(f))),
-    );
-    let n_edges = topo.n_edges();
-    let turning = |e: usize| -> (f64, DVec3) {
+/// The map e ↦ (ψ_e, |e|) of [`per_edge_turning`]: the per-face unit normals it
+/// reads (each serves three edges: computed once), and what it needs to find an edge's faces.
+/// A concrete type, so that the per-edge kernel of its callers inlines into the edge loop.
+struct EdgeTurning<'a> {
+    mesh: &'a TriMesh,
+    topo: &'a Topology,
+    /// Over the active faces of these measures when given.
+    dropped: Option<&'a Measures>,
+    /// Prefetched with the normals (see [`sum_edge_turning`]).
+    face_rows: Option<&'a [[f64; 3]]>,
+    normals: Vec<DVec3>,
+}
+
+/// One edge's value of [`EdgeTurning::at`].
+struct Turning {
+    psi: f64,
+    length: f64,
+}
+
+impl<'a> EdgeTurning<'a> {
+    fn new(
+        mesh: &'a TriMesh,
+        topo: &'a Topology,
+        dropped: Option<&'a Measures>,
+        face_rows: Option<&'a [[f64; 3]]>,
+    ) -> EdgeTurning<'a> {
+        let normals = prefaulted_collect(
+            (0..mesh.n_faces())
+                .into_par_iter()
+                .with_min_len(4096)
+                .map(|f| triangle::unit_normal(&mesh.corners(f))),
+        );
+        EdgeTurning {
+            mesh,
+            topo,
+            dropped,
+            face_rows,
+            normals,
+        }
+    }
+
+    /// ψ_e and the edge's length ([`triangle::norm`]).
+    #[inline(always)]
+    fn at(&self, e: usize) -> Turning {
+        let (mesh, topo, normals) = (self.mesh, self.topo, &self.normals);
         // The gathers below miss the cache on large meshes: start fetching those of an edge
         // AHEAD places on (callers walk edges in increasing order within a block).
         let ahead = e + AHEAD;
-        if ahead < n_edges {
+        if ahead < topo.n_edges() {
             for &h in topo.edge_half_edges(ahead) {
                 let f = (h / 3) as usize;
                 crate::slices::prefetch(&normals[f..]);
                 crate::slices::prefetch(&topo.face_edge_signs[f..]);
-                if let Some(rows) = face_rows {
+                if let Some(rows) = self.face_rows {
                     crate::slices::prefetch(&rows[f..]);
                 }
             }
@@ -505,10 +529,13 @@ fn with_edge_turning<R>(
         }
         let [a, b] = topo.edges[e];
         let edge = mesh.positions[b as usize] - mesh.positions[a as usize];
+        let l2 = edge.length_squared();
+        let (sqrt_l2, length) = (l2.sqrt(), triangle::norm_from_squared(edge, l2));
+        let flat = Turning { psi: 0.0, length };
         let hs = topo.edge_half_edges(e);
-        let (h1, h2) = match dropped {
+        let (h1, h2) = match self.dropped {
             None if hs.len() == 2 => (hs[0], hs[1]),
-            None => return (0.0, edge),
+            None => return flat,
             Some(m) => {
                 let mut it = hs
                     .iter()
@@ -516,7 +543,7 @@ fn with_edge_turning<R>(
                     .filter(|&h| m.is_active((h / 3) as usize));
                 match (it.next(), it.next(), it.next()) {
                     (Some(h1), Some(h2), None) => (h1, h2),
-                    _ => return (0.0, edge),
+                    _ => return flat,
                 }
             }
         };
@@ -524,16 +551,15 @@ fn with_edge_turning<R>(
         let (f2, k2) = ((h2 / 3) as usize, (h2 % 3) as usize);
         let s1 = topo.face_edge_signs[f1][k1];
         if s1 == topo.face_edge_signs[f2][k2] {
-            return (0.0, edge);
+            return flat;
         }
         // Face 1 traverses the edge tail → head when its sign is +1.
         let along = if s1 > 0 { edge } else { -edge };
-        (
-            triangle::turning_angle(normals[f1], normals[f2], along),
-            edge,
-        )
-    };
-    consume(&turning)
+        Turning {
+            psi: triangle::turning_angle_with_length(normals[f1], normals[f2], along, sqrt_l2),
+            length,
+        }
+    }
 }
 
 /// How face normals are averaged into vertex normals.
@@ -579,7 +605,7 @@ mod tests {
         for spec in ["torus:120x60", "cylinder:60x30", "icosphere:4"] {
             let mesh = Builtin::parse(spec).unwrap().unwrap().mesh();
             let topo = Topology::new(&mesh);
-            let f = |psi: f64, e: DVec3| 0.5 * psi * e.length();
+            let f = |psi: f64, len: f64| 0.5 * psi * len;
             let stored = per_edge_turning(&mesh, &topo, f);
             let want = super::super::scatter::sum_blocked(stored.len(), |e| stored[e]);
             for t in [1, 2, 3] {
@@ -589,7 +615,7 @@ mod tests {
                     .unwrap();
                 let got = pool.install(|| {
                     let mut none = vec![(); topo.n_edges()];
-                    sum_edge_turning(&mesh, &topo, None, None, &mut none, |_, p, e, _| f(p, e))
+                    sum_edge_turning(&mesh, &topo, None, None, &mut none, |_, p, l, _| f(p, l))
                 });
                 assert_eq!(got.to_bits(), want.to_bits(), "{spec}, {t} threads");
             }

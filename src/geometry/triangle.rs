@@ -68,7 +68,12 @@ pub(crate) fn power_of_two_scale(m: f64) -> (i32, f64) {
 /// norm itself exceeds `f64::MAX`; NaN for a NaN component.
 #[inline]
 pub fn norm(v: DVec3) -> f64 {
-    let n2 = v.length_squared();
+    norm_from_squared(v, v.length_squared())
+}
+
+/// [`norm`] of `v` given `n2` = `v.length_squared()` (for callers that have it already).
+#[inline]
+pub(crate) fn norm_from_squared(v: DVec3, n2: f64) -> f64 {
     if (SQUARED_NORM_MIN..=SQUARED_NORM_MAX).contains(&n2) {
         n2.sqrt()
     } else {
@@ -227,7 +232,12 @@ pub const FOLD_TOLERANCE: f64 = 1e-12;
 /// rounding decides; it gets $+\pi$, so that results do not change under rigid motions.
 #[inline]
 pub fn turning_angle(n1: DVec3, n2: DVec3, edge: DVec3) -> f64 {
-    let len = edge.length();
+    turning_angle_with_length(n1, n2, edge, edge.length())
+}
+
+/// [`turning_angle`] given `len` = `edge.length()` (for callers that have it already).
+#[inline(always)]
+pub(crate) fn turning_angle_with_length(n1: DVec3, n2: DVec3, edge: DVec3, len: f64) -> f64 {
     let sin = if len > 0.0 {
         n1.cross(n2).dot(edge) / len
     } else {
