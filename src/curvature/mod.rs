@@ -725,6 +725,17 @@ fn inward_components(mesh: &TriMesh, topo: &Topology) -> Vec<bool> {
     } else {
         1.0
     };
+    // Six times the signed volume of the tetrahedron of face f and the centre, at unit scale.
+    let cone = |f: usize| {
+        let [a, b, c] = mesh.corners(f).map(|p| (p - centre) * inv);
+        a.dot(b.cross(c))
+    };
+    if nc == 1 {
+        // The common case: one sum, in a fixed order, without looking up components.
+        return vec![
+            eligible[0] && crate::geometry::scatter::sum_blocked(mesh.n_faces(), cone) < 0.0,
+        ];
+    }
     let volume = (0..mesh.n_faces())
         .into_par_iter()
         .with_min_len(1 << 14)
@@ -732,8 +743,7 @@ fn inward_components(mesh: &TriMesh, topo: &Topology) -> Vec<bool> {
             || vec![0.0; nc],
             |mut acc, f| {
                 if let Some(c) = component_of(f) {
-                    let [a, b, c3] = mesh.corners(f).map(|p| (p - centre) * inv);
-                    acc[c] += a.dot(b.cross(c3));
+                    acc[c] += cone(f);
                 }
                 acc
             },

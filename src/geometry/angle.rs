@@ -54,36 +54,35 @@ const TAN_PI_8: f64 = 0.41421356237309503;
 /// The angle of the point (x, y) in $(-\pi, \pi]$, as `y.atan2(x)` within 2 ulp; for zeros,
 /// infinities and NaN exactly `y.atan2(x)`.
 ///
-/// Always inlined: the angle kernels call it once per edge and three times per face, and as a
-/// call of its own it could not overlap with the work around it.
+/// Always inlined into the angle kernels (once per edge, three times per face), with libm's
+/// special cases out of line.
 #[inline(always)]
 pub fn atan2(y: f64, x: f64) -> f64 {
     let (ax, ay) = (x.abs(), y.abs());
+    let swap = ay > ax;
+    let (mn, mx) = if swap { (ax, ay) } else { (ay, ax) };
     // Both zero, an infinity or a NaN: libm's conventions (rare: the kernels' inputs are
     // finite and not both zero).
-    if !(ax < f64::INFINITY && ay < f64::INFINITY && (ax > 0.0 || ay > 0.0)) {
+    if !(mx > 0.0 && mx < f64::INFINITY && mn <= mx) {
         return libm_atan2(y, x);
     }
-    // Everything below is branch-free: the octants of consecutive inputs are unpredictable,
-    // and written as `if`s the selects became branches, mispredicted about every other call.
-    // A select of a float is a product with 0 or 1 (exact for finite values, and adding or
-    // subtracting the zero is exact too), which the compiler may not turn back into a branch.
-    let swap = ay > ax;
-    let (mn, mx) = (ax.min(ay), ax.max(ay));
-    // u = t or (t - 1)/(t + 1) with t = mn/mx, in one division either way.
+    // u = t or (t - 1)/(t + 1) with t = mn/mx, in one division either way; selects, not
+    // branches, since the octants of consecutive inputs are unpredictable.
     let big = mn > TAN_PI_8 * mx;
-    let b = big as u8 as f64;
-    let num = mn - b * mx;
-    let den = mx + b * mn;
+    let num = if big { mn - mx } else { mn };
+    let den = if big { mn + mx } else { mx };
     let u = num / den;
     // The result is C ± (B + atan u), C ∈ {0, π/2, π} by the octant and B ∈ {0, π/4}: that is
     // (k π/4) + v + v s P(s), v = ±u.
     let neg = x < 0.0;
     let flip = swap != neg;
     let c = 2 * swap as usize + 4 * (neg && !swap) as usize;
-    // c + 1 or c − 1 (flip implies c ≥ 2) when big, else c.
-    let k = c + big as usize - 2 * (big && flip) as usize;
-    let v = f64::from_bits(u.to_bits() ^ ((flip as u64) << 63));
+    let k = if flip {
+        c - big as usize
+    } else {
+        c + big as usize
+    };
+    let v = if flip { -u } else { u };
     let s = u * u;
     // P(s) by Estrin's scheme (a short dependency chain).
     let s2 = s * s;
