@@ -170,7 +170,14 @@ pub fn corner_angles(p: &[DVec3; 3]) -> [f64; 3] {
 /// same result).
 #[inline]
 pub fn corner_angles_from(double_area: f64, dots: [f64; 3]) -> [f64; 3] {
-    dots.map(|d| super::angle::atan2(double_area, d))
+    // Written out, not `dots.map(..)`: that was compiled as a function of its own, whose three
+    // atan2s could not overlap with the face loop around them.
+    let atan2 = super::angle::atan2;
+    [
+        atan2(double_area, dots[0]),
+        atan2(double_area, dots[1]),
+        atan2(double_area, dots[2]),
+    ]
 }
 
 /// Relative threshold below which a triangle counts as degenerate: $2A \le \tau\,\ell_{\max}^2$.
