@@ -103,10 +103,10 @@ pub fn hinge_mean_curvature(mesh: &TriMesh, topo: &Topology) -> Vec<f64> {
     crate::geometry::per_edge_turning(mesh, topo, hinge_kernel)
 }
 
-/// $\psi_e\lvert e\rvert/2$ from the turning angle and the edge vector.
+/// $\psi_e\lvert e\rvert/2$ from the turning angle and the edge's length ([`triangle::norm`]).
 #[inline]
-fn hinge_kernel(psi: f64, edge: DVec3) -> f64 {
-    0.5 * psi * triangle::norm(edge)
+fn hinge_kernel(psi: f64, length: f64) -> f64 {
+    0.5 * psi * length
 }
 
 /// Unit area-gradient vertex normals: $\pm (Lx)_i/\lVert (Lx)_i\rVert$, the direction of the
@@ -362,14 +362,14 @@ impl Curvature {
             Some(measures),
             Some(cot),
             &mut weights,
-            |e, psi, edge, w| {
+            |e, psi, length, w| {
                 *w = operators::cotan_weight(topo, cot, e);
                 let psi = if flipped(topo.edges[e][0]) {
                     triangle::reversed_turning_angle(psi)
                 } else {
                     psi
                 };
-                hinge_kernel(psi, edge)
+                hinge_kernel(psi, length)
             },
         );
         // Negative weights, and those of them on two-face edges (not locally Delaunay).
@@ -725,6 +725,17 @@ fn inward_components(mesh: &TriMesh, topo: &Topology) -> Vec<bool> {
     } else {
         1.0
     };
+    // Six times the signed volume of the tetrahedron of face f and the centre, at unit scale.
+    let cone = |f: usize| {
+        let [a, b, c] = mesh.corners(f).map(|p| (p - centre) * inv);
+        a.dot(b.cross(c))
+    };
+    if nc == 1 {
+        // The common case: one sum, in a fixed order, without looking up components.
+        return vec![
+            eligible[0] && crate::geometry::scatter::sum_blocked(mesh.n_faces(), cone) < 0.0,
+        ];
+    }
     let volume = (0..mesh.n_faces())
         .into_par_iter()
         .with_min_len(1 << 14)
@@ -732,8 +743,7 @@ fn inward_components(mesh: &TriMesh, topo: &Topology) -> Vec<bool> {
             || vec![0.0; nc],
             |mut acc, f| {
                 if let Some(c) = component_of(f) {
-                    let [a, b, c3] = mesh.corners(f).map(|p| (p - centre) * inv);
-                    acc[c] += a.dot(b.cross(c3));
+                    acc[c] += cone(f);
                 }
                 acc
             },

@@ -53,7 +53,10 @@ const TAN_PI_8: f64 = 0.41421356237309503;
 
 /// The angle of the point (x, y) in $(-\pi, \pi]$, as `y.atan2(x)` within 2 ulp; for zeros,
 /// infinities and NaN exactly `y.atan2(x)`.
-#[inline]
+///
+/// Always inlined into the angle kernels (once per edge, three times per face), with libm's
+/// special cases out of line.
+#[inline(always)]
 pub fn atan2(y: f64, x: f64) -> f64 {
     let (ax, ay) = (x.abs(), y.abs());
     let swap = ay > ax;
@@ -61,7 +64,7 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     // Both zero, an infinity or a NaN: libm's conventions (rare: the kernels' inputs are
     // finite and not both zero).
     if !(mx > 0.0 && mx < f64::INFINITY && mn <= mx) {
-        return y.atan2(x);
+        return libm_atan2(y, x);
     }
     // u = t or (t - 1)/(t + 1) with t = mn/mx, in one division either way; selects, not
     // branches, since the octants of consecutive inputs are unpredictable.
@@ -88,6 +91,13 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     let p = (q(0) + q(2) * s2) + s4 * ((q(4) + q(6) * s2) + s4 * (q(8) + q(10) * s2));
     let r = OCTANT_HI[k] + (v + (v * s * p + OCTANT_LO[k]));
     r.copysign(y)
+}
+
+/// libm's `y.atan2(x)`, out of line: the rare special values of [`atan2`].
+#[cold]
+#[inline(never)]
+fn libm_atan2(y: f64, x: f64) -> f64 {
+    y.atan2(x)
 }
 
 #[cfg(test)]
