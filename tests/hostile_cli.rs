@@ -630,7 +630,8 @@ fn every_long_command_stops_on_sigint_and_sigterm_and_leaves_no_temporary_file()
         ),
         (
             "curvature",
-            vec!["curvature", "torus:1200x600", "-o", &curv, "--force"],
+            // 1.5 s here: well past the signal at 0.7 s (torus:1200x600 had come down to 0.75 s).
+            vec!["curvature", "torus:1800x900", "-o", &curv, "--force"],
         ),
         (
             "steiner",
