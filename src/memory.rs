@@ -17,14 +17,10 @@
 //! kernels without transparent huge pages, `enabled` set to `never`). Memory the system
 //! allocator hands out again keeps the pages it has.
 //!
-//! Why: a whole `hodge curvature` of a 1.5M-triangle mesh allocates about 800 MB of large
-//! buffers over its life (its peak is 234 MB), all fresh from the kernel, and with 4 KiB pages
-//! mapping them was a fifth of the process (88,000 page faults, 0.20 s of system time in a
-//! 0.85 s run). With huge pages the faults fall to 14,000 and the system time to about 0.08 s,
-//! at the same peak (BENCHMARKS.md has the interleaved runs). The crate used to populate its
-//! larger buffers ahead of their first write instead (`MADV_POPULATE_WRITE`, after asking
-//! `mincore` which pages were mapped); huge pages make that unnecessary, and both together
-//! were slower than either (the populate of huge pages stalled in some runs).
+//! Why: a job's large buffers are mostly fresh from the kernel, and mapping them one 4 KiB
+//! page per fault was a large part of a whole process; the measurements, and the alternatives
+//! tried (populating ahead, mimalloc, keeping glibc's heap), are in BENCHMARKS.md's
+//! whole-process section.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 

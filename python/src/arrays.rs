@@ -1,8 +1,8 @@
 //! NumPy arrays in and out: the checks and conversions of the Python API's inputs, and the
 //! hand-over of results (no mathematics here).
 //!
-//! Inputs are read once, in parallel, the checks fused with the conversion and the copy going
-//! to memory mapped ahead ([`hodge::slices`]). Results are handed over without a copy where
+//! Inputs are read once, in parallel, the checks fused with the conversion and the copy.
+//! Results are handed over without a copy where
 //! the memory allows it: a vector moves into its array, a sparse matrix's indices are narrowed
 //! to int32 inside their own allocation, and the arrays of a cached result (the curvature) are
 //! read-only views that keep the cache entry alive ([`Owner`]).

@@ -612,9 +612,8 @@ impl SpdCholesky {
         };
         let factor_stack = workspace(req, "Cholesky factorisation")?;
         let mut c = SpdCholesky {
-            // Mapped now, a run of pages per system call, rather than one page per fault as
-            // faer first zeroes it (those faults were half of the numeric factorisation of
-            // the 375k-triangle geodesic's two matrices).
+            // Zeroed in parallel here, so that its pages are first written by every thread
+            // rather than one page per fault in faer's own zeroing.
             values: crate::slices::filled(symbolic.factor_len(), 0.0),
             permuted: vec![0.0; permuted],
             symbolic,

@@ -28,7 +28,6 @@ pub struct Topology {
     n_vertices: usize,
     /// Unique undirected edges, `[tail, head]` with `tail < head`, sorted lexicographically.
     pub edges: Vec<[u32; 2]>,
-    n_faces: usize,
     /// For each face, its edge opposite corner `k`: built on first use ([`Topology::face_edges`]).
     face_edges: OnceLock<Vec<[u32; 3]>>,
     /// For each face, +1/−1: whether it traverses edge `k` from tail to head.
@@ -308,7 +307,7 @@ fn corners_by_vertex(nv: usize, tris: &[[u32; 3]]) -> Corners {
     let repeated_index_faces = repeated.concat();
     let n = 3 * tris.len();
     let bucket = if fills.len() <= 1 {
-        // One range: plain stores, straight into the bucket's (mapped) room.
+        // One range: plain stores, straight into the bucket's room.
         let mut bucket = Vec::with_capacity(n);
         if let Some(fill) = fills.first_mut() {
             let slots = &mut bucket.spare_capacity_mut()[..n];
@@ -569,7 +568,6 @@ impl Topology {
         let mut topo = Topology {
             n_vertices: nv,
             edges,
-            n_faces: nf,
             face_edges: OnceLock::new(),
             face_edge_signs,
             edge_offsets,
@@ -730,7 +728,7 @@ impl Topology {
 
     /// Number of faces.
     pub fn n_faces(&self) -> usize {
-        self.n_faces
+        self.face_edge_signs.len()
     }
 
     /// For each face (length F), its edge opposite corner `k`: `face_edges()[f][k]` is the edge
@@ -740,7 +738,7 @@ impl Topology {
     pub fn face_edges(&self) -> &[[u32; 3]] {
         self.face_edges.get_or_init(|| {
             // Every half-edge 3f + k belongs to exactly one edge, so each slot is stored once.
-            let fe: Vec<[AtomicU32; 3]> = (0..self.n_faces)
+            let fe: Vec<[AtomicU32; 3]> = (0..self.n_faces())
                 .into_par_iter()
                 .map(|_| Default::default())
                 .collect();
