@@ -203,7 +203,7 @@ impl HeatGeodesic {
             heat,
             dirichlet,
             poisson,
-            hats: operators::hat_gradients(surface.mesh(), surface.measures()),
+            hats: operators::hat_gradients(surface.mesh(), surface.areas()),
             triangles: surface.mesh().triangles.clone(),
             face_areas: surface.face_areas().to_vec(),
             mass: surface.mass_diagonal(MassKind::Barycentric).to_vec(),

@@ -26,7 +26,7 @@ use crate::forms::{
     self, HarmonicBasis, HodgeDecomposer, OneFormMetric, OneFormProduct, WeightSigns,
 };
 use crate::geodesic::HeatGeodesic;
-use crate::geometry::{DegeneratePolicy, Measures};
+use crate::geometry::{DegeneratePolicy, FaceAreas, Measures};
 use crate::intrinsic::IntrinsicLaplacian;
 use crate::io::LoadedMesh;
 use crate::mesh::TriMesh;
@@ -42,6 +42,7 @@ use std::sync::{Arc, OnceLock};
 /// The quantities that depend on the positions: dropped by [`Surface::set_positions`].
 #[derive(Debug, Default)]
 struct Geometry {
+    measures: OnceLock<Measures>,
     weights: OnceLock<Vec<f64>>,
     laplacian: OnceLock<SparseMatrix>,
     mass: [OnceLock<Vec<f64>>; 3],
@@ -83,7 +84,10 @@ pub struct Surface {
     named: bool,
     topo: OnceLock<Topology>,
     policy: DegeneratePolicy,
-    measures: Measures,
+    /// The faces' areas, built with the surface (where degenerate faces are refused or kept).
+    /// The cotangents are recomputed from the positions where L, the masses, the cotan weights
+    /// and the curvature use them; the table of [`Measures`] is built only when asked for.
+    areas: FaceAreas,
     pattern: OnceLock<LaplacianPattern>,
     symbolic: OnceLock<SymbolicAnalysis>,
     d0: OnceLock<SparseMatrix>,
@@ -112,8 +116,8 @@ fn try_once<T>(cell: &OnceLock<T>, f: impl FnOnce() -> Result<T>) -> Result<&T> 
 impl Surface {
     /// A surface from a validated mesh (see [`TriMesh::new`]), with no source name.
     ///
-    /// Builds the measures (areas and cotangents) now, which is where degenerate faces are
-    /// refused or kept; the topology and everything else on first use.
+    /// Builds the faces' areas now, which is where degenerate faces are refused or kept; the
+    /// topology and everything else on first use.
     ///
     /// # Errors
     /// [`Error::DegenerateFaces`] naming the zero-area faces under [`DegeneratePolicy::Error`].
@@ -149,13 +153,13 @@ impl Surface {
     }
 
     fn build(loaded: LoadedMesh, named: bool, policy: DegeneratePolicy) -> Result<Surface> {
-        let measures = Measures::new(&loaded.mesh, policy)?;
+        let areas = FaceAreas::new(&loaded.mesh, policy)?;
         Ok(Surface {
             loaded,
             named,
             topo: OnceLock::new(),
             policy,
-            measures,
+            areas,
             pattern: OnceLock::new(),
             symbolic: OnceLock::new(),
             d0: OnceLock::new(),
@@ -165,7 +169,7 @@ impl Surface {
     }
 
     /// Move the vertices: `positions` (length V, finite) replace the current ones, the
-    /// connectivity stays. The measures are rebuilt now and every geometric quantity on its
+    /// connectivity stays. The faces' areas are rebuilt now and every geometric quantity on its
     /// next use; the topology, d0, d1, the pattern of L and its symbolic analysis are kept.
     /// The mesh is no longer a built-in surface (no analytic errors); its source name stays.
     ///
@@ -188,9 +192,9 @@ impl Surface {
             ));
         }
         let old = std::mem::replace(&mut self.loaded.mesh.positions, positions);
-        match Measures::new(&self.loaded.mesh, self.policy) {
-            Ok(m) => {
-                self.measures = m;
+        match FaceAreas::new(&self.loaded.mesh, self.policy) {
+            Ok(a) => {
+                self.areas = a;
                 self.geom = Geometry::default();
                 self.loaded.builtin = None;
                 Ok(())
@@ -237,9 +241,19 @@ impl Surface {
         self.policy
     }
 
-    /// The per-face areas and cotangents of the current positions.
+    /// The per-face areas and cotangents of the current positions, [`Measures::new`], built on
+    /// first use (L, the masses, the cotan weights and the curvature do not need the table).
     pub fn measures(&self) -> &Measures {
-        &self.measures
+        self.geom.measures.get_or_init(|| {
+            Measures::new(&self.loaded.mesh, self.policy)
+                .expect("the surface's faces passed the same checks when it was built")
+        })
+    }
+
+    /// The per-face areas, degenerate faces and policy of the current positions
+    /// ([`FaceAreas::new`]): [`Surface::measures`] without the cotangents.
+    pub fn areas(&self) -> &FaceAreas {
+        &self.areas
     }
 
     /// The report of `hodge info` ([`MeshReport::new`]).
@@ -273,25 +287,26 @@ impl Surface {
     /// boundary edge), the diagonal of ⋆1: [`operators::cotan_weights`]. May be zero or
     /// negative.
     pub fn cotan_weights(&self) -> &[f64] {
-        self.geom
-            .weights
-            .get_or_init(|| operators::cotan_weights(self.topology(), &self.measures))
+        self.geom.weights.get_or_init(|| {
+            operators::cotan_weights_of_positions(&self.loaded.mesh, self.topology(), &self.areas)
+        })
     }
 
     /// The cotan Laplacian L (V×V, symmetric positive semidefinite, **weak**): $L_{ij} = -w_{ij}$,
     /// $L_{ii} = \sum_j w_{ij}$, $L\mathbf 1 = 0$; libigl's `cotmatrix` is −L. Assembled by
     /// [`LaplacianPattern::assemble`] on [`Surface::pattern`] from [`Surface::cotan_weights`]
-    /// when the pattern is built, else by [`operators::cotan_laplacian_measured`] (no topology
-    /// needed): bit for bit the same matrix, [`operators::laplacian`].
+    /// when the pattern is built, else by [`operators::cotan_laplacian`] (no topology needed):
+    /// bit for bit the same matrix, [`operators::laplacian`].
     pub fn laplacian(&self) -> &SparseMatrix {
         self.geom
             .laplacian
             .get_or_init(|| match self.pattern.get() {
                 // A solve or a flow built the pattern: fill it.
                 Some(pattern) => pattern.assemble(self.cotan_weights()),
-                // Else the one-off assembly on the measures' cotangents, which needs no
-                // topology: the same matrix, bit for bit.
-                None => operators::cotan_laplacian_measured(&self.loaded.mesh, &self.measures),
+                // Else the one-off assembly from the positions, which needs no topology: the
+                // same matrix, bit for bit.
+                None => operators::cotan_laplacian(&self.loaded.mesh, self.policy)
+                    .expect("the surface's faces passed the same checks when it was built"),
             })
     }
 
@@ -320,8 +335,9 @@ impl Surface {
     /// The diagonal of the mass of `kind` (length V, **weak**: vertex dual areas, 0 at
     /// unreferenced vertices; circumcentric may be negative): [`operators::mass_diagonal`].
     pub fn mass_diagonal(&self, kind: MassKind) -> &[f64] {
-        self.geom.mass[slot(kind)]
-            .get_or_init(|| operators::mass_diagonal(&self.loaded.mesh, &self.measures, kind))
+        self.geom.mass[slot(kind)].get_or_init(|| {
+            operators::mass_diagonal_of_positions(&self.loaded.mesh, &self.areas, kind)
+        })
     }
 
     /// ⋆0 = M (V×V diagonal) of `kind`: [`operators::star0`]. Maps pointwise 0-forms to
@@ -372,7 +388,7 @@ impl Surface {
     /// # Errors
     /// [`Error::InvalidMesh`] naming the first face of zero area (a dropped degenerate face).
     pub fn star2(&self) -> Result<&SparseMatrix> {
-        try_once(&self.geom.star2, || operators::star2(&self.measures))
+        try_once(&self.geom.star2, || operators::star2(&self.areas))
     }
 
     /// ⋆2⁻¹ (F×F diagonal, A_f): the inverse of [`Surface::star2`]'s diagonal, as the export
@@ -382,11 +398,11 @@ impl Surface {
     /// As [`Surface::star2`].
     pub fn star2_inv(&self) -> Result<&SparseMatrix> {
         try_once(&self.geom.star2_inv, || {
-            let d = operators::star2_diagonal(&self.measures)?;
+            let d = operators::star2_diagonal(&self.areas)?;
             Ok(operators::diagonal(&operators::invert_diagonal(
                 &d,
                 "face",
-                |f| self.measures.is_degenerate(f),
+                |f| self.areas.is_degenerate(f),
             )?))
         })
     }
@@ -407,9 +423,9 @@ impl Surface {
     /// vertices; row sums are the barycentric areas): [`operators::galerkin_mass`] on L's
     /// pattern.
     pub fn galerkin_mass(&self) -> &SparseMatrix {
-        self.geom.galerkin.get_or_init(|| {
-            operators::galerkin_mass(self.topology(), &self.measures, self.pattern())
-        })
+        self.geom
+            .galerkin
+            .get_or_init(|| operators::galerkin_mass(self.topology(), &self.areas, self.pattern()))
     }
 
     /// Integrated angle defects (length V): $2\pi - \sum\theta$ at interior vertices, $\pi -
@@ -417,7 +433,7 @@ impl Surface {
     /// equal to libigl's `gaussian_curvature` at interior vertices.
     pub fn angle_defects(&self) -> &[f64] {
         self.geom.angle_defects.get_or_init(|| {
-            crate::curvature::angle_defects(&self.loaded.mesh, self.topology(), &self.measures)
+            crate::curvature::angle_defects(&self.loaded.mesh, self.topology(), &self.areas)
         })
     }
 
@@ -443,8 +459,7 @@ impl Surface {
 
     fn curvature_cell(&self, kind: MassKind) -> Result<&Arc<Curvature>> {
         try_once(&self.geom.curvature[slot(kind)], || {
-            Curvature::compute(&self.loaded.mesh, self.topology(), &self.measures, kind)
-                .map(Arc::new)
+            Curvature::compute(&self.loaded.mesh, self.topology(), &self.areas, kind).map(Arc::new)
         })
     }
 
@@ -574,7 +589,7 @@ impl Surface {
         self.geom
             .gradient
             .gradient
-            .get_or_init(|| operators::gradient(&self.loaded.mesh, &self.measures))
+            .get_or_init(|| operators::gradient(&self.loaded.mesh, &self.areas))
     }
 
     /// The weak divergence $D = -G^\top A$ (V×3F; $DG = -L$): [`operators::divergence`].
@@ -582,7 +597,7 @@ impl Surface {
         self.geom
             .gradient
             .divergence
-            .get_or_init(|| operators::divergence(&self.loaded.mesh, &self.measures))
+            .get_or_init(|| operators::divergence(&self.loaded.mesh, &self.areas))
     }
 
     /// The weak curl $C = G^\top AJ$ of a per-face vector field (V×3F; $CG = 0$ at interior
@@ -591,7 +606,7 @@ impl Surface {
         self.geom
             .gradient
             .curl
-            .get_or_init(|| operators::curl(&self.loaded.mesh, &self.measures))
+            .get_or_init(|| operators::curl(&self.loaded.mesh, &self.areas))
     }
 
     /// Per-face areas (length F, weak; 0 on degenerate faces): [`operators::face_areas`].
@@ -599,7 +614,7 @@ impl Surface {
         self.geom
             .gradient
             .face_areas
-            .get_or_init(|| operators::face_areas(&self.measures))
+            .get_or_init(|| operators::face_areas(&self.areas))
     }
 
     /// Per-face unit normals (length F; zero on degenerate faces): [`operators::face_normals`].
@@ -607,7 +622,7 @@ impl Surface {
         self.geom
             .gradient
             .face_normals
-            .get_or_init(|| operators::face_normals(&self.loaded.mesh, &self.measures))
+            .get_or_init(|| operators::face_normals(&self.loaded.mesh, &self.areas))
     }
 
     /// A heat-method geodesic distance solver with $t$ = `t_factor`·h² ([`HeatGeodesic::new`]):
@@ -705,7 +720,7 @@ impl Surface {
     /// The Whitney mass matrix of 1-forms $M_1$ (E×E, symmetric positive definite):
     /// [`forms::whitney_mass1`], assembled at each call.
     pub fn whitney_mass1(&self) -> SparseMatrix {
-        forms::whitney_mass1(self.topology(), &self.measures)
+        forms::whitney_mass1(self.topology(), self.measures())
     }
 
     /// The inner product on 1-forms of `product`: $M_1$ or ⋆1's diagonal.

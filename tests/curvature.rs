@@ -42,10 +42,11 @@ fn order(coarse: f64, fine: f64) -> f64 {
 
 /// Every field finite, every excluded vertex zero.
 fn assert_finite(name: &str, c: &Curvature) {
-    let (hn, agn, geo) = (
+    let (hn, agn, geo, kk) = (
         c.mean_curvature_normal(),
         c.area_gradient_normals(),
         c.integrated_geodesic_curvature(),
+        c.principal_curvatures(),
     );
     for i in 0..c.mass.len() {
         let vals = [
@@ -54,8 +55,8 @@ fn assert_finite(name: &str, c: &Curvature) {
             c.gaussian_curvature[i],
             c.angle_defect[i],
             geo[i],
-            c.principal_curvatures[i][0],
-            c.principal_curvatures[i][1],
+            kk[i][0],
+            kk[i][1],
         ];
         assert!(
             vals.iter().all(|v| v.is_finite()),
@@ -167,13 +168,13 @@ fn sphere_has_positive_mean_curvature_and_outward_normals() {
             MassKind::Circumcentric,
         ] {
             let c = curvature(&mesh, kind);
-            let agn = c.area_gradient_normals();
+            let (agn, kk) = (c.area_gradient_normals(), c.principal_curvatures());
             for (i, p) in mesh.positions.iter().enumerate() {
                 assert!(c.mean_curvature[i] > 0.0, "level {level} {kind}: H[{i}]");
                 assert!(c.normals[i].dot(*p) > 0.99, "normal {i} not outward");
                 assert!(agn[i].dot(*p) > 0.99, "area-gradient normal {i}");
                 assert!(c.area_gradient[i].dot(*p) > 0.0, "Lx points outward");
-                let [k1, k2] = c.principal_curvatures[i];
+                let [k1, k2] = kk[i];
                 assert!(k1 >= k2 && k2 > 0.0, "principal curvatures {k1} {k2}");
             }
             assert_eq!(c.diagnostics.inward_components_flipped, 0);
@@ -382,7 +383,7 @@ fn regular_tetrahedron_by_hand() {
         assert!((c.angle_defect[i] - PI).abs() < 1e-14);
         assert!((c.gaussian_curvature[i] - PI / (2.0 * s3)).abs() < 1e-14);
         // H² = 1/3 < K ≈ 0.907: the principal curvatures are both H.
-        assert_eq!(c.principal_curvatures[i], [c.mean_curvature[i]; 2]);
+        assert_eq!(c.principal_curvatures()[i], [c.mean_curvature[i]; 2]);
         assert!((agn[i] - *p / s3).length() < 1e-14);
         assert!((c.normals[i] - *p / s3).length() < 1e-14);
     }
@@ -411,12 +412,12 @@ fn unreferenced_vertices_are_excluded() {
         curvature(&mesh, MassKind::Mixed),
     );
     assert_eq!(b.diagnostics.unreferenced_vertices, 2);
-    let hn = b.mean_curvature_normal();
+    let (hn, bk) = (b.mean_curvature_normal(), b.principal_curvatures());
     for i in base.n_vertices()..mesh.n_vertices() {
         assert!(!b.referenced[i]);
         assert_eq!(b.mass[i], 0.0);
         assert_eq!((b.mean_curvature[i], b.gaussian_curvature[i]), (0.0, 0.0));
-        assert_eq!(b.principal_curvatures[i], [0.0; 2]);
+        assert_eq!(bk[i], [0.0; 2]);
         assert_eq!(hn[i], DVec3::ZERO);
     }
     assert_eq!(

@@ -12,7 +12,7 @@ use hodge::export::{Payload, Quantity, Source};
 use hodge::forms::{
     self, HodgeDecomposition, OneFormMetric, OneFormProduct, WeightSigns, star1_dot,
 };
-use hodge::geometry::{DegeneratePolicy, Measures};
+use hodge::geometry::{DegeneratePolicy, FaceAreas, Measures};
 use hodge::mesh::TriMesh;
 use hodge::operators::{self, MassKind, SparseMatrix};
 use hodge::solve::CholeskyOptions;
@@ -602,10 +602,12 @@ fn flat_torus(n: u32, m: u32, hx: f64, hy: f64) -> (Topology, Measures, Vec<[f64
         a2.push(hx * hy);
     }
     let measures = Measures {
-        double_areas: a2,
+        areas: FaceAreas {
+            double_areas: a2,
+            degenerate_faces: vec![],
+            policy: DegeneratePolicy::Error,
+        },
         cotangents: cot,
-        degenerate_faces: vec![],
-        policy: DegeneratePolicy::Error,
     };
     // Each edge's planar vector, from a face that uses it.
     let mut vec = vec![[0.0; 2]; topo.n_edges()];

@@ -330,14 +330,14 @@ fn assert_finite(c: &Curvature, what: &str) {
         c.gauss_bonnet.residual,
     ];
     assert!(scalars.iter().all(|x| x.is_finite()), "{what}: {scalars:?}");
-    for i in 0..c.mass.len() {
+    for (i, [k1, k2]) in c.principal_curvatures().into_iter().enumerate() {
         let v = [
             c.mass[i],
             c.mean_curvature[i],
             c.gaussian_curvature[i],
             c.angle_defect[i],
-            c.principal_curvatures[i][0],
-            c.principal_curvatures[i][1],
+            k1,
+            k2,
         ];
         assert!(v.iter().all(|x| x.is_finite()), "{what}, vertex {i}: {v:?}");
         assert!(c.area_gradient[i].is_finite() && c.normals[i].is_finite());

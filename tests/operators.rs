@@ -7,7 +7,7 @@ mod fixtures;
 use faer::Par;
 use faer::sparse::linalg::matmul::sparse_sparse_matmul;
 use glam::{DQuat, DVec3};
-use hodge::geometry::{DegeneratePolicy, Measures};
+use hodge::geometry::{DegeneratePolicy, FaceAreas, Measures};
 use hodge::mesh::TriMesh;
 use hodge::operators::{self, LaplacianPattern, MassKind, SparseMatrix};
 use hodge::topology::Topology;
@@ -413,32 +413,44 @@ fn pattern_refill_matches_fresh_assembly() {
     }
 }
 
-/// `cotan_laplacian` (and `cotan_laplacian_of` on int64 triangles, with u32 indices, and
-/// `cotan_laplacian_measured`) is `laplacian` of
-/// `Measures::new` bit for bit (pattern and value bits), or the same degenerate-face error, on
-/// 1, 2 and 3 threads.
+/// `cotan_laplacian` (and `cotan_laplacian_of` on int64 triangles, with u32 indices) is
+/// `laplacian` of `Measures::new` bit for bit (pattern and value bits), or the same
+/// degenerate-face error, on 1, 2 and 3 threads. And `FaceAreas` is `Measures::new` without
+/// the table: the same areas and degenerate faces, and `FaceAreas::cotangents` recomputes
+/// each row of the table bit for bit (what the surface's L, masses, weights and curvature
+/// use instead of the table).
 fn assert_cotan_laplacian_is_laplacian(name: &str, mesh: &TriMesh, policy: DegeneratePolicy) {
     let topo = Topology::new(mesh);
     let want = Measures::new(mesh, policy).map(|m| operators::laplacian(&topo, &m));
-    // From the measures' cotangents (no topology): the same bits.
-    if let (Ok(m), Ok(w)) = (Measures::new(mesh, policy), &want) {
-        let got = operators::cotan_laplacian_measured(mesh, &m);
-        assert_eq!(
-            w.col_ptr(),
-            got.col_ptr(),
-            "{name}, {policy:?}: measured, columns"
-        );
-        assert_eq!(
-            w.row_idx(),
-            got.row_idx(),
-            "{name}, {policy:?}: measured, rows"
-        );
-        let same = w
-            .val()
-            .iter()
-            .zip(got.val())
-            .all(|(a, b)| a.to_bits() == b.to_bits());
-        assert!(same, "{name}, {policy:?}: measured, values differ");
+    match (Measures::new(mesh, policy), FaceAreas::new(mesh, policy)) {
+        (Ok(m), Ok(a)) => {
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(
+                bits(&m.double_areas),
+                bits(&a.double_areas),
+                "{name}: areas"
+            );
+            assert_eq!(m.degenerate_faces, a.degenerate_faces, "{name}: degenerate");
+            let table = a.cotangent_table(mesh);
+            for f in 0..mesh.n_faces() {
+                assert_eq!(
+                    bits(&m.cotangents[f]),
+                    bits(&a.cotangents(mesh, f)),
+                    "{name}, {policy:?}: face {f}'s cotangents recomputed"
+                );
+                assert_eq!(
+                    bits(&m.cotangents[f]),
+                    bits(&table[f]),
+                    "{name}, {policy:?}: face {f}'s row of the recomputed table"
+                );
+            }
+        }
+        (Err(e), Err(g)) => assert_eq!(e.to_string(), g.to_string(), "{name}: the same error"),
+        (m, a) => panic!(
+            "{name}: Measures {:?}, FaceAreas {:?}",
+            m.is_ok(),
+            a.is_ok()
+        ),
     }
     // The borrowed-array form too, with the indices as a caller's int64 arrays hold them.
     let wide: Vec<[i64; 3]> = mesh.triangles.iter().map(|t| t.map(i64::from)).collect();
@@ -479,6 +491,10 @@ fn assert_cotan_laplacian_is_laplacian(name: &str, mesh: &TriMesh, policy: Degen
                 Err(hodge::error::Error::DegenerateFaces { faces: a }),
                 Err(hodge::error::Error::DegenerateFaces { faces: b }),
             ) => assert_eq!(a, &b, "{what}: degenerate faces"),
+            // An area that is not representable: the same face named the same way.
+            (Err(w), Err(g)) if matches!(w, hodge::error::Error::InvalidMesh { .. }) => {
+                assert_eq!(w.to_string(), g.to_string(), "{what}: the same error")
+            }
             (w, g) => panic!(
                 "{what}: {:?} vs {:?}",
                 w.as_ref().map(|_| ()),
@@ -532,6 +548,27 @@ fn cotan_laplacian_is_laplacian_bit_for_bit() {
     }
     for (name, mesh) in &meshes {
         assert_cotan_laplacian_is_laplacian(name, mesh, DegeneratePolicy::Error);
+    }
+    // Scaled so that twice the areas straddle 2^±499, where the recomputed table stops
+    // dividing the corner dots by the stored 2A and takes the full (scaled) path, and beyond
+    // (areas that are not representable: the same error from both).
+    let base = problem_soup(400);
+    for e in [
+        -160, -152, -151, -150, -76, -75, -74, 74, 75, 76, 150, 151, 152,
+    ] {
+        let s = 10f64.powi(e);
+        let scaled = TriMesh::new(
+            base.positions.iter().map(|p| *p * s).collect(),
+            base.triangles.clone(),
+        )
+        .unwrap();
+        for policy in [
+            DegeneratePolicy::Error,
+            DegeneratePolicy::Drop,
+            DegeneratePolicy::Clamp(DegeneratePolicy::DEFAULT_CLAMP),
+        ] {
+            assert_cotan_laplacian_is_laplacian(&format!("soup × 1e{e}"), &scaled, policy);
+        }
     }
     for nf in [40, 30000] {
         let soup = problem_soup(nf);

@@ -46,7 +46,15 @@ fn check_against_free_functions(mesh: &TriMesh, s: &Surface) {
     let topo = Topology::new(mesh);
     let me = Measures::new(mesh, s.policy()).unwrap();
     assert_eq!(s.topology().edges, topo.edges);
+    // The surface keeps the areas; the table of cotangents, built when asked for, is
+    // Measures::new's, and every quantity below recomputes the cotangents to the same bits.
+    assert_eq!(bits(&s.areas().double_areas), bits(&me.double_areas));
+    assert_eq!(s.areas().degenerate_faces, me.degenerate_faces);
     assert_eq!(bits(&s.measures().double_areas), bits(&me.double_areas));
+    assert_eq!(
+        bits(s.measures().cotangents.as_flattened()),
+        bits(me.cotangents.as_flattened())
+    );
     let w = operators::cotan_weights(&topo, &me);
     assert_eq!(bits(s.cotan_weights()), bits(&w));
     same(s.laplacian(), &operators::laplacian(&topo, &me));

@@ -83,7 +83,7 @@ libfuzzer_sys::fuzz_target!(|data: &[u8]| {
             finite(c.angle_defect.iter().copied(), &format!("{w}: angle defect"));
             finite(c.gaussian_curvature.iter().copied(), &format!("{w}: K"));
             finite(
-                c.principal_curvatures.iter().flatten().copied(),
+                c.principal_curvatures().into_iter().flatten(),
                 &format!("{w}: principal curvatures"),
             );
             finite(

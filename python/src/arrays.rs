@@ -268,22 +268,6 @@ pub(crate) unsafe fn shared_points<'py>(
     unsafe { borrow(owner, rows3(p), false) }
 }
 
-/// Column `j` of `rows` as a read-only strided (n,) view, which `owner` keeps alive and
-/// nobody writes.
-///
-/// # Safety
-/// As [`shared_vector`].
-pub(crate) unsafe fn shared_column<'py, const K: usize>(
-    owner: &Bound<'py, PyAny>,
-    rows: &[[f64; K]],
-    j: usize,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let flat = rows.as_flattened();
-    let m = ArrayView::from_shape((rows.len(), K), flat).expect("n rows of K");
-    // SAFETY: as the caller promises.
-    unsafe { borrow(owner, m.column(j), false) }
-}
-
 /// `p` moved into an (n, 3) float64 array (no copy).
 pub(crate) fn points_owned<'py>(
     py: Python<'py>,

@@ -622,18 +622,19 @@ impl Mesh {
         let owner = Owner::wrap(py, c.clone())?;
         let d = PyDict::new(py);
         d.set_item("HN", points_owned(py, hn)?)?;
+        // κ₁, κ₂ are computed on demand (the Curvature does not store them): owned arrays.
+        let (k1, k2): (Vec<f64>, Vec<f64>) = c
+            .principal_curvatures()
+            .into_iter()
+            .map(|k| (k[0], k[1]))
+            .unzip();
+        d.set_item("k1", vector(py, k1))?;
+        d.set_item("k2", vector(py, k2))?;
         // SAFETY: every slice below lies in the Curvature `owner` holds, which is immutable.
         unsafe {
             d.set_item("H", arrays::shared_vector(&owner, &c.mean_curvature)?)?;
             d.set_item("K", arrays::shared_vector(&owner, &c.gaussian_curvature)?)?;
-            d.set_item(
-                "k1",
-                arrays::shared_column(&owner, &c.principal_curvatures, 0)?,
-            )?;
-            d.set_item(
-                "k2",
-                arrays::shared_column(&owner, &c.principal_curvatures, 1)?,
-            )?;
+
             d.set_item("normals", arrays::shared_points(&owner, &c.normals)?)?;
             d.set_item(
                 "angle_defect",

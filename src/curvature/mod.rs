@@ -36,7 +36,7 @@ pub use summary::{AnalyticError, CurvatureSummary, Stats, analytic_error};
 
 use crate::error::Result;
 use crate::geometry::scatter::{Accumulators, scatter_corners, scatter_corners_into};
-use crate::geometry::{Measures, triangle};
+use crate::geometry::{FaceAreas, triangle};
 use crate::mesh::TriMesh;
 use crate::operators::{self, MassKind};
 use crate::slices::filled;
@@ -49,7 +49,7 @@ use serde::Serialize;
 /// unreferenced vertex; dropped degenerate faces contribute nothing).
 ///
 /// Computed in parallel, each vertex summing its faces in face order (thread-count independent).
-pub fn angle_sums(mesh: &TriMesh, measures: &Measures) -> Vec<f64> {
+pub fn angle_sums(mesh: &TriMesh, measures: &FaceAreas) -> Vec<f64> {
     scatter_corners(mesh.n_vertices(), &mesh.triangles, |f| {
         if measures.is_active(f) {
             triangle::corner_angles(&mesh.corners(f))
@@ -69,7 +69,7 @@ pub fn angle_sums(mesh: &TriMesh, measures: &Measures) -> Vec<f64> {
 /// ([`Topology::flat_angle_sums_of_faces`]), so a vertex that only dropped faces use has
 /// $D_i = 0$ and the sum is $2\pi\chi$ of the remaining faces, the χ that
 /// [`Curvature::compute`] reports.
-pub fn angle_defects(mesh: &TriMesh, topo: &Topology, measures: &Measures) -> Vec<f64> {
+pub fn angle_defects(mesh: &TriMesh, topo: &Topology, measures: &FaceAreas) -> Vec<f64> {
     let theta = flat_angle_sums(topo, measures).0;
     angle_sums(mesh, measures)
         .into_iter()
@@ -80,12 +80,22 @@ pub fn angle_defects(mesh: &TriMesh, topo: &Topology, measures: &Measures) -> Ve
 
 /// The flat angle sums Θ and the Euler characteristic χ of the faces that take part: those of
 /// [`Topology`], or with dropped faces those of the faces that remain.
-fn flat_angle_sums(topo: &Topology, measures: &Measures) -> (Vec<f64>, i64) {
+fn flat_angle_sums(topo: &Topology, measures: &FaceAreas) -> (Vec<f64>, i64) {
     if measures.any_dropped() {
         topo.flat_angle_sums_of_faces(|f| measures.is_active(f))
     } else {
         (topo.flat_angle_sums(), topo.euler_characteristic())
     }
+}
+
+/// The principal curvatures $[H + r, H - r]$, $r = \sqrt{\max(H^2-K, 0)}$, and the discriminant
+/// $H^2 - K$ (negative where they are clamped to H): the one formula of
+/// [`Curvature::principal_curvatures`] and of the check in [`Curvature::compute`].
+#[inline]
+fn principal(h: f64, k: f64) -> ([f64; 2], f64) {
+    let disc = h * h - k;
+    let r = disc.max(0.0).sqrt();
+    ([h + r, h - r], disc)
 }
 
 /// Hinge (edge) mean curvature $\psi_e\lvert e\rvert/2$ per edge (length E), **integrated**: it
@@ -210,9 +220,6 @@ pub struct Curvature {
     /// Pointwise Gaussian curvature $K_i = D_i/A_i$ at interior vertices; 0 at boundary vertices
     /// (see `integrated_geodesic_curvature`).
     pub gaussian_curvature: Vec<f64>,
-    /// Pointwise principal curvatures $\kappa_{1,2} = H \pm \sqrt{\max(H^2-K, 0)}$ (κ₁ ≥ κ₂);
-    /// `[0, 0]` at boundary vertices.
-    pub principal_curvatures: Vec<[f64; 2]>,
     /// Outward unit vertex normals, area weighted (the reference for the sign of H).
     pub normals: Vec<DVec3>,
     /// Total mean curvature $\sum_e \psi_e\lvert e\rvert/2 \approx \int H\,dA$ of the outward
@@ -258,6 +265,25 @@ impl Curvature {
                     0.5 * self.area_gradient[i] / self.mass[i]
                 } else {
                     DVec3::ZERO
+                }
+            })
+            .collect()
+    }
+
+    /// Pointwise principal curvatures $\kappa_{1,2} = H \pm \sqrt{\max(H^2-K, 0)}$ (κ₁ ≥ κ₂) at
+    /// each vertex (length V); `[0, 0]` at boundary and excluded vertices, and $\kappa_1 =
+    /// \kappa_2 = H$ where $H^2 < K$ ([`Diagnostics::vertices_h2_below_k`]). Computed on demand
+    /// from `mean_curvature` and `gaussian_curvature` (not stored: two values per vertex, one
+    /// square root away); [`Curvature::compute`] has checked that every one is finite.
+    pub fn principal_curvatures(&self) -> Vec<[f64; 2]> {
+        (0..self.mass.len())
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|i| {
+                if self.is_interior(i) {
+                    principal(self.mean_curvature[i], self.gaussian_curvature[i]).0
+                } else {
+                    [0.0; 2]
                 }
             })
             .collect()
@@ -310,7 +336,7 @@ impl Curvature {
     pub fn compute(
         mesh: &TriMesh,
         topo: &Topology,
-        measures: &Measures,
+        measures: &FaceAreas,
         kind: MassKind,
     ) -> Result<Curvature> {
         let (nv, nf) = (mesh.n_vertices(), mesh.n_faces());
@@ -348,30 +374,21 @@ impl Curvature {
                 && topo.vertex_component(v as usize).is_some_and(|c| flips[c])
         };
 
-        // One pass over the edges for the cotan weights (L) and the total mean curvature: both
-        // read the same two faces of each edge. The weights are `operators::cotan_weights`'
-        // kernel; the total is summed without storing the per-edge values (the same bits as
-        // summing hinge_mean_curvature when no component is flipped and no face dropped).
-        // Before the per-vertex outputs exist: the turning angles' per-face normals are the
-        // largest transient buffer after L.
-        let cot = &measures.cotangents;
-        let mut weights = filled(topo.n_edges(), 0.0);
-        let total_mean_curvature = crate::geometry::sum_edge_turning(
-            mesh,
-            topo,
-            Some(measures),
-            Some(cot),
-            &mut weights,
-            |e, psi, length, w| {
-                *w = operators::cotan_weight(topo, cot, e);
-                let psi = if flipped(topo.edges[e][0]) {
-                    triangle::reversed_turning_angle(psi)
-                } else {
-                    psi
-                };
-                hinge_kernel(psi, length)
-            },
-        );
+        // The cotan weights from a table of the faces' cotangents, built here and dropped once
+        // the weights and the obtuse faces are counted: a Surface keeps no table (three per
+        // face), and the table and the turning angles' per-face normals below are never held
+        // at once (each is the job's largest transient buffer in its turn).
+        let (weights, obtuse_triangles) = {
+            let cot = measures.cotangent_table(mesh);
+            let weights = operators::cotan_weights_of_table(topo, &cot);
+            let obtuse = cot
+                .par_iter()
+                .enumerate()
+                .with_min_len(4096)
+                .filter(|&(f, c)| measures.is_active(f) && c.iter().any(|&c| c < 0.0))
+                .count();
+            (weights, obtuse)
+        };
         // Negative weights, and those of them on two-face edges (not locally Delaunay).
         let (negative_cotan_weights, non_delaunay_edges) = weights
             .par_iter()
@@ -385,6 +402,19 @@ impl Curvature {
         // (same products, same order).
         let area_gradient = operators::laplacian_mul_points(&topo.edges, &weights, &mesh.positions);
         drop(weights);
+
+        // The total mean curvature, summed over the edges without storing the per-edge values
+        // (the same bits as summing hinge_mean_curvature when no component is flipped and no
+        // face dropped).
+        let total_mean_curvature =
+            crate::geometry::sum_edge_turning(mesh, topo, Some(measures), |e, psi, length| {
+                let psi = if flipped(topo.edges[e][0]) {
+                    triangle::reversed_turning_angle(psi)
+                } else {
+                    psi
+                };
+                hinge_kernel(psi, length)
+            });
 
         // One pass over the faces for the chosen mass, the circumcentric areas (diagnostics),
         // the angle sums and the area-weighted normals: the kernels of mass_diagonal,
@@ -403,16 +433,18 @@ impl Curvature {
             // The corners, edge vectors and lengths once, for all the kernels below.
             let e = triangle::edge_vectors(&mesh.corners(f));
             let l2 = e.map(|v| v.length_squared());
-            let m = operators::mass_shares_with(measures, kind, f, || l2);
+            let dots = triangle::corner_dots_from_edges(&e);
+            let cot = measures.cotangents_from(mesh, f, &l2, dots);
+            let m = operators::mass_shares_with(measures, kind, f, || l2, || cot);
             let c = if kind == MassKind::Circumcentric {
                 m
             } else {
-                operators::mass_shares_with(measures, MassKind::Circumcentric, f, || l2)
+                operators::mass_shares_with(measures, MassKind::Circumcentric, f, || l2, || cot)
             };
             let av = triangle::area_vector_from_edges(&e, &l2);
             let a = if measures.is_active(f) {
                 let a2 = triangle::norm(av);
-                triangle::corner_angles_from(a2, triangle::corner_dots_from_edges(&e))
+                triangle::corner_angles_from(a2, dots)
             } else {
                 [0.0; 3]
             };
@@ -495,16 +527,14 @@ impl Curvature {
         // computed here but not stored: Curvature::mean_curvature_normal recomputes it.)
         let mut mean_curvature = filled(nv, 0.0);
         let mut gaussian_curvature = filled(nv, 0.0);
-        let mut principal_curvatures = filled(nv, [0.0; 2]);
         // Each vertex also says whether one of its values is not representable (an overflow at
         // an extreme scale of the coordinates): the first such vertex stops the computation.
         let (vertices_h2_below_k, first_unrepresentable) = mean_curvature
             .par_iter_mut()
             .zip(gaussian_curvature.par_iter_mut())
-            .zip(principal_curvatures.par_iter_mut())
             .enumerate()
             .with_min_len(4096)
-            .map(|(i, ((h, k), kk))| {
+            .map(|(i, (h, k))| {
                 let ok = |finite: bool| if finite { usize::MAX } else { i };
                 if !referenced[i] {
                     return (0, usize::MAX);
@@ -519,9 +549,7 @@ impl Curvature {
                 let len = triangle::norm(hn);
                 *h = if hn.dot(normals[i]) < 0.0 { -len } else { len };
                 *k = angle_defect[i] / mass[i];
-                let disc = *h * *h - *k;
-                let r = disc.max(0.0).sqrt();
-                *kk = [*h + r, *h - r];
+                let (kk, disc) = principal(*h, *k);
                 (
                     (disc < 0.0) as usize,
                     ok(hn.is_finite()
@@ -554,10 +582,6 @@ impl Curvature {
         }
 
         // Diagnostics.
-        let obtuse_triangles = (0..nf)
-            .into_par_iter()
-            .filter(|&f| measures.is_active(f) && measures.cotangents[f].iter().any(|&c| c < 0.0))
-            .count();
         let diagnostics = Diagnostics {
             degenerate_policy: measures.policy.describe(),
             degenerate_faces: measures.degenerate_faces.len(),
@@ -587,7 +611,6 @@ impl Curvature {
             mean_curvature,
             angle_defect,
             gaussian_curvature,
-            principal_curvatures,
             normals,
             total_mean_curvature,
             boundary,

@@ -251,20 +251,45 @@ fn unrepresentable_area_text(p: &[DVec3; 3]) -> String {
     }
 }
 
-/// The per-face quantities every operator is built from, for one set of positions.
+/// The per-face areas of a mesh under a degenerate-face policy: what [`Measures`] holds apart
+/// from the corner cotangents. Jobs that have the positions at hand (the curvature job, L and
+/// the masses of a [`crate::Surface`]) recompute each face's cotangents where they use them
+/// ([`FaceAreas::cotangents`]: the same bits as the table of [`Measures`]) instead of keeping
+/// three per face.
+///
+/// Rebuild it (one pass over the faces) whenever positions move.
+#[derive(Debug, Clone)]
+pub struct FaceAreas {
+    /// Twice the area of each face, $2A_f$ (zero for a dropped degenerate face).
+    pub double_areas: Vec<f64>,
+    /// Faces found degenerate by [`triangle::is_degenerate`], whatever the policy.
+    pub degenerate_faces: Vec<u32>,
+    /// The policy that was applied.
+    pub policy: DegeneratePolicy,
+}
+
+/// The per-face quantities every operator is built from, for one set of positions: the
+/// [`FaceAreas`] (reached through `Deref`: `measures.double_areas`) and the corner cotangents.
+///
+/// The cotangents need not come from positions: a caller may build `Measures` from intrinsic
+/// data (edge lengths, a flat metric) and every operator that takes `&Measures` uses them as
+/// given.
 ///
 /// Rebuild it (it is cheap: one pass over the faces) whenever positions move. Nothing in it is
 /// derived lazily, so it cannot go stale.
 #[derive(Debug, Clone)]
 pub struct Measures {
-    /// Twice the area of each face, $2A_f$ (zero for a dropped degenerate face).
-    pub double_areas: Vec<f64>,
+    /// The faces' areas, degenerate faces and policy.
+    pub areas: FaceAreas,
     /// Cotangent of the angle at each corner of each face (zero for a dropped degenerate face).
     pub cotangents: Vec<[f64; 3]>,
-    /// Faces found degenerate by [`triangle::is_degenerate`], whatever the policy.
-    pub degenerate_faces: Vec<u32>,
-    /// The policy that was applied.
-    pub policy: DegeneratePolicy,
+}
+
+impl std::ops::Deref for Measures {
+    type Target = FaceAreas;
+    fn deref(&self) -> &FaceAreas {
+        &self.areas
+    }
 }
 
 impl Measures {
@@ -275,81 +300,86 @@ impl Measures {
     /// the face to full precision wherever it is a normal f64 number.
     ///
     /// # Errors
+    /// Those of [`FaceAreas::new`].
+    pub fn new(mesh: &TriMesh, policy: DegeneratePolicy) -> Result<Measures> {
+        let mut cotangents = filled(mesh.n_faces(), [0.0; 3]);
+        let areas = measure_faces(mesh, policy, Some(&mut cotangents))?;
+        Ok(Measures { areas, cotangents })
+    }
+}
+
+impl FaceAreas {
+    /// Compute the area of every face of `mesh` and find its degenerate faces (the face pass of
+    /// [`Measures::new`], without storing the cotangents).
+    ///
+    /// # Errors
     /// [`Error::InvalidMesh`] naming the first face whose area cannot be represented: twice its
     /// area or a squared edge length above `f64::MAX` (coordinates beyond about $10^{154}$), or
     /// a non-degenerate face whose $2A$ is below `f64::MIN_POSITIVE` (coordinates below about
     /// $10^{-154}$), or a coordinate difference that overflows; nothing is silently infinite or
     /// zero. [`Error::DegenerateFaces`] when some face is degenerate and `policy` is
     /// [`DegeneratePolicy::Error`].
-    pub fn new(mesh: &TriMesh, policy: DegeneratePolicy) -> Result<Measures> {
-        let nf = mesh.n_faces();
-        let mut double_areas = filled(nf, 0.0);
-        let mut cotangents = filled(nf, [0.0; 3]);
-        let degenerate = std::sync::Mutex::new(Vec::new());
-        const CHUNK: usize = 4096;
-        double_areas
-            .par_chunks_mut(CHUNK)
-            .zip(cotangents.par_chunks_mut(CHUNK))
-            .enumerate()
-            .for_each(|(c, (da, ct))| {
-                let mut bad = Vec::new();
-                let mut scaled = Vec::new();
-                for i in 0..da.len() {
-                    let f = c * CHUNK + i;
-                    let Some((a2, cot, status)) = face_cotangents_direct(&mesh.corners(f), policy)
-                    else {
-                        scaled.push(i);
-                        continue;
-                    };
-                    if status != FaceStatus::Valid {
-                        bad.push((f as u32, status));
-                    }
-                    da[i] = a2;
-                    ct[i] = cot;
-                }
-                // The faces out of the direct range, after the loop (see face_cotangents_direct).
-                for i in scaled {
-                    let f = c * CHUNK + i;
-                    let (a2, cot, status) = face_cotangents(&mesh.corners(f), policy);
-                    if status != FaceStatus::Valid {
-                        bad.push((f as u32, status));
-                    }
-                    da[i] = a2;
-                    ct[i] = cot;
-                }
-                if !bad.is_empty() {
-                    degenerate.lock().unwrap().extend(bad);
-                }
-            });
-        let mut flagged = degenerate.into_inner().unwrap();
-        flagged.sort_unstable_by_key(|b| b.0);
-        if let Some(&(f, _)) = flagged.iter().find(|b| b.1 == FaceStatus::Unrepresentable) {
-            let f = f as usize;
-            return Err(Error::invalid(
-                Location::Face(f),
-                unrepresentable_area_text(&mesh.corners(f)),
-            ));
-        }
-        let degenerate_faces: Vec<u32> = flagged.into_iter().map(|b| b.0).collect();
-        if policy == DegeneratePolicy::Error && !degenerate_faces.is_empty() {
-            return Err(Error::DegenerateFaces {
-                faces: degenerate_faces.iter().map(|&f| f as usize).collect(),
-            });
-        }
-        Ok(Measures {
-            double_areas,
-            cotangents,
-            degenerate_faces,
-            policy,
-        })
+    pub fn new(mesh: &TriMesh, policy: DegeneratePolicy) -> Result<FaceAreas> {
+        measure_faces(mesh, policy, None)
     }
 
-    /// Whether face `f` takes part (it is not a dropped degenerate face).
+    /// The corner cotangents $\cot\theta_k$ of face `f` of `mesh`, the mesh these areas were
+    /// computed from, after the policy: recomputed from its positions, bit for bit the row
+    /// [`Measures::new`] stores.
+    #[inline(always)]
+    pub fn cotangents(&self, mesh: &TriMesh, f: usize) -> [f64; 3] {
+        face_cotangents(&mesh.corners(f), self.policy).1
+    }
+
+    /// The cotangents of face `f` from its [`triangle::edge_vectors`] `e`, their squared lengths
+    /// `l2` and its [`triangle::corner_dots_from_edges`] `dots`, which the caller has: the same
+    /// bits as [`FaceAreas::cotangents`], without its cross product and square root on the
+    /// faces [`face_cotangents_direct`] finds valid (`dots` over the stored $2A$).
+    #[inline(always)]
+    pub(crate) fn cotangents_from(
+        &self,
+        mesh: &TriMesh,
+        f: usize,
+        l2: &[f64; 3],
+        dots: [f64; 3],
+    ) -> [f64; 3] {
+        let a2 = self.double_areas[f];
+        if direct_valid(a2, l2) {
+            let inv = 1.0 / a2;
+            dots.map(|d| d * inv)
+        } else {
+            self.cotangents_out_of_line(mesh, f)
+        }
+    }
+
+    /// The cotangents of every face of `mesh` (F rows, [`FaceAreas::cotangents`]): bit for bit
+    /// the table [`Measures::new`] stores, for a job that needs it for a while (the cotan
+    /// weights gather each edge's two faces' rows).
+    pub fn cotangent_table(&self, mesh: &TriMesh) -> Vec<[f64; 3]> {
+        (0..mesh.n_faces())
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|f| {
+                let e = triangle::edge_vectors(&mesh.corners(f));
+                let l2 = e.map(|v| v.length_squared());
+                self.cotangents_from(mesh, f, &l2, triangle::corner_dots_from_edges(&e))
+            })
+            .collect()
+    }
+
+    /// [`FaceAreas::cotangents`] out of the callers' loops (see [`face_cotangents_direct`]).
+    #[cold]
+    #[inline(never)]
+    fn cotangents_out_of_line(&self, mesh: &TriMesh, f: usize) -> [f64; 3] {
+        self.cotangents(mesh, f)
+    }
+
+    /// Whether face `f` takes part (it is not a dropped degenerate face). Under
+    /// [`DegeneratePolicy::Drop`] a face has $2A_f = 0$ exactly when it was dropped: a kept
+    /// face is not degenerate, so $2A_f > 0$, and one whose area underflows is an error.
     #[inline]
     pub fn is_active(&self, f: usize) -> bool {
-        !(self.policy == DegeneratePolicy::Drop
-            && self.double_areas[f] == 0.0
-            && self.cotangents[f] == [0.0; 3])
+        !(self.policy == DegeneratePolicy::Drop && self.double_areas[f] == 0.0)
     }
 
     /// Whether some face was dropped (policy [`DegeneratePolicy::Drop`] and a degenerate face).
@@ -369,6 +399,100 @@ impl Measures {
     pub fn total_area(&self) -> f64 {
         super::scatter::sum_blocked(self.double_areas.len(), |f| 0.5 * self.double_areas[f])
     }
+}
+
+/// Whether a face with stored $2A$ `a2` and squared edge lengths `l2` is one that
+/// [`face_cotangents_direct`] found valid, so that its cotangents are its corner dots times
+/// `1.0 / a2`: its longest edge² in the direct range, not degenerate, and `a2` within
+/// $[2^{-499}, 2^{499}]$. The last implies that its $(2A)^2$ was in the direct range
+/// $[2^{-1000}, 2^{1000}]$ (a face outside it has a stored $2A$ near the root of its $(2A)^2$,
+/// below $2^{-500}$ or above $2^{500}$, give or take rounding; a dropped face has 0). Faces
+/// this misses take the full path, which gives the same bits anyway.
+#[inline(always)]
+fn direct_valid(a2: f64, l2: &[f64; 3]) -> bool {
+    const A2_MIN: f64 = f64::from_bits((1023 - 499) << 52);
+    const A2_MAX: f64 = f64::from_bits((1023 + 499) << 52);
+    let lmax = l2[0].max(l2[1]).max(l2[2]);
+    (triangle::SQUARED_NORM_MIN..=triangle::SQUARED_NORM_MAX).contains(&lmax)
+        && (A2_MIN..=A2_MAX).contains(&a2)
+        && a2 > triangle::DEGENERATE_TOLERANCE * lmax
+}
+
+/// The face pass of [`FaceAreas::new`] and [`Measures::new`]: each face's $2A$ (and its
+/// cotangents into `cotangents` when given), the degenerate faces, and the errors.
+fn measure_faces(
+    mesh: &TriMesh,
+    policy: DegeneratePolicy,
+    cotangents: Option<&mut [[f64; 3]]>,
+) -> Result<FaceAreas> {
+    let nf = mesh.n_faces();
+    let mut double_areas = filled(nf, 0.0);
+    let degenerate = std::sync::Mutex::new(Vec::new());
+    const CHUNK: usize = 4096;
+    let chunk = |c: usize, da: &mut [f64], mut ct: Option<&mut [[f64; 3]]>| {
+        let mut bad = Vec::new();
+        let mut scaled = Vec::new();
+        for i in 0..da.len() {
+            let f = c * CHUNK + i;
+            let Some((a2, cot, status)) = face_cotangents_direct(&mesh.corners(f), policy) else {
+                scaled.push(i);
+                continue;
+            };
+            if status != FaceStatus::Valid {
+                bad.push((f as u32, status));
+            }
+            da[i] = a2;
+            if let Some(ct) = ct.as_deref_mut() {
+                ct[i] = cot;
+            }
+        }
+        // The faces out of the direct range, after the loop (see face_cotangents_direct).
+        for i in scaled {
+            let f = c * CHUNK + i;
+            let (a2, cot, status) = face_cotangents(&mesh.corners(f), policy);
+            if status != FaceStatus::Valid {
+                bad.push((f as u32, status));
+            }
+            da[i] = a2;
+            if let Some(ct) = ct.as_deref_mut() {
+                ct[i] = cot;
+            }
+        }
+        if !bad.is_empty() {
+            degenerate.lock().unwrap().extend(bad);
+        }
+    };
+    match cotangents {
+        Some(cot) => double_areas
+            .par_chunks_mut(CHUNK)
+            .zip(cot.par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(c, (da, ct))| chunk(c, da, Some(ct))),
+        None => double_areas
+            .par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(c, da)| chunk(c, da, None)),
+    }
+    let mut flagged = degenerate.into_inner().unwrap();
+    flagged.sort_unstable_by_key(|b| b.0);
+    if let Some(&(f, _)) = flagged.iter().find(|b| b.1 == FaceStatus::Unrepresentable) {
+        let f = f as usize;
+        return Err(Error::invalid(
+            Location::Face(f),
+            unrepresentable_area_text(&mesh.corners(f)),
+        ));
+    }
+    let degenerate_faces: Vec<u32> = flagged.into_iter().map(|b| b.0).collect();
+    if policy == DegeneratePolicy::Error && !degenerate_faces.is_empty() {
+        return Err(Error::DegenerateFaces {
+            faces: degenerate_faces.iter().map(|&f| f as usize).collect(),
+        });
+    }
+    Ok(FaceAreas {
+        double_areas,
+        degenerate_faces,
+        policy,
+    })
 }
 
 /// Area of every face, $A_f = \tfrac12\lVert (p_1-p_0)\times(p_2-p_0)\rVert$.
@@ -427,7 +551,7 @@ pub(crate) fn per_edge_turning(
     topo: &Topology,
     f: impl Fn(f64, f64) -> f64 + Sync,
 ) -> Vec<f64> {
-    let turning = EdgeTurning::new(mesh, topo, None, None);
+    let turning = EdgeTurning::new(mesh, topo, None);
 
     (0..topo.n_edges())
         .into_par_iter()
@@ -439,29 +563,22 @@ pub(crate) fn per_edge_turning(
         .collect()
 }
 
-/// $\sum_e f(e, \psi_e, |e|, \&mut\ out_e)$ summed as
-/// [`super::scatter::sum_blocked`] sums (the same bits as summing the vector of
-/// [`per_edge_turning`]), without storing the per-edge values; `f` may also write a per-edge
-/// result into `out` (length E, or a slice of `()` for none), so that one pass over the edges
-/// serves another per-edge kernel too. With `measures` whose policy dropped faces, ψ_e is taken
-/// over the faces that take part ([`Measures::is_active`]): an edge whose two remaining faces
-/// are consistently oriented gets their turning angle, whatever dropped faces it also had.
-/// `face_rows`, when given, are per-face rows that `f` reads at the edge's faces: they are
-/// fetched ahead with the normals.
-pub(crate) fn sum_edge_turning<T: Send>(
+/// $\sum_e f(e, \psi_e, |e|)$ summed as [`super::scatter::sum_blocked`] sums (the same bits as
+/// summing the vector of [`per_edge_turning`]), without storing the per-edge values. With
+/// `measures` whose policy dropped faces, ψ_e is taken over the faces that take part
+/// ([`FaceAreas::is_active`]): an edge whose two remaining faces are consistently oriented gets
+/// their turning angle, whatever dropped faces it also had.
+pub(crate) fn sum_edge_turning(
     mesh: &TriMesh,
     topo: &Topology,
-    measures: Option<&Measures>,
-    face_rows: Option<&[[f64; 3]]>,
-    out: &mut [T],
-    f: impl Fn(usize, f64, f64, &mut T) -> f64 + Sync,
+    measures: Option<&FaceAreas>,
+    f: impl Fn(usize, f64, f64) -> f64 + Sync,
 ) -> f64 {
-    assert_eq!(out.len(), topo.n_edges(), "one output per edge");
     let measures = measures.filter(|m| m.any_dropped());
-    let turning = EdgeTurning::new(mesh, topo, measures, face_rows);
-    super::scatter::sum_blocked_into(out, |e, o| {
+    let turning = EdgeTurning::new(mesh, topo, measures);
+    super::scatter::sum_blocked(topo.n_edges(), |e| {
         let t = turning.at(e);
-        f(e, t.psi, t.length, o)
+        f(e, t.psi, t.length)
     })
 }
 
@@ -475,9 +592,7 @@ struct EdgeTurning<'a> {
     mesh: &'a TriMesh,
     topo: &'a Topology,
     /// Over the active faces of these measures when given.
-    dropped: Option<&'a Measures>,
-    /// Prefetched with the normals (see [`sum_edge_turning`]).
-    face_rows: Option<&'a [[f64; 3]]>,
+    dropped: Option<&'a FaceAreas>,
     normals: Vec<DVec3>,
 }
 
@@ -491,8 +606,7 @@ impl<'a> EdgeTurning<'a> {
     fn new(
         mesh: &'a TriMesh,
         topo: &'a Topology,
-        dropped: Option<&'a Measures>,
-        face_rows: Option<&'a [[f64; 3]]>,
+        dropped: Option<&'a FaceAreas>,
     ) -> EdgeTurning<'a> {
         let normals = (0..mesh.n_faces())
             .into_par_iter()
@@ -503,7 +617,6 @@ impl<'a> EdgeTurning<'a> {
             mesh,
             topo,
             dropped,
-            face_rows,
             normals,
         }
     }
@@ -520,9 +633,6 @@ impl<'a> EdgeTurning<'a> {
                 let f = (h / 3) as usize;
                 crate::memory::prefetch(&normals[f..]);
                 crate::memory::prefetch(&topo.face_edge_signs[f..]);
-                if let Some(rows) = self.face_rows {
-                    crate::memory::prefetch(&rows[f..]);
-                }
             }
             crate::memory::prefetch(&mesh.positions[topo.edges[ahead][1] as usize..]);
         }
@@ -614,10 +724,7 @@ mod tests {
                     .num_threads(t)
                     .build()
                     .unwrap();
-                let got = pool.install(|| {
-                    let mut none = vec![(); topo.n_edges()];
-                    sum_edge_turning(&mesh, &topo, None, None, &mut none, |_, p, l, _| f(p, l))
-                });
+                let got = pool.install(|| sum_edge_turning(&mesh, &topo, None, |_, p, l| f(p, l)));
                 assert_eq!(got.to_bits(), want.to_bits(), "{spec}, {t} threads");
             }
         }

@@ -13,6 +13,6 @@ pub(crate) use measures::{
 pub mod triangle;
 
 pub use measures::{
-    DegeneratePolicy, Measures, VertexNormalWeighting, dihedral_angles, enclosed_volume,
+    DegeneratePolicy, FaceAreas, Measures, VertexNormalWeighting, dihedral_angles, enclosed_volume,
     face_areas, total_area, turning_angles, vertex_normals,
 };

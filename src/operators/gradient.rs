@@ -24,7 +24,7 @@
 //! field they are exact at interior vertices against the barycentric areas
 //! ($(DX)_i = A_i^{\text{bary}}\,\nabla\!\cdot X$).
 //!
-//! Degenerate faces ([`Measures::is_degenerate`]) have no gradient: under
+//! Degenerate faces ([`FaceAreas::is_degenerate`]) have no gradient: under
 //! [`DegeneratePolicy::Drop`] and [`DegeneratePolicy::Clamp`] their three rows of G, their
 //! columns of D and C and their area in [`face_areas`] are 0 (as ⋆2 is 0 there). So
 //! $G^\top AG = L$ holds under `Drop` (a dropped face is absent from L too) and under `Clamp`
@@ -34,14 +34,14 @@
 //! [`DegeneratePolicy::Clamp`]: crate::geometry::DegeneratePolicy::Clamp
 
 use super::{SparseMatrix, csc_from_parts};
-use crate::geometry::{Measures, triangle};
+use crate::geometry::{FaceAreas, triangle};
 use crate::mesh::TriMesh;
 use glam::DVec3;
 use rayon::prelude::*;
 
 /// Per-face unit normals (length F, the right-hand rule on each face's corner order,
 /// [`triangle::unit_normal`]); zero on degenerate faces.
-pub fn face_normals(mesh: &TriMesh, measures: &Measures) -> Vec<DVec3> {
+pub fn face_normals(mesh: &TriMesh, measures: &FaceAreas) -> Vec<DVec3> {
     (0..mesh.n_faces())
         .into_par_iter()
         .map(|f| {
@@ -57,7 +57,7 @@ pub fn face_normals(mesh: &TriMesh, measures: &Measures) -> Vec<DVec3> {
 /// Per-face areas $A_f$ (length F, weak: the integral of 1 over the face), the weights of the
 /// 3F×3F diagonal A of the module's identities (each repeated three times); 0 on degenerate
 /// faces.
-pub fn face_areas(measures: &Measures) -> Vec<f64> {
+pub fn face_areas(measures: &FaceAreas) -> Vec<f64> {
     (0..measures.double_areas.len())
         .map(|f| {
             if measures.is_degenerate(f) {
@@ -73,7 +73,7 @@ pub fn face_areas(measures: &Measures) -> Vec<f64> {
 /// component `c` of `entry(k, p, n̂, 2A)`; degenerate faces give empty columns.
 fn per_corner_vxf(
     mesh: &TriMesh,
-    measures: &Measures,
+    measures: &FaceAreas,
     entry: impl Fn(usize, &[DVec3; 3], DVec3, f64) -> DVec3 + Sync,
 ) -> SparseMatrix {
     let (nv, nf) = (mesh.n_vertices(), mesh.n_faces());
@@ -124,7 +124,7 @@ fn hat_gradient(k: usize, p: &[DVec3; 3], n: DVec3, a2: f64) -> DVec3 {
 /// computes both), kept per face: applying G or $G^\top$ from them reads 72 bytes per face
 /// and needs no sparse matrix, so a caller that only applies G (the heat-method geodesic) does
 /// not assemble and transpose one.
-pub fn hat_gradients(mesh: &TriMesh, measures: &Measures) -> Vec<[DVec3; 3]> {
+pub fn hat_gradients(mesh: &TriMesh, measures: &FaceAreas) -> Vec<[DVec3; 3]> {
     (0..mesh.n_faces())
         .into_par_iter()
         .map(|f| {
@@ -153,7 +153,7 @@ pub fn face_gradient(hats: &[[DVec3; 3]], triangles: &[[u32; 3]], u: &[f64], f: 
 /// $\sum_k u_{v_k}\,\hat n_f\times e_k/2A_f$. Three entries per row (the face's corners), zero
 /// rows on degenerate faces; $G\mathbf 1 = 0$ and $G^\top AG = L$ (see the
 /// [module documentation](mod@crate::operators::gradient)).
-pub fn gradient(mesh: &TriMesh, measures: &Measures) -> SparseMatrix {
+pub fn gradient(mesh: &TriMesh, measures: &FaceAreas) -> SparseMatrix {
     per_corner_vxf(mesh, measures, hat_gradient)
         .into_transpose()
         .to_col_major()
@@ -164,7 +164,7 @@ pub fn gradient(mesh: &TriMesh, measures: &Measures) -> SparseMatrix {
 /// the integral of $\varphi_i\,\nabla\!\cdot X$ (no boundary term). $DG = -L$: the divergence
 /// of a gradient is the weak Laplacian, with L positive semidefinite. Zero columns on
 /// degenerate faces.
-pub fn divergence(mesh: &TriMesh, measures: &Measures) -> SparseMatrix {
+pub fn divergence(mesh: &TriMesh, measures: &FaceAreas) -> SparseMatrix {
     per_corner_vxf(mesh, measures, |k, p, n, a2| {
         -0.5 * a2 * hat_gradient(k, p, n, a2)
     })
@@ -176,7 +176,7 @@ pub fn divergence(mesh: &TriMesh, measures: &Measures) -> SparseMatrix {
 /// order: the integral of $\varphi_i\,(\nabla\times X)\cdot\hat n$ (no boundary term). The
 /// curl of a gradient vanishes at interior vertices ($CG = 0$ on their rows). Zero columns on
 /// degenerate faces.
-pub fn curl(mesh: &TriMesh, measures: &Measures) -> SparseMatrix {
+pub fn curl(mesh: &TriMesh, measures: &FaceAreas) -> SparseMatrix {
     per_corner_vxf(mesh, measures, |k, p, _, _| {
         0.5 * triangle::edge_vectors(p)[k]
     })

@@ -430,17 +430,6 @@ fn direct<T: Copy + Into<i64>, I: faer::Index>(
         .expect("the full kernel handles every face"))
 }
 
-/// [`cotan_laplacian`] from the cotangents `measures` holds for `mesh` (computed by
-/// [`Measures::new`] with its policy), instead of computing them again: the same matrix, bit
-/// for bit, for a caller that has the measures anyway ([`crate::Surface::laplacian`] before
-/// any topology exists). Needs no [`Topology`].
-pub fn cotan_laplacian_measured(mesh: &TriMesh, measures: &Measures) -> SparseMatrix {
-    let k = |f: usize, _| Some((0.0, measures.cotangents[f], FaceStatus::Valid));
-    direct_with(mesh.n_vertices(), &mesh.triangles, measures.policy, k)
-        .expect("usize holds every entry, and the measures' faces are valid")
-        .expect("the measures give every face")
-}
-
 /// A validated triangle's vertex indices as u32 (every index is in `0..V`, V < 2³²).
 #[inline(always)]
 fn vertices<T: Copy + Into<i64>>(t: &[T; 3]) -> [u32; 3] {

@@ -2,7 +2,7 @@
 
 use super::{LaplacianPattern, SparseMatrix, csc_from_parts};
 use crate::geometry::scatter::scatter_corners;
-use crate::geometry::{DegeneratePolicy, Measures, triangle};
+use crate::geometry::{DegeneratePolicy, FaceAreas, Measures, triangle};
 use crate::mesh::TriMesh;
 use crate::topology::Topology;
 use rayon::prelude::*;
@@ -77,46 +77,64 @@ impl FromStr for MassKind {
 ///
 /// Computed in parallel; each vertex sums its faces in face order, so the result does not
 /// depend on the number of threads.
+///
+/// The cotangents are `measures`' own (which may be intrinsic); [`mass_diagonal_of_positions`]
+/// recomputes them from `mesh` instead.
 pub fn mass_diagonal(mesh: &TriMesh, measures: &Measures, kind: MassKind) -> Vec<f64> {
     scatter_corners(mesh.n_vertices(), &mesh.triangles, |f| {
-        mass_shares(mesh, measures, kind, f)
+        mass_shares_with(
+            measures,
+            kind,
+            f,
+            || triangle::edge_lengths_squared(&mesh.corners(f)),
+            || measures.cotangents[f],
+        )
+    })
+}
+
+/// [`mass_diagonal`] with each face's cotangents recomputed from `mesh`
+/// ([`FaceAreas::cotangents`]) rather than read from a table: the same bits as
+/// [`mass_diagonal`] of [`Measures::new`]`(mesh, areas.policy)`.
+pub(crate) fn mass_diagonal_of_positions(
+    mesh: &TriMesh,
+    areas: &FaceAreas,
+    kind: MassKind,
+) -> Vec<f64> {
+    scatter_corners(mesh.n_vertices(), &mesh.triangles, |f| {
+        mass_shares_with(
+            areas,
+            kind,
+            f,
+            || triangle::edge_lengths_squared(&mesh.corners(f)),
+            || areas.cotangents(mesh, f),
+        )
     })
 }
 
 /// Whether face `f` is degenerate and kept with clamped cotangents.
 #[inline]
-fn is_clamped_degenerate(measures: &Measures, f: usize) -> bool {
+fn is_clamped_degenerate(measures: &FaceAreas, f: usize) -> bool {
     matches!(measures.policy, DegeneratePolicy::Clamp(_))
         && measures.degenerate_faces.binary_search(&(f as u32)).is_ok()
 }
 
-/// The shares of face `f`'s area that the mass of the given kind gives its three corners.
-#[inline]
-pub(crate) fn mass_shares(
-    mesh: &TriMesh,
-    measures: &Measures,
-    kind: MassKind,
-    f: usize,
-) -> [f64; 3] {
-    mass_shares_with(measures, kind, f, || {
-        triangle::edge_lengths_squared(&mesh.corners(f))
-    })
-}
-
-/// [`mass_shares`] with the face's squared edge lengths supplied by `l2` (called at most once,
-/// only by the kinds that need them), for callers that already have them.
+/// The shares of face `f`'s area that the mass of the given kind gives its three corners, with
+/// the face's squared edge lengths supplied by `l2` and its cotangents by `cot` (each called at
+/// most once, only by the kinds that need them).
 #[inline]
 pub(crate) fn mass_shares_with(
-    measures: &Measures,
+    measures: &FaceAreas,
     kind: MassKind,
     f: usize,
     l2: impl FnOnce() -> [f64; 3],
+    cot: impl FnOnce() -> [f64; 3],
 ) -> [f64; 3] {
     let area = 0.5 * measures.double_areas[f];
     match kind {
         MassKind::Barycentric => [area / 3.0; 3],
         MassKind::Circumcentric | MassKind::Mixed => {
-            if area == 0.0 && measures.cotangents[f] == [0.0; 3] {
+            let cot = cot();
+            if area == 0.0 && cot == [0.0; 3] {
                 [0.0; 3] // a dropped degenerate face
             } else if is_clamped_degenerate(measures, f) {
                 // The circumcentre of a degenerate triangle is at infinity: clamped cotangents
@@ -124,7 +142,6 @@ pub(crate) fn mass_shares_with(
                 [area / 3.0; 3]
             } else {
                 let l2 = l2();
-                let cot = measures.cotangents[f];
                 if kind == MassKind::Mixed {
                     triangle::mixed_shares(cot, l2, area)
                 } else {
@@ -140,7 +157,7 @@ pub(crate) fn mass_shares_with(
 /// are the barycentric areas. On the same pattern as L.
 pub fn galerkin_mass(
     topo: &Topology,
-    measures: &Measures,
+    measures: &FaceAreas,
     pattern: &LaplacianPattern,
 ) -> SparseMatrix {
     let off: Vec<f64> = (0..topo.n_edges())

@@ -27,14 +27,12 @@ pub use gradient::{
 };
 
 pub(crate) use laplacian::laplacian_mul_points;
-pub use laplacian::{
-    LaplacianPattern, cotan_laplacian, cotan_laplacian_measured, cotan_laplacian_of, laplacian,
-};
-pub(crate) use mass::mass_shares_with;
+pub use laplacian::{LaplacianPattern, cotan_laplacian, cotan_laplacian_of, laplacian};
 pub use mass::{MassKind, galerkin_mass, mass_diagonal};
+pub(crate) use mass::{mass_diagonal_of_positions, mass_shares_with};
 
 use crate::error::{Error, Location, Result};
-use crate::geometry::Measures;
+use crate::geometry::{FaceAreas, Measures};
 use crate::topology::Topology;
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 use rayon::prelude::*;
@@ -168,23 +166,41 @@ pub fn d1(topo: &Topology) -> SparseMatrix {
 /// Cotan weights, the diagonal of ⋆1 (length E):
 /// $w_e = \tfrac12(\cot\alpha_e + \cot\beta_e)$, one cotangent on a boundary edge, the sum over
 /// all faces on a non-manifold edge.
+///
+/// The cotangents are `measures`' own (which may be intrinsic); [`cotan_weights_of_positions`]
+/// recomputes them from the mesh instead.
 pub fn cotan_weights(topo: &Topology, measures: &Measures) -> Vec<f64> {
-    let cot = &measures.cotangents;
+    cotan_weights_of_table(topo, &measures.cotangents)
+}
 
+/// [`cotan_weights`] from a table of the faces' cotangents (F rows).
+pub(crate) fn cotan_weights_of_table(topo: &Topology, cot: &[[f64; 3]]) -> Vec<f64> {
     (0..topo.n_edges())
         .into_par_iter()
-        .map(|e| cotan_weight(topo, cot, e))
+        .with_min_len(4096)
+        .map(|e| cotan_weight(topo, e, |f| cot[f]))
         .collect()
 }
 
-/// The cotan weight of edge `e` from the faces' cotangents: half the sum over its half-edges,
-/// in their order (the one kernel of [`cotan_weights`] and of the curvature job's edge pass).
-#[inline]
-pub(crate) fn cotan_weight(topo: &Topology, cot: &[[f64; 3]], e: usize) -> f64 {
+/// [`cotan_weights`] with the faces' cotangents recomputed from `mesh`
+/// ([`FaceAreas::cotangent_table`], held while the weights are made): the same bits as
+/// [`cotan_weights`] of [`Measures::new`]`(mesh, areas.policy)`.
+pub(crate) fn cotan_weights_of_positions(
+    mesh: &crate::mesh::TriMesh,
+    topo: &Topology,
+    areas: &FaceAreas,
+) -> Vec<f64> {
+    cotan_weights_of_table(topo, &areas.cotangent_table(mesh))
+}
+
+/// The cotan weight of edge `e` from its faces' cotangents (`cot(f)`, the three of face `f`):
+/// half the sum over its half-edges, in their order (the one kernel of [`cotan_weights`]).
+#[inline(always)]
+pub(crate) fn cotan_weight(topo: &Topology, e: usize, cot: impl Fn(usize) -> [f64; 3]) -> f64 {
     0.5 * topo
         .edge_half_edges(e)
         .iter()
-        .map(|&h| cot[(h / 3) as usize][(h % 3) as usize])
+        .map(|&h| cot((h / 3) as usize)[(h % 3) as usize])
         .sum::<f64>()
 }
 
@@ -215,7 +231,7 @@ pub fn star1(topo: &Topology, measures: &Measures) -> SparseMatrix {
 ///
 /// [`DegeneratePolicy::Drop`]: crate::geometry::DegeneratePolicy::Drop
 /// [`DegeneratePolicy::Clamp`]: crate::geometry::DegeneratePolicy::Clamp
-pub fn star2_diagonal(measures: &Measures) -> Result<Vec<f64>> {
+pub fn star2_diagonal(measures: &FaceAreas) -> Result<Vec<f64>> {
     let mut degenerate = measures.degenerate_faces.iter().peekable();
     measures
         .double_areas
@@ -240,7 +256,7 @@ pub fn star2_diagonal(measures: &Measures) -> Result<Vec<f64>> {
 ///
 /// # Errors
 /// As [`star2_diagonal`].
-pub fn star2(measures: &Measures) -> Result<SparseMatrix> {
+pub fn star2(measures: &FaceAreas) -> Result<SparseMatrix> {
     Ok(diagonal(&star2_diagonal(measures)?))
 }
 

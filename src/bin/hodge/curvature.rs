@@ -110,8 +110,11 @@ impl OutputFormat {
 
 /// The per-vertex columns written by `-o`, in header order after x, y, z.
 fn fields(curv: &Curvature) -> Vec<(&'static str, Vec<f64>)> {
-    let k1 = curv.principal_curvatures.iter().map(|k| k[0]).collect();
-    let k2 = curv.principal_curvatures.iter().map(|k| k[1]).collect();
+    let (k1, k2) = curv
+        .principal_curvatures()
+        .into_iter()
+        .map(|k| (k[0], k[1]))
+        .unzip();
     let n = |c: usize| curv.normals.iter().map(|n| n[c]).collect();
     vec![
         ("area", curv.mass.clone()),
