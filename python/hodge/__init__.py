@@ -295,9 +295,11 @@ class Curvature:
     ``summary`` is the dict ``hodge curvature --json`` prints; its keys are attributes too
     (``total_angle_defect``, ``gauss_bonnet_residual``, ``negative_cotan_weights``, ...).
 
-    The arrays other than ``HN`` are **read-only views** of the Mesh's cached result (no copy;
-    ``k1`` and ``k2`` are strided): they stay valid after ``set_positions`` and after the Mesh
-    is gone, and writing to one raises ``ValueError``. ``np.array(c.H)`` makes a copy to change.
+    The arrays other than ``HN``, ``k1`` and ``k2`` are **read-only views** of the Mesh's cached
+    result (no copy): they stay valid after ``set_positions`` and after the Mesh is gone, and
+    writing to one raises ``ValueError``; ``np.array(c.H)`` makes a copy to change. ``HN``,
+    ``k1`` and ``k2`` are computed from the cached result for each call and are the caller's
+    own (writeable) arrays.
     """
 
     HN: np.ndarray
@@ -518,7 +520,8 @@ class Mesh:
         """Curvature with the diagonal mass ``mass``: a :class:`Curvature` with NumPy arrays
         (HN, H, K, k1, k2, normals, angle_defect, area, boundary) and the scalars and
         diagnostics of ``hodge curvature --json`` (``.summary``). H > 0 on a sphere. Computed once
-        per mass kind; the arrays are read-only views of that result (no copy)."""
+        per mass kind; the arrays other than HN, k1 and k2 are read-only views of that result (no
+        copy)."""
         return Curvature(self._m.curvature(mass), self._m, mass)
 
     def steiner(

@@ -82,7 +82,7 @@ def test_curvature_arrays_are_read_only_views_that_outlive_the_mesh(torus):
     m = hodge.Mesh(V, F)
     c = m.curvature()
     fresh = hodge.Mesh(V, F).curvature()
-    for name in ["H", "K", "k1", "k2", "normals", "angle_defect", "area", "boundary"]:
+    for name in ["H", "K", "normals", "angle_defect", "area", "boundary"]:
         a = getattr(c, name)
         assert not a.flags.writeable, name
         assert a.base is not None, name
@@ -92,8 +92,15 @@ def test_curvature_arrays_are_read_only_views_that_outlive_the_mesh(torus):
     assert c.boundary.dtype == np.bool_ and not c.boundary.any()
     assert c.normals.shape == (len(V), 3) and c.k1.shape == (len(V),)
     assert np.all(c.k1 >= c.k2)
-    # HN is the caller's own array.
+    # HN, k1 and k2 are computed from the cached result: the caller's own arrays.
     assert c.HN.flags.writeable and c.HN.shape == (len(V), 3)
+    for name in ["k1", "k2"]:
+        a = getattr(c, name)
+        assert a.flags.writeable, name
+        assert np.array_equal(a, getattr(fresh, name)), name
+    # κ = H ± sqrt(max(H² − K, 0)).
+    r = np.sqrt(np.maximum(c.H**2 - c.K, 0))
+    assert np.array_equal(c.k1, c.H + r) and np.array_equal(c.k2, c.H - r)
     # Moving the vertices or dropping the Mesh leaves the views as they were.
     saved = {n: np.array(getattr(c, n)) for n in ["H", "K", "k1", "normals", "area"]}
     m.set_positions(V * 1.5)
