@@ -13,8 +13,9 @@ use rayon::prelude::*;
 use std::ops::AddAssign;
 
 /// Faces per block: large enough to amortise a parallel step, small enough that the block's
-/// values stay in cache.
-const BLOCK: usize = 1 << 15;
+/// values stay in cache. Two blocks of values are held at once (1.2 MB for the curvature job's
+/// 144 bytes a face; at 2¹⁵ faces they were 9.4 MB, the two-thread job's peak).
+const BLOCK: usize = 1 << 13;
 
 /// How many faces ahead the sequential scatter prefetches its accumulators.
 const AHEAD: usize = 16;
