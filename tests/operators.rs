@@ -432,7 +432,8 @@ fn assert_cotan_laplacian_is_laplacian(name: &str, mesh: &TriMesh, policy: Degen
             );
             assert_eq!(m.degenerate_faces, a.degenerate_faces, "{name}: degenerate");
             let table = a.cotangent_table(mesh);
-            for f in 0..mesh.n_faces() {
+            assert_eq!(table.len(), mesh.n_faces());
+            for (f, row) in table.iter().enumerate() {
                 assert_eq!(
                     bits(&m.cotangents[f]),
                     bits(&a.cotangents(mesh, f)),
@@ -440,7 +441,7 @@ fn assert_cotan_laplacian_is_laplacian(name: &str, mesh: &TriMesh, policy: Degen
                 );
                 assert_eq!(
                     bits(&m.cotangents[f]),
-                    bits(&table[f]),
+                    bits(row),
                     "{name}, {policy:?}: face {f}'s row of the recomputed table"
                 );
             }

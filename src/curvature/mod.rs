@@ -374,21 +374,18 @@ impl Curvature {
                 && topo.vertex_component(v as usize).is_some_and(|c| flips[c])
         };
 
-        // The cotan weights from a table of the faces' cotangents, built here and dropped once
-        // the weights and the obtuse faces are counted: a Surface keeps no table (three per
-        // face), and the table and the turning angles' per-face normals below are never held
-        // at once (each is the job's largest transient buffer in its turn).
-        let (weights, obtuse_triangles) = {
-            let cot = measures.cotangent_table(mesh);
-            let weights = operators::cotan_weights_of_table(topo, &cot);
-            let obtuse = cot
-                .par_iter()
-                .enumerate()
-                .with_min_len(4096)
-                .filter(|&(f, c)| measures.is_active(f) && c.iter().any(|&c| c < 0.0))
-                .count();
-            (weights, obtuse)
-        };
+        // The cotan weights from a table of the faces' cotangents, built here: a Surface keeps
+        // no table (three per face). Once the weights and the obtuse faces are counted, the
+        // table's memory holds the turning angles' per-face normals, so that the job's largest
+        // transient buffer is written for the first time once, not twice.
+        let cot = measures.cotangent_table(mesh);
+        let weights = operators::cotan_weights_of_table(topo, &cot);
+        let obtuse_triangles = cot
+            .par_iter()
+            .enumerate()
+            .with_min_len(4096)
+            .filter(|&(f, c)| measures.is_active(f) && c.iter().any(|&c| c < 0.0))
+            .count();
         // Negative weights, and those of them on two-face edges (not locally Delaunay).
         let (negative_cotan_weights, non_delaunay_edges) = weights
             .par_iter()
@@ -397,17 +394,12 @@ impl Curvature {
             .filter(|&(_, &w)| w < 0.0)
             .map(|(e, _)| (1, (topo.edge_face_count(e) == 2) as usize))
             .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
-        // L applied from its edge weights in one pass over the edges, without storing the
-        // matrix or an incidence: bit-identical to `symmetric_mul_points(&laplacian(..), x)`
-        // (same products, same order).
-        let area_gradient = operators::laplacian_mul_points(&topo.edges, &weights, &mesh.positions);
-        drop(weights);
 
         // The total mean curvature, summed over the edges without storing the per-edge values
         // (the same bits as summing hinge_mean_curvature when no component is flipped and no
         // face dropped).
         let total_mean_curvature =
-            crate::geometry::sum_edge_turning(mesh, topo, Some(measures), |e, psi, length| {
+            crate::geometry::sum_edge_turning(mesh, topo, Some(measures), cot, |e, psi, length| {
                 let psi = if flipped(topo.edges[e][0]) {
                     triangle::reversed_turning_angle(psi)
                 } else {
@@ -415,6 +407,13 @@ impl Curvature {
                 };
                 hinge_kernel(psi, length)
             });
+
+        // L applied from its edge weights in one pass over the edges, without storing the
+        // matrix or an incidence: bit-identical to `symmetric_mul_points(&laplacian(..), x)`
+        // (same products, same order). After the normals are gone: Lx and the weights are
+        // held together.
+        let area_gradient = operators::laplacian_mul_points(&topo.edges, &weights, &mesh.positions);
+        drop(weights);
 
         // One pass over the faces for the chosen mass, the circumcentric areas (diagnostics),
         // the angle sums and the area-weighted normals: the kernels of mass_diagonal,

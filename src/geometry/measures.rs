@@ -551,7 +551,7 @@ pub(crate) fn per_edge_turning(
     topo: &Topology,
     f: impl Fn(f64, f64) -> f64 + Sync,
 ) -> Vec<f64> {
-    let turning = EdgeTurning::new(mesh, topo, None);
+    let turning = EdgeTurning::new(mesh, topo, None, Vec::new());
 
     (0..topo.n_edges())
         .into_par_iter()
@@ -568,14 +568,18 @@ pub(crate) fn per_edge_turning(
 /// `measures` whose policy dropped faces, ψ_e is taken over the faces that take part
 /// ([`FaceAreas::is_active`]): an edge whose two remaining faces are consistently oriented gets
 /// their turning angle, whatever dropped faces it also had.
+///
+/// `scratch`, a buffer of F rows the caller no longer needs, holds the per-face normals instead
+/// of a new allocation (36 MB at 1.5M faces that are not written for the first time).
 pub(crate) fn sum_edge_turning(
     mesh: &TriMesh,
     topo: &Topology,
     measures: Option<&FaceAreas>,
+    scratch: Vec<[f64; 3]>,
     f: impl Fn(usize, f64, f64) -> f64 + Sync,
 ) -> f64 {
     let measures = measures.filter(|m| m.any_dropped());
-    let turning = EdgeTurning::new(mesh, topo, measures);
+    let turning = EdgeTurning::new(mesh, topo, measures, scratch);
     super::scatter::sum_blocked(topo.n_edges(), |e| {
         let t = turning.at(e);
         f(e, t.psi, t.length)
@@ -593,7 +597,7 @@ struct EdgeTurning<'a> {
     topo: &'a Topology,
     /// Over the active faces of these measures when given.
     dropped: Option<&'a FaceAreas>,
-    normals: Vec<DVec3>,
+    normals: Vec<[f64; 3]>,
 }
 
 /// One edge's value of [`EdgeTurning::at`].
@@ -607,12 +611,23 @@ impl<'a> EdgeTurning<'a> {
         mesh: &'a TriMesh,
         topo: &'a Topology,
         dropped: Option<&'a FaceAreas>,
+        mut scratch: Vec<[f64; 3]>,
     ) -> EdgeTurning<'a> {
-        let normals = (0..mesh.n_faces())
-            .into_par_iter()
-            .with_min_len(4096)
-            .map(|f| triangle::unit_normal(&mesh.corners(f)))
-            .collect();
+        let normal = |f: usize| triangle::unit_normal(&mesh.corners(f)).to_array();
+        let normals = if scratch.len() == mesh.n_faces() {
+            scratch
+                .par_iter_mut()
+                .enumerate()
+                .with_min_len(4096)
+                .for_each(|(f, n)| *n = normal(f));
+            scratch
+        } else {
+            (0..mesh.n_faces())
+                .into_par_iter()
+                .with_min_len(4096)
+                .map(normal)
+                .collect()
+        };
         EdgeTurning {
             mesh,
             topo,
@@ -665,7 +680,12 @@ impl<'a> EdgeTurning<'a> {
         // Face 1 traverses the edge tail → head when its sign is +1.
         let along = if s1 > 0 { edge } else { -edge };
         Turning {
-            psi: triangle::turning_angle_with_length(normals[f1], normals[f2], along, sqrt_l2),
+            psi: triangle::turning_angle_with_length(
+                DVec3::from_array(normals[f1]),
+                DVec3::from_array(normals[f2]),
+                along,
+                sqrt_l2,
+            ),
             length,
         }
     }
@@ -724,7 +744,10 @@ mod tests {
                     .num_threads(t)
                     .build()
                     .unwrap();
-                let got = pool.install(|| sum_edge_turning(&mesh, &topo, None, |_, p, l| f(p, l)));
+                let got = pool.install(|| {
+                    let scratch = vec![[7.0; 3]; mesh.n_faces()];
+                    sum_edge_turning(&mesh, &topo, None, scratch, |_, p, l| f(p, l))
+                });
                 assert_eq!(got.to_bits(), want.to_bits(), "{spec}, {t} threads");
             }
         }

@@ -78,8 +78,8 @@ impl FromStr for MassKind {
 /// Computed in parallel; each vertex sums its faces in face order, so the result does not
 /// depend on the number of threads.
 ///
-/// The cotangents are `measures`' own (which may be intrinsic); [`mass_diagonal_of_positions`]
-/// recomputes them from `mesh` instead.
+/// The cotangents are `measures`' own (which may be intrinsic); [`crate::Surface::mass_diagonal`]
+/// recomputes them from the mesh instead (the same bits for [`Measures::new`]'s).
 pub fn mass_diagonal(mesh: &TriMesh, measures: &Measures, kind: MassKind) -> Vec<f64> {
     scatter_corners(mesh.n_vertices(), &mesh.triangles, |f| {
         mass_shares_with(

@@ -167,8 +167,8 @@ pub fn d1(topo: &Topology) -> SparseMatrix {
 /// $w_e = \tfrac12(\cot\alpha_e + \cot\beta_e)$, one cotangent on a boundary edge, the sum over
 /// all faces on a non-manifold edge.
 ///
-/// The cotangents are `measures`' own (which may be intrinsic); [`cotan_weights_of_positions`]
-/// recomputes them from the mesh instead.
+/// The cotangents are `measures`' own (which may be intrinsic); [`crate::Surface::cotan_weights`]
+/// recomputes them from the mesh instead (the same bits for [`Measures::new`]'s).
 pub fn cotan_weights(topo: &Topology, measures: &Measures) -> Vec<f64> {
     cotan_weights_of_table(topo, &measures.cotangents)
 }
@@ -220,7 +220,7 @@ pub fn star1(topo: &Topology, measures: &Measures) -> SparseMatrix {
 /// absent from every quantity; [`DegeneratePolicy::Clamp`]: its area is zero or at rounding
 /// level) the entry is **0**: ⋆2 is then the pseudo-inverse of the diagonal of face areas, as
 /// ⋆0⁻¹ is 0 at an unreferenced vertex, and the inverse ⋆2⁻¹ is 0 there as well (the
-/// pseudo-inverse again; invert with `skip` = [`Measures::is_degenerate`] in
+/// pseudo-inverse again; invert with `skip` = [`FaceAreas::is_degenerate`] in
 /// [`try_invert_diagonal`]). A dropped face thus contributes nothing through ⋆2, and no entry
 /// is ever infinite. Every other entry is finite: [`Measures::new`] refuses areas outside f64's
 /// normal range.
