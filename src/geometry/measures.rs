@@ -331,10 +331,11 @@ impl FaceAreas {
         face_cotangents(&mesh.corners(f), self.policy).1
     }
 
-    /// The cotangents of face `f` from its [`triangle::edge_vectors`] `e`, their squared lengths
-    /// `l2` and its [`triangle::corner_dots_from_edges`] `dots`, which the caller has: the same
-    /// bits as [`FaceAreas::cotangents`], without its cross product and square root on the
-    /// faces [`face_cotangents_direct`] finds valid (`dots` over the stored $2A$).
+    /// The cotangents of face `f` from the squared lengths `l2` of its
+    /// [`triangle::edge_vectors`] and its corner dots `dots`
+    /// ([`triangle::corner_dots_from_edges`]), which the caller has: the same bits as
+    /// [`FaceAreas::cotangents`], without its cross product and square root on the faces
+    /// [`face_cotangents_direct`] finds valid (`dots` over the stored $2A$).
     #[inline(always)]
     pub(crate) fn cotangents_from(
         &self,
