@@ -295,8 +295,8 @@ impl Surface {
     /// The cotan Laplacian L (V×V, symmetric positive semidefinite, **weak**): $L_{ij} = -w_{ij}$,
     /// $L_{ii} = \sum_j w_{ij}$, $L\mathbf 1 = 0$; libigl's `cotmatrix` is −L. Assembled by
     /// [`LaplacianPattern::assemble`] on [`Surface::pattern`] from [`Surface::cotan_weights`]
-    /// when the pattern is built, else by [`operators::cotan_laplacian`] (no topology needed):
-    /// bit for bit the same matrix, [`operators::laplacian`].
+    /// when the pattern is built, else from the faces' areas and positions (no topology needed):
+    /// bit for bit the same matrix, [`operators::laplacian`] and [`operators::cotan_laplacian`].
     pub fn laplacian(&self) -> &SparseMatrix {
         self.geom
             .laplacian
@@ -305,8 +305,7 @@ impl Surface {
                 Some(pattern) => pattern.assemble(self.cotan_weights()),
                 // Else the one-off assembly from the positions, which needs no topology: the
                 // same matrix, bit for bit.
-                None => operators::cotan_laplacian(&self.loaded.mesh, self.policy)
-                    .expect("the surface's faces passed the same checks when it was built"),
+                None => operators::cotan_laplacian_of_areas(&self.loaded.mesh, &self.areas),
             })
     }
 

@@ -26,6 +26,7 @@ pub use gradient::{
     transpose_mul,
 };
 
+pub(crate) use laplacian::cotan_laplacian_of_areas;
 pub(crate) use laplacian::laplacian_mul_points;
 pub use laplacian::{LaplacianPattern, cotan_laplacian, cotan_laplacian_of, laplacian};
 pub use mass::{MassKind, galerkin_mass, mass_diagonal};
@@ -175,10 +176,21 @@ pub fn cotan_weights(topo: &Topology, measures: &Measures) -> Vec<f64> {
 
 /// [`cotan_weights`] from a table of the faces' cotangents (F rows).
 pub(crate) fn cotan_weights_of_table(topo: &Topology, cot: &[[f64; 3]]) -> Vec<f64> {
-    (0..topo.n_edges())
+    // How many edges ahead the faces' rows are fetched: they miss the cache on large meshes,
+    // the edges (sorted by vertex) reaching faces all over the table.
+    const AHEAD: usize = 16;
+    let ne = topo.n_edges();
+    (0..ne)
         .into_par_iter()
         .with_min_len(4096)
-        .map(|e| cotan_weight(topo, e, |f| cot[f]))
+        .map(|e| {
+            if e + AHEAD < ne {
+                for &h in topo.edge_half_edges(e + AHEAD) {
+                    crate::memory::prefetch(&cot[(h / 3) as usize..]);
+                }
+            }
+            cotan_weight(topo, e, |f| cot[f])
+        })
         .collect()
 }
 
