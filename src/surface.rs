@@ -241,12 +241,13 @@ impl Surface {
         self.policy
     }
 
-    /// The per-face areas and cotangents of the current positions, [`Measures::new`], built on
+    /// The per-face areas and cotangents of the current positions, [`Measures::new`] bit for
+    /// bit: the surface's [`FaceAreas`] with their [`FaceAreas::cotangent_table`], built on
     /// first use (L, the masses, the cotan weights and the curvature do not need the table).
     pub fn measures(&self) -> &Measures {
-        self.geom.measures.get_or_init(|| {
-            Measures::new(&self.loaded.mesh, self.policy)
-                .expect("the surface's faces passed the same checks when it was built")
+        self.geom.measures.get_or_init(|| Measures {
+            areas: self.areas.clone(),
+            cotangents: self.areas.cotangent_table(&self.loaded.mesh),
         })
     }
 

@@ -325,17 +325,21 @@ impl FaceAreas {
 
     /// The corner cotangents $\cot\theta_k$ of face `f` of `mesh`, the mesh these areas were
     /// computed from, after the policy: recomputed from its positions, bit for bit the row
-    /// [`Measures::new`] stores.
+    /// [`Measures::new`] stores: the corner dots over the stored 2A on the faces the direct
+    /// kernel finds valid, the full kernel on every other face.
     #[inline(always)]
     pub fn cotangents(&self, mesh: &TriMesh, f: usize) -> [f64; 3] {
-        face_cotangents(&mesh.corners(f), self.policy).1
+        let e = triangle::edge_vectors(&mesh.corners(f));
+        let l2 = e.map(|v| v.length_squared());
+        self.cotangents_from(mesh, f, &l2, triangle::corner_dots_from_edges(&e))
     }
 
     /// The cotangents of face `f` from the squared lengths `l2` of its
     /// [`triangle::edge_vectors`] and its corner dots `dots`
     /// ([`triangle::corner_dots_from_edges`]), which the caller has: the same bits as
-    /// [`FaceAreas::cotangents`], without its cross product and square root on the faces
-    /// [`face_cotangents_direct`] finds valid (`dots` over the stored $2A$).
+    /// [`Measures::new`]'s row, without its cross product and square root on the faces
+    /// [`face_cotangents_direct`] finds valid (`dots` over the stored $2A$; every other face
+    /// takes the full kernel, [`face_cotangents`]).
     #[inline(always)]
     pub(crate) fn cotangents_from(
         &self,
@@ -360,19 +364,16 @@ impl FaceAreas {
         (0..mesh.n_faces())
             .into_par_iter()
             .with_min_len(4096)
-            .map(|f| {
-                let e = triangle::edge_vectors(&mesh.corners(f));
-                let l2 = e.map(|v| v.length_squared());
-                self.cotangents_from(mesh, f, &l2, triangle::corner_dots_from_edges(&e))
-            })
+            .map(|f| self.cotangents(mesh, f))
             .collect()
     }
 
-    /// [`FaceAreas::cotangents`] out of the callers' loops (see [`face_cotangents_direct`]).
+    /// The full kernel, [`face_cotangents`], out of the callers' loops (see
+    /// [`face_cotangents_direct`]).
     #[cold]
     #[inline(never)]
     fn cotangents_out_of_line(&self, mesh: &TriMesh, f: usize) -> [f64; 3] {
-        self.cotangents(mesh, f)
+        face_cotangents(&mesh.corners(f), self.policy).1
     }
 
     /// Whether face `f` takes part (it is not a dropped degenerate face). Under
@@ -571,7 +572,8 @@ pub(crate) fn per_edge_turning(
 /// their turning angle, whatever dropped faces it also had.
 ///
 /// `scratch`, a buffer of F rows the caller no longer needs, holds the per-face normals instead
-/// of a new allocation (36 MB at 1.5M faces that are not written for the first time).
+/// of a new allocation (36 MB at 1.5M faces that are not written for the first time); a
+/// buffer of any other length is dropped and the normals get their own.
 pub(crate) fn sum_edge_turning(
     mesh: &TriMesh,
     topo: &Topology,

@@ -6,7 +6,6 @@ use super::{SparseMatrix, cotan_weights, csc_from_valid_pattern};
 use crate::error::{Error, Location, Result};
 use crate::geometry::{
     DegeneratePolicy, FaceAreas, FaceStatus, Measures, face_cotangents, face_cotangents_direct,
-    triangle,
 };
 use crate::mesh::TriMesh;
 use crate::slices::{filled, split_lengths};
@@ -432,21 +431,12 @@ fn direct<T: Copy + Into<i64>, I: faer::Index>(
 }
 
 /// [`cotan_laplacian`] of the mesh `areas` were computed from, its cotangents recomputed with
-/// [`FaceAreas::cotangents_from`] (the corner dots over the stored 2A on the faces the direct
+/// [`FaceAreas::cotangents`] (the corner dots over the stored 2A on the faces the direct
 /// kernel finds valid), not with the full kernel a second time: the same matrix, bit for bit
 /// (the rows of [`crate::geometry::Measures::new`]'s table), for [`crate::Surface::laplacian`]
 /// before any topology exists.
 pub(crate) fn cotan_laplacian_of_areas(mesh: &TriMesh, areas: &FaceAreas) -> SparseMatrix {
-    let k = |f: usize, _| {
-        let e = triangle::edge_vectors(&mesh.corners(f));
-        let l2 = e.map(|v| v.length_squared());
-        let dots = triangle::corner_dots_from_edges(&e);
-        Some((
-            0.0,
-            areas.cotangents_from(mesh, f, &l2, dots),
-            FaceStatus::Valid,
-        ))
-    };
+    let k = |f: usize, _| Some((0.0, areas.cotangents(mesh, f), FaceStatus::Valid));
     direct_with(mesh.n_vertices(), &mesh.triangles, areas.policy, k)
         .expect("usize holds every entry, and the faces passed FaceAreas::new")
         .expect("the kernel gives every face")
