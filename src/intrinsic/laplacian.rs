@@ -2,7 +2,7 @@
 
 use super::triangulation::IntrinsicTriangulation;
 use crate::operators::SparseMatrix;
-use crate::operators::assemble::PairCounter;
+use crate::operators::assemble::{PairCounter, Room};
 
 /// The cotan Laplacian of `tri` times `scale` (V×V, weak, positive semidefinite): every edge
 /// (two glued sides, or one unglued side) between vertices $i \ne j$ has the weight
@@ -37,7 +37,9 @@ pub fn laplacian(tri: &IntrinsicTriangulation, scale: f64) -> SparseMatrix {
             counter.count(a, b);
         }
     }
-    let mut columns = counter.columns::<usize>().expect("usize holds every entry");
+    let mut columns = counter
+        .columns::<usize>(Room::EveryPair)
+        .expect("usize holds every entry");
     for s in 0..n_sides {
         if let Some((a, b, w)) = edge_at(s) {
             columns.push(a, b, w);

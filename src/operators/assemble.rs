@@ -3,12 +3,14 @@
 //! ([`crate::intrinsic::laplacian`]) and of the one-off cotan L from positions
 //! ([`super::cotan_laplacian`]), which need no [`crate::topology::Topology`] for it.
 //!
-//! Two passes over the pairs: [`PairCounter::count`] bounds each column's length, then
-//! [`Columns::push`] puts each pair's weight into both its columns, in the order given. Each
-//! column is then sorted stably by row, equal rows are summed in the order given (so the result
-//! depends on that order only, not on threads; symmetric bit for bit), scaled and negated, the
-//! diagonal (minus the sum of the column's off-diagonal entries, in row order, from +0) is
-//! inserted, and the column moves down to its final place: no triplet sort, no copy.
+//! Two passes over the pairs: [`PairCounter::count`] counts the pairs at each vertex, which
+//! sizes its column ([`Room`]), then [`Columns::push`] adds each pair's weight to both its
+//! columns, in the order given: to the entry of that row if the column has one already, else
+//! to a new entry. So equal rows are summed in the order given (the result depends on that
+//! order only, not on threads; symmetric bit for bit). Each column is then sorted by row,
+//! scaled and negated, the diagonal (minus the sum of the column's off-diagonal entries, in row
+//! order, from +0) is inserted, and the column moves down to its final place: no triplet sort,
+//! no copy.
 
 use super::csc_from_valid_pattern;
 use crate::error::{Error, Result};
@@ -38,18 +40,22 @@ impl PairCounter {
         self.bound[b as usize + 1] += 1;
     }
 
-    /// The columns, sized for the pairs counted, with row indices of type `I`.
+    /// The columns, sized for the pairs counted as `room` says, with row indices of type `I`.
     ///
     /// # Errors
-    /// [`Error::InvalidArgument`] when the entries (one per pair side, plus a diagonal per
-    /// column) may not fit `I`.
-    pub(crate) fn columns<I: Index>(self) -> Result<Columns<I>> {
+    /// [`Error::InvalidArgument`] when the entries (the room of every column, plus a diagonal
+    /// per column) may not fit `I`.
+    pub(crate) fn columns<I: Index>(self, room: Room) -> Result<Columns<I>> {
         let mut bound = self.bound;
         let n = bound.len() - 1;
         for v in 0..n {
+            let pairs = match room {
+                Room::EveryPair => bound[v + 1],
+                Room::OneFan => bound[v + 1].div_ceil(2) + 1,
+            };
             // One slot more per column, at its start, for the diagonal: the compacted output
             // (which inserts the diagonal) then never overtakes the entries still to be read.
-            bound[v + 1] += bound[v] + 1;
+            bound[v + 1] = bound[v] + pairs + 1;
         }
         let cap = bound[n];
         if cap > I::MAX.zx() {
@@ -67,8 +73,23 @@ impl PairCounter {
             fill,
             row_idx: uninit(cap),
             values: uninit(cap),
+            overflowed: false,
         })
     }
+}
+
+/// The room of a vertex's column for the pairs counted at it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Room {
+    /// One entry per pair counted: room for any input.
+    EveryPair,
+    /// Half the pairs counted, plus one: where the pairs are the sides of triangles (two at
+    /// each corner), the distinct neighbours of a vertex whose faces form one fan, closed or
+    /// open; an interior edge is counted from both its faces but is one entry. About half the
+    /// memory of [`Room::EveryPair`]. A column that needs more (a vertex where fans meet)
+    /// makes [`Columns::push`] drop the pair and [`Columns::overflowed`] say so: assemble again
+    /// with [`Room::EveryPair`].
+    OneFan,
 }
 
 /// `cap` slots of memory, not written: every slot is written (by
@@ -94,32 +115,51 @@ unsafe fn assume_init<T>(mut v: Vec<MaybeUninit<T>>, n: usize) -> Vec<T> {
 }
 
 /// The second pass: the pairs' weights in their columns, then the matrix. Column `j` holds
-/// its pairs in slots `bound[j] + 1 .. fill[j]`, the only ones written before [`Columns::finish`].
+/// its distinct rows in slots `bound[j] + 1 .. fill[j]`, the only ones written before
+/// [`Columns::finish`].
 #[derive(Debug)]
 pub(crate) struct Columns<I> {
     bound: Vec<usize>,
     fill: Vec<usize>,
     row_idx: Vec<MaybeUninit<I>>,
     values: Vec<MaybeUninit<f64>>,
+    /// A pair found its column full ([`Room::OneFan`]).
+    overflowed: bool,
 }
 
 impl<I: Index> Columns<I> {
-    /// Add `w` to the pair `a`–`b` (`a != b`, counted in the first pass).
-    ///
-    /// # Panics
-    /// If more pairs at `a` or `b` are pushed than were counted.
+    /// Add `w` to the pair `a`–`b` (`a != b`, counted in the first pass): to the entry of row
+    /// `b` in column `a` (and of `a` in `b`) if there is one, else to a new one. Where a column
+    /// has no room left, the pair is dropped and [`Columns::overflowed`] becomes true (with
+    /// [`Room::EveryPair`], only if more pairs are pushed at a vertex than were counted).
     #[inline(always)]
     pub(crate) fn push(&mut self, a: u32, b: u32, w: f64) {
         for (col, row) in [(a as usize, b), (b as usize, a)] {
-            let p = self.fill[col];
-            assert!(p < self.bound[col + 1], "more pairs than counted");
-            self.row_idx[p].write(I::truncate(row as usize));
-            self.values[p].write(w);
-            self.fill[col] = p + 1;
+            let (lo, p) = (self.bound[col] + 1, self.fill[col]);
+            let row = I::truncate(row as usize);
+            // SAFETY: slots lo..p of the column were written by earlier pushes.
+            let at = (lo..p).find(|&q| unsafe { self.row_idx[q].assume_init() } == row);
+            if let Some(q) = at {
+                // SAFETY: as above.
+                let sum = unsafe { self.values[q].assume_init() } + w;
+                self.values[q].write(sum);
+            } else if p < self.bound[col + 1] {
+                self.row_idx[p].write(row);
+                self.values[p].write(w);
+                self.fill[col] = p + 1;
+            } else {
+                self.overflowed = true;
+            }
         }
     }
 
-    /// The n×n matrix with $L_{ab} = -\text{scale}\sum w$ over the pairs `a`–`b` pushed (summed
+    /// Whether a pair was dropped for want of room ([`Room::OneFan`]): the columns are then
+    /// incomplete, and the assembly must run again with [`Room::EveryPair`].
+    pub(crate) fn overflowed(&self) -> bool {
+        self.overflowed
+    }
+
+    /// The n×n matrix (of columns that did not [`Columns::overflow`](Columns::overflowed)) with $L_{ab} = -\text{scale}\sum w$ over the pairs `a`–`b` pushed (summed
     /// in push order) and $L_{aa} = -\sum_{b \ne a} L_{ab}$; an entry for every pair pushed,
     /// a diagonal entry in every column, rows increasing.
     pub(crate) fn finish(self, scale: f64) -> SparseColMat<I, f64> {
@@ -128,7 +168,9 @@ impl<I: Index> Columns<I> {
             fill,
             mut row_idx,
             mut values,
+            overflowed,
         } = self;
+        debug_assert!(!overflowed, "finish of columns that dropped a pair");
         let n = fill.len();
         let mut col_ptr = vec![I::truncate(0); n + 1];
         // Slot p of column j, in bound[j] + 1 .. fill[j], was written by `push` (and the sort
@@ -140,7 +182,7 @@ impl<I: Index> Columns<I> {
         let mut out = 0usize;
         for j in 0..n {
             let (lo, hi) = (bound[j] + 1, fill[j]);
-            // Stable insertion sort by row (a column has a handful of entries).
+            // Insertion sort by row (a column has a handful of entries, each row once).
             for p in lo + 1..hi {
                 let (r, v) = get(&row_idx, &values, p);
                 let mut q = p;
@@ -152,18 +194,12 @@ impl<I: Index> Columns<I> {
                 row_idx[q].write(r);
                 values[q].write(v);
             }
-            // The merged column moves down to `out` ≤ its reading position: every slot of
-            // 0..out is written once the column is done.
+            // The column moves down to `out` ≤ its reading position: every slot of 0..out is
+            // written once the column is done.
             let mut diag = 0.0;
             let mut diag_at = usize::MAX;
-            let mut p = lo;
-            while p < hi {
-                let (r, mut w) = get(&row_idx, &values, p);
-                p += 1;
-                while p < hi && get(&row_idx, &values, p).0 == r {
-                    w += get(&row_idx, &values, p).1;
-                    p += 1;
-                }
+            for p in lo..hi {
+                let (r, w) = get(&row_idx, &values, p);
                 if diag_at == usize::MAX && r.zx() > j {
                     diag_at = out;
                     out += 1;
@@ -183,8 +219,8 @@ impl<I: Index> Columns<I> {
             col_ptr[j + 1] = I::truncate(out);
         }
         drop((bound, fill));
-        // Give back the room of the merged pairs (an interior edge was counted from both its
-        // faces): about 45 % of both arrays on a closed surface.
+        // Give back the room left unused (a slot per column on a closed surface with
+        // Room::OneFan; about half of both arrays with Room::EveryPair).
         // SAFETY: the loop above wrote every slot of 0..out.
         let (row_idx, values) = unsafe { (assume_init(row_idx, out), assume_init(values, out)) };
         csc_from_valid_pattern(n, col_ptr, row_idx, values)
@@ -203,7 +239,7 @@ mod tests {
             bound: vec![0, u32::MAX as usize - 1, 0],
         };
         // u32::MAX − 1 sides at vertex 0, plus one diagonal slot per column: u32::MAX + 1.
-        match counter().columns::<u32>() {
+        match counter().columns::<u32>(Room::EveryPair) {
             Err(Error::InvalidArgument { message, .. }) => {
                 assert!(message.contains("32-bit"), "{message}")
             }
@@ -212,7 +248,64 @@ mod tests {
         let fits = PairCounter {
             bound: vec![0, 3, 1],
         };
-        let c = fits.columns::<u32>().unwrap();
+        let c = fits.columns::<u32>(Room::EveryPair).unwrap();
         assert_eq!(c.row_idx.len(), 6);
+    }
+
+    /// The triangles' sides as pairs, into columns with `room`: the matrix, or `None` when a
+    /// column overflowed.
+    fn assemble(n: usize, tris: &[[u32; 3]], room: Room) -> Option<SparseColMat<usize, f64>> {
+        let sides = |t: &[u32; 3]| [0, 1, 2].map(|k| (t[(k + 1) % 3], t[(k + 2) % 3]));
+        let mut counter = PairCounter::new(n);
+        for (a, b) in tris.iter().flat_map(sides) {
+            counter.count(a, b);
+        }
+        let mut columns = counter.columns::<usize>(room).unwrap();
+        for (i, (a, b)) in tris.iter().flat_map(sides).enumerate() {
+            // Weights whose sums show the order: 2^-i.
+            columns.push(a, b, 0.5f64.powi(i as i32));
+        }
+        (!columns.overflowed()).then(|| columns.finish(1.0))
+    }
+
+    /// One fan per vertex (a closed octahedron, an open fan) fits `Room::OneFan` in half the
+    /// room, with the same matrix as `Room::EveryPair`; two fans meeting at a vertex (two
+    /// triangles sharing only vertex 0) overflow it, and fit `Room::EveryPair`.
+    #[test]
+    fn one_fan_room_holds_a_fan_and_reports_fans_meeting() {
+        let octahedron = [
+            [0, 2, 4],
+            [2, 1, 4],
+            [1, 3, 4],
+            [3, 0, 4],
+            [2, 0, 5],
+            [1, 2, 5],
+            [3, 1, 5],
+            [0, 3, 5],
+        ];
+        let open_fan = [[0, 1, 2], [0, 2, 3], [0, 3, 4]];
+        for (n, tris) in [(6, &octahedron[..]), (5, &open_fan[..])] {
+            let every = assemble(n, tris, Room::EveryPair).unwrap();
+            let fan = assemble(n, tris, Room::OneFan).unwrap();
+            assert_eq!(every.col_ptr(), fan.col_ptr());
+            assert_eq!(every.row_idx(), fan.row_idx());
+            let bits = |m: &SparseColMat<usize, f64>| {
+                m.val().iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+            };
+            assert_eq!(bits(&every), bits(&fan));
+        }
+        // Each octahedron vertex: 4 faces, 8 sides counted, 4 neighbours; the edge 0-2 sums
+        // the weights of its two sides (2^-2, side 2 of face 0; 2^-14, side 2 of face 4).
+        let l = assemble(6, &octahedron, Room::OneFan).unwrap();
+        assert_eq!(l.col_ptr()[1], 5);
+        let at = |i: usize, j: usize| {
+            let (r, v) = (l.row_idx_of_col(j), l.val_of_col(j));
+            r.zip(v).find(|&(r, _)| r == i).map(|(_, v)| *v)
+        };
+        assert_eq!(at(2, 0), Some(-(0.5f64.powi(2) + 0.5f64.powi(14))));
+        let bowtie = [[0, 1, 2], [0, 3, 4]];
+        assert!(assemble(5, &bowtie, Room::OneFan).is_none());
+        let l = assemble(5, &bowtie, Room::EveryPair).unwrap();
+        assert_eq!(l.col_ptr()[1], 5);
     }
 }

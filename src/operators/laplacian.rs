@@ -1,7 +1,7 @@
 //! The cotan Laplacian, assembled directly into compressed columns on a pattern built once from
 //! the topology (no triplet sort, no sparse matrix product).
 
-use super::assemble::PairCounter;
+use super::assemble::{PairCounter, Room};
 use super::{SparseMatrix, cotan_weights, csc_from_valid_pattern};
 use crate::error::{Error, Location, Result};
 use crate::geometry::{
@@ -367,11 +367,12 @@ pub fn laplacian(topo: &Topology, measures: &Measures) -> SparseMatrix {
 /// (no contribution) or clamped; no infinity or NaN reaches the matrix.
 ///
 /// How: one pass over the faces counts each vertex's sides, one more computes each face's
-/// cotangents (the kernel of [`Measures::new`]) and puts each side's into both columns of its
-/// vertex pair, in face order; each column is then sorted by row and its equal rows summed in
-/// that order (the assembly the intrinsic Laplacians use too, [`crate::intrinsic::laplacian`]).
-/// One thread: at 1.5M triangles this takes about 0.55–0.6 of the topology that the pattern
-/// needs alone.
+/// cotangents (the kernel of [`Measures::new`]) and adds each side's to both columns of its
+/// vertex pair, in face order, so that an edge's sides are summed in that order; each column
+/// is then sorted by row (the assembly the intrinsic Laplacians use too,
+/// [`crate::intrinsic::laplacian`]). A column has room for the neighbours of one fan of faces
+/// (half the sides counted at its vertex, plus one); where fans meet at a vertex, the pass
+/// runs again with room for every side. One thread.
 ///
 /// # Errors
 /// [`Error::InvalidMesh`] naming a face whose area is not representable in f64, as
@@ -458,43 +459,54 @@ fn direct_with<T: Copy + Into<i64>, I: faer::Index>(
     kernel: impl Fn(usize, [u32; 3]) -> Option<(f64, [f64; 3], FaceStatus)>,
 ) -> Result<Option<SparseColMat<I, f64>>> {
     // Side k of a face runs between corners k + 1 and k + 2, opposite corner k.
-    let mut counter = PairCounter::new(n_vertices);
-    for t in triangles {
-        let t = vertices(t);
-        for k in 0..3 {
-            let (a, b) = (t[(k + 1) % 3], t[(k + 2) % 3]);
-            if a != b {
-                counter.count(a, b);
+    let count = || {
+        let mut counter = PairCounter::new(n_vertices);
+        for t in triangles {
+            let t = vertices(t);
+            for k in 0..3 {
+                let (a, b) = (t[(k + 1) % 3], t[(k + 2) % 3]);
+                if a != b {
+                    counter.count(a, b);
+                }
             }
         }
-    }
-    let mut columns = counter.columns::<I>()?;
-    let mut bad = Vec::new();
-    // Faces in order, each side's cotangent to its pair: the order in which `cotan_weights`
-    // sums an edge's half-edges; the half is taken after the sum, as there.
-    for (f, t) in triangles.iter().enumerate() {
-        let t = vertices(t);
-        let Some((_, cot, status)) = kernel(f, t) else {
-            return Ok(None);
-        };
-        match status {
-            FaceStatus::Valid => {}
-            FaceStatus::Degenerate => bad.push(f),
-            FaceStatus::Unrepresentable => {
-                return Err(Error::invalid(Location::Face(f), "area out of f64's range"));
+        counter
+    };
+    // Room for one fan per vertex (half the sides counted: an interior edge is one entry),
+    // and where fans meet at a vertex, the whole pass again with room for every side.
+    for room in [Room::OneFan, Room::EveryPair] {
+        let mut columns = count().columns::<I>(room)?;
+        let mut bad = Vec::new();
+        // Faces in order, each side's cotangent to its pair: the order in which
+        // `cotan_weights` sums an edge's half-edges; the half is taken after the sum, as there.
+        for (f, t) in triangles.iter().enumerate() {
+            let t = vertices(t);
+            let Some((_, cot, status)) = kernel(f, t) else {
+                return Ok(None);
+            };
+            match status {
+                FaceStatus::Valid => {}
+                FaceStatus::Degenerate => bad.push(f),
+                FaceStatus::Unrepresentable => {
+                    return Err(Error::invalid(Location::Face(f), "area out of f64's range"));
+                }
+            }
+            for k in 0..3 {
+                let (a, b) = (t[(k + 1) % 3], t[(k + 2) % 3]);
+                if a != b {
+                    columns.push(a, b, cot[k]);
+                }
             }
         }
-        for k in 0..3 {
-            let (a, b) = (t[(k + 1) % 3], t[(k + 2) % 3]);
-            if a != b {
-                columns.push(a, b, cot[k]);
-            }
+        if columns.overflowed() {
+            continue;
         }
+        if policy == DegeneratePolicy::Error && !bad.is_empty() {
+            return Err(Error::DegenerateFaces { faces: bad });
+        }
+        return Ok(Some(columns.finish(0.5)));
     }
-    if policy == DegeneratePolicy::Error && !bad.is_empty() {
-        return Err(Error::DegenerateFaces { faces: bad });
-    }
-    Ok(Some(columns.finish(0.5)))
+    unreachable!("Room::EveryPair holds every side counted")
 }
 
 /// The error of [`Measures::new`] for a face whose area is not representable (its cotangents
