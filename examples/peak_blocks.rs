@@ -29,6 +29,9 @@ type Where = std::sync::Arc<std::backtrace::Backtrace>;
 /// The blocks at the largest peak seen so far, with that peak.
 static AT_PEAK: Mutex<Option<Snapshot>> = Mutex::new(None);
 
+/// Every block of at least [`TRACKED`] bytes allocated (live or freed), in order.
+static ALL: Mutex<Vec<(usize, Where)>> = Mutex::new(Vec::new());
+
 /// A peak of the heap and the large blocks live at it.
 type Snapshot = (usize, Vec<(usize, Where)>);
 
@@ -69,7 +72,8 @@ fn record(p: *mut u8, size: usize) {
             .lock()
             .unwrap()
             .get_or_insert_with(HashMap::new)
-            .insert(p as usize, (size, bt));
+            .insert(p as usize, (size, bt.clone()));
+        ALL.lock().unwrap().push((size, bt));
     }
     if live > PEAK.load(Relaxed) + TRACKED / 2 || (live > PEAK.load(Relaxed) && size >= TRACKED) {
         PEAK.fetch_max(live, Relaxed);
@@ -168,5 +172,25 @@ fn main() {
     );
     for (size, w) in blocks {
         println!("{:>8.1} MB  {w}", size as f64 / 1e6);
+    }
+    // All large blocks by allocating lines: what the job asks of the allocator in all (fresh
+    // memory, mostly, for a process).
+    let all = std::mem::take(&mut *ALL.lock().unwrap());
+    let mut by_site: HashMap<String, (usize, usize)> = HashMap::new();
+    for (size, w) in &all {
+        let e = by_site.entry(ours(w)).or_default();
+        e.0 += size;
+        e.1 += 1;
+    }
+    let total: usize = all.iter().map(|b| b.0).sum();
+    let mut sites: Vec<_> = by_site.into_iter().collect();
+    sites.sort_by_key(|s| std::cmp::Reverse(s.1.0));
+    println!(
+        "all blocks of at least 1 MiB: {:.1} MB in {}",
+        total as f64 / 1e6,
+        all.len()
+    );
+    for (w, (bytes, n)) in sites {
+        println!("{:>8.1} MB  {n:>3}×  {w}", bytes as f64 / 1e6);
     }
 }
