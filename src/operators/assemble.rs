@@ -94,7 +94,7 @@ pub(crate) enum Room {
 
 /// `cap` slots of memory, not written: every slot is written (by
 /// [`Columns::push`] or [`Columns::finish`]'s compaction) before it is read, so the zero fill
-/// of the 16 bytes × (6F + V) slots (about 15 ms at 1.5M triangles) is not paid.
+/// of the 16 bytes a slot (3F + 2V slots for the cotan L with [`Room::OneFan`]) is not paid.
 fn uninit<T>(cap: usize) -> Vec<MaybeUninit<T>> {
     let mut v = Vec::with_capacity(cap);
     // SAFETY: MaybeUninit needs no initialisation, and the capacity is at least `cap`.

@@ -392,8 +392,9 @@ pub fn cotan_laplacian(mesh: &TriMesh, policy: DegeneratePolicy) -> Result<Spars
 /// # Errors
 /// Those of [`TriMesh::new`] ([`crate::mesh::validate_arrays`]: no faces, a non-finite
 /// position, an index out of range), of [`cotan_laplacian`], and [`Error::InvalidArgument`]
-/// when the entries may not fit `I` (more than `I::MAX`: one per face side plus one per
-/// vertex, before equal pairs are merged).
+/// when the room for the entries may not fit `I` (more than `I::MAX` slots: about half a slot
+/// per face side plus two per vertex, and where fans of faces meet at a vertex, one per face
+/// side plus one per vertex).
 pub fn cotan_laplacian_of<T: Copy + Into<i64> + Sync, I: faer::Index>(
     positions: &[DVec3],
     triangles: &[[T; 3]],
