@@ -569,7 +569,8 @@ fn check_against_definitions(m: &TriMesh, t: &Topology) {
 
 /// Every field from its definition on random soups (pinched, non-manifold, repeated-index,
 /// vertices with more corners than the bit-mask fan count takes) and on closed surfaces with
-/// faces flipped, dropped and repeated, built on pools of one and three threads.
+/// faces flipped, dropped and repeated, built on pools of one and three threads. (Closed
+/// manifold surfaces store no edge offsets; the rest store them: both are checked.)
 #[test]
 fn every_field_matches_its_definition() {
     let mut next = lcg(0x9e37_79b9_7f4a_7c15);
@@ -617,6 +618,14 @@ fn every_field_matches_its_definition() {
             }
             meshes.push(TriMesh::new(pos, tris).unwrap());
         }
+    }
+    // Closed but for one face among the last ones: on a pool of several threads, the blocks
+    // of low vertices have two half-edges at every edge (their offsets are implied) and the
+    // last blocks do not (theirs are stored).
+    for b in ["icosphere:3", "torus:40x30"] {
+        let mut m = Builtin::parse(b).unwrap().unwrap().mesh();
+        m.triangles.pop();
+        meshes.push(m);
     }
     for threads in [1, 3] {
         let pool = rayon::ThreadPoolBuilder::new()

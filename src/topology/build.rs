@@ -135,7 +135,8 @@ fn corners_by_vertex(nv: usize, tris: &[[u32; 3]]) -> Corners {
 }
 
 /// The blocks' edges, edge offsets and half-edges joined in block order (copied in parallel; a
-/// single block is moved), their problems appended to `problems` with global ids.
+/// single block is moved), their problems appended to `problems` with global ids. The offsets
+/// are empty where every edge has two half-edges ([`Topology::edge_half_edges`] implies them).
 fn concatenate(
     blocks: Vec<VertexBlock>,
     problems: &mut Problems,
@@ -156,15 +157,23 @@ fn concatenate(
             .non_manifold_edges
             .extend(shift(&b.non_manifold_edges));
     }
+    // Where every edge has two half-edges, no block stored offsets, and none are made.
+    let implied = blocks.iter().all(|b| b.offsets.is_empty());
     if blocks.len() == 1 {
         let b = blocks.into_iter().next().expect("one block");
         let mut offsets = b.offsets;
-        offsets.push(nc as u32);
+        if !implied {
+            offsets.push(nc as u32);
+        }
         return (b.edges, offsets, b.corners);
     }
     let edges = concat_parallel(&blocks.iter().map(|b| &b.edges[..]).collect::<Vec<_>>());
     let corners = concat_parallel(&blocks.iter().map(|b| &b.corners[..]).collect::<Vec<_>>());
-    // The offsets also shift by the corners of the earlier blocks.
+    if implied {
+        return (edges, Vec::new(), corners);
+    }
+    // The offsets also shift by the corners of the earlier blocks; a block that stored none
+    // has two half-edges at every edge.
     let mut offsets = filled(ne + 1, 0u32);
     offsets[ne] = nc as u32;
     let pieces = split_lengths(&mut offsets, blocks.iter().map(|b| b.edges.len()));
@@ -173,8 +182,14 @@ fn concatenate(
         .zip(base.par_iter())
         .zip(pieces)
         .for_each(|((b, &(_, k0)), o)| {
-            for (o, &x) in o.iter_mut().zip(&b.offsets) {
-                *o = x + k0 as u32;
+            if b.offsets.is_empty() {
+                for (i, o) in o.iter_mut().enumerate() {
+                    *o = (2 * i + k0) as u32;
+                }
+            } else {
+                for (o, &x) in o.iter_mut().zip(&b.offsets) {
+                    *o = x + k0 as u32;
+                }
             }
         });
     (edges, offsets, corners)
@@ -193,7 +208,8 @@ pub(super) fn into_plain(v: Vec<[AtomicU32; 3]>) -> Vec<[u32; 3]> {
 /// The edges of one block of vertices, with ids local to the block.
 struct VertexBlock {
     edges: Vec<[u32; 2]>,
-    /// Start of each edge's half-edges in `corners`.
+    /// Start of each edge's half-edges in `corners`; empty while every edge of the block has
+    /// two (edge `i`'s start at `2i`), as on a closed manifold surface.
     offsets: Vec<u32>,
     corners: Vec<u32>,
     inconsistent_edges: Vec<u32>,
@@ -206,7 +222,7 @@ impl VertexBlock {
     fn with_capacity(edges: usize, corners: usize) -> VertexBlock {
         VertexBlock {
             edges: Vec::with_capacity(edges),
-            offsets: Vec::with_capacity(edges),
+            offsets: Vec::new(),
             corners: Vec::with_capacity(corners),
             inconsistent_edges: Vec::new(),
             non_manifold_edges: Vec::new(),
@@ -237,12 +253,21 @@ impl VertexBlock {
             let hi = (local[i].0 >> 32) as u32;
             let e = self.edges.len() as u32;
             self.edges.push([v, hi]);
-            self.offsets.push(self.corners.len() as u32);
+            let start = self.corners.len() as u32;
             let first = i;
             while i < local.len() && (local[i].0 >> 32) as u32 == hi {
                 let h = local[i].0 as u32;
                 self.corners.push(h);
                 i += 1;
+            }
+            if !self.offsets.is_empty() {
+                self.offsets.push(start);
+            } else if i - first != 2 {
+                // The block's first edge without two half-edges: the offsets so far were
+                // implied (2 per edge), now they are stored.
+                self.offsets.reserve(self.edges.capacity());
+                self.offsets.extend((0..e).map(|j| 2 * j));
+                self.offsets.push(start);
             }
             // The flag is whether the face runs the edge tail → head: two faces that agree
             // traverse it the same way.
@@ -393,6 +418,39 @@ impl Topology {
         self.n_components = n_components as usize;
         if has_boundary {
             self.boundary_loops = self.trace_boundary_loops(tris);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::builtin::Builtin;
+
+    /// A closed manifold surface stores no edge offsets (each edge's two half-edges are at
+    /// `2e`), on one thread and on several (every block implied); with one face removed they
+    /// are stored, the blocks that had two half-edges everywhere filled in. tests/topology.rs
+    /// checks every edge's half-edges against their definition in both cases.
+    #[test]
+    fn edge_offsets_are_implied_on_closed_surfaces_only() {
+        for threads in [1, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let mut m = Builtin::parse("torus:40x30").unwrap().unwrap().mesh();
+            let closed = pool.install(|| Topology::new(&m));
+            assert!(closed.edge_offsets.is_empty(), "{threads} threads");
+            assert_eq!(closed.edge_half_edges(7).len(), 2);
+            assert_eq!(closed.edge_face_count(closed.edges.len() - 1), 2);
+            m.triangles.pop();
+            let open = pool.install(|| Topology::new(&m));
+            assert_eq!(open.edge_offsets.len(), open.edges.len() + 1);
+            assert_eq!(open.boundary_edges().len(), 3);
+            let ones = (0..open.edges.len())
+                .filter(|&e| open.edge_face_count(e) == 1)
+                .count();
+            assert_eq!(ones, 3, "{threads} threads");
         }
     }
 }

@@ -35,7 +35,9 @@ pub struct Topology {
     face_edges: OnceLock<Vec<[u32; 3]>>,
     /// For each face, +1/−1: whether it traverses edge `k` from tail to head.
     pub face_edge_signs: Vec<[i8; 3]>,
-    /// CSR offsets into `edge_corners` (length E + 1).
+    /// CSR offsets into `edge_corners` (length E + 1), or empty where every edge has two
+    /// half-edges (edge `e`'s at `2e..2e + 2`: a closed manifold surface, 9 MB fewer at 1.5M
+    /// triangles).
     edge_offsets: Vec<u32>,
     /// Half-edges `3f + k` (face `f`, opposite corner `k`) grouped by edge.
     edge_corners: Vec<u32>,
@@ -148,13 +150,22 @@ impl Topology {
     /// Half-edges `3f + k` of edge `e`: face `f` has `e` opposite its corner `k`.
     #[inline]
     pub fn edge_half_edges(&self, e: usize) -> &[u32] {
-        &self.edge_corners[self.edge_offsets[e] as usize..self.edge_offsets[e + 1] as usize]
+        if self.edge_offsets.is_empty() {
+            &self.edge_corners[2 * e..2 * e + 2]
+        } else {
+            &self.edge_corners[self.edge_offsets[e] as usize..self.edge_offsets[e + 1] as usize]
+        }
     }
 
     /// Number of faces incident to edge `e`.
     #[inline]
     pub fn edge_face_count(&self, e: usize) -> usize {
-        (self.edge_offsets[e + 1] - self.edge_offsets[e]) as usize
+        if self.edge_offsets.is_empty() {
+            assert!(e < self.edges.len(), "edge {e} of {}", self.edges.len());
+            2
+        } else {
+            (self.edge_offsets[e + 1] - self.edge_offsets[e]) as usize
+        }
     }
 
     /// Whether edge `e` has exactly one face.
