@@ -159,9 +159,10 @@ impl<I: Index> Columns<I> {
         self.overflowed
     }
 
-    /// The n×n matrix (of columns that did not [`Columns::overflow`](Columns::overflowed)) with $L_{ab} = -\text{scale}\sum w$ over the pairs `a`–`b` pushed (summed
-    /// in push order) and $L_{aa} = -\sum_{b \ne a} L_{ab}$; an entry for every pair pushed,
-    /// a diagonal entry in every column, rows increasing.
+    /// The n×n matrix (of columns that did not overflow) with
+    /// $L_{ab} = -\text{scale}\sum w$ over the pairs `a`–`b` pushed (summed in push order) and
+    /// $L_{aa} = -\sum_{b \ne a} L_{ab}$; an entry for every pair pushed, a diagonal entry in
+    /// every column, rows increasing.
     pub(crate) fn finish(self, scale: f64) -> SparseColMat<I, f64> {
         let Columns {
             bound,
