@@ -4,13 +4,13 @@
 //! ([`super::cotan_laplacian`]), which need no [`crate::topology::Topology`] for it.
 //!
 //! Two passes over the pairs: [`PairCounter::count`] counts the pairs at each vertex, which
-//! sizes its column ([`Room`]), then [`Columns::push`] adds each pair's weight to both its
-//! columns, in the order given: to the entry of that row if the column has one already, else
-//! to a new entry. So equal rows are summed in the order given (the result depends on that
-//! order only, not on threads; symmetric bit for bit). Each column is then sorted by row,
-//! scaled and negated, the diagonal (minus the sum of the column's off-diagonal entries, in row
-//! order, from +0) is inserted, and the column moves down to its final place: no triplet sort,
-//! no copy.
+//! sizes its column ([`Room`]), then [`Columns::push`] puts each pair's weight into both its
+//! columns, in the order given: with [`Room::OneFan`] added to the entry of that row if the
+//! column has one already, else into a slot of its own. Each column is then sorted stably by
+//! row, equal rows are summed in the order given (so either way the result depends on that
+//! order only, not on threads; symmetric bit for bit), scaled and negated, the diagonal (minus
+//! the sum of the column's off-diagonal entries, in row order, from +0) is inserted, and the
+//! column moves down to its final place: no triplet sort, no copy.
 
 use super::csc_from_valid_pattern;
 use crate::error::{Error, Result};
@@ -73,6 +73,7 @@ impl PairCounter {
             fill,
             row_idx: uninit(cap),
             values: uninit(cap),
+            merge_on_push: room == Room::OneFan,
             overflowed: false,
         })
     }
@@ -123,22 +124,31 @@ pub(crate) struct Columns<I> {
     fill: Vec<usize>,
     row_idx: Vec<MaybeUninit<I>>,
     values: Vec<MaybeUninit<f64>>,
+    /// Whether [`Columns::push`] adds a pair to its row's entry (needed for [`Room::OneFan`],
+    /// whose columns have no room for a row twice); otherwise every pair gets a slot and
+    /// [`Columns::finish`] sums equal rows. The same sums either way (in push order).
+    merge_on_push: bool,
     /// A pair found its column full ([`Room::OneFan`]).
     overflowed: bool,
 }
 
 impl<I: Index> Columns<I> {
-    /// Add `w` to the pair `a`–`b` (`a != b`, counted in the first pass): to the entry of row
-    /// `b` in column `a` (and of `a` in `b`) if there is one, else to a new one. Where a column
-    /// has no room left, the pair is dropped and [`Columns::overflowed`] becomes true (with
+    /// Add `w` to the pair `a`–`b` (`a != b`, counted in the first pass): with
+    /// [`Room::OneFan`] to the entry of row `b` in column `a` (and of `a` in `b`) if there is
+    /// one, else (and with [`Room::EveryPair`] always) to a new one. Where a column has no room
+    /// left, the pair is dropped and [`Columns::overflowed`] becomes true (with
     /// [`Room::EveryPair`], only if more pairs are pushed at a vertex than were counted).
     #[inline(always)]
     pub(crate) fn push(&mut self, a: u32, b: u32, w: f64) {
         for (col, row) in [(a as usize, b), (b as usize, a)] {
-            let (lo, p) = (self.bound[col] + 1, self.fill[col]);
+            let p = self.fill[col];
             let row = I::truncate(row as usize);
-            // SAFETY: slots lo..p of the column were written by earlier pushes.
-            let at = (lo..p).find(|&q| unsafe { self.row_idx[q].assume_init() } == row);
+            let at = if self.merge_on_push {
+                // SAFETY: the column's slots before `p` were written by earlier pushes.
+                (self.bound[col] + 1..p).find(|&q| unsafe { self.row_idx[q].assume_init() } == row)
+            } else {
+                None
+            };
             if let Some(q) = at {
                 // SAFETY: as above.
                 let sum = unsafe { self.values[q].assume_init() } + w;
@@ -170,6 +180,7 @@ impl<I: Index> Columns<I> {
             mut row_idx,
             mut values,
             overflowed,
+            ..
         } = self;
         debug_assert!(!overflowed, "finish of columns that dropped a pair");
         let n = fill.len();
@@ -183,7 +194,7 @@ impl<I: Index> Columns<I> {
         let mut out = 0usize;
         for j in 0..n {
             let (lo, hi) = (bound[j] + 1, fill[j]);
-            // Insertion sort by row (a column has a handful of entries, each row once).
+            // Stable insertion sort by row (a column has a handful of entries).
             for p in lo + 1..hi {
                 let (r, v) = get(&row_idx, &values, p);
                 let mut q = p;
@@ -195,12 +206,19 @@ impl<I: Index> Columns<I> {
                 row_idx[q].write(r);
                 values[q].write(v);
             }
-            // The column moves down to `out` ≤ its reading position: every slot of 0..out is
-            // written once the column is done.
+            // Equal rows (pairs pushed more than once without `merge_on_push`) are summed in
+            // push order, and the merged column moves down to `out` ≤ its reading position:
+            // every slot of 0..out is written once the column is done.
             let mut diag = 0.0;
             let mut diag_at = usize::MAX;
-            for p in lo..hi {
-                let (r, w) = get(&row_idx, &values, p);
+            let mut p = lo;
+            while p < hi {
+                let (r, mut w) = get(&row_idx, &values, p);
+                p += 1;
+                while p < hi && get(&row_idx, &values, p).0 == r {
+                    w += get(&row_idx, &values, p).1;
+                    p += 1;
+                }
                 if diag_at == usize::MAX && r.zx() > j {
                     diag_at = out;
                     out += 1;
