@@ -2,8 +2,10 @@
 //! triangle): `peak_blocks <mesh> curvature|export [OUT_DIR]` runs the CLI's sequence for the
 //! job under a counting allocator (the `hodge` binary's [`HugePageAlloc`] underneath) and prints
 //! the blocks of at least 1 MiB that were live when the heap was largest, each with the frames
-//! of this crate that allocated it. A profiling aid, not a benchmark: capturing backtraces makes
-//! the run slow.
+//! of this crate that allocated it, then every large block the job asked for by allocating
+//! line (a reallocation counts its growth only). The lines need line tables: build it with
+//! `--profile profiling`. A profiling aid, not a benchmark: capturing backtraces makes the run
+//! slow.
 
 use hodge::Surface;
 use hodge::export::{ExportFormat, ExportOptions, Quantity};
@@ -29,7 +31,8 @@ type Where = std::sync::Arc<std::backtrace::Backtrace>;
 /// The blocks at the largest peak seen so far, with that peak.
 static AT_PEAK: Mutex<Option<Snapshot>> = Mutex::new(None);
 
-/// Every block of at least [`TRACKED`] bytes allocated (live or freed), in order.
+/// Every block of at least [`TRACKED`] bytes allocated (live or freed), in order, with the
+/// bytes it added (a reallocation: its growth).
 static ALL: Mutex<Vec<(usize, Where)>> = Mutex::new(Vec::new());
 
 /// A peak of the heap and the large blocks live at it.
@@ -60,7 +63,9 @@ fn inside() -> bool {
     INSIDE.with(|i| i.get())
 }
 
-fn record(p: *mut u8, size: usize) {
+/// Count a block of `size` bytes at `p`; `asked` of them are new to the job (a
+/// reallocation's growth: a shrink, or the part a block already had, needs no fresh memory).
+fn record(p: *mut u8, size: usize, asked: usize) {
     if inside() {
         return;
     }
@@ -73,7 +78,9 @@ fn record(p: *mut u8, size: usize) {
             .unwrap()
             .get_or_insert_with(HashMap::new)
             .insert(p as usize, (size, bt.clone()));
-        ALL.lock().unwrap().push((size, bt));
+        if asked > 0 {
+            ALL.lock().unwrap().push((asked, bt));
+        }
     }
     if live > PEAK.load(Relaxed) + TRACKED / 2 || (live > PEAK.load(Relaxed) && size >= TRACKED) {
         PEAK.fetch_max(live, Relaxed);
@@ -108,13 +115,13 @@ unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         // SAFETY: the caller's contract, forwarded.
         let p = unsafe { HugePageAlloc.alloc(layout) };
-        record(p, layout.size());
+        record(p, layout.size(), layout.size());
         p
     }
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
         // SAFETY: the caller's contract, forwarded.
         let p = unsafe { HugePageAlloc.alloc_zeroed(layout) };
-        record(p, layout.size());
+        record(p, layout.size(), layout.size());
         p
     }
     unsafe fn dealloc(&self, p: *mut u8, layout: Layout) {
@@ -126,7 +133,7 @@ unsafe impl GlobalAlloc for Counting {
         forget(p, layout.size());
         // SAFETY: the caller's contract, forwarded.
         let q = unsafe { HugePageAlloc.realloc(p, layout, new) };
-        record(q, new);
+        record(q, new, new.saturating_sub(layout.size()));
         q
     }
 }

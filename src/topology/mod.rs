@@ -160,12 +160,7 @@ impl Topology {
     /// Number of faces incident to edge `e`.
     #[inline]
     pub fn edge_face_count(&self, e: usize) -> usize {
-        if self.edge_offsets.is_empty() {
-            assert!(e < self.edges.len(), "edge {e} of {}", self.edges.len());
-            2
-        } else {
-            (self.edge_offsets[e + 1] - self.edge_offsets[e]) as usize
-        }
+        self.edge_half_edges(e).len()
     }
 
     /// Whether edge `e` has exactly one face.
