@@ -173,6 +173,10 @@ impl<I: Index> Columns<I> {
     /// $L_{ab} = -\text{scale}\sum w$ over the pairs `a`–`b` pushed (summed in push order) and
     /// $L_{aa} = -\sum_{b \ne a} L_{ab}$; an entry for every pair pushed, a diagonal entry in
     /// every column, rows increasing.
+    ///
+    /// # Panics
+    /// If a pair was dropped ([`Columns::overflowed`]): the caller assembles again with
+    /// [`Room::EveryPair`] instead; with it, only more pairs pushed than counted drop one.
     pub(crate) fn finish(self, scale: f64) -> SparseColMat<I, f64> {
         let Columns {
             bound,
@@ -182,7 +186,7 @@ impl<I: Index> Columns<I> {
             overflowed,
             ..
         } = self;
-        debug_assert!(!overflowed, "finish of columns that dropped a pair");
+        assert!(!overflowed, "finish of columns that dropped a pair");
         let n = fill.len();
         let mut col_ptr = vec![I::truncate(0); n + 1];
         // Slot p of column j, in bound[j] + 1 .. fill[j], was written by `push` (and the sort
@@ -269,6 +273,20 @@ mod tests {
         };
         let c = fits.columns::<u32>(Room::EveryPair).unwrap();
         assert_eq!(c.row_idx.len(), 6);
+    }
+
+    /// More pairs pushed than counted is a caller's bug: with `Room::EveryPair` too, the
+    /// columns say so and `finish` refuses them rather than return a matrix missing a pair.
+    #[test]
+    #[should_panic(expected = "dropped a pair")]
+    fn finish_refuses_columns_that_dropped_a_pair() {
+        let mut counter = PairCounter::new(3);
+        counter.count(0, 1);
+        let mut columns = counter.columns::<usize>(Room::EveryPair).unwrap();
+        columns.push(0, 1, 1.0);
+        columns.push(0, 2, 1.0);
+        assert!(columns.overflowed());
+        columns.finish(1.0);
     }
 
     /// The triangles' sides as pairs, into columns with `room`: the matrix, or `None` when a
