@@ -554,15 +554,17 @@ pub(crate) fn per_edge_turning(
     f: impl Fn(f64, f64) -> f64 + Sync,
 ) -> Vec<f64> {
     let turning = EdgeTurning::new(mesh, topo, None, Vec::new());
-
-    (0..topo.n_edges())
-        .into_par_iter()
-        .with_min_len(4096)
-        .map(|e| {
-            let t = turning.at(e);
-            f(t.psi, t.length)
-        })
-        .collect()
+    let mut out = crate::slices::filled(topo.n_edges(), 0.0);
+    out.par_chunks_mut(LANES)
+        .enumerate()
+        .with_min_len(1024)
+        .for_each(|(c, out)| {
+            let (psi, length) = turning.lanes(c * LANES, out.len());
+            for (k, o) in out.iter_mut().enumerate() {
+                *o = f(psi[k], length[k]);
+            }
+        });
+    out
 }
 
 /// $\sum_e f(e, \psi_e, |e|)$ summed as [`super::scatter::sum_blocked`] sums (the same bits as
@@ -583,13 +585,22 @@ pub(crate) fn sum_edge_turning(
 ) -> f64 {
     let measures = measures.filter(|m| m.any_dropped());
     let turning = EdgeTurning::new(mesh, topo, measures, scratch);
-    super::scatter::sum_blocked(topo.n_edges(), |e| {
-        let t = turning.at(e);
-        f(e, t.psi, t.length)
+    super::scatter::sum_blocked_lanes::<LANES>(topo.n_edges(), |e, m| {
+        let (psi, length) = turning.lanes(e, m);
+        std::array::from_fn(|k| {
+            if k < m {
+                f(e + k, psi[k], length[k])
+            } else {
+                0.0
+            }
+        })
     })
 }
 
-/// How many edges ahead [`EdgeTurning::at`] prefetches.
+/// Edges whose turning angles [`EdgeTurning::lanes`] takes at once.
+const LANES: usize = 4;
+
+/// How many edges ahead [`EdgeTurning::sin_cos`] prefetches.
 const AHEAD: usize = 16;
 
 /// The map e ↦ (ψ_e, |e|) of [`per_edge_turning`]: the per-face unit normals it
@@ -601,12 +612,6 @@ struct EdgeTurning<'a> {
     /// Over the active faces of these measures when given.
     dropped: Option<&'a FaceAreas>,
     normals: Vec<[f64; 3]>,
-}
-
-/// One edge's value of [`EdgeTurning::at`].
-struct Turning {
-    psi: f64,
-    length: f64,
 }
 
 impl<'a> EdgeTurning<'a> {
@@ -639,9 +644,22 @@ impl<'a> EdgeTurning<'a> {
         }
     }
 
-    /// ψ_e and the edge's length ([`triangle::norm`]).
+    /// ψ_e and |e| ([`triangle::norm`]) of the `m` ≤ [`LANES`] edges from `e` on (lanes from
+    /// `m` on hold nothing): their (sin ψ, cos ψ) one by one, then the angles in vector lanes
+    /// ([`angle::atan2_lanes`](super::angle::atan2_lanes), the same bits as one by one).
     #[inline(always)]
-    fn at(&self, e: usize) -> Turning {
+    fn lanes(&self, e: usize, m: usize) -> ([f64; LANES], [f64; LANES]) {
+        let (mut sin, mut cos, mut length) = ([0.0; LANES], [1.0; LANES], [0.0; LANES]);
+        for k in 0..m {
+            [sin[k], cos[k], length[k]] = self.sin_cos(e + k);
+        }
+        (super::angle::atan2_lanes(sin, cos), length)
+    }
+
+    /// (sin ψ_e, cos ψ_e) of [`triangle::turning_sin_cos`], or (0, 1) (whose angle is +0) on an
+    /// edge without two consistently oriented faces, and the edge's length.
+    #[inline(always)]
+    fn sin_cos(&self, e: usize) -> [f64; 3] {
         let (mesh, topo, normals) = (self.mesh, self.topo, &self.normals);
         // The gathers below miss the cache on large meshes: start fetching those of an edge
         // AHEAD places on (callers walk edges in increasing order within a block).
@@ -658,7 +676,7 @@ impl<'a> EdgeTurning<'a> {
         let edge = mesh.positions[b as usize] - mesh.positions[a as usize];
         let l2 = edge.length_squared();
         let (sqrt_l2, length) = (l2.sqrt(), triangle::norm_from_squared(edge, l2));
-        let flat = Turning { psi: 0.0, length };
+        let flat = [0.0, 1.0, length];
         let hs = topo.edge_half_edges(e);
         let (h1, h2) = match self.dropped {
             None if hs.len() == 2 => (hs[0], hs[1]),
@@ -682,15 +700,13 @@ impl<'a> EdgeTurning<'a> {
         }
         // Face 1 traverses the edge tail → head when its sign is +1.
         let along = if s1 > 0 { edge } else { -edge };
-        Turning {
-            psi: triangle::turning_angle_with_length(
-                DVec3::from_array(normals[f1]),
-                DVec3::from_array(normals[f2]),
-                along,
-                sqrt_l2,
-            ),
-            length,
-        }
+        let [sin, cos] = triangle::turning_sin_cos(
+            DVec3::from_array(normals[f1]),
+            DVec3::from_array(normals[f2]),
+            along,
+            sqrt_l2,
+        );
+        [sin, cos, length]
     }
 }
 
@@ -731,6 +747,72 @@ pub fn vertex_normals(mesh: &TriMesh, weighting: VertexNormalWeighting) -> Vec<D
 mod tests {
     use super::*;
     use crate::mesh::builtin::Builtin;
+
+    /// The turning angles taken four edges at a time are, edge by edge, the scalar formula
+    /// [`triangle::turning_angle`] on the edge's two faces (0 on boundary edges), to the bit:
+    /// on builtins with a boundary and without, and on edge counts that leave a partial group.
+    #[test]
+    fn turning_angles_in_lanes_are_the_scalar_formula() {
+        for spec in ["torus:13x7", "cylinder:9x5", "icosphere:2"] {
+            let mesh = Builtin::parse(spec).unwrap().unwrap().mesh();
+            let topo = Topology::new(&mesh);
+            let got = turning_angles(&mesh, &topo);
+            assert_eq!(got.len(), topo.n_edges());
+            for (e, &psi) in got.iter().enumerate() {
+                let want = match topo.edge_half_edges(e) {
+                    &[h1, h2] => {
+                        let (f1, f2) = ((h1 / 3) as usize, (h2 / 3) as usize);
+                        let [a, b] = topo.edges[e];
+                        let edge = mesh.positions[b as usize] - mesh.positions[a as usize];
+                        let along = if topo.face_edge_signs[f1][(h1 % 3) as usize] > 0 {
+                            edge
+                        } else {
+                            -edge
+                        };
+                        let n = |f: usize| triangle::unit_normal(&mesh.corners(f));
+                        triangle::turning_angle(n(f1), n(f2), along)
+                    }
+                    _ => 0.0,
+                };
+                assert_eq!(psi.to_bits(), want.to_bits(), "{spec}, edge {e}");
+            }
+        }
+        let sizes: Vec<usize> = ["torus:13x7", "cylinder:9x5", "icosphere:2"]
+            .iter()
+            .map(|s| Topology::new(&Builtin::parse(s).unwrap().unwrap().mesh()).n_edges() % 4)
+            .collect();
+        assert!(sizes.iter().any(|&r| r != 0), "no partial group: {sizes:?}");
+    }
+
+    /// Two consistently oriented faces folded onto each other turn by exactly π (the fold rule
+    /// of [`triangle::turning_angle`]), also as one lane of a group of edges.
+    #[test]
+    fn a_folded_edge_turns_by_pi() {
+        // The fourth corner a little above and a little below the plane: sin ψ is ±1e-14, so
+        // that without the rule the angle would be +π or −π as rounding decides.
+        for lift in [1e-14, -1e-14] {
+            let positions = vec![
+                DVec3::new(0.0, 0.0, 0.0),
+                DVec3::new(1.0, 0.0, 0.0),
+                DVec3::new(0.0, 1.0, 0.0),
+                DVec3::new(0.5, 1.0, lift),
+            ];
+            let mesh = TriMesh::new(positions, vec![[0, 1, 2], [1, 0, 3]]).unwrap();
+            let topo = Topology::new(&mesh);
+            let psi = turning_angles(&mesh, &topo);
+            let shared = (0..topo.n_edges())
+                .find(|&e| topo.edges[e] == [0, 1])
+                .unwrap();
+            for (e, &p) in psi.iter().enumerate() {
+                let want = if e == shared {
+                    std::f64::consts::PI
+                } else {
+                    0.0
+                };
+                assert_eq!(p.to_bits(), want.to_bits(), "lift {lift}, edge {e}");
+            }
+        }
+    }
 
     /// The streamed sum is bit for bit the sum of the stored per-edge values (the curvature job
     /// relies on it for the total mean curvature), on any number of threads.

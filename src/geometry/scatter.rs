@@ -139,6 +139,31 @@ pub(crate) fn sum_blocked(n: usize, value: impl Fn(usize) -> f64 + Sync) -> f64 
     sum_blocked_into(&mut vec![(); n], |i, _| value(i))
 }
 
+/// As [`sum_blocked`] (the same order, the same bits), with the values made `N` at a time:
+/// `value(i, m)` returns those of `i..i + m`, `m` ≤ `N` (fewer only at the end), in its first
+/// `m` lanes; the others are not read. For kernels that compute several values in vector lanes.
+pub(crate) fn sum_blocked_lanes<const N: usize>(
+    n: usize,
+    value: impl Fn(usize, usize) -> [f64; N] + Sync,
+) -> f64 {
+    const { assert!(N > 0 && SUM_BLOCK % N == 0) };
+    let blocks: Vec<f64> = (0..n.div_ceil(SUM_BLOCK))
+        .into_par_iter()
+        .map(|b| {
+            let (start, end) = (b * SUM_BLOCK, ((b + 1) * SUM_BLOCK).min(n));
+            (start..end)
+                .step_by(N)
+                .flat_map(|i| {
+                    let m = N.min(end - i);
+                    let v = value(i, m);
+                    (0..m).map(move |k| v[k])
+                })
+                .sum()
+        })
+        .collect();
+    blocks.iter().sum()
+}
+
 /// As [`sum_blocked`] over `i < out.len()` (the same order, the same bits), where
 /// `value(i, &mut out[i])` may also write a per-element result: a pass that produces a vector
 /// and a sum together.

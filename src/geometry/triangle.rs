@@ -170,14 +170,10 @@ pub fn corner_angles(p: &[DVec3; 3]) -> [f64; 3] {
 /// same result).
 #[inline]
 pub fn corner_angles_from(double_area: f64, dots: [f64; 3]) -> [f64; 3] {
-    // Written out, not `dots.map(..)`: that was compiled as a function of its own, whose three
-    // atan2s could not overlap with the face loop around them.
-    let atan2 = super::angle::atan2;
-    [
-        atan2(double_area, dots[0]),
-        atan2(double_area, dots[1]),
-        atan2(double_area, dots[2]),
-    ]
+    // The three in vector lanes, the last corner twice (four lanes vectorise better than three).
+    let [a, b, c, _] =
+        super::angle::atan2_lanes([double_area; 4], [dots[0], dots[1], dots[2], dots[2]]);
+    [a, b, c]
 }
 
 /// Relative threshold below which a triangle counts as degenerate: $2A \le \tau\,\ell_{\max}^2$.
@@ -245,6 +241,15 @@ pub fn turning_angle(n1: DVec3, n2: DVec3, edge: DVec3) -> f64 {
 /// [`turning_angle`] given `len` = `edge.length()` (for callers that have it already).
 #[inline(always)]
 pub(crate) fn turning_angle_with_length(n1: DVec3, n2: DVec3, edge: DVec3, len: f64) -> f64 {
+    let [sin, cos] = turning_sin_cos(n1, n2, edge, len);
+    super::angle::atan2(sin, cos)
+}
+
+/// The point whose `atan2` is [`turning_angle_with_length`]: $(\sin\psi, \cos\psi)$, with
+/// $\sin\psi$ set to $+0$ on an edge folded back onto itself, whose `atan2` is then exactly π.
+/// (Apart from its angle, so that the angles of several edges can be taken at once.)
+#[inline(always)]
+pub(crate) fn turning_sin_cos(n1: DVec3, n2: DVec3, edge: DVec3, len: f64) -> [f64; 2] {
     let sin = if len > 0.0 {
         n1.cross(n2).dot(edge) / len
     } else {
@@ -252,9 +257,10 @@ pub(crate) fn turning_angle_with_length(n1: DVec3, n2: DVec3, edge: DVec3, len: 
     };
     let cos = n1.dot(n2);
     if cos < 0.0 && sin.abs() <= FOLD_TOLERANCE {
-        return std::f64::consts::PI;
+        // atan2(+0, cos < 0) = π exactly.
+        return [0.0, cos];
     }
-    super::angle::atan2(sin, cos)
+    [sin, cos]
 }
 
 /// The turning angle of the same edge once both faces are reversed: $-\psi$, except on an
