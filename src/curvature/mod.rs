@@ -367,25 +367,28 @@ impl Curvature {
 
         // Components oriented inward: their normals, and the signs of their turning angles, are
         // reversed below, so that every reported quantity is that of the outward orientation.
-        let flips = inward_components(mesh, topo);
+        let orientation = Orientation::new(mesh, topo);
+        // The table of the faces' cotangents that the cotan weights below are made from, in one
+        // pass over the faces with the count of obtuse faces and, on one closed oriented
+        // component, the sign of its volume (the pass reads each face's corners once for all).
+        let one = orientation.one_volume();
+        let (cot, volume, obtuse_triangles) = measures.cotangent_table_with(mesh, |f, p, cot| {
+            let obtuse = measures.is_active(f) && cot.iter().any(|&c| c < 0.0);
+            (if one { orientation.cone(p) } else { 0.0 }, obtuse as usize)
+        });
+        let one_volume = one.then_some(volume);
+        let flips = orientation.inward(mesh, topo, one_volume);
         let inward_components_flipped = flips.iter().filter(|&&f| f).count();
         let flipped = |v: u32| {
             inward_components_flipped > 0
                 && topo.vertex_component(v as usize).is_some_and(|c| flips[c])
         };
 
-        // The cotan weights from a table of the faces' cotangents, built here: a Surface keeps
+        // The cotan weights from the table of the faces' cotangents built above: a Surface keeps
         // no table (three per face). Once the weights and the obtuse faces are counted, the
         // table's memory holds the turning angles' per-face normals, so that the job's largest
         // transient buffer is written for the first time once, not twice.
-        let cot = measures.cotangent_table(mesh);
         let weights = operators::cotan_weights_of_table(topo, &cot);
-        let obtuse_triangles = cot
-            .par_iter()
-            .enumerate()
-            .with_min_len(4096)
-            .filter(|&(f, c)| measures.is_active(f) && c.iter().any(|&c| c < 0.0))
-            .count();
         // Negative weights, and those of them on two-face edges (not locally Delaunay).
         let (negative_cotan_weights, non_delaunay_edges) = weights
             .par_iter()
@@ -716,70 +719,103 @@ fn active_boundary_and_use(
     (boundary, used)
 }
 
-/// For each component: whether it is closed and consistently oriented with a negative enclosed
-/// volume (its faces point inward).
-fn inward_components(mesh: &TriMesh, topo: &Topology) -> Vec<bool> {
-    let nc = topo.n_components();
-    if nc == 0 {
-        return Vec::new();
+/// How [`Curvature::compute`] finds the components whose faces point inward: those closed and
+/// consistently oriented with a negative enclosed volume.
+struct Orientation {
+    /// Per component, whether it is closed and consistently oriented (so has a volume).
+    eligible: Vec<bool>,
+    /// The bounding box's centre and the inverse of an exact power of two near its extent.
+    centre: DVec3,
+    inv: f64,
+}
+
+impl Orientation {
+    fn new(mesh: &TriMesh, topo: &Topology) -> Orientation {
+        let nc = topo.n_components();
+        let eligible: Vec<bool> = if nc == 1 {
+            vec![topo.is_closed() && topo.is_oriented()]
+        } else {
+            topo.components()
+                .iter()
+                .map(|c| c.boundary_edges == 0 && c.oriented)
+                .collect()
+        };
+        // Only the signs matter: taken about the bounding-box centre (the volume of a closed
+        // component does not depend on the origin, its rounding does) and at unit scale (an
+        // exact power of two), so that s³ neither overflows at coordinates of 1e150 nor
+        // underflows at 1e-120.
+        let (centre, inv) = if eligible.iter().any(|&e| e) {
+            let (lo, hi) = mesh.bounding_box();
+            let extent = (hi - lo).abs().max_element();
+            let inv = if extent > 0.0 && extent.is_finite() {
+                1.0 / triangle::power_of_two_scale(extent).1
+            } else {
+                1.0
+            };
+            (0.5 * lo + 0.5 * hi, inv)
+        } else {
+            (DVec3::ZERO, 1.0)
+        };
+        Orientation {
+            eligible,
+            centre,
+            inv,
+        }
     }
-    let eligible: Vec<bool> = if nc == 1 {
-        vec![topo.is_closed() && topo.is_oriented()]
-    } else {
-        topo.components()
-            .iter()
-            .map(|c| c.boundary_edges == 0 && c.oriented)
-            .collect()
-    };
-    if !eligible.iter().any(|&e| e) {
-        return vec![false; nc];
+
+    /// Whether the mesh is one component that has a volume: then its sign is the sum of
+    /// [`Orientation::cone`] over all faces, which the caller may take in its own face pass
+    /// (summed as [`sum_blocked`](crate::geometry::scatter::sum_blocked) sums).
+    fn one_volume(&self) -> bool {
+        self.eligible == [true]
     }
-    let component_of = |f: usize| topo.vertex_component(mesh.triangles[f][0] as usize);
-    // Only the signs matter: taken about the bounding-box centre (the volume of a closed
-    // component does not depend on the origin, its rounding does) and at unit scale (an exact
-    // power of two), so that s³ neither overflows at coordinates of 1e150 nor underflows at
-    // 1e-120.
-    let (lo, hi) = mesh.bounding_box();
-    let centre = 0.5 * lo + 0.5 * hi;
-    let extent = (hi - lo).abs().max_element();
-    let inv = if extent > 0.0 && extent.is_finite() {
-        1.0 / triangle::power_of_two_scale(extent).1
-    } else {
-        1.0
-    };
-    // Six times the signed volume of the tetrahedron of face f and the centre, at unit scale.
-    let cone = |f: usize| {
-        let [a, b, c] = mesh.corners(f).map(|p| (p - centre) * inv);
+
+    /// Six times the signed volume of the tetrahedron of a face's corners `p` and the centre,
+    /// at unit scale.
+    #[inline(always)]
+    fn cone(&self, p: &[DVec3; 3]) -> f64 {
+        let [a, b, c] = p.map(|p| (p - self.centre) * self.inv);
         a.dot(b.cross(c))
-    };
-    if nc == 1 {
-        // The common case: one sum, in a fixed order, without looking up components.
-        return vec![
-            eligible[0] && crate::geometry::scatter::sum_blocked(mesh.n_faces(), cone) < 0.0,
-        ];
     }
-    let volume = (0..mesh.n_faces())
-        .into_par_iter()
-        .with_min_len(1 << 14)
-        .fold(
-            || vec![0.0; nc],
-            |mut acc, f| {
-                if let Some(c) = component_of(f) {
-                    acc[c] += cone(f);
-                }
-                acc
-            },
-        )
-        .reduce(
-            || vec![0.0; nc],
-            |mut a, b| {
-                a.iter_mut().zip(b).for_each(|(x, y)| *x += y);
-                a
-            },
-        );
-    eligible
-        .iter()
-        .zip(volume)
-        .map(|(&e, v)| e && v < 0.0)
-        .collect()
+
+    /// Per component, whether its faces point inward. `one_volume` is the sum of the cones
+    /// when [`Orientation::one_volume`] and the caller took it; otherwise it is summed here.
+    fn inward(&self, mesh: &TriMesh, topo: &Topology, one_volume: Option<f64>) -> Vec<bool> {
+        let nc = self.eligible.len();
+        if !self.eligible.iter().any(|&e| e) {
+            return vec![false; nc];
+        }
+        let cone = |f: usize| self.cone(&mesh.corners(f));
+        if nc == 1 {
+            // The common case: one sum, in a fixed order, without looking up components.
+            let v = one_volume
+                .unwrap_or_else(|| crate::geometry::scatter::sum_blocked(mesh.n_faces(), cone));
+            return vec![v < 0.0];
+        }
+        let component_of = |f: usize| topo.vertex_component(mesh.triangles[f][0] as usize);
+        let volume = (0..mesh.n_faces())
+            .into_par_iter()
+            .with_min_len(1 << 14)
+            .fold(
+                || vec![0.0; nc],
+                |mut acc, f| {
+                    if let Some(c) = component_of(f) {
+                        acc[c] += cone(f);
+                    }
+                    acc
+                },
+            )
+            .reduce(
+                || vec![0.0; nc],
+                |mut a, b| {
+                    a.iter_mut().zip(b).for_each(|(x, y)| *x += y);
+                    a
+                },
+            );
+        self.eligible
+            .iter()
+            .zip(volume)
+            .map(|(&e, v)| e && v < 0.0)
+            .collect()
+    }
 }

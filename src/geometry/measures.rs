@@ -361,11 +361,55 @@ impl FaceAreas {
     /// the table [`Measures::new`] stores, for a job that needs it for a while (the cotan
     /// weights gather each edge's two faces' rows).
     pub fn cotangent_table(&self, mesh: &TriMesh) -> Vec<[f64; 3]> {
-        (0..mesh.n_faces())
-            .into_par_iter()
-            .with_min_len(4096)
-            .map(|f| self.cotangents(mesh, f))
-            .collect()
+        self.cotangent_table_with(mesh, |_, _, _| (0.0, 0)).0
+    }
+
+    /// [`FaceAreas::cotangent_table`] (the same table), and in the same pass over the faces
+    /// the sums of `visit(f, corners, cotangents)` = (x, n) over every face: the x's summed as
+    /// [`sum_blocked`](super::scatter::sum_blocked) sums (the same bits: the same blocks, each
+    /// in face order, then the blocks in order), the n's exactly. For a job that needs a
+    /// per-face sum besides the table, without a second pass over the faces' corners.
+    pub(crate) fn cotangent_table_with(
+        &self,
+        mesh: &TriMesh,
+        visit: impl Fn(usize, &[DVec3; 3], &[f64; 3]) -> (f64, usize) + Sync,
+    ) -> (Vec<[f64; 3]>, f64, usize) {
+        const BLOCK: usize = super::scatter::SUM_BLOCK;
+        let nf = mesh.n_faces();
+        let mut table: Vec<[f64; 3]> = Vec::with_capacity(nf);
+        let blocks: Vec<(f64, usize)> = table.spare_capacity_mut()[..nf]
+            .par_chunks_mut(BLOCK)
+            .enumerate()
+            .map(|(b, rows)| {
+                let mut count = 0;
+                let sum: f64 = rows
+                    .iter_mut()
+                    .enumerate()
+                    .map(|(i, row)| {
+                        let f = b * BLOCK + i;
+                        let p = mesh.corners(f);
+                        let e = triangle::edge_vectors(&p);
+                        let l2 = e.map(|v| v.length_squared());
+                        let cot = self.cotangents_from(
+                            mesh,
+                            f,
+                            &l2,
+                            triangle::corner_dots_from_edges(&e),
+                        );
+                        row.write(cot);
+                        let (x, n) = visit(f, &p, &cot);
+                        count += n;
+                        x
+                    })
+                    .sum();
+                (sum, count)
+            })
+            .collect();
+        // SAFETY: each block's `sum` above ran its iterator to the end, writing every one of
+        // the first nf slots (a panic leaves `table` empty).
+        unsafe { table.set_len(nf) };
+        let sum = blocks.iter().map(|b| b.0).sum();
+        (table, sum, blocks.iter().map(|b| b.1).sum())
     }
 
     /// The full kernel, [`face_cotangents`], out of the callers' loops (see
@@ -747,6 +791,42 @@ pub fn vertex_normals(mesh: &TriMesh, weighting: VertexNormalWeighting) -> Vec<D
 mod tests {
     use super::*;
     use crate::mesh::builtin::Builtin;
+
+    /// The sums taken in the table's pass are those of separate passes: the x's bit for bit
+    /// `sum_blocked`'s, the counts exact, on any number of threads, with a partial last block.
+    #[test]
+    fn cotangent_table_with_sums_as_sum_blocked() {
+        for spec in ["torus:120x60", "icosphere:4", "cylinder:61x29"] {
+            let mesh = Builtin::parse(spec).unwrap().unwrap().mesh();
+            let areas = FaceAreas::new(&mesh, crate::geometry::DegeneratePolicy::Error).unwrap();
+            let x = |f: usize| {
+                let [a, b, c] = mesh.corners(f);
+                a.dot(b.cross(c)) + 1e-3 * f as f64
+            };
+            let want = super::super::scatter::sum_blocked(mesh.n_faces(), x);
+            let obtuse = (0..mesh.n_faces())
+                .filter(|&f| areas.cotangents(&mesh, f).iter().any(|&c| c < 0.0))
+                .count();
+            for t in [1, 2, 3] {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(t)
+                    .build()
+                    .unwrap();
+                let (table, sum, count) = pool.install(|| {
+                    areas.cotangent_table_with(&mesh, |f, p, cot| {
+                        assert_eq!(*p, mesh.corners(f));
+                        (x(f), cot.iter().any(|&c| c < 0.0) as usize)
+                    })
+                });
+                assert_eq!(table, areas.cotangent_table(&mesh), "{spec}");
+                assert_eq!(sum.to_bits(), want.to_bits(), "{spec}, {t} threads");
+                assert_eq!(count, obtuse, "{spec}, {t} threads");
+            }
+            assert!(
+                mesh.n_faces() % super::super::scatter::SUM_BLOCK != 0 || spec != "cylinder:61x29"
+            );
+        }
+    }
 
     /// The turning angles taken four edges at a time are, edge by edge, the scalar formula
     /// [`triangle::turning_angle`] on the edge's two faces (0 on boundary edges), to the bit:

@@ -128,7 +128,7 @@ fn add_corners<T: Copy, A: Accumulators<T> + ?Sized>(
 }
 
 /// Faces (or other elements) per block of [`sum_blocked`].
-const SUM_BLOCK: usize = 1 << 12;
+pub(crate) const SUM_BLOCK: usize = 1 << 12;
 
 /// $\sum_{i<n} \mathrm{value}(i)$ in parallel with a fixed summation order: blocks of a fixed
 /// size are summed left to right, then the block sums left to right. Rayon's `sum` splits where
