@@ -8,11 +8,11 @@ use serde::Serialize;
 /// Minimum, median, maximum and mean of a set of values.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Stats {
-    /// Smallest value.
+    /// Smallest value (in the total order of `f64::total_cmp`: −0 below +0).
     pub min: f64,
     /// Median (the mean of the two middle values for an even count).
     pub median: f64,
-    /// Largest value.
+    /// Largest value (in the same order).
     pub max: f64,
     /// Arithmetic mean (unweighted: each vertex counts once).
     pub mean: f64,
@@ -36,15 +36,18 @@ impl Stats {
                 .map(move |i| values[i])
         };
         // Count, sum, min and max in one pass. The sum is `Iterator::sum` written as the left
-        // fold it is, from the same starting value (that of an empty sum).
+        // fold it is, from the same starting value (that of an empty sum). The min and max are
+        // taken in the total order, as the median is (−0 below +0: `f64::min` returns either
+        // zero when they meet, so the sign of a zero minimum depended on the values' order).
         let zero = std::iter::empty::<f64>().sum::<f64>();
-        let (n, sum, min, max) = kept().fold(
-            (0usize, zero, f64::INFINITY, f64::NEG_INFINITY),
-            |(n, s, lo, hi), v| (n + 1, s + v, lo.min(v), hi.max(v)),
-        );
+        let (n, sum, lo, hi) = kept().fold((0usize, zero, u64::MAX, 0u64), |(n, s, lo, hi), v| {
+            let k = order_key(v);
+            (n + 1, s + v, lo.min(k), hi.max(k))
+        });
         if n == 0 {
             return None;
         }
+        let (min, max) = (from_order_key(lo), from_order_key(hi));
         let mean = sum / n as f64;
         let mid = n / 2;
         let median = if n % 2 == 1 {
@@ -320,11 +323,9 @@ mod tests {
             return None;
         }
         let mean = values.iter().sum::<f64>() / n as f64;
-        let (min, max) = values
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
-                (lo.min(v), hi.max(v))
-            });
+        // The extremes in the total order (−0 below +0), independently of the code under test.
+        let min = *values.iter().min_by(|a, b| a.total_cmp(b)).unwrap();
+        let max = *values.iter().max_by(|a, b| a.total_cmp(b)).unwrap();
         let mid = n / 2;
         let (_, &mut upper, _) = values.select_nth_unstable_by(mid, f64::total_cmp);
         let median = if n % 2 == 1 {
@@ -362,11 +363,15 @@ mod tests {
 
     #[test]
     fn kept_values_give_the_stats_of_their_copy_fixed_cases() {
-        let cases: [&[f64]; 7] = [
+        let cases: [&[f64]; 9] = [
             &[],
             &[2.5],
             &[-0.0, 0.0],
             &[0.0, -0.0],
+            // The zeros' signs in the min and max follow the total order whatever the order of
+            // the values (proptest found the first: `f64::min` gave +0 here).
+            &[1.0, 0.0, -0.0, 0.0],
+            &[-1.0, -0.0, 0.0, -0.0],
             &[0.0, -0.0, -0.0, 0.0, 1.0, -1.0],
             &[3.0, 1.0, 2.0, 1.0, 3.0, 2.0, 1.0, 1.0],
             &[f64::MAX, f64::MIN, 5e-324, -5e-324],
