@@ -778,20 +778,18 @@ impl Orientation {
         a.dot(b.cross(c))
     }
 
-    /// Per component, whether its faces point inward. `one_volume` is the sum of the cones
-    /// when [`Orientation::one_volume`] and the caller took it; otherwise it is summed here.
+    /// Per component, whether its faces point inward. `one_volume` is the caller's sum of the
+    /// cones when [`Orientation::one_volume`] (the common case: one sum in a fixed order, no
+    /// component looked up); without it the volumes are summed here per component.
     fn inward(&self, mesh: &TriMesh, topo: &Topology, one_volume: Option<f64>) -> Vec<bool> {
         let nc = self.eligible.len();
         if !self.eligible.iter().any(|&e| e) {
             return vec![false; nc];
         }
-        let cone = |f: usize| self.cone(&mesh.corners(f));
-        if nc == 1 {
-            // The common case: one sum, in a fixed order, without looking up components.
-            let v = one_volume
-                .unwrap_or_else(|| crate::geometry::scatter::sum_blocked(mesh.n_faces(), cone));
+        if let Some(v) = one_volume.filter(|_| self.one_volume()) {
             return vec![v < 0.0];
         }
+        let cone = |f: usize| self.cone(&mesh.corners(f));
         let component_of = |f: usize| topo.vertex_component(mesh.triangles[f][0] as usize);
         let volume = (0..mesh.n_faces())
             .into_par_iter()

@@ -329,7 +329,14 @@ impl FaceAreas {
     /// kernel finds valid, the full kernel on every other face.
     #[inline(always)]
     pub fn cotangents(&self, mesh: &TriMesh, f: usize) -> [f64; 3] {
-        let e = triangle::edge_vectors(&mesh.corners(f));
+        self.cotangents_at(mesh, f, &mesh.corners(f))
+    }
+
+    /// [`FaceAreas::cotangents`] of face `f` given its corners `p` (for a caller that has them
+    /// for other work too).
+    #[inline(always)]
+    fn cotangents_at(&self, mesh: &TriMesh, f: usize, p: &[DVec3; 3]) -> [f64; 3] {
+        let e = triangle::edge_vectors(p);
         let l2 = e.map(|v| v.length_squared());
         self.cotangents_from(mesh, f, &l2, triangle::corner_dots_from_edges(&e))
     }
@@ -388,14 +395,7 @@ impl FaceAreas {
                     .map(|(i, row)| {
                         let f = b * BLOCK + i;
                         let p = mesh.corners(f);
-                        let e = triangle::edge_vectors(&p);
-                        let l2 = e.map(|v| v.length_squared());
-                        let cot = self.cotangents_from(
-                            mesh,
-                            f,
-                            &l2,
-                            triangle::corner_dots_from_edges(&e),
-                        );
+                        let cot = self.cotangents_at(mesh, f, &p);
                         row.write(cot);
                         let (x, n) = visit(f, &p, &cot);
                         count += n;
@@ -598,7 +598,8 @@ pub(crate) fn per_edge_turning(
     f: impl Fn(f64, f64) -> f64 + Sync,
 ) -> Vec<f64> {
     let turning = EdgeTurning::new(mesh, topo, None, Vec::new());
-    let mut out = crate::slices::filled(topo.n_edges(), 0.0);
+    // Zeroed pages (no fill pass): every slot is written below.
+    let mut out = vec![0.0; topo.n_edges()];
     out.par_chunks_mut(LANES)
         .enumerate()
         .with_min_len(1024)

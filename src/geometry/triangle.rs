@@ -235,17 +235,12 @@ pub const FOLD_TOLERANCE: f64 = 1e-12;
 /// rounding decides; it gets $+\pi$, so that results do not change under rigid motions.
 #[inline]
 pub fn turning_angle(n1: DVec3, n2: DVec3, edge: DVec3) -> f64 {
-    turning_angle_with_length(n1, n2, edge, edge.length())
-}
-
-/// [`turning_angle`] given `len` = `edge.length()` (for callers that have it already).
-#[inline(always)]
-pub(crate) fn turning_angle_with_length(n1: DVec3, n2: DVec3, edge: DVec3, len: f64) -> f64 {
-    let [sin, cos] = turning_sin_cos(n1, n2, edge, len);
+    let [sin, cos] = turning_sin_cos(n1, n2, edge, edge.length());
     super::angle::atan2(sin, cos)
 }
 
-/// The point whose `atan2` is [`turning_angle_with_length`]: $(\sin\psi, \cos\psi)$, with
+/// The point whose `atan2` is [`turning_angle`], given `len` = `edge.length()`:
+/// $(\sin\psi, \cos\psi)$, with
 /// $\sin\psi$ set to $+0$ on an edge folded back onto itself, whose `atan2` is then exactly π.
 /// (Apart from its angle, so that the angles of several edges can be taken at once.)
 #[inline(always)]
