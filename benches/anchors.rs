@@ -9,13 +9,12 @@
 //! - `load_topology`: load + `Topology::new`;
 //! - `cotan_L_from_VF`: L from positions alone (`operators::cotan_laplacian`: no topology,
 //!   cotangents, pattern and values, nothing reused between iterations);
-//! - `cotan_L_topology_given`: L from positions with the topology given, the [`hodge::Surface`]
-//!   path (`Measures::new` + `operators::laplacian`: pattern and values; the same matrix bit for
-//!   bit);
+//! - `cotan_L_topology_given`: L from positions with the topology given (`Measures::new` +
+//!   `operators::laplacian`: pattern and values; the same matrix bit for bit);
 //! - `mass_barycentric`, `mass_mixed`: Measures + `mass_diagonal`;
-//! - `angle_defect`: Measures + angle defects, topology given;
-//! - `meancurv_pipeline`: Topology + Measures + `Curvature::compute` (mixed mass) from the
-//!   loaded mesh;
+//! - `angle_defect`: the faces' areas + angle defects, topology given;
+//! - `meancurv_pipeline`: the faces' areas + Topology + `Curvature::compute` (mixed mass) from
+//!   the loaded mesh, as `Surface::curvature` (so `hodge curvature`) runs it;
 //! - `load_2t`, `load_topology_2t`, `cotan_L_topology_given_2t`, `meancurv_pipeline_2t`: the
 //!   same on an explicit two-thread pool (the issues' parallel targets: the parallel read path
 //!   of issue 2 and the 2-thread speed-up of issue 3).
@@ -25,7 +24,7 @@
 
 use criterion::Criterion;
 use hodge::curvature::{Curvature, angle_defects};
-use hodge::geometry::{DegeneratePolicy, Measures};
+use hodge::geometry::{DegeneratePolicy, FaceAreas, Measures};
 use hodge::operators::{self, MassKind};
 use hodge::topology::Topology;
 use std::hint::black_box;
@@ -37,6 +36,12 @@ use std::time::Duration;
 static ALLOC: hodge::memory::HugePageAlloc = hodge::memory::HugePageAlloc;
 
 const MESHES: [&str; 3] = ["spot_s2", "spot_s3", "spot_s4"];
+
+/// The faces' areas alone, as a [`hodge::Surface`] builds them (the curvature job and the angle
+/// defects need no cotangent table).
+fn areas(mesh: &hodge::mesh::TriMesh) -> FaceAreas {
+    FaceAreas::new(mesh, DegeneratePolicy::Error).expect("no degenerate faces")
+}
 
 fn measures(mesh: &hodge::mesh::TriMesh) -> Measures {
     Measures::new(mesh, DegeneratePolicy::Error).expect("no degenerate faces")
@@ -94,9 +99,9 @@ fn main() {
             g.bench_function(format!("meancurv_pipeline{suffix}"), |b| {
                 b.iter(|| {
                     pool.install(|| {
+                        let a = areas(&mesh);
                         let t = Topology::new(&mesh);
-                        let m = measures(&mesh);
-                        black_box(Curvature::compute(&mesh, &t, &m, MassKind::Mixed).unwrap())
+                        black_box(Curvature::compute(&mesh, &t, &a, MassKind::Mixed).unwrap())
                     })
                 })
             });
@@ -117,7 +122,7 @@ fn main() {
             });
         }
         g.bench_function("angle_defect", |b| {
-            b.iter(|| one.install(|| black_box(angle_defects(&mesh, &topo, &measures(&mesh)))))
+            b.iter(|| one.install(|| black_box(angle_defects(&mesh, &topo, &areas(&mesh)))))
         });
         g.finish();
     }

@@ -31,6 +31,14 @@ PAIRS = [
     ("eigs20", "eigs", "20 smallest eigenpairs", "scipy eigsh (ARPACK+SuperLU)", "20 smallest eigenpairs (L, M given)"),
 ]
 
+# Composite peers: hodge's id against the sum of several peer rows (group, op, lib).
+COMPOSITE = [
+    ("meancurv_pipeline",
+     [("meancurv", "cotmatrix + voronoi M + M^-1 L V", "igl+scipy"),
+      ("gauss", "angle defect", "igl.gaussian_curvature")],
+     "the curvature job (topology, L, M, HN, H, K, k1, k2, normals, diagnostics)"),
+]
+
 
 def main():
     anchor_dir = sys.argv[1] if len(sys.argv) > 1 else "anchor-results"
@@ -58,6 +66,31 @@ def main():
                    ("!" if (r.get("other_processes_cpu_frac") or 0) >= 0.15 else "")
             print(f"| {mesh} ({nf} F) | {what} | {ms:.1f} | {lib} {op}{mark} | "
                   f"{r['median_ms']:.1f} | {ms / r['median_ms']:.3f} |")
+    # hodge's whole curvature job against libigl's whole pipeline as issue 20 defines it
+    # (cotmatrix, massmatrix, M^-1 L V and gaussian_curvature): the sum of the peer's rows of
+    # the same run, since bench_anchors.py times its angle defect apart from its mean curvature.
+    print()
+    print("| mesh | hodge | hodge (ms) | peer (sum of its rows) | peer (ms) | peer/hodge |")
+    print("|---|---|---:|---|---:|---:|")
+    for mesh in meshes:
+        rows = res["meshes"][mesh]["rows"]
+        nf = res["meshes"][mesh]["info"].get("nF")
+        for ours, parts, what in COMPOSITE:
+            peer = []
+            for grp, op, lib in parts:
+                peer += [r["median_ms"] for r in rows if r.get("group") == grp
+                         and r.get("lib") == lib and r.get("op") == op and "median_ms" in r][:1]
+            if len(peer) != len(parts):
+                continue
+            for suffix, threads in [("", "1 thread"), ("_2t", "2 threads")]:
+                est = os.path.join(crit, f"anchors_{mesh}", ours + suffix, "new", "estimates.json")
+                if not os.path.exists(est):
+                    continue
+                with open(est) as fh:
+                    ms = json.load(fh)["median"]["point_estimate"] / 1e6
+                names = " + ".join(f"{lib} {op}" for _, op, lib in parts)
+                print(f"| {mesh} ({nf} F) | {what}, {threads} | {ms:.1f} | {names} (1 thread) | "
+                      f"{sum(peer):.1f} | {sum(peer) / ms:.2f}× |")
     # hodge against itself: the speed-up from one thread to two.
     print()
     print("| mesh | operation | 1 thread (ms) | 2 threads (ms) | speed-up |")

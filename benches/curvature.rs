@@ -3,8 +3,8 @@
 //! - `laplacian`: cotangents (Measures) and L assembly from a given topology;
 //! - `mass`: cotangents and the mixed mass diagonal;
 //! - `atan2`: the angle kernel alone, libm against hodge's (no mesh needed);
-//! - `job`: the whole curvature job from a loaded mesh (topology, measures, L, M, Lx, H, K,
-//!   principal curvatures, normals, hinge curvature, diagnostics).
+//! - `job`: the whole curvature job from a loaded mesh as `Surface::curvature` runs it (the
+//!   faces' areas, topology, L's weights, M, Lx, H, K, normals, hinge curvature, diagnostics).
 //!
 //! Before timing each size, the extra peak heap memory of one whole job is printed (measured
 //! with a counting global allocator). Skips, saying so, when the shared meshes are absent.
@@ -15,7 +15,7 @@ use common::counting_alloc::{Counting, peak_since, reset_peak};
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use hodge::curvature::Curvature;
-use hodge::geometry::{DegeneratePolicy, Measures};
+use hodge::geometry::{DegeneratePolicy, FaceAreas, Measures};
 use hodge::mesh::TriMesh;
 use hodge::mesh::subdivide::midpoint_subdivide;
 use hodge::operators::{self, MassKind};
@@ -26,10 +26,12 @@ use std::time::Duration;
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// What `Surface::curvature` (and so `hodge curvature`) computes from a loaded mesh: the faces'
+/// areas (no cotangent table: the job makes its own), the topology, the curvature.
 fn whole_job(mesh: &TriMesh) -> Curvature {
+    let areas = FaceAreas::new(mesh, DegeneratePolicy::Error).expect("no degenerate faces");
     let topo = Topology::new(mesh);
-    let measures = Measures::new(mesh, DegeneratePolicy::Error).expect("no degenerate faces");
-    Curvature::compute(mesh, &topo, &measures, MassKind::Mixed).expect("curvature")
+    Curvature::compute(mesh, &topo, &areas, MassKind::Mixed).expect("curvature")
 }
 
 fn bench(c: &mut Criterion) {

@@ -1,17 +1,19 @@
 //! Profiling driver (not a benchmark): `perf_phases <mesh> <threads> <phase> <reps>` runs one
 //! phase of the curvature job `reps` times on an explicit rayon pool and prints the minimum and
 //! median wall time. Phases: `none` (load only, for subtracting instruction counts), `load`,
-//! `load_topology`, `topology`,
-//! `measures`, `laplacian` (Measures + `operators::laplacian`, topology given),
-//! `cotan_laplacian` (`operators::cotan_laplacian`, the same matrix from positions, topology
-//! given), `check` (asserts that the two give the same matrix, bit for bit), `pattern`,
-//! `weights`, `fill` (values on a given pattern), `hinge`, `mass`, `defect`, `job`.
+//! `load_topology`, `topology`, `measures` (areas and the cotangent table), `areas` (the faces'
+//! areas alone, as a `Surface` builds them), `laplacian` (Measures + `operators::laplacian`,
+//! topology given), `cotan_laplacian` (`operators::cotan_laplacian`, the same matrix from
+//! positions, topology given), `check` (asserts that the two give the same matrix, bit for
+//! bit), `pattern`, `weights`, `fill` (values on a given pattern), `hinge`, `mass`, `defect`,
+//! `curv` (`Curvature::compute`, topology and measures given) and `job` (areas, topology and
+//! `curv`, as `Surface::curvature` runs them).
 //!
 //! `HODGE_RELABEL=morton` or `=random` relabels the mesh first (to measure what the vertex
 //! order costs): vertices in Morton (Z-curve) order of their positions, or in a fixed random
 //! order, and faces sorted by their lowest new vertex id.
 use hodge::curvature::Curvature;
-use hodge::geometry::{DegeneratePolicy, Measures};
+use hodge::geometry::{DegeneratePolicy, FaceAreas, Measures};
 use hodge::operators::{self, LaplacianPattern, MassKind};
 use hodge::topology::Topology;
 use std::hint::black_box;
@@ -78,6 +80,9 @@ fn main() {
                 "measures" => {
                     black_box(Measures::new(&mesh, DegeneratePolicy::Error).unwrap());
                 }
+                "areas" => {
+                    black_box(FaceAreas::new(&mesh, DegeneratePolicy::Error).unwrap());
+                }
                 "laplacian" => {
                     let m = Measures::new(&mesh, DegeneratePolicy::Error).unwrap();
                     black_box(operators::laplacian(&topo, &m));
@@ -121,9 +126,10 @@ fn main() {
                     black_box(Curvature::compute(&mesh, &topo, &meas, MassKind::Mixed).unwrap());
                 }
                 "job" => {
+                    // As `Surface::curvature` runs it: the faces' areas, no cotangent table.
+                    let a = FaceAreas::new(&mesh, DegeneratePolicy::Error).unwrap();
                     let t = Topology::new(&mesh);
-                    let m = Measures::new(&mesh, DegeneratePolicy::Error).unwrap();
-                    black_box(Curvature::compute(&mesh, &t, &m, MassKind::Mixed).unwrap());
+                    black_box(Curvature::compute(&mesh, &t, &a, MassKind::Mixed).unwrap());
                 }
                 p => panic!("unknown phase {p}"),
             }
