@@ -9,8 +9,8 @@ triangles (``spot_s4.obj``, made by ``../shared/anchors/make_meshes.py`` when ab
   rust_L         the same job inside Rust (operators::cotan_laplacian, no topology), timed in Rust
                  on the same arrays: hodge_L - rust_L is the hand-over (arrays in, csc_array out)
   hodge_curv     hodge.Mesh(V, F).curvature()                       (arrays out)
-  rust_curv      Topology + Measures + Curvature::compute (mixed) inside Rust (the anchors bench's
-                 `meancurv_pipeline` job)
+  rust_curv      FaceAreas + Topology + Curvature::compute (mixed) inside Rust, as Mesh.curvature()
+                 runs it (the anchors bench's `meancurv_pipeline` job)
   pair_L, pair_curv  the Python call and its Rust job alternated in one process (3x the reps):
                  the hand-over's share and the curvature ratio from two medians taken side by side
   igl_curv       igl.cotmatrix + igl.massmatrix(VORONOI) + M^-1 L V + igl.gaussian_curvature

@@ -42,6 +42,11 @@ fn rows3_slice<'a, T: Element>(
     if shape[0] == 0 {
         return Err(err(format!("{name} is empty (0 {what})")));
     }
+    // `as_slice` also takes a Fortran-ordered array, whose flat values are not the rows: only
+    // a C-contiguous one is read as (n, 3) rows.
+    if !a.is_c_contiguous() {
+        return Err(err(format!("{name}: not C-contiguous")));
+    }
     a.as_slice()
         .map_err(|_| err(format!("{name}: not C-contiguous")))
 }
@@ -458,6 +463,10 @@ fn rows_slice<'a>(
             "{name}: expected {rows} rows (one per {per}), got {}",
             shape[0]
         )));
+    }
+    // As in `rows3_slice`: a Fortran-ordered array's flat values are not its rows.
+    if !a.is_c_contiguous() {
+        return Err(err(format!("{name}: not C-contiguous")));
     }
     let s = a
         .as_slice()

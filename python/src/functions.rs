@@ -213,8 +213,8 @@ pub(crate) fn default_mass(laplacian: &str) -> PyResult<&'static str> {
 /// Python call timed inside Rust on the same arrays (the mesh is built before the clock
 /// starts): "laplacian" is operators::cotan_laplacian_of with 32-bit indices, as
 /// `cotan_laplacian(V, F)` calls it (the array checks and the kernel, no topology),
-/// "curvature" is Topology + Measures + Curvature::compute (mixed), the anchors bench's
-/// `meancurv_pipeline`.
+/// "curvature" is FaceAreas + Topology + Curvature::compute (mixed), what `Mesh.curvature()`
+/// runs and the anchors bench's `meancurv_pipeline`.
 #[pyfunction]
 pub(crate) fn _time_rust_job(
     py: Python<'_>,
@@ -235,9 +235,10 @@ pub(crate) fn _time_rust_job(
     run(py, move || {
         let t0 = std::time::Instant::now();
         let (topo, l, c) = if curvature {
+            // As `Mesh.curvature()` runs it (a Surface): the faces' areas, no cotangent table.
+            let areas = hodge::geometry::FaceAreas::new(&mesh, DegeneratePolicy::Error)?;
             let topo = hodge::topology::Topology::new(&mesh);
-            let me = hodge::geometry::Measures::new(&mesh, DegeneratePolicy::Error)?;
-            let c = hodge::curvature::Curvature::compute(&mesh, &topo, &me, MassKind::Mixed)?;
+            let c = hodge::curvature::Curvature::compute(&mesh, &topo, &areas, MassKind::Mixed)?;
             (Some(topo), None, Some(c))
         } else {
             // What `cotan_laplacian(V, F)` runs in Rust: the checks and the kernel, 32-bit.

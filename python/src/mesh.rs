@@ -470,6 +470,10 @@ impl Mesh {
                 shape[0], shape[1]
             )));
         }
+        // A Fortran-ordered array is contiguous too, but its flat values are not its rows.
+        if !field.is_c_contiguous() {
+            return Err(err("field: not C-contiguous"));
+        }
         let flat = field
             .as_slice()
             .map_err(|_| err("field: not C-contiguous"))?;

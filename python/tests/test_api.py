@@ -128,6 +128,31 @@ def test_degenerate_faces_follow_the_policy(ico):
     assert np.isfinite(hodge.Mesh(V, F, degenerate="clamp").laplacian().data).all()
 
 
+def test_the_extension_refuses_what_it_would_misread(ico):
+    # The public functions convert other orders once; the extension under them reads (n, 3)
+    # rows from C-contiguous memory only. A Fortran-ordered array is contiguous too, and its flat
+    # values taken as rows would be another mesh: the extension refuses it by name.
+    from hodge import _hodge
+
+    V, F = ico
+    V = np.ascontiguousarray(V, dtype=np.float64)
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    _hodge.cotan_laplacian(V, F, "error")
+    with pytest.raises(hodge.HodgeError, match="F: not C-contiguous"):
+        _hodge.cotan_laplacian(V, np.asfortranarray(F), "error")
+    with pytest.raises(hodge.HodgeError, match="V: not C-contiguous"):
+        _hodge.Mesh(np.asfortranarray(V), F, "error")
+    m = _hodge.Mesh(V, F, "error")
+    field = np.ascontiguousarray(np.random.default_rng(0).standard_normal((len(F), 3)))
+    m.integrate_face_field(field)
+    with pytest.raises(hodge.HodgeError, match="field: not C-contiguous"):
+        m.integrate_face_field(np.asfortranarray(field))
+    f = np.ascontiguousarray(np.random.default_rng(1).standard_normal((len(V), 2)))
+    m.screened_poisson(1e-2, f, "mixed")
+    with pytest.raises(hodge.HodgeError, match="f: not C-contiguous"):
+        m.screened_poisson(1e-2, np.asfortranarray(f), "mixed")
+
+
 def test_dtypes_and_orders_give_the_same_matrix(ico):
     V, F = ico
     L = hodge.cotan_laplacian(V, F)
