@@ -40,6 +40,15 @@ COMPOSITE = [
 ]
 
 
+def criterion_ms(crit, mesh, id):
+    """The median of criterion's `anchors_<mesh>/<id>` run in ms, or None if it did not run."""
+    est = os.path.join(crit, f"anchors_{mesh}", id, "new", "estimates.json")
+    if not os.path.exists(est):
+        return None
+    with open(est) as fh:
+        return json.load(fh)["median"]["point_estimate"] / 1e6
+
+
 def main():
     anchor_dir = sys.argv[1] if len(sys.argv) > 1 else "anchor-results"
     crit = sys.argv[2] if len(sys.argv) > 2 else "target/criterion"
@@ -52,11 +61,9 @@ def main():
         rows = res["meshes"][mesh]["rows"]
         nf = res["meshes"][mesh]["info"].get("nF")
         for ours, grp, op, lib, what in PAIRS:
-            est = os.path.join(crit, f"anchors_{mesh}", ours, "new", "estimates.json")
-            if not os.path.exists(est):
+            ms = criterion_ms(crit, mesh, ours)
+            if ms is None:
                 continue
-            with open(est) as fh:
-                ms = json.load(fh)["median"]["point_estimate"] / 1e6
             peer = [r for r in rows if r.get("group") == grp and r.get("lib") == lib
                     and (r.get("op") == op or r.get("op", "").startswith(op)) and "median_ms" in r]
             if not peer:
@@ -83,11 +90,9 @@ def main():
             if len(peer) != len(parts):
                 continue
             for suffix, threads in [("", "1 thread"), ("_2t", "2 threads")]:
-                est = os.path.join(crit, f"anchors_{mesh}", ours + suffix, "new", "estimates.json")
-                if not os.path.exists(est):
+                ms = criterion_ms(crit, mesh, ours + suffix)
+                if ms is None:
                     continue
-                with open(est) as fh:
-                    ms = json.load(fh)["median"]["point_estimate"] / 1e6
                 names = " + ".join(f"{lib} {op}" for _, op, lib in parts)
                 print(f"| {mesh} ({nf} F) | {what}, {threads} | {ms:.1f} | {names} (1 thread) | "
                       f"{sum(peer):.1f} | {sum(peer) / ms:.2f}× |")
@@ -98,12 +103,7 @@ def main():
     for mesh in meshes:
         nf = res["meshes"][mesh]["info"].get("nF")
         for op in ["load", "load_topology", "cotan_L_topology_given", "meancurv_pipeline"]:
-            t = []
-            for id in [op, op + "_2t"]:
-                est = os.path.join(crit, f"anchors_{mesh}", id, "new", "estimates.json")
-                if os.path.exists(est):
-                    with open(est) as fh:
-                        t.append(json.load(fh)["median"]["point_estimate"] / 1e6)
+            t = [ms for id in [op, op + "_2t"] if (ms := criterion_ms(crit, mesh, id)) is not None]
             if len(t) == 2:
                 print(f"| {mesh} ({nf} F) | {op} | {t[0]:.1f} | {t[1]:.1f} | {t[0] / t[1]:.2f}× |")
 

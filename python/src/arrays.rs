@@ -14,8 +14,8 @@ use hodge::mesh::TriMesh;
 use hodge::operators::SparseMatrix;
 use numpy::ndarray::{ArrayView, Dimension};
 use numpy::{
-    Element, IntoPyArray, PyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2,
-    PyUntypedArrayMethods,
+    Element, IntoPyArray, PyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray,
+    PyReadonlyArray2, PyUntypedArrayMethods,
 };
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -42,8 +42,15 @@ fn rows3_slice<'a, T: Element>(
     if shape[0] == 0 {
         return Err(err(format!("{name} is empty (0 {what})")));
     }
-    // `as_slice` also takes a Fortran-ordered array, whose flat values are not the rows: only
-    // a C-contiguous one is read as (n, 3) rows.
+    c_order_slice(a, name)
+}
+
+/// The flat values of the array `name` in row order: C-contiguous only. (`as_slice` also takes
+/// a Fortran-ordered array, whose flat values are not its rows.)
+pub(crate) fn c_order_slice<'a, T: Element, D: Dimension>(
+    a: &'a PyReadonlyArray<'_, T, D>,
+    name: &str,
+) -> PyResult<&'a [T]> {
     if !a.is_c_contiguous() {
         return Err(err(format!("{name}: not C-contiguous")));
     }
@@ -464,14 +471,7 @@ fn rows_slice<'a>(
             shape[0]
         )));
     }
-    // As in `rows3_slice`: a Fortran-ordered array's flat values are not its rows.
-    if !a.is_c_contiguous() {
-        return Err(err(format!("{name}: not C-contiguous")));
-    }
-    let s = a
-        .as_slice()
-        .map_err(|_| err(format!("{name}: not C-contiguous")))?;
-    Ok((s, shape[1]))
+    Ok((c_order_slice(a, name)?, shape[1]))
 }
 
 /// `rows` × `cols` values in row order as a faer matrix.

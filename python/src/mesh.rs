@@ -470,13 +470,7 @@ impl Mesh {
                 shape[0], shape[1]
             )));
         }
-        // A Fortran-ordered array is contiguous too, but its flat values are not its rows.
-        if !field.is_c_contiguous() {
-            return Err(err("field: not C-contiguous"));
-        }
-        let flat = field
-            .as_slice()
-            .map_err(|_| err("field: not C-contiguous"))?;
+        let flat = arrays::c_order_slice(&field, "field")?;
         let v: Vec<DVec3> = flat
             .chunks_exact(3)
             .map(|c| DVec3::new(c[0], c[1], c[2]))
